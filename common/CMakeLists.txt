@@ -1,0 +1,29 @@
+# ercs_common: the pure core (morphology language, body plans, controllers,
+# fitness maths, GA operators, sweep configuration). No Bullet, no I/O.
+
+# The shipped morphology files are compiled in, so built-in names work
+# wherever the binaries are copied.
+file(GLOB ERCS_MORPHOLOGY_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/morphologies/*.ercs)
+set(ERCS_BUILTINS_CC ${CMAKE_CURRENT_BINARY_DIR}/builtin_morphologies.cc)
+add_custom_command(
+  OUTPUT ${ERCS_BUILTINS_CC}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${ERCS_BUILTINS_CC} "-DFILES=${ERCS_MORPHOLOGY_FILES}"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_morphologies.cmake
+  DEPENDS ${ERCS_MORPHOLOGY_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/embed_morphologies.cmake
+  COMMENT "Embedding built-in morphologies")
+
+add_library(ercs_common
+  body_plan.cc
+  fitness.cc
+  ga.cc
+  genes.cc
+  morphology_parse.cc
+  rng.cc
+  spine_controller.cc
+  sweep_config.cc
+  task.cc
+  ${ERCS_BUILTINS_CC})
+target_include_directories(ercs_common PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(ercs_common PUBLIC Eigen3::Eigen PRIVATE PkgConfig::TOMLPP)
+target_compile_definitions(ercs_common PUBLIC
+  ERCS_VERSION="${PROJECT_VERSION}" ERCS_GIT_REVISION="${ERCS_GIT_REVISION}")

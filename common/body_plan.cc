@@ -1,0 +1,1 @@
+// body_plan: being written.

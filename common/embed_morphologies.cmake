@@ -1,0 +1,12 @@
+# Writes a C++ file holding every shipped morphology file as a string.
+set(body "// Generated from morphologies/*.ercs; do not edit.\n#include <string_view>\n#include <utility>\nnamespace ercs {\nextern const std::pair<std::string_view, std::string_view> kBuiltinMorphologies[];\nextern const int kNumBuiltinMorphologies;\nconst std::pair<std::string_view, std::string_view> kBuiltinMorphologies[] = {\n")
+list(SORT FILES)
+set(count 0)
+foreach(f ${FILES})
+  get_filename_component(name ${f} NAME_WE)
+  file(READ ${f} text)
+  set(body "${body}  {\"${name}\", R\"ERCS(${text})ERCS\"},\n")
+  math(EXPR count "${count} + 1")
+endforeach()
+set(body "${body}};\nconst int kNumBuiltinMorphologies = ${count};\n}  // namespace ercs\n")
+file(WRITE ${OUT} "${body}")

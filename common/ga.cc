@@ -1,0 +1,1 @@
+// ga: being written.

@@ -1,0 +1,1 @@
+// rng: being written.

@@ -1,0 +1,52 @@
+// Sweep files (TOML): which experiments to run and with which settings.
+//
+//   name = "demo"
+//   seed = 42
+//   morphologies = ["snake-1", "starfish-0", "my/own.ercs"]
+//   tasks = ["level", "rotation"]     # names or indices 0..5
+//   replicates = 1
+//   [ga]          population = 12, generations = 4, ...   (GaSettings)
+//   [simulation]  physics_hz = 240, ...                  (SimulationSettings)
+//   [controller]  raise_amount = 50, ...                 (ControllerSettings)
+//
+// Parsing is pure: the caller reads the file and resolves morphology paths.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "common/ga.h"
+#include "common/spine_controller.h"
+#include "common/status.h"
+#include "common/task.h"
+
+namespace ercs {
+
+struct SweepConfig {
+  std::string name;
+  uint64_t seed = 1;
+  std::vector<std::string> morphologies;  // built-in names or file paths, as written
+  std::vector<Task> tasks;
+  int replicates = 1;
+  GaSettings ga;
+  SimulationSettings simulation;
+  ControllerSettings controller;
+};
+
+// Errors name the source, the line and the field: "demo.toml:7: field
+// 'ga.population' must be an integer in [2, 100000], got -3". Unknown keys are
+// errors too (a typo must not silently fall back to a default).
+StatusOr<SweepConfig> ParseSweepConfig(std::string_view text, std::string_view source);
+
+// One experiment per (morphology, task, replicate), in that nesting order.
+struct ExperimentSpec {
+  int index = 0;
+  std::string morphology;  // as written in the sweep file
+  Task task = Task::kLevel;
+  int replicate = 0;
+};
+std::vector<ExperimentSpec> ExpandExperiments(const SweepConfig& config);
+
+}  // namespace ercs

@@ -1,0 +1,1 @@
+# ercs_db: the SQLite ledger, and the ercs-query binary.

@@ -1,0 +1,154 @@
+// The ledger: a sweep's durable record in one SQLite file.
+//
+// WAL mode, synchronous=FULL; the master is the only writer (an exclusive
+// lock on "<db>.lock" keeps a second master out) and read-only tools open it
+// with a busy timeout. Every mutating call is one transaction: when it returns
+// ok, the change survives a crash or power loss. Not thread-safe: one Ledger
+// per thread. The schema is versioned and migrated forward on open; a file
+// from a newer schema is refused.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "common/status.h"
+
+namespace ercs {
+
+inline constexpr int kSchemaVersion = 1;
+
+enum class OpenMode { kReadOnly, kMaster };
+
+enum class JobState : int { kPending = 0, kLeased = 1, kDone = 2, kQuarantined = 3 };
+
+struct SweepRecord {
+  int64_t id = 0;
+  std::string name;
+  uint64_t seed = 0;
+  std::string config_text;   // the sweep file, verbatim
+  std::string config_hash;   // hex digest of the canonical settings
+  std::string ercs_version;
+  std::string git_revision;
+  std::string bullet_version;
+  std::string created_at;    // UTC ISO-8601
+  bool finished = false;
+};
+
+struct ExperimentRecord {
+  int64_t sweep_id = 0;
+  int index = 0;             // position in the sweep (ExpandExperiments order)
+  std::string morphology;    // as named in the sweep file
+  std::string morphology_text;  // canonical text used for every job
+  int task = 0;
+  int replicate = 0;
+  int gene_count = 0;
+  int generation = 0;        // newest generation created
+  bool finished = false;
+};
+
+struct IndividualRecord {
+  int generation = 0;
+  int index = 0;                // position in the population
+  std::vector<double> genes;
+  int origin = 0;               // ercs::Origin
+  int parent_a = -1, parent_b = -1;
+  int64_t job_id = 0;           // the job that evaluates these genes (shared by identical genes)
+};
+
+struct JobRecord {
+  int64_t id = 0;
+  int64_t sweep_id = 0;
+  int experiment = 0;
+  int generation = 0;           // generation that first needed it
+  std::vector<double> genes;
+  JobState state = JobState::kPending;
+  int attempts = 0;             // leases handed out so far
+  int deaths = 0;               // leases lost because the worker died
+  std::string lease_worker;
+  double lease_expiry = 0;      // broker clock seconds
+  std::string failure;          // why it was quarantined
+};
+
+struct EvaluationRecord {
+  int64_t job_id = 0;
+  double fitness = 0;
+  bool valid = false;
+  double energy = 0;
+  int64_t steps = 0;
+  double wall_s = 0;
+  std::string worker;
+  int attempt = 0;
+  std::string invalid_reason;
+};
+
+enum class CommitOutcome { kAccepted, kDuplicate, kUnknownJob };
+
+struct LedgerStats {
+  int64_t individuals = 0;
+  int64_t evaluations = 0;       // results accepted (evaluations actually used)
+  int64_t results_reused = 0;    // individuals whose genes were already evaluated
+  int64_t requeues = 0;          // leases lost and requeued
+  int64_t duplicates = 0;        // late or repeated results ignored
+  int64_t rejected = 0;          // malformed results (NaN fitness, ...)
+  int64_t quarantined = 0;       // jobs given up on
+  int64_t pending = 0, leased = 0, done = 0;
+};
+
+class Ledger {
+ public:
+  // kMaster creates the file (mode 0600) if missing, migrates, takes the
+  // writer lock and fails with a clear message if another master holds it.
+  // kReadOnly never writes and fails if the file is missing.
+  static StatusOr<std::unique_ptr<Ledger>> Open(const std::string& path, OpenMode mode);
+  ~Ledger();
+  Ledger(const Ledger&) = delete;
+  Ledger& operator=(const Ledger&) = delete;
+
+  // --- sweeps and experiments (master) ---
+  StatusOr<std::optional<SweepRecord>> FindSweep(std::string_view name);
+  StatusOr<int64_t> CreateSweep(const SweepRecord& sweep, const std::vector<ExperimentRecord>& experiments);
+  Status MarkSweepFinished(int64_t sweep_id);
+  Status MarkExperimentFinished(int64_t sweep_id, int experiment);
+
+  // Stores one generation's population and creates jobs for the genes that
+  // this experiment has never evaluated nor queued; individuals with known
+  // genes point at the existing job (the elite cache). Fills job_id in
+  // `individuals`. Idempotent: a generation that already exists is left as is.
+  Status InsertGeneration(int64_t sweep_id, int experiment, int generation,
+                          std::vector<IndividualRecord>& individuals);
+
+  // --- jobs (master) ---
+  Status RecordLease(int64_t job_id, int attempt, std::string_view worker, double expiry);
+  // Lease lost: back to pending (attempts kept). When `worker_died` and the
+  // job has now died `max_deaths` times, it is quarantined with `reason`.
+  // Returns the job's new state.
+  StatusOr<JobState> ReleaseJob(int64_t job_id, std::string_view reason, bool worker_died, int max_deaths = 3);
+  Status QuarantineJob(int64_t job_id, std::string_view reason);
+  // Stores the result and marks the job done, in one transaction; a result for
+  // a job already done is counted as a duplicate and not stored again.
+  StatusOr<CommitOutcome> CommitResult(const EvaluationRecord& result);
+  Status CountRejected(int64_t job_id, std::string_view reason);
+  // At master start: every leased job goes back to pending (no worker holds
+  // it any more); returns how many.
+  StatusOr<int> RequeueAllLeased(int64_t sweep_id);
+
+  // --- reading (master on resume, query tool) ---
+  StatusOr<std::vector<SweepRecord>> Sweeps();
+  StatusOr<std::vector<ExperimentRecord>> Experiments(int64_t sweep_id);
+  StatusOr<std::vector<IndividualRecord>> Individuals(int64_t sweep_id, int experiment, int generation);
+  StatusOr<std::vector<JobRecord>> Jobs(int64_t sweep_id, std::optional<JobState> state = std::nullopt);
+  StatusOr<std::optional<EvaluationRecord>> Evaluation(int64_t job_id);
+  StatusOr<LedgerStats> Stats(int64_t sweep_id);
+
+  struct Impl;
+
+ private:
+  explicit Ledger(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace ercs

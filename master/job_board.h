@@ -1,0 +1,53 @@
+// JobBoard: what the broker (ZeroMQ side) needs from the sweep (GA + ledger).
+//
+// The broker owns sockets, worker liveness, credits and lease deadlines; the
+// board owns which jobs exist, their payloads and their durable outcome. All
+// calls come from the broker's single thread.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "proto/ercs.pb.h"
+
+namespace ercs {
+
+enum class ResultDisposition {
+  kAccepted,   // committed durably; first result for this job
+  kDuplicate,  // job was already done; recorded as a duplicate, ignored
+  kUnknown,    // no such job id (logged and dropped)
+  kRejected,   // malformed (e.g. NaN fitness); logged, job stays leased/requeued
+};
+
+class JobBoard {
+ public:
+  virtual ~JobBoard() = default;
+
+  // A pending job to lease to `worker` (host:pid identity for the record),
+  // with its attempt number filled in, or nullopt if none is ready. The board
+  // marks it leased until `lease_deadline` (seconds on the broker's clock).
+  virtual std::optional<wire::Job> LeaseJob(std::string_view worker, double lease_deadline) = 0;
+
+  // Commits `result` durably before returning (the broker acknowledges and
+  // acts only afterwards). A Status-like failure to commit (disk full) is
+  // reported by throwing std::runtime_error: the master must stop.
+  virtual ResultDisposition CommitResult(const wire::Result& result, std::string_view worker) = 0;
+
+  // The lease of (job_id, attempt) was lost: the worker died, disconnected or
+  // the deadline passed. `worker_died` counts towards quarantine (3 strikes).
+  virtual void ReleaseJob(uint64_t job_id, uint32_t attempt, std::string_view reason,
+                          bool worker_died) = 0;
+
+  // The worker reported it cannot run this job (bad job): quarantine it.
+  virtual void FailJob(uint64_t job_id, uint32_t attempt, std::string_view message) = 0;
+
+  // True when every experiment is finished: the broker stops.
+  virtual bool Finished() const = 0;
+
+  // Called about once a second for progress display and housekeeping.
+  virtual void Tick(double now) { (void)now; }
+};
+
+}  // namespace ercs

@@ -1,0 +1,1 @@
+# tests/master: filled in by its owner.

@@ -1,0 +1,1 @@
+# tests/worker: filled in by its owner.

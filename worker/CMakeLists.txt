@@ -1,0 +1,1 @@
+# ercs_worker: Bullet simulation of one job, and the ercs-worker binary.
