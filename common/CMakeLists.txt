@@ -7,10 +7,10 @@ file(GLOB ERCS_MORPHOLOGY_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/morphologi
 set(ERCS_BUILTINS_CC ${CMAKE_CURRENT_BINARY_DIR}/builtin_morphologies.cc)
 add_custom_command(
   OUTPUT ${ERCS_BUILTINS_CC}
-  COMMAND ${CMAKE_COMMAND} -DOUT=${ERCS_BUILTINS_CC} "-DFILES=${ERCS_MORPHOLOGY_FILES}"
+  COMMAND ${CMAKE_COMMAND} -DOUT=${ERCS_BUILTINS_CC} -DDIR=${CMAKE_SOURCE_DIR}/morphologies
           -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_morphologies.cmake
   DEPENDS ${ERCS_MORPHOLOGY_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/embed_morphologies.cmake
-  COMMENT "Embedding built-in morphologies")
+  COMMENT "Embedding built-in morphologies" VERBATIM)
 
 add_library(ercs_common
   body_plan.cc

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "common/morphology.h"
 #include "common/status.h"
@@ -64,6 +65,10 @@ struct BodyPlan {
 // alternating sides along a spine so that repeated even branchings balance.
 // Part thickness shrinks with traversal depth. Fails only if the graph would
 // exceed kMaxParts.
+// Groups joints into spines by a second traversal of the instantiated tree
+// (report §2.2); fills Joint::spine, Joint::rank and BodyPlan::spines.
+void ExtractSpines(BodyPlan& plan);
+
 StatusOr<BodyPlan> BuildBodyPlan(const MorphologyGraph& graph, const BodyPlanOptions& options = {});
 
 }  // namespace ercs

@@ -1,5 +1,6 @@
 # Writes a C++ file holding every shipped morphology file as a string.
 set(body "// Generated from morphologies/*.ercs; do not edit.\n#include <string_view>\n#include <utility>\nnamespace ercs {\nextern const std::pair<std::string_view, std::string_view> kBuiltinMorphologies[];\nextern const int kNumBuiltinMorphologies;\nconst std::pair<std::string_view, std::string_view> kBuiltinMorphologies[] = {\n")
+file(GLOB FILES ${DIR}/*.ercs)
 list(SORT FILES)
 set(count 0)
 foreach(f ${FILES})

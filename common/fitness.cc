@@ -1,1 +1,62 @@
-// fitness: being written.
+// Fitness bookkeeping (report eqs. 3.1-3.3).
+#include "common/fitness.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace ercs {
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+// Distances are measured in the ground plane: the report's 3D distance to a
+// box differs from it only by the constant height of the box centre.
+double GroundDistance(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::hypot(a.x() - b.x(), a.y() - b.y());
+}
+}  // namespace
+
+double HeadingOf(const Eigen::Vector3d& direction) { return std::atan2(direction.y(), direction.x()); }
+
+double AngleDifference(double a, double b) {
+  double d = std::remainder(b - a, 2 * kPi);  // in [-pi, pi]
+  if (d <= -kPi) d += 2 * kPi;
+  return d;
+}
+
+double LocomotionFitness(const Eigen::Vector3d& position, std::span<const Eigen::Vector3d> probes,
+                         double cumulative_rotation_rad, double alpha, double beta) {
+  if (probes.empty()) return 0;
+  const Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  double nearest = std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector3d& b : probes) nearest = std::min(nearest, GroundDistance(position, b));
+  return GroundDistance(origin, probes[0]) - alpha * nearest - beta * cumulative_rotation_rad;
+}
+
+double RotationFitness(double initial_heading_rad, double final_heading_rad) {
+  return std::abs(AngleDifference(initial_heading_rad, final_heading_rad)) * 180.0 / kPi;
+}
+
+FitnessTracker::FitnessTracker(Task task, const TaskScene& scene, const SimulationSettings& settings)
+    : task_(task), probes_(scene.probe_positions), settings_(settings) {}
+
+void FitnessTracker::Sample(const Eigen::Vector3d& center_of_mass, const Eigen::Vector3d& head_direction) {
+  const double heading = HeadingOf(head_direction);
+  if (samples_ == 0) {
+    initial_heading_ = heading;
+  } else {
+    cumulative_rad_ += std::abs(AngleDifference(last_heading_, heading));
+  }
+  last_heading_ = heading;
+  last_com_ = center_of_mass;
+  ++samples_;
+}
+
+double FitnessTracker::net_rotation_deg() const { return RotationFitness(initial_heading_, last_heading_); }
+
+double FitnessTracker::Fitness() const {
+  if (task_ == Task::kRotation) return net_rotation_deg();
+  return LocomotionFitness(last_com_, probes_, cumulative_rad_, settings_.alpha, settings_.beta);
+}
+
+}  // namespace ercs

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <span>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -34,7 +35,7 @@ class FitnessTracker {
 
  private:
   Task task_;
-  const TaskScene* scene_;
+  std::vector<Eigen::Vector3d> probes_;
   SimulationSettings settings_;
   Eigen::Vector3d last_com_ = Eigen::Vector3d::Zero();
   double initial_heading_ = 0;

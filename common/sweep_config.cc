@@ -1,1 +1,315 @@
-// sweep_config: being written.
+// sweep_config: TOML sweep files to a SweepConfig. Every field is type- and
+// range-checked and every error names the source, the line and the field, so
+// a typo in a sweep never silently runs with a default.
+#include "common/sweep_config.h"
+
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <optional>
+#include <set>
+#include <string>
+#include <variant>
+
+#include <toml++/toml.h>
+
+namespace ercs {
+namespace {
+
+// Numbers as a user wrote them: integral values without exponent ("100000").
+std::string FormatNumber(double x) {
+  if (std::isnan(x)) return "nan";
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  if (x == std::floor(x) && std::abs(x) < 1e15) return std::to_string(static_cast<int64_t>(x));
+  char buf[32];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, x);
+  return ec == std::errc() ? std::string(buf, end) : "?";
+}
+
+// What a node holds, for "got ..." in errors.
+std::string Describe(const toml::node& node) {
+  switch (node.type()) {
+    case toml::node_type::integer: return std::to_string(node.as_integer()->get());
+    case toml::node_type::floating_point: return FormatNumber(node.as_floating_point()->get());
+    case toml::node_type::string: return "\"" + node.as_string()->get() + "\"";
+    case toml::node_type::boolean: return node.as_boolean()->get() ? "true" : "false";
+    case toml::node_type::array:
+      return node.as_array()->empty() ? "an empty array" : "an array";
+    case toml::node_type::table: return "a table";
+    case toml::node_type::date: return "a date";
+    case toml::node_type::time: return "a time";
+    case toml::node_type::date_time: return "a date-time";
+    default: return "nothing";
+  }
+}
+
+class Parser {
+ public:
+  explicit Parser(std::string_view source) : source_(source) {}
+
+  Status At(const toml::node& node, const std::string& message) const {
+    return Status::Error(std::string(source_) + ":" + std::to_string(node.source().begin.line) + ": " +
+                         message);
+  }
+
+  Status Int(const toml::node& node, const std::string& field, int64_t lo, int64_t hi,
+             int64_t& out) const {
+    const auto* v = node.as_integer();
+    if (v == nullptr || v->get() < lo || v->get() > hi) {
+      return At(node, "field '" + field + "' must be an integer in [" + std::to_string(lo) + ", " +
+                          std::to_string(hi) + "], got " + Describe(node));
+    }
+    out = v->get();
+    return OkStatus();
+  }
+
+  Status Int(const toml::node& node, const std::string& field, int lo, int hi, int& out) const {
+    int64_t wide = 0;
+    Status s = Int(node, field, int64_t{lo}, int64_t{hi}, wide);
+    if (s.ok()) out = static_cast<int>(wide);
+    return s;
+  }
+
+  // A number in [lo, hi], or (lo, hi] if lo_open; TOML integers are accepted.
+  Status Number(const toml::node& node, const std::string& field, double lo, bool lo_open, double hi,
+                double& out) const {
+    std::optional<double> x;
+    if (const auto* i = node.as_integer()) x = static_cast<double>(i->get());
+    if (const auto* f = node.as_floating_point()) x = f->get();
+    const bool in_range =
+        x && std::isfinite(*x) && (lo_open ? *x > lo : *x >= lo) && *x <= hi;
+    if (!in_range) {
+      return At(node, "field '" + field + "' must be a number in " + (lo_open ? "(" : "[") +
+                          FormatNumber(lo) + ", " + FormatNumber(hi) + "], got " + Describe(node));
+    }
+    out = *x;
+    return OkStatus();
+  }
+
+ private:
+  std::string_view source_;
+};
+
+// One key of a [section]: how to read it into the config.
+using FieldReader = std::function<Status(const toml::node&, const std::string& field)>;
+struct Field {
+  const char* key;
+  FieldReader read;
+};
+
+Status ReadSection(const Parser& p, const toml::node& node, const std::string& section,
+                   const std::vector<Field>& fields) {
+  const toml::table* table = node.as_table();
+  if (table == nullptr) {
+    return p.At(node, "field '" + section + "' must be a table, got " + Describe(node));
+  }
+  for (auto&& [key, value] : *table) {
+    const std::string field = section + "." + std::string(key.str());
+    const Field* known = nullptr;
+    for (const Field& f : fields) {
+      if (key.str() == f.key) known = &f;
+    }
+    if (known == nullptr) return p.At(value, "unknown field '" + field + "'");
+    if (Status s = known->read(value, field); !s.ok()) return s;
+  }
+  return OkStatus();
+}
+
+// Readers for the common field kinds.
+FieldReader IntIn(const Parser& p, int lo, int hi, int& out) {
+  return [&p, lo, hi, &out](const toml::node& n, const std::string& f) { return p.Int(n, f, lo, hi, out); };
+}
+FieldReader NumIn(const Parser& p, double lo, double hi, double& out) {
+  return [&p, lo, hi, &out](const toml::node& n, const std::string& f) {
+    return p.Number(n, f, lo, false, hi, out);
+  };
+}
+FieldReader PositiveUpTo(const Parser& p, double hi, double& out) {
+  return [&p, hi, &out](const toml::node& n, const std::string& f) {
+    return p.Number(n, f, 0, true, hi, out);
+  };
+}
+
+Status ReadMorphologies(const Parser& p, const toml::node& node, std::vector<std::string>& out) {
+  const toml::array* array = node.as_array();
+  if (array == nullptr || array->empty()) {
+    return p.At(node, "field 'morphologies' must be a non-empty array of strings, got " + Describe(node));
+  }
+  std::set<std::string> seen;
+  for (size_t i = 0; i < array->size(); ++i) {
+    const toml::node& element = *array->get(i);
+    const auto* s = element.as_string();
+    if (s == nullptr || s->get().empty()) {
+      return p.At(element, "field 'morphologies[" + std::to_string(i) +
+                               "]' must be a non-empty string, got " + Describe(element));
+    }
+    if (!seen.insert(s->get()).second) {
+      return p.At(element, "duplicate morphology '" + s->get() + "' in 'morphologies'");
+    }
+    out.push_back(s->get());
+  }
+  return OkStatus();
+}
+
+Status ReadTasks(const Parser& p, const toml::node& node, std::vector<Task>& out) {
+  const toml::array* array = node.as_array();
+  if (array == nullptr || array->empty()) {
+    return p.At(node, "field 'tasks' must be a non-empty array of task names or indices, got " +
+                          Describe(node));
+  }
+  std::set<Task> seen;
+  for (size_t i = 0; i < array->size(); ++i) {
+    const toml::node& element = *array->get(i);
+    const std::string field = "tasks[" + std::to_string(i) + "]";
+    std::string text;
+    if (const auto* s = element.as_string()) {
+      text = s->get();
+    } else if (const auto* n = element.as_integer()) {
+      text = std::to_string(n->get());
+    } else {
+      return p.At(element, "field '" + field + "' must be a task name or index, got " + Describe(element));
+    }
+    StatusOr<Task> task = ParseTask(text);
+    if (!task.ok()) return p.At(element, "field '" + field + "': " + task.status().message());
+    if (!seen.insert(*task).second) {
+      return p.At(element, "duplicate task '" + std::string(TaskName(*task)) + "' in 'tasks'");
+    }
+    out.push_back(*task);
+  }
+  return OkStatus();
+}
+
+}  // namespace
+
+StatusOr<SweepConfig> ParseSweepConfig(std::string_view text, std::string_view source) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    return Status::Error(std::string(source) + ":" + std::to_string(e.source().begin.line) + ":" +
+                         std::to_string(e.source().begin.column) + ": " + std::string(e.description()));
+  }
+
+  const Parser p(source);
+  SweepConfig config;
+  const std::vector<Field> ga_fields = {
+      {"population", IntIn(p, 2, 100000, config.ga.population)},
+      {"generations", IntIn(p, 1, 100000, config.ga.generations)},
+      {"selection_power", NumIn(p, 0, 100, config.ga.selection_power)},
+      {"elitism", IntIn(p, 0, 100000, config.ga.elitism)},
+      {"mutation_rate", NumIn(p, 0, 1, config.ga.mutation_rate)},
+      {"mutation_scale", NumIn(p, 0, 1, config.ga.mutation_scale)},
+      {"crossover_rate", NumIn(p, 0, 1, config.ga.crossover_rate)},
+  };
+  SimulationSettings& sim = config.simulation;
+  const std::vector<Field> simulation_fields = {
+      {"physics_hz", PositiveUpTo(p, 100000, sim.physics_hz)},
+      {"solver_iterations", IntIn(p, 1, 10000, sim.solver_iterations)},
+      {"control_hz", PositiveUpTo(p, 100000, sim.control_hz)},
+      {"locomotion_seconds", PositiveUpTo(p, 86400, sim.locomotion_seconds)},
+      {"rotation_seconds", PositiveUpTo(p, 86400, sim.rotation_seconds)},
+      {"box_distance", PositiveUpTo(p, 10000, sim.box_distance)},
+      {"alpha", NumIn(p, 0, 1e6, sim.alpha)},
+      {"beta", NumIn(p, 0, 1e6, sim.beta)},
+      {"ground_friction", NumIn(p, 0, 100, sim.ground_friction)},
+      {"slippery_friction", NumIn(p, 0, 100, sim.slippery_friction)},
+      {"spawn_jitter", NumIn(p, 0, 2 * 3.14159265358979323846, sim.spawn_jitter)},
+  };
+  ControllerSettings& ctl = config.controller;
+  const std::vector<Field> controller_fields = {
+      {"raise_amount", NumIn(p, 0, 180, ctl.raise_amount)},
+      {"swing_amount", NumIn(p, 0, 180, ctl.swing_amount)},
+      {"spring", NumIn(p, 0, 1e6, ctl.spring)},
+      {"max_frequency", NumIn(p, 0, 1000, ctl.max_frequency)},
+  };
+
+  const toml::node* name = nullptr;
+  const toml::node* seed = nullptr;
+  const toml::node* morphologies = nullptr;
+  const toml::node* tasks = nullptr;
+  const toml::node* population = nullptr;
+  const toml::node* elitism = nullptr;
+  const toml::node* physics_hz = nullptr;
+  const toml::node* control_hz = nullptr;
+  for (auto&& [key, value] : root) {
+    const std::string_view k = key.str();
+    Status s;
+    if (k == "name") {
+      name = &value;
+      const auto* v = value.as_string();
+      if (v == nullptr || v->get().empty()) {
+        s = p.At(value, "field 'name' must be a non-empty string, got " + Describe(value));
+      } else {
+        config.name = v->get();
+      }
+    } else if (k == "seed") {
+      seed = &value;
+      int64_t x = 0;
+      s = p.Int(value, "seed", int64_t{0}, std::numeric_limits<int64_t>::max(), x);
+      config.seed = static_cast<uint64_t>(x);
+    } else if (k == "morphologies") {
+      morphologies = &value;
+      s = ReadMorphologies(p, value, config.morphologies);
+    } else if (k == "tasks") {
+      tasks = &value;
+      s = ReadTasks(p, value, config.tasks);
+    } else if (k == "replicates") {
+      s = p.Int(value, "replicates", 1, 10000, config.replicates);
+    } else if (k == "ga") {
+      s = ReadSection(p, value, "ga", ga_fields);
+      if (const toml::table* t = value.as_table()) {
+        population = t->get("population");
+        elitism = t->get("elitism");
+      }
+    } else if (k == "simulation") {
+      s = ReadSection(p, value, "simulation", simulation_fields);
+      if (const toml::table* t = value.as_table()) {
+        physics_hz = t->get("physics_hz");
+        control_hz = t->get("control_hz");
+      }
+    } else if (k == "controller") {
+      s = ReadSection(p, value, "controller", controller_fields);
+    } else {
+      s = p.At(value, "unknown field '" + std::string(k) + "'");
+    }
+    if (!s.ok()) return s;
+  }
+
+  // required fields, in the order a reader expects them
+  const std::pair<const char*, const toml::node*> required[] = {
+      {"name", name}, {"seed", seed}, {"morphologies", morphologies}, {"tasks", tasks}};
+  for (const auto& [field, node] : required) {
+    if (node == nullptr) return Status::Error(std::string(source) + ": missing field '" + field + "'");
+  }
+
+  // cross-field checks point at whichever of the two fields was written
+  if (config.ga.elitism > config.ga.population) {
+    const toml::node* at = elitism != nullptr ? elitism : population;
+    return p.At(*at, "field 'ga.elitism' is " + std::to_string(config.ga.elitism) +
+                         " but 'ga.population' is " + std::to_string(config.ga.population) +
+                         "; elitism must not exceed the population");
+  }
+  if (sim.control_hz > sim.physics_hz) {
+    const toml::node* at = control_hz != nullptr ? control_hz : physics_hz;
+    return p.At(*at, "field 'simulation.control_hz' is " + FormatNumber(sim.control_hz) +
+                         " but 'simulation.physics_hz' is " + FormatNumber(sim.physics_hz) +
+                         "; control must not tick faster than physics");
+  }
+  return config;
+}
+
+std::vector<ExperimentSpec> ExpandExperiments(const SweepConfig& config) {
+  std::vector<ExperimentSpec> out;
+  for (const std::string& morphology : config.morphologies) {
+    for (Task task : config.tasks) {
+      for (int r = 0; r < config.replicates; ++r) {
+        out.push_back(ExperimentSpec{static_cast<int>(out.size()), morphology, task, r});
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace ercs

@@ -1,0 +1,92 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "common/fitness.h"
+
+namespace ercs {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+Eigen::Vector3d Dir(double rad) { return Eigen::Vector3d(std::cos(rad), std::sin(rad), 0); }
+
+TEST(Fitness, StationaryAnimatScoresZeroWithAlphaOne) {
+  SimulationSettings s;
+  TaskScene scene = SceneForTask(Task::kLevel, s);
+  FitnessTracker f(Task::kLevel, scene, s);
+  for (int i = 0; i < 10; ++i) f.Sample(Eigen::Vector3d(0, 0, 0.2), Dir(0.3));
+  EXPECT_NEAR(f.Fitness(), 0, 1e-12);
+  EXPECT_EQ(f.cumulative_rotation(), 0);
+}
+
+TEST(Fitness, LocomotionRewardsApproachingAnyProbeEqually) {
+  SimulationSettings s;
+  TaskScene scene = SceneForTask(Task::kLevel, s);
+  for (const Eigen::Vector3d& target : scene.probe_positions) {
+    FitnessTracker f(Task::kLevel, scene, s);
+    // Walk straight 40% of the way to this probe, heading fixed.
+    for (int i = 0; i <= 10; ++i) f.Sample(0.04 * i * target, Dir(1.0));
+    EXPECT_NEAR(f.Fitness(), 4.0, 1e-9);
+  }
+}
+
+TEST(Fitness, CumulativeHeadingRotationIsPenalisedByBeta) {
+  SimulationSettings s;
+  s.beta = 0.5;
+  TaskScene scene = SceneForTask(Task::kLevel, s);
+  FitnessTracker f(Task::kLevel, scene, s);
+  // Wobble +-0.1 rad ten times: R_C = 0.1 + 9 * 0.2 + ... computed directly.
+  double expected = 0;
+  double last = 0;
+  for (int i = 0; i < 11; ++i) {
+    const double h = (i % 2 == 0) ? 0.0 : 0.1;
+    f.Sample(Eigen::Vector3d(2, 0, 0), Dir(h));
+    if (i > 0) expected += std::abs(h - last);
+    last = h;
+  }
+  EXPECT_NEAR(f.cumulative_rotation(), expected, 1e-12);
+  EXPECT_NEAR(f.Fitness(), 2.0 - 0.5 * expected, 1e-12);
+}
+
+TEST(Fitness, CumulativeRotationUnwrapsAcrossPi) {
+  SimulationSettings s;
+  TaskScene scene = SceneForTask(Task::kLevel, s);
+  FitnessTracker f(Task::kLevel, scene, s);
+  f.Sample(Eigen::Vector3d::Zero(), Dir(kPi - 0.05));
+  f.Sample(Eigen::Vector3d::Zero(), Dir(-kPi + 0.05));
+  EXPECT_NEAR(f.cumulative_rotation(), 0.1, 1e-12);
+}
+
+TEST(Fitness, RotationIsTheFinalHeadingChangeInDegrees) {
+  SimulationSettings s;
+  TaskScene scene = SceneForTask(Task::kRotation, s);
+  FitnessTracker f(Task::kRotation, scene, s);
+  // Turn 30 degrees one way and back 10: final change 20 degrees.
+  for (int i = 0; i <= 30; ++i) f.Sample(Eigen::Vector3d::Zero(), Dir(i * kPi / 180));
+  for (int i = 29; i >= 20; --i) f.Sample(Eigen::Vector3d::Zero(), Dir(i * kPi / 180));
+  EXPECT_NEAR(f.Fitness(), 20.0, 1e-9);
+  EXPECT_NEAR(f.cumulative_rotation(), 40 * kPi / 180, 1e-9);
+}
+
+TEST(Fitness, RotationIsSymmetricInDirectionAndBoundedBy180) {
+  EXPECT_NEAR(RotationFitness(0.2, 0.2 - 1.0), RotationFitness(0.2, 0.2 + 1.0), 1e-12);
+  EXPECT_NEAR(RotationFitness(0, kPi), 180, 1e-9);
+  EXPECT_NEAR(RotationFitness(0, 2 * kPi + 0.5), 0.5 * 180 / kPi, 1e-9);
+}
+
+TEST(Fitness, LocomotionFormulaMatchesEquation31) {
+  std::vector<Eigen::Vector3d> probes = {{10, 0, 0}, {0, 10, 0}, {-10, 0, 0}, {0, -10, 0}};
+  // Nearest box is b1 at distance hypot(1, 7).
+  const double f = LocomotionFitness(Eigen::Vector3d(1, 3, 0.4), probes, 2.0, 0.8, 0.1);
+  EXPECT_NEAR(f, 10 - 0.8 * std::hypot(1.0, 7.0) - 0.2, 1e-12);
+}
+
+TEST(Fitness, AngleDifferenceIsTheShortestSignedTurn) {
+  EXPECT_NEAR(AngleDifference(0.1, 0.3), 0.2, 1e-15);
+  EXPECT_NEAR(AngleDifference(3.0, -3.0), 2 * kPi - 6.0, 1e-12);
+  EXPECT_NEAR(AngleDifference(0, kPi), kPi, 1e-15);
+}
+
+}  // namespace
+}  // namespace ercs
