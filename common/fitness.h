@@ -14,6 +14,10 @@
 
 namespace ercs {
 
+// Fitness given to an invalid evaluation (non-finite or exploding bodies), so
+// far below any real score that selection never favours it.
+inline constexpr double kInvalidFitness = -1000.0;
+
 // Angle in radians of the projection of `direction` onto the ground plane.
 double HeadingOf(const Eigen::Vector3d& direction);
 

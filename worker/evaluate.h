@@ -16,6 +16,7 @@
 #include <Eigen/Geometry>
 
 #include "common/body_plan.h"
+#include "common/fitness.h"
 #include "common/spine_controller.h"
 #include "common/status.h"
 #include "common/task.h"
@@ -31,8 +32,7 @@ struct EvaluationResult {
   std::string invalid_reason;  // why, when !valid
 };
 
-// Fitness given to an invalid evaluation (documented in the README).
-inline constexpr double kInvalidFitness = -1000.0;
+// kInvalidFitness (common/fitness.h) is what an invalid evaluation scores.
 
 // One frame of motion, for replay/export: every part's pose at time t.
 struct Frame {
@@ -50,6 +50,11 @@ struct EvaluationInput {
   SimulationSettings simulation;
   ControllerSettings controller;
 };
+
+// Checks what Evaluate needs of the settings: positive finite rates,
+// physics_hz an integer multiple of control_hz, solver_iterations >= 1 and a
+// bounded number of steps per evaluation. The error names the field.
+Status ValidateSimulationSettings(const SimulationSettings& settings);
 
 // Runs the evaluation. `observer`, if set, is called once per control tick.
 // Genes must already be valid (ValidateGenes); bad physics never throws, it

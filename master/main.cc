@@ -1,0 +1,54 @@
+// ercs-master: runs sweeps. See README "Running a sweep".
+#include <csignal>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include "master/sweep_runner.h"
+
+namespace {
+std::atomic<bool> g_stop{false};
+void OnSignal(int) { g_stop = true; }
+}  // namespace
+
+int main(int argc, char** argv) {
+  spdlog::set_default_logger(spdlog::stderr_color_mt("ercs-master"));
+  spdlog::set_pattern("%H:%M:%S.%e %^%l%$ %v");
+
+  CLI::App app{"ERCS master: runs genetic-algorithm sweeps over ZeroMQ workers"};
+  app.require_subcommand(1);
+  ercs::RunOptions run;
+  double heartbeat_ms = 1000;
+  CLI::App* cmd = app.add_subcommand("run", "run or resume a sweep to the end");
+  cmd->add_option("--sweep", run.sweep_path, "sweep file (TOML)")->required();
+  cmd->add_option("--db", run.db_path, "results database (SQLite), created if missing")->required();
+  cmd->add_option("--bind", run.broker.bind, "endpoint the master binds")->capture_default_str();
+  cmd->add_option("--local-workers", run.local_workers, "worker processes to start on this machine")
+      ->check(CLI::Range(0, 1024));
+  cmd->add_option("--worker-capacity", run.worker_capacity, "jobs in flight per local worker")
+      ->check(CLI::Range(1, 64));
+  cmd->add_option("--worker-binary", run.worker_binary, "ercs-worker to start (default: beside ercs-master)");
+  cmd->add_option("--job-deadline", run.broker.job_deadline_s, "seconds before a leased job is re-leased")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--heartbeat-ms", heartbeat_ms, "heartbeat interval")->check(CLI::Range(10.0, 60000.0));
+  cmd->add_option("--liveness", run.broker.liveness, "missed heartbeats before a worker is dead")
+      ->check(CLI::Range(1, 100));
+  cmd->add_option("--fault", run.fault, "test only: fault for jobs with --fault-genes")->group("");
+  cmd->add_option("--fault-genes", run.fault_genes, "test only")->group("");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::cerr << "ercs-master: " << e.what() << "\n";
+    return 2;
+  }
+  run.broker.heartbeat_interval_s = heartbeat_ms / 1000.0;
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+  std::signal(SIGPIPE, SIG_IGN);
+  return ercs::RunSweep(run, g_stop, std::cout);
+}

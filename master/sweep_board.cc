@@ -1,0 +1,443 @@
+// SweepBoard: every experiment's GA, driven by results as they arrive.
+#include "master/sweep_board.h"
+
+#include <algorithm>
+#include <cinttypes>
+#include <cmath>
+#include <cstdio>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include <spdlog/spdlog.h>
+
+#include "common/body_plan.h"
+#include "common/fitness.h"
+#include "common/morphology.h"
+#include "common/rng.h"
+
+namespace ercs {
+namespace {
+
+// Job seeds mix in a constant so they never coincide with breeding streams.
+constexpr uint64_t kJobSeedSalt = 0x6a6f62ULL;  // "job"
+
+std::string Num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+// FNV-1a, 64 bits: a settings fingerprint, not a security measure.
+std::string Fingerprint(const std::string& text) {
+  uint64_t h = 1469598103934665603ULL;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ULL;
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016" PRIx64, h);
+  return buf;
+}
+
+// Everything that changes a sweep's results, in a fixed textual form.
+std::string CanonicalSettings(const SweepConfig& c, const std::vector<std::string>& morphology_texts) {
+  std::ostringstream o;
+  o << "name=" << c.name << "\nseed=" << c.seed << "\nreplicates=" << c.replicates << "\n";
+  for (Task t : c.tasks) o << "task=" << static_cast<int>(t) << "\n";
+  for (size_t i = 0; i < c.morphologies.size(); ++i)
+    o << "morphology=" << c.morphologies[i] << "\n" << morphology_texts[i];
+  const GaSettings& g = c.ga;
+  o << "ga=" << g.population << "," << g.generations << "," << Num(g.selection_power) << "," << g.elitism << ","
+    << Num(g.mutation_rate) << "," << Num(g.mutation_scale) << "," << Num(g.crossover_rate) << "\n";
+  const SimulationSettings& s = c.simulation;
+  o << "sim=" << Num(s.physics_hz) << "," << s.solver_iterations << "," << Num(s.control_hz) << ","
+    << Num(s.locomotion_seconds) << "," << Num(s.rotation_seconds) << "," << Num(s.box_distance) << ","
+    << Num(s.alpha) << "," << Num(s.beta) << "," << Num(s.ground_friction) << "," << Num(s.slippery_friction) << ","
+    << Num(s.spawn_jitter) << "\n";
+  const ControllerSettings& k = c.controller;
+  o << "controller=" << Num(k.raise_amount) << "," << Num(k.swing_amount) << "," << Num(k.spring) << ","
+    << Num(k.max_frequency) << "\n";
+  return o.str();
+}
+
+std::string Label(const ExperimentRecord& e) {
+  return e.morphology + "/" + std::string(TaskName(static_cast<Task>(e.task))) + "/" + std::to_string(e.replicate);
+}
+
+}  // namespace
+
+StatusOr<ResolvedSweep> ResolveSweep(const std::string& config_text, const std::string& source,
+                                     const std::function<StatusOr<std::string>(const std::string&)>& read_file) {
+  auto config = ParseSweepConfig(config_text, source);
+  if (!config.ok()) return config.status();
+  ResolvedSweep r;
+  r.config = std::move(config).value();
+  r.config_text = config_text;
+  for (const std::string& m : r.config.morphologies) {
+    // A built-in name, else a file path.
+    auto text = BuiltinMorphologyText(m);
+    std::string origin = m;
+    if (!text.ok()) {
+      auto file = read_file(m);
+      if (!file.ok())
+        return Status::Error(source + ": morphology '" + m + "' is neither built in nor a readable file: " +
+                             file.status().message());
+      text = std::move(file);
+    } else {
+      origin = m + ".ercs (built-in)";
+    }
+    auto graph = ParseMorphology(*text, origin);
+    if (!graph.ok()) return graph.status();
+    auto plan = BuildBodyPlan(*graph);
+    if (!plan.ok()) return plan.status();
+    if (plan->spines.empty())
+      return Status::Error(source + ": morphology '" + m + "' has no joints, so nothing to control");
+    r.morphology_texts.push_back(FormatMorphology(*graph));
+    r.gene_counts.push_back(plan->GeneCount());
+  }
+  r.settings_hash = Fingerprint(CanonicalSettings(r.config, r.morphology_texts));
+  return r;
+}
+
+StatusOr<std::unique_ptr<SweepBoard>> SweepBoard::Open(Ledger& ledger, const ResolvedSweep& sweep) {
+  std::unique_ptr<SweepBoard> board(new SweepBoard(ledger, sweep));
+  Status s = board->Load();
+  if (!s.ok()) return s;
+  return board;
+}
+
+void SweepBoard::Fatal(const Status& status) {
+  spdlog::critical("ledger: {}", status.message());
+  throw std::runtime_error(status.message());
+}
+
+Status SweepBoard::Load() {
+  const SweepConfig& c = sweep_.config;
+  auto found = ledger_.FindSweep(c.name);
+  if (!found.ok()) return found.status();
+  if (found->has_value()) {
+    const SweepRecord& rec = **found;
+    if (rec.config_hash != sweep_.settings_hash)
+      return Status::Error("database already holds a sweep named '" + c.name +
+                           "' with other settings (settings hash " + rec.config_hash + ", this file " +
+                           sweep_.settings_hash + "); rename the sweep or use another database");
+    sweep_id_ = rec.id;
+    resumed_ = true;
+  } else {
+    SweepRecord rec;
+    rec.name = c.name;
+    rec.seed = c.seed;
+    rec.config_text = sweep_.config_text;
+    rec.config_hash = sweep_.settings_hash;
+    rec.ercs_version = ERCS_VERSION;
+    rec.git_revision = ERCS_GIT_REVISION;
+    rec.bullet_version = ERCS_BULLET_VERSION;
+    std::vector<ExperimentRecord> experiments;
+    for (const ExperimentSpec& e : ExpandExperiments(c)) {
+      const auto m = std::find(c.morphologies.begin(), c.morphologies.end(), e.morphology) - c.morphologies.begin();
+      ExperimentRecord x;
+      x.index = e.index;
+      x.morphology = e.morphology;
+      x.morphology_text = sweep_.morphology_texts[m];
+      x.task = static_cast<int>(e.task);
+      x.replicate = e.replicate;
+      x.gene_count = sweep_.gene_counts[m];
+      experiments.push_back(std::move(x));
+    }
+    auto id = ledger_.CreateSweep(rec, experiments);
+    if (!id.ok()) return id.status();
+    sweep_id_ = *id;
+  }
+
+  auto requeued = ledger_.RequeueAllLeased(sweep_id_);
+  if (!requeued.ok()) return requeued.status();
+  if (*requeued > 0) spdlog::info("requeued {} jobs leased by a previous run", *requeued);
+
+  // Jobs and their outcomes so far.
+  auto jobs = ledger_.Jobs(sweep_id_);
+  if (!jobs.ok()) return jobs.status();
+  for (const JobRecord& j : *jobs) {
+    JobInfo info{j.experiment, j.generation, j.genes, j.state, j.attempts, kInvalidFitness, false};
+    if (j.state == JobState::kDone) {
+      auto ev = ledger_.Evaluation(j.id);
+      if (!ev.ok()) return ev.status();
+      if (!ev->has_value()) return Status::Error("ledger: job " + std::to_string(j.id) + " is done but has no evaluation");
+      info.fitness = (*ev)->fitness;
+      info.valid = (*ev)->valid;
+    }
+    if (j.state == JobState::kDone || j.state == JobState::kQuarantined) ++jobs_resolved_;
+    if (j.state == JobState::kPending) pending_.push_back(j.id);
+    jobs_.emplace(j.id, std::move(info));
+  }
+
+  auto experiments = ledger_.Experiments(sweep_id_);
+  if (!experiments.ok()) return experiments.status();
+  for (const ExperimentRecord& rec : *experiments) experiments_.push_back(ExperimentState{rec, {}, 0, rec.finished});
+  for (ExperimentState& e : experiments_) {
+    if (e.finished) {
+      ++experiments_done_;
+      continue;
+    }
+    const int g = std::max(0, e.record.generation);  // -1: no generation stored yet
+    auto individuals = ledger_.Individuals(sweep_id_, e.record.index, g);
+    if (!individuals.ok()) return individuals.status();
+    if (individuals->empty()) {
+      // The generation was never stored (first start, or a crash before it
+      // was): create it now, exactly as it would have been.
+      std::vector<IndividualRecord> none;
+      Status s = StartGeneration(e.record.index, g, std::move(none));
+      if (!s.ok()) return s;
+    } else {
+      e.population = std::move(individuals).value();
+      std::set<int64_t> open;
+      for (const IndividualRecord& ind : e.population) {
+        const JobState st = jobs_.at(ind.job_id).state;
+        if (st == JobState::kPending || st == JobState::kLeased) open.insert(ind.job_id);
+      }
+      e.unresolved = static_cast<int>(open.size());
+      Status s = AdvanceIfComplete(e.record.index);
+      if (!s.ok()) return s;
+    }
+  }
+  std::sort(pending_.begin(), pending_.end());
+  return OkStatus();
+}
+
+// Stores generation `generation` of `experiment` (breeding it from the
+// previous one when `individuals` is empty) and queues its new jobs.
+Status SweepBoard::StartGeneration(int experiment, int generation, std::vector<IndividualRecord> individuals) {
+  ExperimentState& e = experiments_[experiment];
+  const SweepConfig& c = sweep_.config;
+  if (individuals.empty()) {
+    Rng rng(MixSeed({c.seed, static_cast<uint64_t>(experiment), static_cast<uint64_t>(generation)}));
+    std::vector<Offspring> offspring;
+    if (generation == 0) {
+      offspring = InitialPopulation(e.record.gene_count, c.ga, rng);
+    } else {
+      auto previous = ledger_.Individuals(sweep_id_, experiment, generation - 1);
+      if (!previous.ok()) return previous.status();
+      std::vector<Individual> scored;
+      for (const IndividualRecord& p : *previous) {
+        const JobInfo& j = jobs_.at(p.job_id);
+        scored.push_back(Individual{p.genes, j.fitness, j.state == JobState::kDone && j.valid});
+      }
+      offspring = NextGeneration(scored, c.ga, rng);
+    }
+    for (size_t i = 0; i < offspring.size(); ++i) {
+      IndividualRecord r;
+      r.generation = generation;
+      r.index = static_cast<int>(i);
+      r.genes = std::move(offspring[i].genes);
+      r.origin = static_cast<int>(offspring[i].origin);
+      r.parent_a = offspring[i].parent_a;
+      r.parent_b = offspring[i].parent_b;
+      individuals.push_back(std::move(r));
+    }
+  }
+  Status s = ledger_.InsertGeneration(sweep_id_, experiment, generation, individuals);
+  if (!s.ok()) return s;
+  e.record.generation = generation;
+  std::set<int64_t> open;
+  for (const IndividualRecord& ind : individuals) {
+    auto it = jobs_.find(ind.job_id);
+    if (it == jobs_.end()) {
+      it = jobs_.emplace(ind.job_id, JobInfo{experiment, generation, ind.genes, JobState::kPending, 0, kInvalidFitness,
+                                             false})
+               .first;
+      pending_.push_back(ind.job_id);
+    }
+    if (it->second.state == JobState::kPending || it->second.state == JobState::kLeased) open.insert(ind.job_id);
+  }
+  e.population = std::move(individuals);
+  e.unresolved = static_cast<int>(open.size());
+  return AdvanceIfComplete(experiment);
+}
+
+Status SweepBoard::AdvanceIfComplete(int experiment) {
+  ExperimentState& e = experiments_[experiment];
+  if (e.finished || e.unresolved > 0) return OkStatus();
+  const int next = e.record.generation + 1;
+  if (next < sweep_.config.ga.generations) return StartGeneration(experiment, next, {});
+  Status s = ledger_.MarkExperimentFinished(sweep_id_, experiment);
+  if (!s.ok()) return s;
+  e.finished = true;
+  ++experiments_done_;
+  if (Finished()) return ledger_.MarkSweepFinished(sweep_id_);
+  return OkStatus();
+}
+
+void SweepBoard::Resolved(int64_t job_id) {
+  ++jobs_resolved_;
+  const int experiment = jobs_.at(job_id).experiment;
+  ExperimentState& e = experiments_[experiment];
+  const bool in_current = std::any_of(e.population.begin(), e.population.end(),
+                                      [&](const IndividualRecord& r) { return r.job_id == job_id; });
+  if (!in_current) return;
+  --e.unresolved;
+  Status s = AdvanceIfComplete(experiment);
+  if (!s.ok()) Fatal(s);
+}
+
+wire::Job SweepBoard::MakeJob(int64_t job_id, const JobInfo& info) const {
+  const ExperimentRecord& rec = experiments_[info.experiment].record;
+  const SweepConfig& c = sweep_.config;
+  wire::Job job;
+  job.set_job_id(static_cast<uint64_t>(job_id));
+  job.set_attempt(static_cast<uint32_t>(info.attempts));
+  job.set_morphology_text(rec.morphology_text);
+  job.set_task(static_cast<uint32_t>(rec.task));
+  for (double g : info.genes) job.add_genes(g);
+  job.set_seed(MixSeed({c.seed, static_cast<uint64_t>(info.experiment), static_cast<uint64_t>(info.generation),
+                        kJobSeedSalt}));
+  const SimulationSettings& s = c.simulation;
+  wire::SimulationSettings* ws = job.mutable_simulation();
+  ws->set_physics_hz(s.physics_hz);
+  ws->set_solver_iterations(s.solver_iterations);
+  ws->set_control_hz(s.control_hz);
+  ws->set_locomotion_seconds(s.locomotion_seconds);
+  ws->set_rotation_seconds(s.rotation_seconds);
+  ws->set_box_distance(s.box_distance);
+  ws->set_alpha(s.alpha);
+  ws->set_beta(s.beta);
+  ws->set_ground_friction(s.ground_friction);
+  ws->set_slippery_friction(s.slippery_friction);
+  ws->set_spawn_jitter(s.spawn_jitter);
+  wire::ControllerSettings* wc = job.mutable_controller();
+  wc->set_raise_amount(c.controller.raise_amount);
+  wc->set_swing_amount(c.controller.swing_amount);
+  wc->set_spring(c.controller.spring);
+  wc->set_max_frequency(c.controller.max_frequency);
+  if (!fault_.empty() && info.genes == fault_genes_) job.set_fault(fault_);
+  return job;
+}
+
+std::optional<wire::Job> SweepBoard::LeaseJob(std::string_view worker, double lease_deadline) {
+  while (!pending_.empty()) {
+    const int64_t id = pending_.front();
+    pending_.pop_front();
+    JobInfo& info = jobs_.at(id);
+    if (info.state != JobState::kPending) continue;  // stale queue entry
+    const int attempt = info.attempts + 1;
+    Status s = ledger_.RecordLease(id, attempt, worker, lease_deadline);
+    if (!s.ok()) Fatal(s);
+    info.attempts = attempt;
+    info.state = JobState::kLeased;
+    return MakeJob(id, info);
+  }
+  return std::nullopt;
+}
+
+ResultDisposition SweepBoard::CommitResult(const wire::Result& result, std::string_view worker) {
+  const int64_t id = static_cast<int64_t>(result.job_id());
+  auto it = jobs_.find(id);
+  if (it == jobs_.end()) return ResultDisposition::kUnknown;
+  if (!std::isfinite(result.fitness()) || !std::isfinite(result.energy()) || !std::isfinite(result.wall_s())) {
+    Status s = ledger_.CountRejected(id, "non-finite fitness, energy or wall time");
+    if (!s.ok()) Fatal(s);
+    return ResultDisposition::kRejected;
+  }
+  EvaluationRecord ev;
+  ev.job_id = id;
+  ev.fitness = result.fitness();
+  ev.valid = result.valid();
+  ev.energy = result.energy();
+  ev.steps = static_cast<int64_t>(result.steps());
+  ev.wall_s = result.wall_s();
+  ev.worker = result.host().empty() ? std::string(worker) : result.host();
+  ev.attempt = static_cast<int>(result.attempt());
+  ev.invalid_reason = result.invalid_reason();
+  auto outcome = ledger_.CommitResult(ev);
+  if (!outcome.ok()) Fatal(outcome.status());
+  if (*outcome == CommitOutcome::kDuplicate) return ResultDisposition::kDuplicate;
+  if (*outcome == CommitOutcome::kUnknownJob) return ResultDisposition::kUnknown;
+  JobInfo& info = it->second;
+  const bool was_open = info.state == JobState::kPending || info.state == JobState::kLeased;
+  info.state = JobState::kDone;
+  info.fitness = ev.fitness;
+  info.valid = ev.valid;
+  ++evaluations_;
+  if (was_open) Resolved(id);
+  return ResultDisposition::kAccepted;
+}
+
+void SweepBoard::ReleaseJob(uint64_t job_id, uint32_t attempt, std::string_view reason, bool worker_died) {
+  auto it = jobs_.find(static_cast<int64_t>(job_id));
+  if (it == jobs_.end() || it->second.state != JobState::kLeased) return;
+  if (static_cast<int>(attempt) != it->second.attempts) return;  // an older lease
+  auto state = ledger_.ReleaseJob(static_cast<int64_t>(job_id), reason, worker_died);
+  if (!state.ok()) Fatal(state.status());
+  it->second.state = *state;
+  if (*state == JobState::kPending) {
+    pending_.push_front(static_cast<int64_t>(job_id));
+  } else if (*state == JobState::kQuarantined) {
+    spdlog::warn("job {} quarantined after its workers died: {}", job_id, reason);
+    Resolved(static_cast<int64_t>(job_id));
+  }
+}
+
+void SweepBoard::FailJob(uint64_t job_id, uint32_t attempt, std::string_view message) {
+  auto it = jobs_.find(static_cast<int64_t>(job_id));
+  if (it == jobs_.end()) return;
+  if (it->second.state != JobState::kPending && it->second.state != JobState::kLeased) return;
+  (void)attempt;
+  Status s = ledger_.QuarantineJob(static_cast<int64_t>(job_id), message);
+  if (!s.ok()) Fatal(s);
+  spdlog::warn("job {} quarantined: worker could not run it: {}", job_id, message);
+  it->second.state = JobState::kQuarantined;
+  Resolved(static_cast<int64_t>(job_id));
+}
+
+SweepProgress SweepBoard::Progress() const {
+  SweepProgress p;
+  p.experiments = static_cast<int>(experiments_.size());
+  p.experiments_done = experiments_done_;
+  p.evaluations = evaluations_;
+  p.jobs_total = static_cast<int64_t>(jobs_.size());
+  p.jobs_done = jobs_resolved_;
+  double gen = 0;
+  bool have_best = false;
+  for (const ExperimentState& e : experiments_) {
+    gen += e.finished ? sweep_.config.ga.generations : e.record.generation;
+  }
+  p.mean_generation = experiments_.empty() ? 0 : gen / experiments_.size();
+  for (const auto& [id, j] : jobs_) {
+    if (j.state != JobState::kDone || !j.valid) continue;
+    if (!have_best || j.fitness > p.best_fitness) {
+      p.best_fitness = j.fitness;
+      p.best_experiment = Label(experiments_[j.experiment].record);
+      have_best = true;
+    }
+  }
+  return p;
+}
+
+void SweepBoard::Tick(double now) {
+  if (started_ < 0) started_ = now;
+  if (now - last_progress_ < 2.0) return;
+  last_progress_ = now;
+  const SweepProgress p = Progress();
+  const double elapsed = now - started_;
+  const double rate = elapsed > 0 ? p.evaluations / elapsed : 0;
+  // Remaining work, estimated from generations still to run.
+  const double total_gen = static_cast<double>(p.experiments) * sweep_.config.ga.generations;
+  const double done_gen = p.mean_generation * p.experiments;
+  const double frac = total_gen > 0 ? done_gen / total_gen : 1;
+  std::string eta = "?";
+  if (frac > 0.01 && elapsed > 1) {
+    const double remaining = elapsed * (1 - frac) / frac;
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%dm%02ds", static_cast<int>(remaining) / 60, static_cast<int>(remaining) % 60);
+    eta = buf;
+  }
+  spdlog::info("experiments {}/{} done | generation {:.1f}/{} | {:.1f} evals/s | ETA {} | best {:.4g} ({})",
+               p.experiments_done, p.experiments, p.mean_generation, sweep_.config.ga.generations, rate, eta,
+               p.best_fitness, p.best_experiment.empty() ? "-" : p.best_experiment);
+}
+
+void SweepBoard::SetFaultForTesting(std::string fault, std::vector<double> genes) {
+  fault_ = std::move(fault);
+  fault_genes_ = std::move(genes);
+}
+
+}  // namespace ercs

@@ -1,0 +1,114 @@
+// SweepBoard: the JobBoard of one sweep. It runs every experiment's genetic
+// algorithm at once, turns chromosomes into jobs, and records every lease and
+// result in the ledger before acting on it.
+//
+// Determinism: generation g+1 of experiment e is bred from generation g's
+// genes and fitnesses with Rng(MixSeed({sweep seed, e, g+1})), so results do
+// not depend on how many workers ran, on arrival order, on crashes or on
+// resumes. Single-threaded (the broker's thread).
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <memory>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "common/ga.h"
+#include "common/status.h"
+#include "common/sweep_config.h"
+#include "db/ledger.h"
+#include "master/job_board.h"
+
+namespace ercs {
+
+// A sweep file resolved for running: the parsed config plus, per morphology
+// entry, its canonical text and gene count.
+struct ResolvedSweep {
+  SweepConfig config;
+  std::string config_text;                    // the file, verbatim
+  std::vector<std::string> morphology_texts;  // canonical, per config.morphologies entry
+  std::vector<int> gene_counts;
+  std::string settings_hash;                  // over the canonical settings and morphologies
+};
+
+// Reads nothing: `read_file` resolves morphology paths (I/O stays at the edge).
+StatusOr<ResolvedSweep> ResolveSweep(const std::string& config_text, const std::string& source,
+                                     const std::function<StatusOr<std::string>(const std::string&)>& read_file);
+
+struct SweepProgress {
+  int experiments = 0;
+  int experiments_done = 0;
+  double mean_generation = 0;    // over experiments, counting finished ones as complete
+  int64_t evaluations = 0;       // accepted this run
+  int64_t jobs_total = 0;        // jobs created so far (all runs)
+  int64_t jobs_done = 0;         // done or quarantined (all runs)
+  double best_fitness = 0;
+  std::string best_experiment;   // "starfish-2/level/0"
+};
+
+class SweepBoard final : public JobBoard {
+ public:
+  // Creates the sweep in the ledger, or resumes it if the ledger holds a sweep
+  // of that name with the same settings hash; refuses a same-named sweep with
+  // other settings. Leased jobs of a previous run are requeued.
+  static StatusOr<std::unique_ptr<SweepBoard>> Open(Ledger& ledger, const ResolvedSweep& sweep);
+
+  std::optional<wire::Job> LeaseJob(std::string_view worker, double lease_deadline) override;
+  ResultDisposition CommitResult(const wire::Result& result, std::string_view worker) override;
+  void ReleaseJob(uint64_t job_id, uint32_t attempt, std::string_view reason, bool worker_died) override;
+  void FailJob(uint64_t job_id, uint32_t attempt, std::string_view message) override;
+  bool Finished() const override { return experiments_done_ == static_cast<int>(experiments_.size()); }
+  void Tick(double now) override;
+
+  SweepProgress Progress() const;
+  int64_t sweep_id() const { return sweep_id_; }
+  bool resumed() const { return resumed_; }
+
+  // Test-only: jobs whose genes equal these get this fault string.
+  void SetFaultForTesting(std::string fault, std::vector<double> genes);
+
+ private:
+  struct JobInfo {
+    int experiment = 0;
+    int generation = 0;
+    std::vector<double> genes;
+    JobState state = JobState::kPending;
+    int attempts = 0;
+    double fitness = 0;
+    bool valid = false;
+  };
+  struct ExperimentState {
+    ExperimentRecord record;
+    std::vector<IndividualRecord> population;  // current generation
+    int unresolved = 0;                        // distinct jobs of it not done yet
+    bool finished = false;
+  };
+
+  SweepBoard(Ledger& ledger, const ResolvedSweep& sweep) : ledger_(ledger), sweep_(sweep) {}
+  Status Load();
+  Status StartGeneration(int experiment, int generation, std::vector<IndividualRecord> individuals);
+  Status AdvanceIfComplete(int experiment);
+  void Resolved(int64_t job_id);
+  void Fatal(const Status& status);  // throws: the master must stop
+  wire::Job MakeJob(int64_t job_id, const JobInfo& info) const;
+
+  Ledger& ledger_;
+  const ResolvedSweep& sweep_;
+  int64_t sweep_id_ = 0;
+  bool resumed_ = false;
+  std::vector<ExperimentState> experiments_;
+  std::unordered_map<int64_t, JobInfo> jobs_;
+  std::deque<int64_t> pending_;
+  int experiments_done_ = 0;
+  int64_t evaluations_ = 0;
+  int64_t jobs_resolved_ = 0;
+  std::string fault_;
+  std::vector<double> fault_genes_;
+  double last_progress_ = 0;
+  double started_ = -1;
+};
+
+}  // namespace ercs

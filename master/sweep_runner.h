@@ -1,0 +1,30 @@
+// `ercs-master run`: run (or resume) a sweep to the end with a broker and,
+// optionally, local worker processes. I/O lives here: the sweep file, the
+// database, signals and the terminal.
+#pragma once
+
+#include <atomic>
+#include <ostream>
+#include <string>
+
+#include "master/broker.h"
+
+namespace ercs {
+
+struct RunOptions {
+  std::string sweep_path;
+  std::string db_path;
+  BrokerOptions broker;
+  int local_workers = 0;        // ercs-worker serve processes to keep running here
+  std::string worker_binary;    // empty: beside ercs-master
+  int worker_capacity = 1;      // credits per local worker
+  // Test-only fault hook: jobs with exactly these genes carry `fault`.
+  std::string fault;
+  std::string fault_genes;
+};
+
+// Exit status: 0 finished, 1 failed (e.g. disk full), 2 refused (bad input),
+// 130 interrupted by `stop` (resumable).
+int RunSweep(const RunOptions& options, const std::atomic<bool>& stop, std::ostream& out);
+
+}  // namespace ercs
