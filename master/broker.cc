@@ -1,0 +1,459 @@
+#include "master/broker.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <map>
+#include <stdexcept>
+#include <string_view>
+#include <vector>
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+#include <zmq.hpp>
+
+#include "master/lease_table.h"
+#include "master/wire_codec.h"
+
+namespace ercs {
+
+namespace {
+
+std::shared_ptr<spdlog::logger> Log() {
+  static const std::shared_ptr<spdlog::logger> log = [] {
+    if (auto existing = spdlog::get("ercs.broker")) return existing;
+    return spdlog::stderr_color_mt("ercs.broker");
+  }();
+  return log;
+}
+
+// At most `limit` offence lines per peer per window; the rest are counted and
+// reported with the next line that gets through.
+class OffenceLog {
+ public:
+  explicit OffenceLog(int limit) : limit_(limit) {}
+
+  void Report(double now, const std::string& peer_name, std::string_view what) {
+    Entry& e = entries_[peer_name];
+    if (now - e.window_start >= kWindowS) {
+      e.window_start = now;
+      e.logged = 0;
+    }
+    if (e.logged >= limit_) {
+      ++e.suppressed;
+      return;
+    }
+    ++e.logged;
+    if (e.suppressed > 0) {
+      Log()->warn("bad message from {}: {} ({} similar suppressed)", peer_name, what, e.suppressed);
+      e.suppressed = 0;
+    } else {
+      Log()->warn("bad message from {}: {}", peer_name, what);
+    }
+  }
+
+  // Forgets quiet peers so that hostile identity churn cannot grow the map.
+  void Prune(double now) {
+    for (auto it = entries_.begin(); it != entries_.end();) {
+      it = now - it->second.window_start > 6 * kWindowS ? entries_.erase(it) : std::next(it);
+    }
+  }
+
+ private:
+  static constexpr double kWindowS = 10;
+  struct Entry {
+    double window_start = -1e300;
+    int logged = 0;
+    int64_t suppressed = 0;
+  };
+  int limit_;
+  std::map<std::string, Entry> entries_;
+};
+
+enum class SendOutcome { kSent, kUnreachable, kWouldBlock };
+
+}  // namespace
+
+class Broker::Impl {
+ public:
+  Impl(const BrokerOptions& options, JobBoard& board, const Clock& clock)
+      : options_(options),
+        board_(board),
+        clock_(clock),
+        table_(LeaseTableOptions{options.heartbeat_interval_s, options.liveness,
+                                 options.job_deadline_s},
+               clock),
+        offences_(options.offences_logged_per_peer) {}
+
+  Status Bind() {
+    try {
+      socket_ = zmq::socket_t(context_, zmq::socket_type::router);
+      socket_.set(zmq::sockopt::router_mandatory, 1);
+      socket_.set(zmq::sockopt::maxmsgsize, options_.max_message_bytes);
+      socket_.set(zmq::sockopt::linger, options_.linger_ms);
+      if (options_.zmtp_heartbeats) {
+        const int ivl_ms = std::max(1, static_cast<int>(options_.heartbeat_interval_s * 1000));
+        socket_.set(zmq::sockopt::heartbeat_ivl, ivl_ms);
+        socket_.set(zmq::sockopt::heartbeat_timeout, ivl_ms * std::max(1, options_.liveness));
+      }
+      socket_.bind(options_.bind);
+      endpoint_ = socket_.get(zmq::sockopt::last_endpoint);
+    } catch (const zmq::error_t& e) {
+      socket_.close();
+      return Status::Error("cannot bind " + options_.bind + ": " + e.what());
+    }
+    bound_ = true;
+    last_tick_ = clock_.Now();
+    Log()->info("broker listening on {}", endpoint_);
+    return OkStatus();
+  }
+
+  Status PollOnce(int timeout_ms) {
+    if (!bound_) return Status::Error("broker is not bound");
+    try {
+      zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};
+      zmq::poll(&item, 1, std::chrono::milliseconds(std::clamp(timeout_ms, 0, options_.poll_ms)));
+      // drain everything that is queued, so a flood cannot starve timers
+      for (int i = 0; i < 10000; ++i) {
+        if (!ReceiveOne()) break;
+      }
+      Housekeeping();
+      Dispatch();
+      SendHeartbeats();
+    } catch (const std::runtime_error& e) {
+      // zmq::error_t derives from std::exception, not runtime_error: this is
+      // the board failing to commit, which must stop the master
+      return Status::Error(std::string("job board failed: ") + e.what());
+    } catch (const zmq::error_t& e) {
+      // a signal (Ctrl-C, SIGCHLD) interrupting the poll is not an error: the
+      // caller checks its stop flag
+      if (e.num() == EINTR) return OkStatus();
+      return Status::Error(std::string("broker socket error: ") + e.what());
+    }
+    return OkStatus();
+  }
+
+  void Shutdown() {
+    if (!bound_) return;
+    for (const std::string& peer : table_.Peers()) {
+      (void)Send(peer, EncodeBye());
+      for (const Lease& lease : table_.RemoveWorker(peer)) {
+        SafeRelease(lease, "master stopping", false);
+      }
+    }
+    socket_.close();
+    bound_ = false;
+    Log()->info("broker stopped: {} jobs sent, {} results committed, {} bad messages",
+                stats_.jobs_sent, stats_.results_committed, stats_.bad_messages);
+  }
+
+  Status Run(const std::atomic<bool>& stop, const std::function<void()>& each_loop) {
+    if (!bound_) {
+      if (Status s = Bind(); !s.ok()) return s;
+    }
+    Status status;
+    while (!stop.load() && !board_.Finished()) {
+      status = PollOnce(options_.poll_ms);
+      if (!status.ok()) break;
+      if (each_loop) each_loop();
+    }
+    Shutdown();
+    return status;
+  }
+
+  const BrokerStats& stats() {
+    const LeaseTableStats& t = table_.stats();
+    stats_.workers_joined = t.workers_joined;
+    stats_.leases_expired = t.leases_expired;
+    return stats_;
+  }
+  size_t worker_count() const { return table_.WorkerCount(); }
+  size_t lease_count() const { return table_.LeaseCount(); }
+  std::string endpoint() const { return endpoint_; }
+
+ private:
+  // Receives one whole message if one is waiting; false when none is.
+  bool ReceiveOne() {
+    zmq::message_t id;
+    if (!socket_.recv(id, zmq::recv_flags::dontwait)) return false;
+    const std::string peer = id.to_string();
+    std::vector<zmq::message_t> frames;
+    bool more = id.more();
+    while (more) {
+      zmq::message_t part;
+      (void)socket_.recv(part, zmq::recv_flags::none);  // parts of a message arrive together
+      more = part.more();
+      if (frames.size() < 16) frames.push_back(std::move(part));
+    }
+    ++stats_.messages_received;
+    std::vector<std::string_view> views;
+    for (const zmq::message_t& f : frames) views.push_back(f.to_string_view());
+    StatusOr<wire::Envelope> envelope = DecodeMessage(views);
+    if (!envelope.ok()) {
+      Offence(peer, envelope.status().message());
+      return true;
+    }
+    Handle(peer, *envelope);
+    return true;
+  }
+
+  void Handle(const std::string& peer, const wire::Envelope& envelope) {
+    using E = wire::Envelope;
+    if (envelope.body_case() == E::kHello) {
+      OnHello(peer, envelope.hello());
+      return;
+    }
+    const bool known = table_.Known(peer);
+    if (known) table_.Heard(peer);
+    switch (envelope.body_case()) {
+      case E::kResult:
+        OnResult(peer, envelope.result());  // committed even from unknown peers
+        return;
+      case E::kReady:
+        if (known) {
+          table_.Grant(peer, envelope.ready().credits());
+          return;
+        }
+        break;
+      case E::kHeartbeat:
+        if (known) return;
+        break;
+      case E::kError:
+        OnError(peer, envelope.error());
+        return;
+      case E::kBye:
+        if (known) {
+          OnBye(peer);
+          return;
+        }
+        break;
+      case E::kJob:
+        Offence(peer, "a worker may not send a job");
+        return;
+      default:
+        break;
+    }
+    // a peer we do not know (never said Hello, or was declared dead): it will
+    // notice our silence, reconnect and say Hello again
+    Offence(peer, std::string(BodyName(envelope)) + " from a peer that has not said hello");
+  }
+
+  void OnHello(const std::string& peer, const wire::Hello& hello) {
+    const bool again = table_.Known(peer);
+    for (const Lease& lease : table_.Hello(peer, hello.host(), hello.pid(), hello.capacity())) {
+      SafeRelease(lease, "worker said hello again", false);
+    }
+    Log()->info("worker {} {} (capacity {}, version {})", table_.WorkerName(peer),
+                again ? "re-registered" : "joined", hello.capacity(),
+                hello.version().empty() ? "?" : hello.version());
+  }
+
+  void OnResult(const std::string& peer, const wire::Result& result) {
+    ++stats_.results_received;
+    const std::string name = table_.WorkerName(peer);
+    const LeaseMatch match = table_.Complete(peer, result.job_id(), result.attempt());
+    if (Status valid = ValidateResult(result); !valid.ok()) {
+      ++stats_.results_rejected;
+      Offence(peer, valid.message() + "; not committed");
+      // a strike, so that a job that always yields garbage ends quarantined
+      if (match == LeaseMatch::kHeld) {
+        board_.ReleaseJob(result.job_id(), result.attempt(), "result rejected: non-finite", true);
+      }
+      return;
+    }
+    if (match != LeaseMatch::kHeld) {
+      ++stats_.results_unheld;
+      const std::optional<Lease> live = table_.Find(result.job_id());
+      if (live) {
+        Log()->info("result for job {} attempt {} from {}: lease is attempt {} on {}; passed to board",
+                    result.job_id(), result.attempt(), name, live->attempt, live->worker);
+      } else {
+        Log()->info("result for job {} attempt {} from {}: no live lease; passed to board",
+                    result.job_id(), result.attempt(), name);
+      }
+    }
+    // commit first: nothing else happens before the board returns
+    ++stats_.results_committed;
+    const ResultDisposition d = board_.CommitResult(result, name);
+    switch (d) {
+      case ResultDisposition::kAccepted:
+        break;
+      case ResultDisposition::kDuplicate:
+        Log()->info("result for job {} attempt {} from {} is a duplicate", result.job_id(),
+                    result.attempt(), name);
+        break;
+      case ResultDisposition::kUnknown:
+        Offence(peer, "result for unknown job " + std::to_string(result.job_id()));
+        break;
+      case ResultDisposition::kRejected:
+        Offence(peer, "result for job " + std::to_string(result.job_id()) + " rejected by the board");
+        if (match == LeaseMatch::kHeld) {
+          board_.ReleaseJob(result.job_id(), result.attempt(), "result rejected by the board", true);
+        }
+        break;
+    }
+  }
+
+  void OnError(const std::string& peer, const wire::Error& error) {
+    ++stats_.errors_received;
+    const std::string name = table_.WorkerName(peer);
+    if (error.job_id() == 0) {
+      Log()->warn("error from {}: {}", name, error.message());
+      return;
+    }
+    // only the holder of a lease may fail its job: a stray Error cannot
+    // quarantine work somebody else is doing
+    if (table_.Complete(peer, error.job_id(), error.attempt()) != LeaseMatch::kHeld) {
+      Offence(peer, "error for job " + std::to_string(error.job_id()) + " attempt " +
+                        std::to_string(error.attempt()) + " it does not hold: " + error.message());
+      return;
+    }
+    Log()->warn("worker {} cannot run job {} attempt {}: {}", name, error.job_id(), error.attempt(),
+                error.message());
+    board_.FailJob(error.job_id(), error.attempt(), error.message());
+  }
+
+  void OnBye(const std::string& peer) {
+    ++stats_.workers_left;
+    Log()->info("worker {} said bye", table_.WorkerName(peer));
+    for (const Lease& lease : table_.RemoveWorker(peer)) {
+      board_.ReleaseJob(lease.job_id, lease.attempt, "worker left", false);
+    }
+  }
+
+  void Housekeeping() {
+    const double now = clock_.Now();
+    for (const Lease& lease : table_.ExpireLeases()) {
+      Log()->warn("lease of job {} attempt {} on {} passed its deadline ({} s); releasing",
+                  lease.job_id, lease.attempt, lease.worker, options_.job_deadline_s);
+      board_.ReleaseJob(lease.job_id, lease.attempt, "lease deadline passed", false);
+    }
+    for (const LeaseTable::DeadWorker& dead : table_.ReapDeadWorkers()) {
+      ++stats_.workers_lost;
+      Log()->warn("worker {} silent for {:.1f} s: dead, releasing {} lease(s)", dead.worker,
+                  dead.silent_s, dead.leases.size());
+      for (const Lease& lease : dead.leases) {
+        board_.ReleaseJob(lease.job_id, lease.attempt, "worker silent (dead)", true);
+      }
+    }
+    if (now - last_tick_ >= 1.0) {
+      last_tick_ = now;
+      offences_.Prune(now);
+      board_.Tick(now);
+    }
+  }
+
+  void Dispatch() {
+    for (const std::string& peer : table_.WorkersWithCredit()) {
+      while (table_.Known(peer) && table_.Credits(peer) > 0) {
+        std::optional<wire::Job> job = board_.LeaseJob(table_.WorkerName(peer), table_.NextDeadline());
+        if (!job) return;  // nothing pending for anyone
+        if (table_.Find(job->job_id())) {
+          Log()->error("board leased job {} which is still leased; not sent", job->job_id());
+          return;
+        }
+        const Lease lease = table_.AddLease(peer, job->job_id(), job->attempt());
+        wire::Envelope envelope;
+        *envelope.mutable_job() = std::move(*job);
+        const SendOutcome sent = Send(peer, EncodeEnvelope(std::move(envelope)));
+        if (sent == SendOutcome::kSent) {
+          ++stats_.jobs_sent;
+          continue;
+        }
+        // the job never left: releasing it is no strike against it
+        (void)table_.Complete(peer, lease.job_id, lease.attempt);
+        board_.ReleaseJob(lease.job_id, lease.attempt, "job could not be sent", false);
+        if (sent == SendOutcome::kUnreachable) Lost(peer, "unreachable");
+        break;
+      }
+    }
+  }
+
+  void SendHeartbeats() {
+    for (const std::string& peer : table_.HeartbeatsDue()) {
+      if (Send(peer, EncodeHeartbeat()) == SendOutcome::kUnreachable) Lost(peer, "unreachable");
+    }
+  }
+
+  // The peer disconnected (its routing id is gone): its leases are strikes.
+  void Lost(const std::string& peer, std::string_view why) {
+    ++stats_.workers_lost;
+    const std::string name = table_.WorkerName(peer);
+    std::vector<Lease> leases = table_.RemoveWorker(peer);
+    Log()->warn("worker {} {}: gone, releasing {} lease(s)", name, why, leases.size());
+    for (const Lease& lease : leases) {
+      board_.ReleaseJob(lease.job_id, lease.attempt, "worker disconnected", true);
+    }
+  }
+
+  SendOutcome Send(const std::string& peer, const std::string& payload) {
+    try {
+      if (!socket_.send(zmq::buffer(peer), zmq::send_flags::sndmore | zmq::send_flags::dontwait)) {
+        return SendOutcome::kWouldBlock;
+      }
+      // once the routing frame is accepted the rest of the message goes too
+      (void)socket_.send(zmq::buffer(payload), zmq::send_flags::dontwait);
+    } catch (const zmq::error_t& e) {
+      if (e.num() == EHOSTUNREACH) return SendOutcome::kUnreachable;
+      throw;
+    }
+    table_.Sent(peer);
+    return SendOutcome::kSent;
+  }
+
+  // Releases during shutdown must not throw past the destructor.
+  void SafeRelease(const Lease& lease, std::string_view reason, bool died) {
+    try {
+      board_.ReleaseJob(lease.job_id, lease.attempt, reason, died);
+    } catch (const std::exception& e) {
+      Log()->error("releasing job {}: {}", lease.job_id, e.what());
+    }
+  }
+
+  void Offence(const std::string& peer, std::string_view what) {
+    ++stats_.bad_messages;
+    offences_.Report(clock_.Now(), table_.WorkerName(peer), what);
+  }
+
+  BrokerOptions options_;
+  JobBoard& board_;
+  const Clock& clock_;
+  LeaseTable table_;
+  OffenceLog offences_;
+  zmq::context_t context_;
+  zmq::socket_t socket_;
+  bool bound_ = false;
+  std::string endpoint_;
+  double last_tick_ = 0;
+  BrokerStats stats_;
+};
+
+Broker::Broker(const BrokerOptions& options, JobBoard& board, const Clock& clock)
+    : impl_(std::make_unique<Impl>(options, board, clock)) {}
+
+Broker::~Broker() {
+  try {
+    impl_->Shutdown();
+  } catch (const std::exception& e) {
+    Log()->error("broker shutdown: {}", e.what());
+  }
+}
+
+Status Broker::Bind() { return impl_->Bind(); }
+std::string Broker::endpoint() const { return impl_->endpoint(); }
+Status Broker::PollOnce(int timeout_ms) { return impl_->PollOnce(timeout_ms); }
+void Broker::Shutdown() { impl_->Shutdown(); }
+Status Broker::Run(const std::atomic<bool>& stop, const std::function<void()>& each_loop) {
+  return impl_->Run(stop, each_loop);
+}
+const BrokerStats& Broker::stats() const { return impl_->stats(); }
+size_t Broker::worker_count() const { return impl_->worker_count(); }
+size_t Broker::lease_count() const { return impl_->lease_count(); }
+
+Status RunBroker(const BrokerOptions& options, JobBoard& board, const Clock& clock,
+                 const std::atomic<bool>& stop) {
+  Broker broker(options, board, clock);
+  return broker.Run(stop);
+}
+
+}  // namespace ercs
