@@ -24,6 +24,20 @@ int Fittest(std::span<const Individual> population) {
   return best;
 }
 
+// x^k; integral k by repeated squaring, so the bits do not depend on libm.
+double Power(double x, double k) {
+  if (k >= 0 && k <= 64 && k == std::floor(k)) {
+    double result = 1;
+    double base = x;
+    for (unsigned n = static_cast<unsigned>(k); n != 0; n >>= 1) {
+      if (n & 1) result *= base;
+      base *= base;
+    }
+    return result;
+  }
+  return std::pow(x, k);
+}
+
 }  // namespace
 
 std::vector<Offspring> InitialPopulation(int gene_count, const GaSettings& settings, Rng& rng) {
@@ -61,7 +75,7 @@ std::vector<double> SelectionWeights(std::span<const Individual> population, dou
   double total = 0;
   for (size_t i = 0; i < population.size(); ++i) {
     if (!Selectable(population[i])) continue;
-    w[i] = std::pow(population[i].fitness + shift, power);
+    w[i] = Power(population[i].fitness + shift, power);
     total += w[i];
   }
   if (!std::isfinite(total)) {
@@ -69,7 +83,7 @@ std::vector<double> SelectionWeights(std::span<const Individual> population, dou
     total = 0;
     for (size_t i = 0; i < population.size(); ++i) {
       if (!Selectable(population[i])) continue;
-      w[i] = std::pow((population[i].fitness + shift) / highest, power);
+      w[i] = Power((population[i].fitness + shift) / highest, power);
       total += w[i];
     }
   }
@@ -108,8 +122,7 @@ void Mutate(std::vector<double>& genes, double rate, double scale, Rng& rng) {
 }
 
 std::pair<std::vector<double>, std::vector<double>> Crossover(const std::vector<double>& a,
-                                                              const std::vector<double>& b,
-                                                              Rng& rng) {
+                                                              const std::vector<double>& b, Rng& rng) {
   if (a.size() != b.size()) std::abort();
   const size_t n = a.size();
   if (n < 2) return {a, b};

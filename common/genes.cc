@@ -35,10 +35,14 @@ GeneDomain DomainOfGene(int index_in_spine) {
 
 const char* NameOfGene(int index_in_spine) {
   switch (index_in_spine) {
-    case 0: return "frequency";
-    case 1: return "phase_shift";
-    case 2: return "raise_or_swing";
-    case 3: return "propagation_delay";
+    case 0:
+      return "frequency";
+    case 1:
+      return "phase_shift";
+    case 2:
+      return "raise_or_swing";
+    case 3:
+      return "propagation_delay";
   }
   std::abort();
 }
@@ -50,20 +54,17 @@ Status ValidateGenes(std::span<const double> genes, int num_spines) {
   const size_t expected = static_cast<size_t>(num_spines) * kGenesPerSpine;
   if (genes.size() != expected) {
     return Status::Error("expected " + std::to_string(expected) + " genes (" +
-                         std::to_string(kGenesPerSpine) + " per spine x " +
-                         std::to_string(num_spines) + (num_spines == 1 ? " spine" : " spines") +
-                         "), got " + std::to_string(genes.size()));
+                         std::to_string(kGenesPerSpine) + " per spine x " + std::to_string(num_spines) +
+                         (num_spines == 1 ? " spine" : " spines") + "), got " + std::to_string(genes.size()));
   }
   for (size_t i = 0; i < genes.size(); ++i) {
     const int within = static_cast<int>(i % kGenesPerSpine);
-    const std::string what = "gene " + std::to_string(i) + " (" + NameOfGene(within) +
-                             " of spine " + std::to_string(i / kGenesPerSpine) + ") is " +
-                             FormatDouble(genes[i]);
+    const std::string what = "gene " + std::to_string(i) + " (" + NameOfGene(within) + " of spine " +
+                             std::to_string(i / kGenesPerSpine) + ") is " + FormatDouble(genes[i]);
     if (!std::isfinite(genes[i])) return Status::Error(what);
     const GeneDomain d = DomainOfGene(within);
     if (genes[i] < d.lo || genes[i] > d.hi) {
-      return Status::Error(what + ", outside [" + FormatDouble(d.lo) + ", " + FormatDouble(d.hi) +
-                           "]");
+      return Status::Error(what + ", outside [" + FormatDouble(d.lo) + ", " + FormatDouble(d.hi) + "]");
     }
   }
   return OkStatus();

@@ -54,7 +54,9 @@ uint64_t Rng::Next() {
 double Rng::Uniform() { return static_cast<double>(Next() >> 11) * 0x1p-53; }
 
 double Rng::Uniform(double lo, double hi) {
-  const double x = lo + (hi - lo) * Uniform();
+  // separate statements, so no compiler fuses them into one rounding (FMA)
+  const double offset = (hi - lo) * Uniform();
+  const double x = lo + offset;
   // rounding can land exactly on hi; keep the interval half-open
   return (x < hi || !(lo < hi)) ? x : std::nextafter(hi, lo);
 }

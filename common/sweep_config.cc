@@ -3,6 +3,8 @@
 // a typo in a sweep never silently runs with a default.
 #include "common/sweep_config.h"
 
+#include <toml++/toml.h>
+
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -12,8 +14,6 @@
 #include <set>
 #include <string>
 #include <variant>
-
-#include <toml++/toml.h>
 
 namespace ercs {
 namespace {
@@ -31,17 +31,26 @@ std::string FormatNumber(double x) {
 // What a node holds, for "got ..." in errors.
 std::string Describe(const toml::node& node) {
   switch (node.type()) {
-    case toml::node_type::integer: return std::to_string(node.as_integer()->get());
-    case toml::node_type::floating_point: return FormatNumber(node.as_floating_point()->get());
-    case toml::node_type::string: return "\"" + node.as_string()->get() + "\"";
-    case toml::node_type::boolean: return node.as_boolean()->get() ? "true" : "false";
+    case toml::node_type::integer:
+      return std::to_string(node.as_integer()->get());
+    case toml::node_type::floating_point:
+      return FormatNumber(node.as_floating_point()->get());
+    case toml::node_type::string:
+      return "\"" + node.as_string()->get() + "\"";
+    case toml::node_type::boolean:
+      return node.as_boolean()->get() ? "true" : "false";
     case toml::node_type::array:
       return node.as_array()->empty() ? "an empty array" : "an array";
-    case toml::node_type::table: return "a table";
-    case toml::node_type::date: return "a date";
-    case toml::node_type::time: return "a time";
-    case toml::node_type::date_time: return "a date-time";
-    default: return "nothing";
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::date:
+      return "a date";
+    case toml::node_type::time:
+      return "a time";
+    case toml::node_type::date_time:
+      return "a date-time";
+    default:
+      return "nothing";
   }
 }
 
@@ -54,8 +63,7 @@ class Parser {
                          message);
   }
 
-  Status Int(const toml::node& node, const std::string& field, int64_t lo, int64_t hi,
-             int64_t& out) const {
+  Status Int(const toml::node& node, const std::string& field, int64_t lo, int64_t hi, int64_t& out) const {
     const auto* v = node.as_integer();
     if (v == nullptr || v->get() < lo || v->get() > hi) {
       return At(node, "field '" + field + "' must be an integer in [" + std::to_string(lo) + ", " +
@@ -78,8 +86,7 @@ class Parser {
     std::optional<double> x;
     if (const auto* i = node.as_integer()) x = static_cast<double>(i->get());
     if (const auto* f = node.as_floating_point()) x = f->get();
-    const bool in_range =
-        x && std::isfinite(*x) && (lo_open ? *x > lo : *x >= lo) && *x <= hi;
+    const bool in_range = x && std::isfinite(*x) && (lo_open ? *x > lo : *x >= lo) && *x <= hi;
     if (!in_range) {
       return At(node, "field '" + field + "' must be a number in " + (lo_open ? "(" : "[") +
                           FormatNumber(lo) + ", " + FormatNumber(hi) + "], got " + Describe(node));
@@ -127,9 +134,8 @@ FieldReader NumIn(const Parser& p, double lo, double hi, double& out) {
   };
 }
 FieldReader PositiveUpTo(const Parser& p, double hi, double& out) {
-  return [&p, hi, &out](const toml::node& n, const std::string& f) {
-    return p.Number(n, f, 0, true, hi, out);
-  };
+  return
+      [&p, hi, &out](const toml::node& n, const std::string& f) { return p.Number(n, f, 0, true, hi, out); };
 }
 
 Status ReadMorphologies(const Parser& p, const toml::node& node, std::vector<std::string>& out) {
@@ -156,8 +162,8 @@ Status ReadMorphologies(const Parser& p, const toml::node& node, std::vector<std
 Status ReadTasks(const Parser& p, const toml::node& node, std::vector<Task>& out) {
   const toml::array* array = node.as_array();
   if (array == nullptr || array->empty()) {
-    return p.At(node, "field 'tasks' must be a non-empty array of task names or indices, got " +
-                          Describe(node));
+    return p.At(node,
+                "field 'tasks' must be a non-empty array of task names or indices, got " + Describe(node));
   }
   std::set<Task> seen;
   for (size_t i = 0; i < array->size(); ++i) {
