@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -46,7 +47,7 @@ struct ExperimentRecord {
   int task = 0;
   int replicate = 0;
   int gene_count = 0;
-  int generation = 0;        // newest generation created
+  int generation = 0;        // newest generation created (-1 before the first)
   bool finished = false;
 };
 
@@ -98,6 +99,46 @@ struct LedgerStats {
   int64_t pending = 0, leased = 0, done = 0;
 };
 
+// --- read models for reports (additions to the lead's contract) ---
+
+// One generation's summary, as in the v_generation_stats view. `best` and
+// `mean` cover evaluated individuals (invalid ones count with their stored
+// fitness, kInvalidFitness); empty while nothing is evaluated.
+struct GenerationStatsRecord {
+  int experiment = 0;
+  int generation = 0;
+  int64_t individuals = 0;
+  int64_t evaluated = 0;
+  int64_t valid = 0;
+  std::optional<double> best;
+  std::optional<double> mean;
+  bool complete = false;        // no job of this generation is pending or leased
+};
+
+// An experiment's best evaluated individual so far, as in the v_best view
+// (ties go to the earliest generation, then the lowest index).
+struct BestRecord {
+  int experiment = 0;
+  double fitness = 0;
+  bool valid = false;
+  std::vector<double> genes;
+  int generation = 0;           // first generation in which it appeared
+  int index = 0;
+};
+
+// One evaluated individual, as in the v_evaluated_individuals view.
+struct EvaluatedIndividualRecord {
+  int experiment = 0;
+  std::string morphology;
+  int task = 0;
+  int replicate = 0;
+  int generation = 0;
+  int index = 0;
+  std::vector<double> genes;
+  double fitness = 0;
+  bool valid = false;
+};
+
 class Ledger {
  public:
   // kMaster creates the file (mode 0600) if missing, migrates, takes the
@@ -143,6 +184,19 @@ class Ledger {
   StatusOr<std::vector<JobRecord>> Jobs(int64_t sweep_id, std::optional<JobState> state = std::nullopt);
   StatusOr<std::optional<EvaluationRecord>> Evaluation(int64_t job_id);
   StatusOr<LedgerStats> Stats(int64_t sweep_id);
+
+  // --- additions: reports (query tool) and test hooks ---
+  // Per-generation best/mean of one experiment, oldest generation first.
+  StatusOr<std::vector<GenerationStatsRecord>> GenerationStats(int64_t sweep_id, int experiment);
+  // One row per experiment that has at least one evaluated individual.
+  StatusOr<std::vector<BestRecord>> BestPerExperiment(int64_t sweep_id);
+  // Calls `fn` for every evaluated individual ordered by experiment,
+  // generation, index; stops at (and returns) the first non-ok Status.
+  Status ForEachEvaluatedIndividual(int64_t sweep_id,
+                                    const std::function<Status(const EvaluatedIndividualRecord&)>& fn);
+  // Runs raw SQL on this connection (e.g. "PRAGMA max_page_count = 10" to
+  // simulate a full disk). Tests only.
+  Status ExecuteForTesting(const std::string& sql);
 
   struct Impl;
 

@@ -1,0 +1,889 @@
+#include "db/ledger.h"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <spdlog/spdlog.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <map>
+#include <utility>
+
+#include "db/gene_blob.h"
+#include "db/schema.h"
+#include "db/sqlite_handle.h"
+
+namespace ercs {
+namespace {
+
+using sqlite::Binder;
+
+// Owns a POSIX file descriptor.
+class UniqueFd {
+ public:
+  UniqueFd() = default;
+  explicit UniqueFd(int fd) : fd_(fd) {}
+  ~UniqueFd() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  UniqueFd(UniqueFd&& o) noexcept : fd_(std::exchange(o.fd_, -1)) {}
+  UniqueFd& operator=(UniqueFd&& o) noexcept {
+    if (this != &o) {
+      if (fd_ >= 0) ::close(fd_);
+      fd_ = std::exchange(o.fd_, -1);
+    }
+    return *this;
+  }
+  int get() const { return fd_; }
+
+ private:
+  int fd_ = -1;
+};
+
+std::string NowUtc() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  tm t{};
+  gmtime_r(&ts.tv_sec, &t);
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03ldZ", t.tm_year + 1900, t.tm_mon + 1,
+                t.tm_mday, t.tm_hour, t.tm_min, t.tm_sec, ts.tv_nsec / 1000000);
+  return buf;
+}
+
+std::string Errno(const std::string& what) { return what + ": " + std::strerror(errno); }
+
+// Takes the writer lock on "<path>.lock" and writes our pid into it; the lock
+// lives as long as the returned descriptor.
+StatusOr<UniqueFd> TakeMasterLock(const std::string& path) {
+  const std::string lock_path = path + ".lock";
+  UniqueFd fd(::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0600));
+  if (fd.get() < 0) return Status::Error(Errno("open lock file " + lock_path));
+  if (::flock(fd.get(), LOCK_EX | LOCK_NB) != 0) {
+    if (errno != EWOULDBLOCK) return Status::Error(Errno("lock " + lock_path));
+    char buf[32] = {};
+    ssize_t n = ::pread(fd.get(), buf, sizeof buf - 1, 0);
+    std::string pid = n > 0 ? std::string(buf, static_cast<size_t>(n)) : "unknown";
+    while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
+    return Status::Error("database " + path + " is in use by another master (pid " + pid + ")");
+  }
+  std::string pid = std::to_string(::getpid()) + "\n";
+  if (::ftruncate(fd.get(), 0) != 0 ||
+      ::pwrite(fd.get(), pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size())) {
+    return Status::Error(Errno("write pid to " + lock_path));
+  }
+  return fd;
+}
+
+// The database file is created here rather than by SQLite so that its mode
+// is 0600 (SQLite gives its -wal and -shm files the same mode).
+Status CreateDatabaseFile(const std::string& path) {
+  UniqueFd fd(::open(path.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0600));
+  if (fd.get() < 0 && errno != EEXIST) return Status::Error(Errno("create database " + path));
+  if (fd.get() >= 0) spdlog::info("created ledger {}", path);
+  return OkStatus();
+}
+
+bool FileExists(const std::string& path) {
+  struct stat st{};
+  return ::stat(path.c_str(), &st) == 0;
+}
+
+SweepRecord ReadSweep(const Binder& b) {
+  SweepRecord s;
+  s.id = b.Int(0);
+  s.name = b.Text(1);
+  s.seed = static_cast<uint64_t>(b.Int(2));
+  s.config_text = b.Text(3);
+  s.config_hash = b.Text(4);
+  s.ercs_version = b.Text(5);
+  s.git_revision = b.Text(6);
+  s.bullet_version = b.Text(7);
+  s.created_at = b.Text(8);
+  s.finished = b.Int(9) != 0;
+  return s;
+}
+
+constexpr const char* kSweepColumns =
+    "id, name, seed, config_text, config_hash, ercs_version, git_revision, bullet_version, "
+    "created_at, finished";
+
+const char* StateName(JobState s) {
+  switch (s) {
+    case JobState::kPending: return "pending";
+    case JobState::kLeased: return "leased";
+    case JobState::kDone: return "done";
+    case JobState::kQuarantined: return "quarantined";
+  }
+  return "?";
+}
+
+}  // namespace
+
+struct Ledger::Impl {
+  std::string path;
+  OpenMode mode = OpenMode::kReadOnly;
+  UniqueFd lock;  // held for the Ledger's lifetime (kMaster)
+  // Declared after `lock`, so the connection closes before the lock is dropped;
+  // statements are finalized before the connection closes.
+  sqlite::Connection db;
+  std::map<std::string, sqlite::StatementPtr, std::less<>> statements;
+
+  // The plain SQLite error, to be prefixed with the operation by Transaction().
+  Status LastError() const { return Status::Error(sqlite3_errmsg(db.get())); }
+
+  // A cached prepared statement, bound through the returned Binder.
+  StatusOr<sqlite3_stmt*> Prepare(std::string_view sql) {
+    auto it = statements.find(sql);
+    if (it != statements.end()) return it->second.get();
+    sqlite3_stmt* raw = nullptr;
+    if (sqlite3_prepare_v3(db.get(), sql.data(), static_cast<int>(sql.size()), SQLITE_PREPARE_PERSISTENT,
+                           &raw, nullptr) != SQLITE_OK) {
+      return LastError();
+    }
+    sqlite3_stmt* stmt = raw;
+    statements.emplace(std::string(sql), sqlite::StatementPtr(raw));
+    return stmt;
+  }
+
+  // Runs `sql` with `bind`, expecting no rows back.
+  template <typename BindFn>
+  Status Run(std::string_view sql, BindFn&& bind) {
+    StatusOr<sqlite3_stmt*> stmt = Prepare(sql);
+    if (!stmt.ok()) return stmt.status();
+    Binder b(*stmt);
+    bind(b);
+    int rc = b.Step();
+    if (rc != SQLITE_DONE && rc != SQLITE_ROW) return LastError();
+    return OkStatus();
+  }
+  Status Run(std::string_view sql) {
+    return Run(sql, [](Binder&) {});
+  }
+
+  // Runs `sql` with `bind` and calls `row` for each result row; `row` may
+  // return a Status to stop early.
+  template <typename BindFn, typename RowFn>
+  Status Query(std::string_view sql, BindFn&& bind, RowFn&& row) {
+    StatusOr<sqlite3_stmt*> stmt = Prepare(sql);
+    if (!stmt.ok()) return stmt.status();
+    Binder b(*stmt);
+    bind(b);
+    for (;;) {
+      int rc = b.Step();
+      if (rc == SQLITE_DONE) return OkStatus();
+      if (rc != SQLITE_ROW) return LastError();
+      if constexpr (std::is_same_v<decltype(row(b)), Status>) {
+        if (Status s = row(b); !s.ok()) return s;
+      } else {
+        row(b);
+      }
+    }
+  }
+
+  // One-row integer query; `missing` when there is no row.
+  template <typename BindFn>
+  StatusOr<std::optional<int64_t>> QueryInt(std::string_view sql, BindFn&& bind) {
+    std::optional<int64_t> value;
+    Status s = Query(sql, bind, [&](const Binder& r) {
+      if (!value) value = r.IsNull(0) ? 0 : r.Int(0);
+    });
+    if (!s.ok()) return s;
+    return value;
+  }
+
+  // Every mutating call runs here: BEGIN IMMEDIATE, body, COMMIT; on any
+  // failure the transaction is rolled back and the error names `op`.
+  Status Transaction(const std::string& op, const std::function<Status()>& body) {
+    if (mode != OpenMode::kMaster) return Status::Error(op + ": ledger " + path + " is open read-only");
+    if (sqlite3_exec(db.get(), "BEGIN IMMEDIATE", nullptr, nullptr, nullptr) != SQLITE_OK) {
+      return Status::Error(op + ": " + sqlite3_errmsg(db.get()));
+    }
+    Status s = body();
+    if (s.ok()) {
+      if (sqlite3_exec(db.get(), "COMMIT", nullptr, nullptr, nullptr) == SQLITE_OK) return OkStatus();
+      s = LastError();
+    }
+    // SQLite may already have rolled back (e.g. after SQLITE_FULL); ROLLBACK
+    // only if a transaction is still open.
+    if (!sqlite3_get_autocommit(db.get())) sqlite3_exec(db.get(), "ROLLBACK", nullptr, nullptr, nullptr);
+    return Status::Error(op + ": " + s.message());
+  }
+
+  // Reads run in one read transaction so that multi-query reports see a
+  // single snapshot.
+  Status Read(const std::string& op, const std::function<Status()>& body) {
+    if (sqlite3_exec(db.get(), "BEGIN", nullptr, nullptr, nullptr) != SQLITE_OK) {
+      return Status::Error(op + ": " + sqlite3_errmsg(db.get()));
+    }
+    Status s = body();
+    if (!sqlite3_get_autocommit(db.get())) sqlite3_exec(db.get(), "COMMIT", nullptr, nullptr, nullptr);
+    if (!s.ok()) return Status::Error(op + ": " + s.message());
+    return OkStatus();
+  }
+
+  Status AddEvent(int64_t sweep_id, std::optional<int64_t> job_id, const char* kind, std::string_view detail) {
+    return Run("INSERT INTO events (sweep_id, job_id, kind, detail, at) VALUES (?, ?, ?, ?, ?)",
+               [&](Binder& b) {
+                 b.Bind(1, sweep_id);
+                 if (job_id) b.Bind(2, *job_id);
+                 b.Bind(3, std::string_view(kind)).Bind(4, detail).Bind(5, std::string_view(NowUtc()));
+               });
+  }
+
+  struct JobRow {
+    int64_t sweep_id = 0;
+    JobState state = JobState::kPending;
+    int deaths = 0;
+  };
+  StatusOr<std::optional<JobRow>> FindJob(int64_t job_id) {
+    std::optional<JobRow> job;
+    Status s = Query("SELECT sweep_id, state, deaths FROM jobs WHERE id = ?",
+                     [&](Binder& b) { b.Bind(1, job_id); },
+                     [&](const Binder& r) {
+                       job = JobRow{r.Int(0), static_cast<JobState>(r.Int(1)), static_cast<int>(r.Int(2))};
+                     });
+    if (!s.ok()) return s;
+    return job;
+  }
+
+  StatusOr<JobRow> RequireJob(int64_t job_id) {
+    StatusOr<std::optional<JobRow>> job = FindJob(job_id);
+    if (!job.ok()) return job.status();
+    if (!job->has_value()) return Status::Error("no job " + std::to_string(job_id));
+    return **job;
+  }
+};
+
+Ledger::Ledger(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Ledger::~Ledger() = default;
+
+StatusOr<std::unique_ptr<Ledger>> Ledger::Open(const std::string& path, OpenMode mode) {
+  auto impl = std::make_unique<Impl>();
+  impl->path = path;
+  impl->mode = mode;
+
+  int flags = SQLITE_OPEN_NOMUTEX;
+  if (mode == OpenMode::kMaster) {
+    // Lock first, so that creating and migrating the file happen under it.
+    StatusOr<UniqueFd> lock = TakeMasterLock(path);
+    if (!lock.ok()) return lock.status();
+    impl->lock = std::move(*lock);
+    if (Status s = CreateDatabaseFile(path); !s.ok()) return s;
+    flags |= SQLITE_OPEN_READWRITE;
+  } else {
+    if (!FileExists(path)) return Status::Error("database " + path + " does not exist");
+    flags |= SQLITE_OPEN_READONLY;
+  }
+
+  sqlite3* raw = nullptr;
+  int rc = sqlite3_open_v2(path.c_str(), &raw, flags, nullptr);
+  impl->db.reset(raw);
+  if (rc != SQLITE_OK) {
+    return Status::Error("open database " + path + ": " +
+                         (raw ? sqlite3_errmsg(raw) : sqlite3_errstr(rc)));
+  }
+  sqlite3* db = impl->db.get();
+  sqlite3_extended_result_codes(db, 1);
+  sqlite3_busy_timeout(db, 5000);
+
+  const std::string what = "open database " + path;
+  if (mode == OpenMode::kMaster) {
+    // journal_mode answers with the mode in force; anything but "wal" means
+    // the file cannot give the durability the ledger promises.
+    std::string journal;
+    Status s = impl->Query("PRAGMA journal_mode = WAL", [](Binder&) {},
+                           [&](const Binder& r) { journal = r.Text(0); });
+    if (!s.ok()) return Status::Error(what + ": " + s.message());
+    if (journal != "wal") return Status::Error(what + ": cannot enable WAL (journal_mode is " + journal + ")");
+    if (Status e = sqlite::Exec(db, "PRAGMA synchronous = FULL; PRAGMA foreign_keys = ON", what); !e.ok()) {
+      return e;
+    }
+    if (Status m = MigrateSchema(db); !m.ok()) {
+      if (m.message().starts_with("database schema version")) return m;
+      return Status::Error(what + ": " + m.message());
+    }
+  } else {
+    if (Status c = CheckSchemaVersion(db, path); !c.ok()) {
+      if (c.message().starts_with("database")) return c;
+      return Status::Error(what + ": " + c.message());
+    }
+  }
+  return std::unique_ptr<Ledger>(new Ledger(std::move(impl)));
+}
+
+// --- sweeps and experiments ---
+
+StatusOr<std::optional<SweepRecord>> Ledger::FindSweep(std::string_view name) {
+  std::optional<SweepRecord> found;
+  Status s = impl_->Read("find sweep '" + std::string(name) + "'", [&] {
+    return impl_->Query(std::string("SELECT ") + kSweepColumns + " FROM sweeps WHERE name = ?",
+                        [&](Binder& b) { b.Bind(1, name); },
+                        [&](const Binder& r) { found = ReadSweep(r); });
+  });
+  if (!s.ok()) return s;
+  return found;
+}
+
+StatusOr<int64_t> Ledger::CreateSweep(const SweepRecord& sweep, const std::vector<ExperimentRecord>& experiments) {
+  int64_t id = 0;
+  Status s = impl_->Transaction("create sweep '" + sweep.name + "'", [&]() -> Status {
+    StatusOr<std::optional<int64_t>> existing =
+        impl_->QueryInt("SELECT id FROM sweeps WHERE name = ?", [&](Binder& b) { b.Bind(1, sweep.name); });
+    if (!existing.ok()) return existing.status();
+    if (existing->has_value()) return Status::Error("a sweep with this name already exists (id " +
+                                                    std::to_string(**existing) + ")");
+    Status ins = impl_->Run(
+        "INSERT INTO sweeps (name, seed, config_text, config_hash, ercs_version, git_revision, "
+        "bullet_version, created_at, finished) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
+        [&](Binder& b) {
+          b.Bind(1, std::string_view(sweep.name))
+              .Bind(2, static_cast<int64_t>(sweep.seed))
+              .Bind(3, std::string_view(sweep.config_text))
+              .Bind(4, std::string_view(sweep.config_hash))
+              .Bind(5, std::string_view(sweep.ercs_version))
+              .Bind(6, std::string_view(sweep.git_revision))
+              .Bind(7, std::string_view(sweep.bullet_version))
+              .Bind(8, std::string_view(sweep.created_at.empty() ? NowUtc() : sweep.created_at))
+              .Bind(9, sweep.finished ? 1 : 0);
+        });
+    if (!ins.ok()) return ins;
+    id = sqlite3_last_insert_rowid(impl_->db.get());
+    for (const ExperimentRecord& e : experiments) {
+      Status ex = impl_->Run(
+          "INSERT INTO experiments (sweep_id, idx, morphology, morphology_text, task, replicate, "
+          "gene_count, generation, finished) VALUES (?, ?, ?, ?, ?, ?, ?, -1, ?)",
+          [&](Binder& b) {
+            b.Bind(1, id)
+                .Bind(2, e.index)
+                .Bind(3, std::string_view(e.morphology))
+                .Bind(4, std::string_view(e.morphology_text))
+                .Bind(5, e.task)
+                .Bind(6, e.replicate)
+                .Bind(7, e.gene_count)
+                .Bind(8, e.finished ? 1 : 0);
+          });
+      if (!ex.ok()) return Status::Error("experiment " + std::to_string(e.index) + ": " + ex.message());
+    }
+    return OkStatus();
+  });
+  if (!s.ok()) return s;
+  return id;
+}
+
+Status Ledger::MarkSweepFinished(int64_t sweep_id) {
+  return impl_->Transaction("mark sweep " + std::to_string(sweep_id) + " finished", [&]() -> Status {
+    Status s = impl_->Run("UPDATE sweeps SET finished = 1 WHERE id = ?", [&](Binder& b) { b.Bind(1, sweep_id); });
+    if (!s.ok()) return s;
+    if (sqlite3_changes(impl_->db.get()) == 0) return Status::Error("no such sweep");
+    return OkStatus();
+  });
+}
+
+Status Ledger::MarkExperimentFinished(int64_t sweep_id, int experiment) {
+  return impl_->Transaction(
+      "mark experiment " + std::to_string(experiment) + " of sweep " + std::to_string(sweep_id) + " finished",
+      [&]() -> Status {
+        Status s = impl_->Run("UPDATE experiments SET finished = 1 WHERE sweep_id = ? AND idx = ?",
+                              [&](Binder& b) { b.Bind(1, sweep_id).Bind(2, experiment); });
+        if (!s.ok()) return s;
+        if (sqlite3_changes(impl_->db.get()) == 0) return Status::Error("no such experiment");
+        return OkStatus();
+      });
+}
+
+Status Ledger::InsertGeneration(int64_t sweep_id, int experiment, int generation,
+                                std::vector<IndividualRecord>& individuals) {
+  std::vector<int64_t> job_ids;
+  Status s = impl_->Transaction(
+      "insert generation " + std::to_string(generation) + " of experiment " + std::to_string(experiment),
+      [&]() -> Status {
+        StatusOr<std::optional<int64_t>> gene_count = impl_->QueryInt(
+            "SELECT gene_count FROM experiments WHERE sweep_id = ? AND idx = ?",
+            [&](Binder& b) { b.Bind(1, sweep_id).Bind(2, experiment); });
+        if (!gene_count.ok()) return gene_count.status();
+        if (!gene_count->has_value()) {
+          return Status::Error("sweep " + std::to_string(sweep_id) + " has no experiment " +
+                               std::to_string(experiment));
+        }
+        StatusOr<std::optional<int64_t>> exists = impl_->QueryInt(
+            "SELECT 1 FROM generations WHERE sweep_id = ? AND experiment = ? AND generation = ?",
+            [&](Binder& b) { b.Bind(1, sweep_id).Bind(2, experiment).Bind(3, generation); });
+        if (!exists.ok()) return exists.status();
+
+        if (exists->has_value()) {
+          // Already stored (a resumed master recreating it): hand back the
+          // stored job ids, but only if the population is the same one.
+          std::vector<std::pair<int, std::vector<unsigned char>>> stored;
+          Status q = impl_->Query(
+              "SELECT i.idx, j.genes, i.job_id FROM individuals i JOIN jobs j ON j.id = i.job_id "
+              "WHERE i.sweep_id = ? AND i.experiment = ? AND i.generation = ? ORDER BY i.idx",
+              [&](Binder& b) { b.Bind(1, sweep_id).Bind(2, experiment).Bind(3, generation); },
+              [&](const Binder& r) {
+                stored.emplace_back(static_cast<int>(r.Int(0)), r.Blob(1));
+                job_ids.push_back(r.Int(2));
+              });
+          if (!q.ok()) return q;
+          bool same = stored.size() == individuals.size();
+          for (size_t k = 0; same && k < stored.size(); ++k) {
+            same = stored[k].first == individuals[k].index &&
+                   stored[k].second == EncodeGeneBlob(individuals[k].genes);
+          }
+          if (!same) return Status::Error("already stored with a different population");
+          return OkStatus();
+        }
+
+        Status g = impl_->Run(
+            "INSERT INTO generations (sweep_id, experiment, generation, created_at) VALUES (?, ?, ?, ?)",
+            [&](Binder& b) {
+              b.Bind(1, sweep_id).Bind(2, experiment).Bind(3, generation).Bind(4, std::string_view(NowUtc()));
+            });
+        if (!g.ok()) return g;
+        for (const IndividualRecord& ind : individuals) {
+          if (static_cast<int64_t>(ind.genes.size()) != **gene_count) {
+            return Status::Error("individual " + std::to_string(ind.index) + " has " +
+                                 std::to_string(ind.genes.size()) + " genes, the experiment expects " +
+                                 std::to_string(**gene_count));
+          }
+          const std::vector<unsigned char> blob = EncodeGeneBlob(ind.genes);
+          // The elite cache: genes this experiment already has share its job.
+          StatusOr<std::optional<int64_t>> job = impl_->QueryInt(
+              "SELECT id FROM jobs WHERE sweep_id = ? AND experiment = ? AND genes = ?",
+              [&](Binder& b) { b.Bind(1, sweep_id).Bind(2, experiment).BindBlob(3, blob); });
+          if (!job.ok()) return job.status();
+          int64_t job_id = 0;
+          if (job->has_value()) {
+            job_id = **job;
+          } else {
+            Status j = impl_->Run(
+                "INSERT INTO jobs (sweep_id, experiment, generation, genes, genes_text) VALUES (?, ?, ?, ?, ?)",
+                [&](Binder& b) {
+                  b.Bind(1, sweep_id)
+                      .Bind(2, experiment)
+                      .Bind(3, generation)
+                      .BindBlob(4, blob)
+                      .Bind(5, std::string_view(FormatGenes(ind.genes)));
+                });
+            if (!j.ok()) return j;
+            job_id = sqlite3_last_insert_rowid(impl_->db.get());
+          }
+          Status i = impl_->Run(
+              "INSERT INTO individuals (sweep_id, experiment, generation, idx, origin, parent_a, parent_b, "
+              "job_id) VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
+              [&](Binder& b) {
+                b.Bind(1, sweep_id)
+                    .Bind(2, experiment)
+                    .Bind(3, generation)
+                    .Bind(4, ind.index)
+                    .Bind(5, ind.origin)
+                    .Bind(6, ind.parent_a)
+                    .Bind(7, ind.parent_b)
+                    .Bind(8, job_id);
+              });
+          if (!i.ok()) return Status::Error("individual " + std::to_string(ind.index) + ": " + i.message());
+          job_ids.push_back(job_id);
+        }
+        return impl_->Run(
+            "UPDATE experiments SET generation = MAX(generation, ?) WHERE sweep_id = ? AND idx = ?",
+            [&](Binder& b) { b.Bind(1, generation).Bind(2, sweep_id).Bind(3, experiment); });
+      });
+  if (!s.ok()) return s;
+  // Only a committed generation hands out job ids.
+  for (size_t k = 0; k < individuals.size(); ++k) individuals[k].job_id = job_ids[k];
+  return OkStatus();
+}
+
+// --- jobs ---
+
+Status Ledger::RecordLease(int64_t job_id, int attempt, std::string_view worker, double expiry) {
+  return impl_->Transaction("record lease of job " + std::to_string(job_id), [&]() -> Status {
+    StatusOr<Impl::JobRow> job = impl_->RequireJob(job_id);
+    if (!job.ok()) return job.status();
+    if (job->state != JobState::kPending && job->state != JobState::kLeased) {
+      return Status::Error(std::string("job is ") + StateName(job->state));
+    }
+    return impl_->Run(
+        "UPDATE jobs SET state = 1, attempts = MAX(attempts, ?), lease_worker = ?, lease_expiry = ? WHERE id = ?",
+        [&](Binder& b) { b.Bind(1, attempt).Bind(2, worker).Bind(3, expiry).Bind(4, job_id); });
+  });
+}
+
+StatusOr<JobState> Ledger::ReleaseJob(int64_t job_id, std::string_view reason, bool worker_died, int max_deaths) {
+  JobState result = JobState::kPending;
+  Status s = impl_->Transaction("release job " + std::to_string(job_id), [&]() -> Status {
+    StatusOr<Impl::JobRow> job = impl_->RequireJob(job_id);
+    if (!job.ok()) return job.status();
+    result = job->state;
+    // Only a leased job has a lease to lose (a result may have won the race).
+    if (job->state != JobState::kLeased) return OkStatus();
+    const int deaths = job->deaths + (worker_died ? 1 : 0);
+    const bool quarantine = worker_died && deaths >= max_deaths;
+    result = quarantine ? JobState::kQuarantined : JobState::kPending;
+    Status u = impl_->Run(
+        "UPDATE jobs SET state = ?, deaths = ?, lease_worker = '', lease_expiry = 0, "
+        "failure = CASE WHEN ? THEN ? ELSE failure END WHERE id = ?",
+        [&](Binder& b) {
+          b.Bind(1, static_cast<int>(result))
+              .Bind(2, deaths)
+              .Bind(3, quarantine ? 1 : 0)
+              .Bind(4, reason)
+              .Bind(5, job_id);
+        });
+    if (!u.ok()) return u;
+    const std::string detail =
+        std::string(reason) + (worker_died ? " (worker died, death " + std::to_string(deaths) + ")" : "");
+    return impl_->AddEvent(job->sweep_id, job_id, quarantine ? "quarantine" : "requeue", detail);
+  });
+  if (!s.ok()) return s;
+  return result;
+}
+
+Status Ledger::QuarantineJob(int64_t job_id, std::string_view reason) {
+  return impl_->Transaction("quarantine job " + std::to_string(job_id), [&]() -> Status {
+    StatusOr<Impl::JobRow> job = impl_->RequireJob(job_id);
+    if (!job.ok()) return job.status();
+    // A result already stored stands; a quarantined job keeps its first reason.
+    if (job->state == JobState::kDone || job->state == JobState::kQuarantined) return OkStatus();
+    Status u = impl_->Run(
+        "UPDATE jobs SET state = 3, lease_worker = '', lease_expiry = 0, failure = ? WHERE id = ?",
+        [&](Binder& b) { b.Bind(1, reason).Bind(2, job_id); });
+    if (!u.ok()) return u;
+    return impl_->AddEvent(job->sweep_id, job_id, "quarantine", reason);
+  });
+}
+
+StatusOr<CommitOutcome> Ledger::CommitResult(const EvaluationRecord& result) {
+  if (!std::isfinite(result.fitness)) {
+    return Status::Error("commit result for job " + std::to_string(result.job_id) + ": fitness " +
+                         std::to_string(result.fitness) + " is not finite (count it with CountRejected)");
+  }
+  CommitOutcome outcome = CommitOutcome::kAccepted;
+  Status s = impl_->Transaction("commit result for job " + std::to_string(result.job_id), [&]() -> Status {
+    StatusOr<std::optional<Impl::JobRow>> job = impl_->FindJob(result.job_id);
+    if (!job.ok()) return job.status();
+    if (!job->has_value()) {
+      outcome = CommitOutcome::kUnknownJob;
+      return OkStatus();
+    }
+    const Impl::JobRow& row = **job;
+    // Done and quarantined are final: a late or repeated result is only counted.
+    if (row.state == JobState::kDone || row.state == JobState::kQuarantined) {
+      outcome = CommitOutcome::kDuplicate;
+      return impl_->AddEvent(row.sweep_id, result.job_id, "duplicate",
+                             "attempt " + std::to_string(result.attempt) + " from " + result.worker +
+                                 " for a " + StateName(row.state) + " job");
+    }
+    Status ins = impl_->Run(
+        "INSERT INTO evaluations (job_id, fitness, valid, energy, steps, wall_s, worker, attempt, "
+        "invalid_reason, committed_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+        [&](Binder& b) {
+          b.Bind(1, result.job_id)
+              .Bind(2, result.fitness)
+              .Bind(3, result.valid ? 1 : 0)
+              .Bind(4, result.energy)
+              .Bind(5, result.steps)
+              .Bind(6, result.wall_s)
+              .Bind(7, std::string_view(result.worker))
+              .Bind(8, result.attempt)
+              .Bind(9, std::string_view(result.invalid_reason))
+              .Bind(10, std::string_view(NowUtc()));
+        });
+    if (!ins.ok()) return ins;
+    return impl_->Run("UPDATE jobs SET state = 2, lease_worker = '', lease_expiry = 0 WHERE id = ?",
+                      [&](Binder& b) { b.Bind(1, result.job_id); });
+  });
+  if (!s.ok()) return s;
+  return outcome;
+}
+
+Status Ledger::CountRejected(int64_t job_id, std::string_view reason) {
+  return impl_->Transaction("count rejected result for job " + std::to_string(job_id), [&]() -> Status {
+    StatusOr<std::optional<Impl::JobRow>> job = impl_->FindJob(job_id);
+    if (!job.ok()) return job.status();
+    // A bogus job id has no sweep to be counted against.
+    if (!job->has_value()) return OkStatus();
+    return impl_->AddEvent((*job)->sweep_id, job_id, "rejected", reason);
+  });
+}
+
+StatusOr<int> Ledger::RequeueAllLeased(int64_t sweep_id) {
+  int count = 0;
+  Status s = impl_->Transaction("requeue leased jobs of sweep " + std::to_string(sweep_id), [&]() -> Status {
+    std::vector<int64_t> ids;
+    Status q = impl_->Query("SELECT id FROM jobs WHERE sweep_id = ? AND state = 1 ORDER BY id",
+                            [&](Binder& b) { b.Bind(1, sweep_id); },
+                            [&](const Binder& r) { ids.push_back(r.Int(0)); });
+    if (!q.ok()) return q;
+    for (int64_t id : ids) {
+      if (Status e = impl_->AddEvent(sweep_id, id, "requeue", "master restarted"); !e.ok()) return e;
+    }
+    count = static_cast<int>(ids.size());
+    return impl_->Run(
+        "UPDATE jobs SET state = 0, lease_worker = '', lease_expiry = 0 WHERE sweep_id = ? AND state = 1",
+        [&](Binder& b) { b.Bind(1, sweep_id); });
+  });
+  if (!s.ok()) return s;
+  return count;
+}
+
+// --- reading ---
+
+StatusOr<std::vector<SweepRecord>> Ledger::Sweeps() {
+  std::vector<SweepRecord> out;
+  Status s = impl_->Read("list sweeps", [&] {
+    return impl_->Query(std::string("SELECT ") + kSweepColumns + " FROM sweeps ORDER BY id", [](Binder&) {},
+                        [&](const Binder& r) { out.push_back(ReadSweep(r)); });
+  });
+  if (!s.ok()) return s;
+  return out;
+}
+
+StatusOr<std::vector<ExperimentRecord>> Ledger::Experiments(int64_t sweep_id) {
+  std::vector<ExperimentRecord> out;
+  Status s = impl_->Read("list experiments of sweep " + std::to_string(sweep_id), [&] {
+    return impl_->Query(
+        "SELECT sweep_id, idx, morphology, morphology_text, task, replicate, gene_count, generation, finished "
+        "FROM experiments WHERE sweep_id = ? ORDER BY idx",
+        [&](Binder& b) { b.Bind(1, sweep_id); },
+        [&](const Binder& r) {
+          ExperimentRecord e;
+          e.sweep_id = r.Int(0);
+          e.index = static_cast<int>(r.Int(1));
+          e.morphology = r.Text(2);
+          e.morphology_text = r.Text(3);
+          e.task = static_cast<int>(r.Int(4));
+          e.replicate = static_cast<int>(r.Int(5));
+          e.gene_count = static_cast<int>(r.Int(6));
+          e.generation = static_cast<int>(r.Int(7));
+          e.finished = r.Int(8) != 0;
+          out.push_back(std::move(e));
+        });
+  });
+  if (!s.ok()) return s;
+  return out;
+}
+
+StatusOr<std::vector<IndividualRecord>> Ledger::Individuals(int64_t sweep_id, int experiment, int generation) {
+  std::vector<IndividualRecord> out;
+  Status s = impl_->Read(
+      "read generation " + std::to_string(generation) + " of experiment " + std::to_string(experiment), [&] {
+        return impl_->Query(
+            "SELECT i.generation, i.idx, j.genes, i.origin, i.parent_a, i.parent_b, i.job_id "
+            "FROM individuals i JOIN jobs j ON j.id = i.job_id "
+            "WHERE i.sweep_id = ? AND i.experiment = ? AND i.generation = ? ORDER BY i.idx",
+            [&](Binder& b) { b.Bind(1, sweep_id).Bind(2, experiment).Bind(3, generation); },
+            [&](const Binder& r) -> Status {
+              IndividualRecord ind;
+              ind.generation = static_cast<int>(r.Int(0));
+              ind.index = static_cast<int>(r.Int(1));
+              StatusOr<std::vector<double>> genes = DecodeGeneBlob(r.Blob(2));
+              if (!genes.ok()) return Status::Error("job " + std::to_string(r.Int(6)) + ": " + genes.status().message());
+              ind.genes = std::move(*genes);
+              ind.origin = static_cast<int>(r.Int(3));
+              ind.parent_a = static_cast<int>(r.Int(4));
+              ind.parent_b = static_cast<int>(r.Int(5));
+              ind.job_id = r.Int(6);
+              out.push_back(std::move(ind));
+              return OkStatus();
+            });
+      });
+  if (!s.ok()) return s;
+  return out;
+}
+
+StatusOr<std::vector<JobRecord>> Ledger::Jobs(int64_t sweep_id, std::optional<JobState> state) {
+  std::vector<JobRecord> out;
+  constexpr const char* kColumns =
+      "SELECT id, sweep_id, experiment, generation, genes, state, attempts, deaths, lease_worker, "
+      "lease_expiry, failure FROM jobs ";
+  const std::string sql = std::string(kColumns) +
+                          (state ? "WHERE sweep_id = ? AND state = ? ORDER BY id" : "WHERE sweep_id = ? ORDER BY id");
+  Status s = impl_->Read("list jobs of sweep " + std::to_string(sweep_id), [&] {
+    return impl_->Query(
+        sql,
+        [&](Binder& b) {
+          b.Bind(1, sweep_id);
+          if (state) b.Bind(2, static_cast<int>(*state));
+        },
+        [&](const Binder& r) -> Status {
+          JobRecord j;
+          j.id = r.Int(0);
+          j.sweep_id = r.Int(1);
+          j.experiment = static_cast<int>(r.Int(2));
+          j.generation = static_cast<int>(r.Int(3));
+          StatusOr<std::vector<double>> genes = DecodeGeneBlob(r.Blob(4));
+          if (!genes.ok()) return Status::Error("job " + std::to_string(j.id) + ": " + genes.status().message());
+          j.genes = std::move(*genes);
+          j.state = static_cast<JobState>(r.Int(5));
+          j.attempts = static_cast<int>(r.Int(6));
+          j.deaths = static_cast<int>(r.Int(7));
+          j.lease_worker = r.Text(8);
+          j.lease_expiry = r.Real(9);
+          j.failure = r.Text(10);
+          out.push_back(std::move(j));
+          return OkStatus();
+        });
+  });
+  if (!s.ok()) return s;
+  return out;
+}
+
+StatusOr<std::optional<EvaluationRecord>> Ledger::Evaluation(int64_t job_id) {
+  std::optional<EvaluationRecord> out;
+  Status s = impl_->Read("read evaluation of job " + std::to_string(job_id), [&] {
+    return impl_->Query(
+        "SELECT job_id, fitness, valid, energy, steps, wall_s, worker, attempt, invalid_reason "
+        "FROM evaluations WHERE job_id = ?",
+        [&](Binder& b) { b.Bind(1, job_id); },
+        [&](const Binder& r) {
+          EvaluationRecord e;
+          e.job_id = r.Int(0);
+          e.fitness = r.Real(1);
+          e.valid = r.Int(2) != 0;
+          e.energy = r.Real(3);
+          e.steps = r.Int(4);
+          e.wall_s = r.Real(5);
+          e.worker = r.Text(6);
+          e.attempt = static_cast<int>(r.Int(7));
+          e.invalid_reason = r.Text(8);
+          out = std::move(e);
+        });
+  });
+  if (!s.ok()) return s;
+  return out;
+}
+
+StatusOr<LedgerStats> Ledger::Stats(int64_t sweep_id) {
+  LedgerStats st;
+  Status s = impl_->Read("read stats of sweep " + std::to_string(sweep_id), [&]() -> Status {
+    Status q = impl_->Query(
+        "SELECT COUNT(*), COUNT(*) - COUNT(DISTINCT job_id) FROM individuals WHERE sweep_id = ?",
+        [&](Binder& b) { b.Bind(1, sweep_id); },
+        [&](const Binder& r) {
+          st.individuals = r.Int(0);
+          st.results_reused = r.Int(1);
+        });
+    if (!q.ok()) return q;
+    q = impl_->Query("SELECT COUNT(*) FROM evaluations v JOIN jobs j ON j.id = v.job_id WHERE j.sweep_id = ?",
+                     [&](Binder& b) { b.Bind(1, sweep_id); }, [&](const Binder& r) { st.evaluations = r.Int(0); });
+    if (!q.ok()) return q;
+    q = impl_->Query("SELECT state, COUNT(*) FROM jobs WHERE sweep_id = ? GROUP BY state",
+                     [&](Binder& b) { b.Bind(1, sweep_id); },
+                     [&](const Binder& r) {
+                       switch (static_cast<JobState>(r.Int(0))) {
+                         case JobState::kPending: st.pending = r.Int(1); break;
+                         case JobState::kLeased: st.leased = r.Int(1); break;
+                         case JobState::kDone: st.done = r.Int(1); break;
+                         case JobState::kQuarantined: st.quarantined = r.Int(1); break;
+                       }
+                     });
+    if (!q.ok()) return q;
+    return impl_->Query("SELECT kind, COUNT(*) FROM events WHERE sweep_id = ? GROUP BY kind",
+                        [&](Binder& b) { b.Bind(1, sweep_id); },
+                        [&](const Binder& r) {
+                          const std::string kind = r.Text(0);
+                          if (kind == "requeue") st.requeues = r.Int(1);
+                          if (kind == "duplicate") st.duplicates = r.Int(1);
+                          if (kind == "rejected") st.rejected = r.Int(1);
+                        });
+  });
+  if (!s.ok()) return s;
+  return st;
+}
+
+// --- reports ---
+
+StatusOr<std::vector<GenerationStatsRecord>> Ledger::GenerationStats(int64_t sweep_id, int experiment) {
+  std::vector<GenerationStatsRecord> out;
+  Status s = impl_->Read("read generation stats of experiment " + std::to_string(experiment), [&] {
+    return impl_->Query(
+        "SELECT experiment, generation, individuals, evaluated, valid, best, mean, complete "
+        "FROM v_generation_stats WHERE sweep_id = ? AND experiment = ? ORDER BY generation",
+        [&](Binder& b) { b.Bind(1, sweep_id).Bind(2, experiment); },
+        [&](const Binder& r) {
+          GenerationStatsRecord g;
+          g.experiment = static_cast<int>(r.Int(0));
+          g.generation = static_cast<int>(r.Int(1));
+          g.individuals = r.Int(2);
+          g.evaluated = r.Int(3);
+          g.valid = r.IsNull(4) ? 0 : r.Int(4);
+          if (!r.IsNull(5)) g.best = r.Real(5);
+          if (!r.IsNull(6)) g.mean = r.Real(6);
+          g.complete = r.Int(7) != 0;
+          out.push_back(g);
+        });
+  });
+  if (!s.ok()) return s;
+  return out;
+}
+
+StatusOr<std::vector<BestRecord>> Ledger::BestPerExperiment(int64_t sweep_id) {
+  std::vector<BestRecord> out;
+  Status s = impl_->Read("read best individuals of sweep " + std::to_string(sweep_id), [&] {
+    return impl_->Query(
+        "SELECT b.experiment, b.best_fitness, b.valid, j.genes, b.generation, b.\"index\" "
+        "FROM v_best b JOIN jobs j ON j.id = b.job_id WHERE b.sweep_id = ? ORDER BY b.experiment",
+        [&](Binder& b) { b.Bind(1, sweep_id); },
+        [&](const Binder& r) -> Status {
+          BestRecord rec;
+          rec.experiment = static_cast<int>(r.Int(0));
+          rec.fitness = r.Real(1);
+          rec.valid = r.Int(2) != 0;
+          StatusOr<std::vector<double>> genes = DecodeGeneBlob(r.Blob(3));
+          if (!genes.ok()) return genes.status();
+          rec.genes = std::move(*genes);
+          rec.generation = static_cast<int>(r.Int(4));
+          rec.index = static_cast<int>(r.Int(5));
+          out.push_back(std::move(rec));
+          return OkStatus();
+        });
+  });
+  if (!s.ok()) return s;
+  return out;
+}
+
+Status Ledger::ForEachEvaluatedIndividual(int64_t sweep_id,
+                                          const std::function<Status(const EvaluatedIndividualRecord&)>& fn) {
+  // The caller's own error comes back as it was, not prefixed by Read().
+  Status inner;
+  Status s = impl_->Read("read evaluated individuals of sweep " + std::to_string(sweep_id), [&] {
+    return impl_->Query(
+        "SELECT i.experiment, e.morphology, e.task, e.replicate, i.generation, i.idx, j.genes, v.fitness, v.valid "
+        "FROM individuals i "
+        "JOIN experiments e ON e.sweep_id = i.sweep_id AND e.idx = i.experiment "
+        "JOIN jobs j ON j.id = i.job_id "
+        "JOIN evaluations v ON v.job_id = i.job_id "
+        "WHERE i.sweep_id = ? ORDER BY i.experiment, i.generation, i.idx",
+        [&](Binder& b) { b.Bind(1, sweep_id); },
+        [&](const Binder& r) -> Status {
+          EvaluatedIndividualRecord rec;
+          rec.experiment = static_cast<int>(r.Int(0));
+          rec.morphology = r.Text(1);
+          rec.task = static_cast<int>(r.Int(2));
+          rec.replicate = static_cast<int>(r.Int(3));
+          rec.generation = static_cast<int>(r.Int(4));
+          rec.index = static_cast<int>(r.Int(5));
+          StatusOr<std::vector<double>> genes = DecodeGeneBlob(r.Blob(6));
+          if (!genes.ok()) return genes.status();
+          rec.genes = std::move(*genes);
+          rec.fitness = r.Real(7);
+          rec.valid = r.Int(8) != 0;
+          inner = fn(rec);
+          return inner;
+        });
+  });
+  if (!inner.ok()) return inner;
+  return s;
+}
+
+Status Ledger::ExecuteForTesting(const std::string& sql) {
+  return sqlite::Exec(impl_->db.get(), sql, "execute for testing");
+}
+
+}  // namespace ercs

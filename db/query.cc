@@ -1,0 +1,348 @@
+#include "db/query.h"
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <map>
+#include <optional>
+
+#include "common/task.h"
+#include "db/gene_blob.h"
+#include "db/ledger.h"
+
+namespace ercs {
+namespace {
+
+using nlohmann::json;
+
+constexpr int kExitError = 2;
+
+struct QueryOptions {
+  std::string db;
+  std::string sweep;
+  bool json = false;
+  int experiment = -1;  // history
+};
+
+std::string Num(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+// Short form for tables meant for people; exports use Num().
+std::string Short(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+std::string TaskLabel(int task) {
+  if (task >= 0 && task < kNumTasks) return std::string(TaskName(static_cast<Task>(task)));
+  return std::to_string(task);
+}
+
+json GenesJson(const std::vector<double>& genes) {
+  json a = json::array();
+  for (double g : genes) a.push_back(g);
+  return a;
+}
+
+std::string CsvField(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) {
+    if (c == '"') q += '"';
+    q += c;
+  }
+  return q + "\"";
+}
+
+// Left-aligned columns separated by two spaces.
+void PrintTable(std::ostream& out, const std::vector<std::string>& header,
+                const std::vector<std::vector<std::string>>& rows) {
+  std::vector<size_t> width(header.size());
+  for (size_t c = 0; c < header.size(); ++c) width[c] = header[c].size();
+  for (const auto& row : rows) {
+    for (size_t c = 0; c < row.size() && c < width.size(); ++c) width[c] = std::max(width[c], row[c].size());
+  }
+  auto line = [&](const std::vector<std::string>& cells) {
+    std::string text;
+    for (size_t c = 0; c < cells.size(); ++c) {
+      text += cells[c];
+      if (c + 1 < cells.size()) text += std::string(width[c] - cells[c].size() + 2, ' ');
+    }
+    while (!text.empty() && text.back() == ' ') text.pop_back();
+    out << text << '\n';
+  };
+  line(header);
+  for (const auto& row : rows) line(row);
+}
+
+// A failed query: the message goes to `err`, the exit status is 2.
+struct Failure {
+  std::string message;
+};
+
+class QueryRunner {
+ public:
+  QueryRunner(const QueryOptions& opts, std::ostream& out) : opts_(opts), out_(out) {}
+
+  std::optional<Failure> Open() {
+    StatusOr<std::unique_ptr<Ledger>> ledger = Ledger::Open(opts_.db, OpenMode::kReadOnly);
+    if (!ledger.ok()) return Failure{ledger.status().message()};
+    ledger_ = std::move(*ledger);
+    return std::nullopt;
+  }
+
+  // The sweep named by --sweep, else the newest one.
+  std::optional<Failure> SelectSweep() {
+    if (!opts_.sweep.empty()) {
+      StatusOr<std::optional<SweepRecord>> found = ledger_->FindSweep(opts_.sweep);
+      if (!found.ok()) return Failure{found.status().message()};
+      if (!found->has_value()) return Failure{"no sweep named '" + opts_.sweep + "' in " + opts_.db};
+      sweep_ = **found;
+      return std::nullopt;
+    }
+    StatusOr<std::vector<SweepRecord>> sweeps = ledger_->Sweeps();
+    if (!sweeps.ok()) return Failure{sweeps.status().message()};
+    if (sweeps->empty()) return Failure{"no sweeps in " + opts_.db};
+    sweep_ = sweeps->back();
+    return std::nullopt;
+  }
+
+  std::optional<Failure> Sweeps() {
+    StatusOr<std::vector<SweepRecord>> sweeps = ledger_->Sweeps();
+    if (!sweeps.ok()) return Failure{sweeps.status().message()};
+    json j = json::array();
+    std::vector<std::vector<std::string>> rows;
+    for (const SweepRecord& s : *sweeps) {
+      StatusOr<std::vector<ExperimentRecord>> exps = ledger_->Experiments(s.id);
+      if (!exps.ok()) return Failure{exps.status().message()};
+      if (opts_.json) {
+        j.push_back({{"id", s.id}, {"name", s.name}, {"seed", s.seed}, {"created_at", s.created_at},
+                     {"finished", s.finished}, {"experiments", exps->size()},
+                     {"ercs_version", s.ercs_version}, {"git_revision", s.git_revision},
+                     {"bullet_version", s.bullet_version}, {"config_hash", s.config_hash}});
+      } else {
+        rows.push_back({std::to_string(s.id), s.name, s.created_at, s.finished ? "finished" : "running",
+                        std::to_string(exps->size()), s.ercs_version, s.git_revision, s.bullet_version});
+      }
+    }
+    if (opts_.json) {
+      out_ << j.dump(2) << '\n';
+    } else {
+      PrintTable(out_, {"id", "name", "created_at", "state", "experiments", "ercs", "git", "bullet"}, rows);
+    }
+    return std::nullopt;
+  }
+
+  std::optional<Failure> Experiments() {
+    StatusOr<std::vector<ExperimentRecord>> exps = ledger_->Experiments(sweep_.id);
+    if (!exps.ok()) return Failure{exps.status().message()};
+    StatusOr<std::vector<BestRecord>> best = ledger_->BestPerExperiment(sweep_.id);
+    if (!best.ok()) return Failure{best.status().message()};
+    std::map<int, BestRecord> best_of;
+    for (const BestRecord& b : *best) best_of[b.experiment] = b;
+
+    json j = json::array();
+    std::vector<std::vector<std::string>> rows;
+    for (const ExperimentRecord& e : *exps) {
+      const std::string state = e.finished ? "finished" : e.generation < 0 ? "not started" : "running";
+      auto b = best_of.find(e.index);
+      if (opts_.json) {
+        j.push_back({{"experiment", e.index}, {"morphology", e.morphology}, {"task", e.task},
+                     {"task_name", TaskLabel(e.task)}, {"replicate", e.replicate}, {"state", state},
+                     {"generation", e.generation},
+                     {"best_fitness", b == best_of.end() ? json(nullptr) : json(b->second.fitness)}});
+      } else {
+        rows.push_back({std::to_string(e.index), e.morphology, TaskLabel(e.task), std::to_string(e.replicate),
+                        state, e.generation < 0 ? "-" : std::to_string(e.generation),
+                        b == best_of.end() ? "-" : Short(b->second.fitness)});
+      }
+    }
+    if (opts_.json) {
+      out_ << j.dump(2) << '\n';
+    } else {
+      PrintTable(out_, {"experiment", "morphology", "task", "replicate", "state", "generation", "best"}, rows);
+    }
+    return std::nullopt;
+  }
+
+  std::optional<Failure> Best() {
+    StatusOr<std::vector<ExperimentRecord>> exps = ledger_->Experiments(sweep_.id);
+    if (!exps.ok()) return Failure{exps.status().message()};
+    StatusOr<std::vector<BestRecord>> best = ledger_->BestPerExperiment(sweep_.id);
+    if (!best.ok()) return Failure{best.status().message()};
+    std::map<int, const ExperimentRecord*> exp_of;
+    for (const ExperimentRecord& e : *exps) exp_of[e.index] = &e;
+
+    json j = json::array();
+    std::vector<std::vector<std::string>> rows;
+    for (const BestRecord& b : *best) {
+      const ExperimentRecord& e = *exp_of.at(b.experiment);
+      if (opts_.json) {
+        j.push_back({{"experiment", b.experiment}, {"morphology", e.morphology}, {"task", e.task},
+                     {"task_name", TaskLabel(e.task)}, {"replicate", e.replicate}, {"fitness", b.fitness},
+                     {"valid", b.valid}, {"generation", b.generation}, {"index", b.index},
+                     {"genes", GenesJson(b.genes)}});
+      } else {
+        rows.push_back({std::to_string(b.experiment), e.morphology, TaskLabel(e.task), std::to_string(e.replicate),
+                        Num(b.fitness), std::to_string(b.generation), FormatGenes(b.genes)});
+      }
+    }
+    if (opts_.json) {
+      out_ << j.dump(2) << '\n';
+    } else {
+      PrintTable(out_, {"experiment", "morphology", "task", "replicate", "fitness", "generation", "genes"}, rows);
+    }
+    return std::nullopt;
+  }
+
+  std::optional<Failure> History() {
+    StatusOr<std::vector<ExperimentRecord>> exps = ledger_->Experiments(sweep_.id);
+    if (!exps.ok()) return Failure{exps.status().message()};
+    const bool known = std::any_of(exps->begin(), exps->end(),
+                                   [&](const ExperimentRecord& e) { return e.index == opts_.experiment; });
+    if (!known) {
+      std::string message = "unknown experiment " + std::to_string(opts_.experiment) + " in sweep '" +
+                            sweep_.name + "'";
+      if (!exps->empty()) {
+        message += " (it has experiments " + std::to_string(exps->front().index) + " to " +
+                   std::to_string(exps->back().index) + ")";
+      }
+      return Failure{message};
+    }
+    StatusOr<std::vector<GenerationStatsRecord>> gens = ledger_->GenerationStats(sweep_.id, opts_.experiment);
+    if (!gens.ok()) return Failure{gens.status().message()};
+
+    auto opt = [](const std::optional<double>& v) { return v ? json(*v) : json(nullptr); };
+    json j = json::array();
+    std::vector<std::vector<std::string>> rows;
+    for (const GenerationStatsRecord& g : *gens) {
+      if (opts_.json) {
+        j.push_back({{"generation", g.generation}, {"individuals", g.individuals}, {"evaluated", g.evaluated},
+                     {"valid", g.valid}, {"best", opt(g.best)}, {"mean", opt(g.mean)}, {"complete", g.complete}});
+      } else {
+        rows.push_back({std::to_string(g.generation), g.best ? Num(*g.best) : "-", g.mean ? Num(*g.mean) : "-",
+                        std::to_string(g.evaluated) + "/" + std::to_string(g.individuals),
+                        g.complete ? "yes" : "no"});
+      }
+    }
+    if (opts_.json) {
+      out_ << json{{"sweep", sweep_.name}, {"experiment", opts_.experiment}, {"generations", j}}.dump(2) << '\n';
+    } else {
+      PrintTable(out_, {"generation", "best", "mean", "evaluated", "complete"}, rows);
+    }
+    return std::nullopt;
+  }
+
+  std::optional<Failure> Export() {
+    json j = json::array();
+    if (!opts_.json) out_ << "experiment,morphology,task,replicate,generation,index,genes,fitness,valid\n";
+    Status s = ledger_->ForEachEvaluatedIndividual(sweep_.id, [&](const EvaluatedIndividualRecord& r) {
+      if (opts_.json) {
+        j.push_back({{"experiment", r.experiment}, {"morphology", r.morphology}, {"task", r.task},
+                     {"replicate", r.replicate}, {"generation", r.generation}, {"index", r.index},
+                     {"genes", GenesJson(r.genes)}, {"fitness", r.fitness}, {"valid", r.valid}});
+      } else {
+        out_ << r.experiment << ',' << CsvField(r.morphology) << ',' << r.task << ',' << r.replicate << ','
+             << r.generation << ',' << r.index << ',' << FormatGenes(r.genes) << ',' << Num(r.fitness) << ','
+             << (r.valid ? 1 : 0) << '\n';
+      }
+      return OkStatus();
+    });
+    if (!s.ok()) return Failure{s.message()};
+    if (opts_.json) out_ << j.dump(2) << '\n';
+    return std::nullopt;
+  }
+
+  std::optional<Failure> Stats() {
+    StatusOr<LedgerStats> st = ledger_->Stats(sweep_.id);
+    if (!st.ok()) return Failure{st.status().message()};
+    const std::vector<std::pair<std::string, int64_t>> items = {
+        {"individuals", st->individuals},   {"evaluations", st->evaluations}, {"results_reused", st->results_reused},
+        {"requeued", st->requeues},         {"duplicates", st->duplicates},   {"rejected", st->rejected},
+        {"quarantined", st->quarantined},   {"pending", st->pending},         {"leased", st->leased},
+        {"done", st->done}};
+    if (opts_.json) {
+      json j = {{"sweep", sweep_.name}};
+      for (const auto& [k, v] : items) j[k] = v;
+      out_ << j.dump(2) << '\n';
+    } else {
+      out_ << "sweep: " << sweep_.name << '\n';
+      for (const auto& [k, v] : items) out_ << k << ": " << v << '\n';
+    }
+    return std::nullopt;
+  }
+
+ private:
+  const QueryOptions& opts_;
+  std::ostream& out_;
+  std::unique_ptr<Ledger> ledger_;
+  SweepRecord sweep_;
+};
+
+}  // namespace
+
+int RunQuery(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  QueryOptions opts;
+  CLI::App app{"Reports over an ERCS ledger (opened read-only).", "ercs-query"};
+  app.fallthrough();
+  app.require_subcommand(1);
+  app.add_option("--db", opts.db, "ledger file")->required();
+  app.add_option("--sweep", opts.sweep, "sweep name (default: the newest)");
+  app.add_flag("--json", opts.json, "machine-readable output");
+
+  CLI::App* sweeps = app.add_subcommand("sweeps", "list the sweeps in the ledger");
+  CLI::App* experiments = app.add_subcommand("experiments", "experiments with state, generation, best so far");
+  CLI::App* best = app.add_subcommand("best", "per experiment: best fitness, its genes, generation found");
+  CLI::App* history = app.add_subcommand("history", "best and mean fitness per generation of one experiment");
+  history->add_option("experiment", opts.experiment, "experiment index")->required();
+  CLI::App* exporter = app.add_subcommand("export", "one row per evaluated individual (CSV unless --json)");
+  bool csv = false;
+  exporter->add_flag("--csv", csv, "CSV output (the default)");
+  CLI::App* stats = app.add_subcommand("stats", "counts of individuals, evaluations, requeues, ...");
+
+  // CLI11 wants argv; it writes help and errors through the streams we pass.
+  std::vector<std::string> storage = {"ercs-query"};
+  storage.insert(storage.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& s : storage) argv.push_back(s.data());
+  try {
+    app.parse(static_cast<int>(argv.size()), argv.data());
+  } catch (const CLI::ParseError& e) {
+    int code = app.exit(e, out, err);
+    return code == 0 ? 0 : kExitError;
+  }
+  if (csv && opts.json) {
+    err << "ercs-query: export takes --csv or --json, not both\n";
+    return kExitError;
+  }
+
+  QueryRunner runner(opts, out);
+  std::optional<Failure> failure = runner.Open();
+  if (!failure) {
+    if (sweeps->parsed()) {
+      failure = runner.Sweeps();
+    } else {
+      failure = runner.SelectSweep();
+      if (!failure) {
+        if (experiments->parsed()) failure = runner.Experiments();
+        if (best->parsed()) failure = runner.Best();
+        if (history->parsed()) failure = runner.History();
+        if (exporter->parsed()) failure = runner.Export();
+        if (stats->parsed()) failure = runner.Stats();
+      }
+    }
+  }
+  if (failure) {
+    err << "ercs-query: " << failure->message << '\n';
+    return kExitError;
+  }
+  return 0;
+}
+
+}  // namespace ercs

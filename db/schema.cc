@@ -1,0 +1,222 @@
+#include "db/schema.h"
+
+#include <spdlog/spdlog.h>
+
+#include <vector>
+
+#include "db/ledger.h"
+#include "db/sqlite_handle.h"
+
+namespace ercs {
+namespace {
+
+// Version 1. Integers for booleans and JobState; genes as BLOB (exact, the
+// elite-cache key) plus genes_text for humans. Counters are rows in `events`.
+constexpr const char* kSchemaV1 = R"sql(
+CREATE TABLE sweeps (
+  id              INTEGER PRIMARY KEY,
+  name            TEXT    NOT NULL UNIQUE,
+  seed            INTEGER NOT NULL,          -- uint64 stored as its int64 bit pattern
+  config_text     TEXT    NOT NULL,          -- the sweep file, verbatim
+  config_hash     TEXT    NOT NULL,
+  ercs_version    TEXT    NOT NULL,
+  git_revision    TEXT    NOT NULL,
+  bullet_version  TEXT    NOT NULL,
+  created_at      TEXT    NOT NULL,          -- UTC ISO-8601
+  finished        INTEGER NOT NULL DEFAULT 0 CHECK (finished IN (0, 1))
+);
+
+CREATE TABLE experiments (
+  sweep_id        INTEGER NOT NULL REFERENCES sweeps(id),
+  idx             INTEGER NOT NULL,          -- position in the sweep
+  morphology      TEXT    NOT NULL,
+  morphology_text TEXT    NOT NULL,
+  task            INTEGER NOT NULL,
+  replicate       INTEGER NOT NULL,
+  gene_count      INTEGER NOT NULL,
+  generation      INTEGER NOT NULL DEFAULT -1,  -- newest generation created, -1 before any
+  finished        INTEGER NOT NULL DEFAULT 0 CHECK (finished IN (0, 1)),
+  PRIMARY KEY (sweep_id, idx)
+);
+
+CREATE TABLE generations (
+  sweep_id        INTEGER NOT NULL,
+  experiment      INTEGER NOT NULL,
+  generation      INTEGER NOT NULL,
+  created_at      TEXT    NOT NULL,
+  PRIMARY KEY (sweep_id, experiment, generation),
+  FOREIGN KEY (sweep_id, experiment) REFERENCES experiments(sweep_id, idx)
+);
+
+CREATE TABLE jobs (
+  id              INTEGER PRIMARY KEY,
+  sweep_id        INTEGER NOT NULL,
+  experiment      INTEGER NOT NULL,
+  generation      INTEGER NOT NULL,          -- generation that first needed these genes
+  genes           BLOB    NOT NULL,          -- little-endian float64 array
+  genes_text      TEXT    NOT NULL,          -- the same, '%.17g' joined by ';'
+  state           INTEGER NOT NULL DEFAULT 0 CHECK (state IN (0, 1, 2, 3)),
+  attempts        INTEGER NOT NULL DEFAULT 0,
+  deaths          INTEGER NOT NULL DEFAULT 0,
+  lease_worker    TEXT    NOT NULL DEFAULT '',
+  lease_expiry    REAL    NOT NULL DEFAULT 0,
+  failure         TEXT    NOT NULL DEFAULT '',
+  UNIQUE (sweep_id, experiment, genes),      -- the elite cache
+  FOREIGN KEY (sweep_id, experiment) REFERENCES experiments(sweep_id, idx)
+);
+CREATE INDEX jobs_by_state ON jobs(sweep_id, state);
+
+CREATE TABLE individuals (
+  sweep_id        INTEGER NOT NULL,
+  experiment      INTEGER NOT NULL,
+  generation      INTEGER NOT NULL,
+  idx             INTEGER NOT NULL,          -- position in the population
+  origin          INTEGER NOT NULL,          -- 0 initial, 1 elite, 2 bred
+  parent_a        INTEGER NOT NULL DEFAULT -1,
+  parent_b        INTEGER NOT NULL DEFAULT -1,
+  job_id          INTEGER NOT NULL REFERENCES jobs(id),
+  PRIMARY KEY (sweep_id, experiment, generation, idx),
+  FOREIGN KEY (sweep_id, experiment, generation)
+    REFERENCES generations(sweep_id, experiment, generation)
+);
+CREATE INDEX individuals_by_job ON individuals(job_id);
+
+CREATE TABLE evaluations (
+  job_id          INTEGER PRIMARY KEY REFERENCES jobs(id),
+  fitness         REAL    NOT NULL,
+  valid           INTEGER NOT NULL CHECK (valid IN (0, 1)),
+  energy          REAL    NOT NULL,
+  steps           INTEGER NOT NULL,
+  wall_s          REAL    NOT NULL,
+  worker          TEXT    NOT NULL,
+  attempt         INTEGER NOT NULL,
+  invalid_reason  TEXT    NOT NULL DEFAULT '',
+  committed_at    TEXT    NOT NULL
+);
+
+CREATE TABLE events (
+  id              INTEGER PRIMARY KEY,
+  sweep_id        INTEGER NOT NULL REFERENCES sweeps(id),
+  job_id          INTEGER REFERENCES jobs(id),
+  kind            TEXT    NOT NULL
+                  CHECK (kind IN ('requeue', 'duplicate', 'rejected', 'quarantine')),
+  detail          TEXT    NOT NULL DEFAULT '',
+  at              TEXT    NOT NULL
+);
+CREATE INDEX events_by_kind ON events(sweep_id, kind);
+
+-- One row per individual, evaluated or not.
+CREATE VIEW v_individuals AS
+SELECT s.name AS sweep, i.sweep_id, i.experiment, e.morphology, e.task, e.replicate,
+       i.generation, i.idx AS "index", j.genes_text AS genes, v.fitness, v.valid,
+       i.origin, i.parent_a, i.parent_b, i.job_id, j.state AS job_state
+FROM individuals i
+JOIN sweeps s ON s.id = i.sweep_id
+JOIN experiments e ON e.sweep_id = i.sweep_id AND e.idx = i.experiment
+JOIN jobs j ON j.id = i.job_id
+LEFT JOIN evaluations v ON v.job_id = i.job_id;
+
+-- Individuals whose genes have a result (shared results appear once per individual).
+CREATE VIEW v_evaluated_individuals AS
+SELECT * FROM v_individuals WHERE fitness IS NOT NULL;
+
+-- Best and mean fitness per generation; complete once no job is pending or leased.
+CREATE VIEW v_generation_stats AS
+SELECT sweep, sweep_id, experiment, morphology, task, replicate, generation,
+       COUNT(*) AS individuals,
+       COUNT(fitness) AS evaluated,
+       SUM(valid) AS valid,
+       MAX(fitness) AS best,
+       AVG(fitness) AS mean,
+       SUM(job_state IN (0, 1)) = 0 AS complete
+FROM v_individuals
+GROUP BY sweep_id, experiment, generation;
+
+-- Per experiment: the best fitness, its genes and the first generation it appeared in.
+CREATE VIEW v_best AS
+SELECT sweep, sweep_id, experiment, morphology, task, replicate,
+       fitness AS best_fitness, genes, generation, "index", valid, job_id
+FROM (SELECT *, ROW_NUMBER() OVER (PARTITION BY sweep_id, experiment
+                                   ORDER BY fitness DESC, generation, "index") AS rank
+      FROM v_evaluated_individuals)
+WHERE rank = 1;
+
+-- Counters per sweep (jobs requeued, duplicates ignored, ...).
+CREATE VIEW v_event_counts AS
+SELECT s.name AS sweep, ev.sweep_id, ev.kind, COUNT(*) AS count
+FROM events ev JOIN sweeps s ON s.id = ev.sweep_id
+GROUP BY ev.sweep_id, ev.kind;
+)sql";
+
+// migrations[i] takes user_version i to i + 1.
+const std::vector<const char*>& Migrations() {
+  static const std::vector<const char*> steps = {kSchemaV1};
+  return steps;
+}
+
+}  // namespace
+
+StatusOr<int> SchemaVersion(sqlite3* db) {
+  sqlite3_stmt* raw = nullptr;
+  if (sqlite3_prepare_v2(db, "PRAGMA user_version", -1, &raw, nullptr) != SQLITE_OK) {
+    return sqlite::Error(db, "read schema version");
+  }
+  sqlite::StatementPtr stmt(raw);
+  if (sqlite3_step(stmt.get()) != SQLITE_ROW) return sqlite::Error(db, "read schema version");
+  return static_cast<int>(sqlite3_column_int64(stmt.get(), 0));
+}
+
+static Status NewerSchemaError(int version) {
+  return Status::Error("database schema version " + std::to_string(version) +
+                       " is newer than this ercs (supports up to " +
+                       std::to_string(kSchemaVersion) + ")");
+}
+
+Status MigrateSchema(sqlite3* db) {
+  static_assert(kSchemaVersion >= 1);
+  if (static_cast<int>(Migrations().size()) != kSchemaVersion) {
+    return Status::Error("internal: migration list does not reach schema version " +
+                         std::to_string(kSchemaVersion));
+  }
+  // Read the version under the write lock so two openers cannot both migrate.
+  if (Status s = sqlite::Exec(db, "BEGIN IMMEDIATE", "migrate schema"); !s.ok()) return s;
+  auto fail = [db](Status s) {
+    if (!sqlite3_get_autocommit(db)) sqlite3_exec(db, "ROLLBACK", nullptr, nullptr, nullptr);
+    return s;
+  };
+  StatusOr<int> version = SchemaVersion(db);
+  if (!version.ok()) return fail(version.status());
+  if (*version > kSchemaVersion) return fail(NewerSchemaError(*version));
+  if (*version == kSchemaVersion) return sqlite::Exec(db, "COMMIT", "migrate schema");
+  if (*version < 0) return fail(Status::Error("database schema version " + std::to_string(*version) + " is invalid"));
+
+  for (int v = *version; v < kSchemaVersion; ++v) {
+    if (Status s = sqlite::Exec(db, Migrations()[v], "migrate schema to version " + std::to_string(v + 1));
+        !s.ok()) {
+      return fail(s);
+    }
+  }
+  if (Status s = sqlite::Exec(db, "PRAGMA user_version = " + std::to_string(kSchemaVersion),
+                              "migrate schema");
+      !s.ok()) {
+    return fail(s);
+  }
+  if (Status s = sqlite::Exec(db, "COMMIT", "migrate schema"); !s.ok()) return fail(s);
+  spdlog::info("ledger schema migrated from version {} to {}", *version, kSchemaVersion);
+  return OkStatus();
+}
+
+Status CheckSchemaVersion(sqlite3* db, const std::string& path) {
+  StatusOr<int> version = SchemaVersion(db);
+  if (!version.ok()) return version.status();
+  if (*version > kSchemaVersion) return NewerSchemaError(*version);
+  if (*version == 0) return Status::Error("database " + path + " is not an ercs ledger (schema version 0)");
+  if (*version < kSchemaVersion) {
+    return Status::Error("database " + path + " has schema version " + std::to_string(*version) +
+                         "; open it with the master once to migrate it to version " +
+                         std::to_string(kSchemaVersion));
+  }
+  return OkStatus();
+}
+
+}  // namespace ercs
