@@ -1,0 +1,104 @@
+// Broker: the master's ZeroMQ ROUTER. It registers workers (Hello), collects
+// their credits (Ready), leases jobs from a JobBoard to workers with credit,
+// commits their Results through the board, and keeps workers honest with
+// heartbeats (Paranoid Pirate) and per-lease deadlines. proto/PROTOCOL.md is
+// the wire contract; LeaseTable holds the socket-free bookkeeping.
+//
+// Single-threaded: the broker, its socket and every JobBoard call live on the
+// thread that calls Bind/Run/PollOnce. Bad input from the network (garbage,
+// wrong version, multi-frame messages, non-finite results) is logged (rate
+// limited per peer) to the "ercs.broker" stderr logger and dropped; the
+// broker never stops because of it. A JobBoard::CommitResult that throws
+// stops the broker with an error Status.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "common/clock.h"
+#include "common/status.h"
+#include "master/job_board.h"
+
+namespace ercs {
+
+struct BrokerOptions {
+  // Where the ROUTER binds. "tcp://127.0.0.1:*" picks a free port (endpoint()).
+  std::string bind = "tcp://127.0.0.1:5555";
+  // Heartbeat period both ways; also the ZMTP heartbeat period.
+  double heartbeat_interval_s = 1;
+  // A worker silent for liveness * heartbeat_interval_s is dead.
+  int liveness = 3;
+  // A lease not answered within this is released and the job re-leased.
+  double job_deadline_s = 120;
+  // libzmq drops a peer that sends a larger frame (ZMQ_MAXMSGSIZE).
+  int64_t max_message_bytes = 1 << 20;
+  // How long Bye messages may linger on close (ZMQ_LINGER).
+  int linger_ms = 100;
+  // Also enable libzmq's ZMTP pings (detect stopped peers at the TCP level).
+  bool zmtp_heartbeats = true;
+  // Upper bound of one poll; keeps stop flags and deadlines timely.
+  int poll_ms = 100;
+  // Offence log lines per peer per 10 s before suppression.
+  int offences_logged_per_peer = 5;
+};
+
+// Counters for progress display and tests.
+struct BrokerStats {
+  int64_t messages_received = 0;
+  int64_t bad_messages = 0;        // undecodable, wrong version, multi-frame, misplaced
+  int64_t jobs_sent = 0;
+  int64_t results_received = 0;
+  int64_t results_committed = 0;   // passed to CommitResult
+  int64_t results_rejected = 0;    // non-finite: never committed
+  int64_t results_unheld = 0;      // for a lease the sender did not hold
+  int64_t errors_received = 0;
+  int64_t workers_joined = 0;
+  int64_t workers_lost = 0;        // dead by silence or unreachable
+  int64_t workers_left = 0;        // said Bye
+  int64_t leases_expired = 0;
+};
+
+class Broker {
+ public:
+  // `board` and `clock` must outlive the broker.
+  Broker(const BrokerOptions& options, JobBoard& board, const Clock& clock);
+  ~Broker();
+  Broker(const Broker&) = delete;
+  Broker& operator=(const Broker&) = delete;
+
+  // Creates and binds the ROUTER. Error if the endpoint cannot be bound.
+  [[nodiscard]] Status Bind();
+  // The endpoint actually bound (resolves a "*" port); empty before Bind.
+  std::string endpoint() const;
+
+  // One loop iteration: waits at most min(timeout_ms, poll_ms) for messages,
+  // handles all that arrived, expires leases, reaps dead workers, leases
+  // jobs to workers with credit, sends due heartbeats and ticks the board.
+  // Error only if the board failed to commit (the master must stop).
+  [[nodiscard]] Status PollOnce(int timeout_ms);
+
+  // Sends Bye to every worker and releases their leases ("master stopping").
+  void Shutdown();
+
+  // Binds if needed, then PollOnce until `stop` or board.Finished(), calling
+  // `each_loop` (if set) after every iteration; then Shutdown.
+  [[nodiscard]] Status Run(const std::atomic<bool>& stop,
+                           const std::function<void()>& each_loop = nullptr);
+
+  const BrokerStats& stats() const;
+  size_t worker_count() const;
+  size_t lease_count() const;
+
+ private:
+  class Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Convenience: Broker(options, board, clock).Run(stop).
+[[nodiscard]] Status RunBroker(const BrokerOptions& options, JobBoard& board, const Clock& clock,
+                               const std::atomic<bool>& stop);
+
+}  // namespace ercs

@@ -1,0 +1,196 @@
+#include "master/lease_table.h"
+
+#include <algorithm>
+#include <cstdlib>
+#include <tuple>
+
+namespace ercs {
+
+namespace {
+
+std::string Hex(std::string_view bytes) {
+  static constexpr char kDigits[] = "0123456789abcdef";
+  std::string out;
+  out.reserve(2 * bytes.size());
+  for (unsigned char c : bytes) {
+    out.push_back(kDigits[c >> 4]);
+    out.push_back(kDigits[c & 15]);
+  }
+  return out;
+}
+
+}  // namespace
+
+LeaseTable::LeaseTable(const LeaseTableOptions& options, const Clock& clock)
+    : options_(options), clock_(clock) {}
+
+std::vector<Lease> LeaseTable::Hello(std::string_view peer, std::string_view host, uint32_t pid,
+                                     uint32_t capacity) {
+  // a second Hello on the same connection means the worker lost its state
+  std::vector<Lease> old = TakeLeasesOf(peer);
+  const double now = clock_.Now();
+  Worker& w = workers_[std::string(peer)];
+  w.name = std::string(host.empty() ? "unknown" : host) + ":" + std::to_string(pid);
+  w.capacity = std::clamp<uint32_t>(capacity, 1, options_.max_capacity);
+  w.credits = 0;
+  w.leases = 0;
+  w.last_heard = now;
+  w.last_sent = now;
+  w.last_leased = 0;
+  w.order = next_order_++;
+  ++stats_.workers_joined;
+  return old;
+}
+
+bool LeaseTable::Known(std::string_view peer) const { return workers_.find(peer) != workers_.end(); }
+
+std::string LeaseTable::WorkerName(std::string_view peer) const {
+  auto it = workers_.find(peer);
+  if (it != workers_.end()) return it->second.name;
+  // hostile peers can choose long identities: keep log lines short
+  if (peer.size() > 8) return "unknown:" + Hex(peer.substr(0, 8)) + "...";
+  return "unknown:" + Hex(peer);
+}
+
+void LeaseTable::Heard(std::string_view peer) {
+  auto it = workers_.find(peer);
+  if (it != workers_.end()) it->second.last_heard = clock_.Now();
+}
+
+void LeaseTable::Sent(std::string_view peer) {
+  auto it = workers_.find(peer);
+  if (it != workers_.end()) it->second.last_sent = clock_.Now();
+}
+
+uint32_t LeaseTable::Grant(std::string_view peer, uint32_t credits) {
+  auto it = workers_.find(peer);
+  if (it == workers_.end()) return 0;
+  Worker& w = it->second;
+  const uint64_t room = w.capacity - std::min<uint64_t>(w.capacity, w.leases);
+  w.credits = static_cast<uint32_t>(std::min<uint64_t>(uint64_t{w.credits} + credits, room));
+  return w.credits;
+}
+
+uint32_t LeaseTable::Credits(std::string_view peer) const {
+  auto it = workers_.find(peer);
+  return it == workers_.end() ? 0 : it->second.credits;
+}
+
+int LeaseTable::LeaseCount(std::string_view peer) const {
+  auto it = workers_.find(peer);
+  return it == workers_.end() ? 0 : it->second.leases;
+}
+
+std::vector<std::string> LeaseTable::WorkersWithCredit() const {
+  std::vector<std::pair<std::tuple<double, uint64_t>, std::string>> ready;
+  for (const auto& [peer, w] : workers_) {
+    if (w.credits > 0) ready.push_back({{w.last_leased, w.order}, peer});
+  }
+  std::sort(ready.begin(), ready.end());
+  std::vector<std::string> out;
+  out.reserve(ready.size());
+  for (auto& r : ready) out.push_back(std::move(r.second));
+  return out;
+}
+
+const Lease& LeaseTable::AddLease(std::string_view peer, uint64_t job_id, uint32_t attempt) {
+  auto it = workers_.find(peer);
+  if (it == workers_.end() || it->second.credits == 0 || leases_.count(job_id) != 0) std::abort();
+  Worker& w = it->second;
+  --w.credits;
+  ++w.leases;
+  w.last_leased = clock_.Now();
+  ++stats_.leases_granted;
+  Lease lease{job_id, attempt, std::string(peer), w.name, NextDeadline()};
+  return leases_.emplace(job_id, std::move(lease)).first->second;
+}
+
+LeaseMatch LeaseTable::Complete(std::string_view peer, uint64_t job_id, uint32_t attempt) {
+  auto it = leases_.find(job_id);
+  if (it == leases_.end()) return LeaseMatch::kNotLeased;
+  if (it->second.peer != peer || it->second.attempt != attempt) return LeaseMatch::kHeldByOther;
+  auto w = workers_.find(peer);
+  if (w != workers_.end()) --w->second.leases;
+  leases_.erase(it);
+  return LeaseMatch::kHeld;
+}
+
+std::optional<Lease> LeaseTable::Find(uint64_t job_id) const {
+  auto it = leases_.find(job_id);
+  if (it == leases_.end()) return std::nullopt;
+  return it->second;
+}
+
+std::vector<Lease> LeaseTable::ExpireLeases() {
+  const double now = clock_.Now();
+  std::vector<Lease> expired;
+  for (auto it = leases_.begin(); it != leases_.end();) {
+    if (it->second.deadline <= now) {
+      auto w = workers_.find(it->second.peer);
+      if (w != workers_.end()) --w->second.leases;
+      expired.push_back(std::move(it->second));
+      it = leases_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+  stats_.leases_expired += static_cast<int64_t>(expired.size());
+  return expired;
+}
+
+std::vector<LeaseTable::DeadWorker> LeaseTable::ReapDeadWorkers() {
+  const double now = clock_.Now();
+  const double limit = options_.liveness * options_.heartbeat_interval_s;
+  std::vector<std::string> dead_peers;
+  for (const auto& [peer, w] : workers_) {
+    if (now - w.last_heard > limit) dead_peers.push_back(peer);
+  }
+  std::vector<DeadWorker> dead;
+  for (const std::string& peer : dead_peers) {
+    const Worker& w = workers_.find(peer)->second;
+    DeadWorker d{peer, w.name, now - w.last_heard, {}};
+    d.leases = RemoveWorker(peer);
+    dead.push_back(std::move(d));
+  }
+  stats_.workers_dead += static_cast<int64_t>(dead.size());
+  return dead;
+}
+
+std::vector<Lease> LeaseTable::RemoveWorker(std::string_view peer) {
+  std::vector<Lease> leases = TakeLeasesOf(peer);
+  auto it = workers_.find(peer);
+  if (it != workers_.end()) workers_.erase(it);
+  return leases;
+}
+
+std::vector<std::string> LeaseTable::HeartbeatsDue() const {
+  const double now = clock_.Now();
+  std::vector<std::string> due;
+  for (const auto& [peer, w] : workers_) {
+    if (now - w.last_sent >= options_.heartbeat_interval_s) due.push_back(peer);
+  }
+  return due;
+}
+
+std::vector<std::string> LeaseTable::Peers() const {
+  std::vector<std::string> out;
+  for (const auto& [peer, w] : workers_) out.push_back(peer);
+  return out;
+}
+
+std::vector<Lease> LeaseTable::TakeLeasesOf(std::string_view peer) {
+  std::vector<Lease> taken;
+  for (auto it = leases_.begin(); it != leases_.end();) {
+    if (it->second.peer == peer) {
+      taken.push_back(std::move(it->second));
+      it = leases_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+  auto w = workers_.find(peer);
+  if (w != workers_.end()) w->second.leases = 0;
+  return taken;
+}
+
+}  // namespace ercs

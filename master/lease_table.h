@@ -1,0 +1,140 @@
+// LeaseTable: the broker's bookkeeping of workers, credits, leases, lease
+// deadlines and liveness, with no sockets. Time comes from a Clock, so tests
+// drive it with a ManualClock.
+//
+// Workers are keyed by their ZeroMQ routing id (opaque bytes). A worker exists
+// from its Hello until it says Bye, is declared dead (silent for
+// liveness * heartbeat_interval_s) or is removed because a send to it failed.
+// Credits are granted by Ready and spent by AddLease; a worker never holds
+// more than `capacity` jobs (credits + leases <= capacity).
+//
+// Every method that drops leases returns them: the caller tells the JobBoard.
+// Not thread-safe: owned by the broker's single thread.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "common/clock.h"
+
+namespace ercs {
+
+struct LeaseTableOptions {
+  double heartbeat_interval_s = 1;  // master sends a Heartbeat after this much send silence
+  int liveness = 3;                 // a worker silent for liveness * interval is dead
+  double job_deadline_s = 120;      // a lease expires this long after it was granted
+  uint32_t max_capacity = 1024;     // Hello capacities are clamped to [1, max_capacity]
+};
+
+struct Lease {
+  uint64_t job_id = 0;
+  uint32_t attempt = 0;
+  std::string peer;    // routing id of the worker holding it
+  std::string worker;  // "host:pid", the name given to the JobBoard
+  double deadline = 0;
+};
+
+// How a Result or Error relates to the leases the table holds.
+enum class LeaseMatch {
+  kHeld,          // this peer held exactly this (job, attempt): lease removed
+  kNotLeased,     // no live lease for this job (expired, released or unknown id)
+  kHeldByOther,   // a live lease exists for another peer or another attempt: kept
+};
+
+struct LeaseTableStats {
+  int64_t workers_joined = 0;
+  int64_t workers_dead = 0;
+  int64_t leases_granted = 0;
+  int64_t leases_expired = 0;
+};
+
+class LeaseTable {
+ public:
+  LeaseTable(const LeaseTableOptions& options, const Clock& clock);
+
+  // Registers `peer` (or re-registers it: its old leases are returned and its
+  // credits reset to 0). `host`/`pid` name it for the board.
+  [[nodiscard]] std::vector<Lease> Hello(std::string_view peer, std::string_view host, uint32_t pid,
+                                         uint32_t capacity);
+
+  bool Known(std::string_view peer) const;
+  // "host:pid" of a known peer, or "unknown:<hex routing id>" (first 8 bytes).
+  std::string WorkerName(std::string_view peer) const;
+
+  // Any message from `peer` proves it alive. Unknown peers are ignored.
+  void Heard(std::string_view peer);
+  // Anything sent to `peer` postpones its next heartbeat.
+  void Sent(std::string_view peer);
+
+  // Adds `credits` (Ready), clamped so that credits + leases <= capacity.
+  // Returns the credits the worker now has; 0 for an unknown peer.
+  uint32_t Grant(std::string_view peer, uint32_t credits);
+  uint32_t Credits(std::string_view peer) const;
+  int LeaseCount(std::string_view peer) const;
+
+  // Known workers with at least one credit, least recently leased first so
+  // that work spreads over the workers.
+  std::vector<std::string> WorkersWithCredit() const;
+
+  // Records that `peer` was sent (job_id, attempt); spends one credit. The
+  // deadline is now + job_deadline_s (also what to tell the board).
+  // Requires Credits(peer) > 0 and no live lease of job_id (aborts otherwise:
+  // a broken invariant of the broker, not bad input).
+  const Lease& AddLease(std::string_view peer, uint64_t job_id, uint32_t attempt);
+  double NextDeadline() const { return clock_.Now() + options_.job_deadline_s; }
+
+  // A Result or Error for (job_id, attempt) arrived from `peer`.
+  LeaseMatch Complete(std::string_view peer, uint64_t job_id, uint32_t attempt);
+  // The live lease of `job_id`, if any.
+  std::optional<Lease> Find(uint64_t job_id) const;
+
+  // Removes and returns leases whose deadline has passed.
+  [[nodiscard]] std::vector<Lease> ExpireLeases();
+
+  struct DeadWorker {
+    std::string peer;
+    std::string worker;
+    double silent_s = 0;
+    std::vector<Lease> leases;
+  };
+  // Removes workers silent for more than liveness * heartbeat_interval_s.
+  [[nodiscard]] std::vector<DeadWorker> ReapDeadWorkers();
+
+  // Forgets `peer` (Bye, or a send to it failed) and returns its leases.
+  [[nodiscard]] std::vector<Lease> RemoveWorker(std::string_view peer);
+
+  // Known workers nothing was sent to for heartbeat_interval_s.
+  std::vector<std::string> HeartbeatsDue() const;
+
+  std::vector<std::string> Peers() const;
+  size_t WorkerCount() const { return workers_.size(); }
+  size_t LeaseCount() const { return leases_.size(); }
+  const LeaseTableStats& stats() const { return stats_; }
+
+ private:
+  struct Worker {
+    std::string name;
+    uint32_t capacity = 1;
+    uint32_t credits = 0;
+    int leases = 0;
+    double last_heard = 0;
+    double last_sent = 0;
+    double last_leased = 0;
+    uint64_t order = 0;  // registration order, breaks ties deterministically
+  };
+
+  std::vector<Lease> TakeLeasesOf(std::string_view peer);
+
+  LeaseTableOptions options_;
+  const Clock& clock_;
+  std::map<std::string, Worker, std::less<>> workers_;
+  std::map<uint64_t, Lease> leases_;  // by job id: at most one live lease per job
+  uint64_t next_order_ = 0;
+  LeaseTableStats stats_;
+};
+
+}  // namespace ercs

@@ -1,0 +1,455 @@
+// Broker over real loopback sockets, with DEALERs in the test thread playing
+// workers and a FakeBoard. The broker runs on a ManualClock, so heartbeat,
+// liveness and deadline behaviour is driven explicitly; real time only
+// bounds how long a test waits for messages to cross the loopback.
+#include "master/broker.h"
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <zmq.hpp>
+
+#include "common/clock.h"
+#include "tests/master/broker_test_util.h"
+#include "tests/master/fake_board.h"
+
+namespace ercs {
+namespace {
+
+using testing::FakeBoard;
+using testing::FakeWorker;
+using testing::PumpUntil;
+
+wire::Job MakeJob(uint64_t id) {
+  wire::Job job;
+  job.set_job_id(id);
+  job.set_morphology_text("name x\nroot A\ndepth 0\nnode A\n");
+  job.add_genes(0.5);
+  return job;
+}
+
+class BrokerTest : public ::testing::Test {
+ protected:
+  void StartBroker(BrokerOptions options = {}) {
+    options.bind = "tcp://127.0.0.1:*";
+    options.zmtp_heartbeats = false;  // liveness here is the application's, on the manual clock
+    broker_ = std::make_unique<Broker>(options, board_, clock_);
+    ASSERT_TRUE(broker_->Bind().ok());
+    endpoint_ = broker_->endpoint();
+  }
+  void AddJobs(int n) {
+    for (int i = 1; i <= n; ++i) board_.Add(MakeJob(i));
+  }
+  bool Pump(const std::function<bool()>& done, const std::function<void()>& step = nullptr,
+            double timeout_s = 5) {
+    return PumpUntil(*broker_, done, step, timeout_s);
+  }
+  // Waits until the broker has received `n` messages in all.
+  bool Received(int64_t n) {
+    return Pump([&] { return broker_->stats().messages_received >= n; });
+  }
+
+  zmq::context_t context_;
+  ManualClock clock_{1000};
+  FakeBoard board_;
+  std::unique_ptr<Broker> broker_;
+  std::string endpoint_;
+};
+
+TEST_F(BrokerTest, JobsFlowAndEveryResultIsCommitted) {
+  StartBroker();
+  AddJobs(6);
+  FakeWorker w(context_, endpoint_);
+  w.Hello(2);
+  w.Ready(2);
+  size_t answered = 0;
+  int max_in_flight = 0;
+  ASSERT_TRUE(Pump([&] { return board_.Done(); },
+                   [&] {
+                     w.Drain();
+                     max_in_flight = std::max(max_in_flight, static_cast<int>(w.jobs.size() - answered));
+                     for (; answered < w.jobs.size(); ++answered) {
+                       w.Result(w.jobs[answered].job_id(), w.jobs[answered].attempt(), 1.0 * answered);
+                       w.Ready(1);
+                     }
+                   }));
+  EXPECT_EQ(board_.Accepted(), 6);
+  EXPECT_EQ(board_.commits.size(), 6u);
+  EXPECT_EQ(board_.commits[0].worker, "testhost:1234");
+  EXPECT_LE(max_in_flight, 2);
+  EXPECT_TRUE(board_.releases.empty());
+  for (const wire::Job& j : w.jobs) EXPECT_EQ(j.attempt(), 1u);
+}
+
+TEST_F(BrokerTest, WorkerGetsNoMoreJobsThanItsCredits) {
+  StartBroker();
+  AddJobs(5);
+  FakeWorker w(context_, endpoint_);
+  w.Hello(3);
+  w.Ready(1);
+  ASSERT_TRUE(Received(2));
+  Pump([] { return false; }, [&] { w.Drain(); }, 0.2);
+  ASSERT_EQ(w.jobs.size(), 1u);
+  w.Ready(1);
+  ASSERT_TRUE(Pump([&] { return w.jobs.size() == 2; }, [&] { w.Drain(); }));
+  Pump([] { return false; }, [&] { w.Drain(); }, 0.2);
+  EXPECT_EQ(w.jobs.size(), 2u);
+  EXPECT_EQ(broker_->lease_count(), 2u);
+}
+
+TEST_F(BrokerTest, ReadyBeyondCapacityIsClamped) {
+  StartBroker();
+  AddJobs(5);
+  FakeWorker w(context_, endpoint_);
+  w.Hello(2);
+  w.Ready(100);
+  ASSERT_TRUE(Received(2));
+  Pump([] { return false; }, [&] { w.Drain(); }, 0.2);
+  EXPECT_EQ(w.jobs.size(), 2u);
+}
+
+TEST_F(BrokerTest, ExpiredLeaseIsReleasedAndReleasedJobGoesToAnotherWorker) {
+  BrokerOptions options;
+  options.job_deadline_s = 10;
+  options.liveness = 1000;  // only the deadline matters here
+  StartBroker(options);
+  AddJobs(1);
+  FakeWorker a(context_, endpoint_);
+  a.Hello(1, 1);
+  a.Ready(1);
+  ASSERT_TRUE(Pump([&] { return a.jobs.size() == 1; }, [&] { a.Drain(); }));
+  EXPECT_DOUBLE_EQ(board_.leases[0].deadline, 1010);
+  FakeWorker b(context_, endpoint_);
+  b.Hello(1, 2);
+  b.Ready(1);
+  ASSERT_TRUE(Received(4));
+
+  clock_.Advance(10);
+  ASSERT_TRUE(Pump([&] { return b.jobs.size() == 1; }, [&] { b.Drain(); }));
+  ASSERT_EQ(board_.releases.size(), 1u);
+  EXPECT_EQ(board_.releases[0].reason, "lease deadline passed");
+  EXPECT_FALSE(board_.releases[0].worker_died);
+  EXPECT_EQ(b.jobs[0].job_id(), 1u);
+  EXPECT_EQ(b.jobs[0].attempt(), 2u);
+
+  b.Result(1, 2, 5.0);
+  ASSERT_TRUE(Pump([&] { return board_.commits.size() == 1; }));
+  // the old lease's late result still reaches the board, which calls it a duplicate
+  a.Result(1, 1, 4.0);
+  ASSERT_TRUE(Pump([&] { return board_.commits.size() == 2; }));
+  EXPECT_EQ(board_.commits[0].disposition, ResultDisposition::kAccepted);
+  EXPECT_EQ(board_.commits[1].disposition, ResultDisposition::kDuplicate);
+  EXPECT_EQ(board_.commits[1].result.attempt(), 1u);
+  EXPECT_EQ(broker_->stats().results_unheld, 1);
+}
+
+TEST_F(BrokerTest, LateResultIsAcceptedWhenNobodyElseFinishedTheJob) {
+  BrokerOptions options;
+  options.job_deadline_s = 10;
+  options.liveness = 1000;
+  StartBroker(options);
+  AddJobs(1);
+  FakeWorker a(context_, endpoint_);
+  a.Hello(1);
+  a.Ready(1);
+  ASSERT_TRUE(Pump([&] { return a.jobs.size() == 1; }, [&] { a.Drain(); }));
+  clock_.Advance(11);
+  ASSERT_TRUE(Pump([&] { return board_.releases.size() == 1; }));
+  a.Result(1, 1, 3.0);
+  ASSERT_TRUE(Pump([&] { return board_.commits.size() == 1; }));
+  EXPECT_EQ(board_.commits[0].disposition, ResultDisposition::kAccepted);
+}
+
+TEST_F(BrokerTest, SilentWorkerIsDeadAfterLivenessIntervalsAndItsJobIsReleased) {
+  BrokerOptions options;
+  options.heartbeat_interval_s = 1;
+  options.liveness = 3;
+  StartBroker(options);
+  AddJobs(1);
+  FakeWorker a(context_, endpoint_);
+  a.Hello(1, 1);
+  a.Ready(1);
+  ASSERT_TRUE(Pump([&] { return a.jobs.size() == 1; }, [&] { a.Drain(); }));
+  FakeWorker b(context_, endpoint_);
+  b.Hello(1, 2);
+  b.Ready(1);
+  ASSERT_TRUE(Received(4));
+
+  clock_.Advance(2);
+  b.Heartbeat();
+  ASSERT_TRUE(Received(5));
+  clock_.Advance(1);  // a silent for exactly 3 s: alive
+  ASSERT_TRUE(broker_->PollOnce(0).ok());
+  EXPECT_TRUE(board_.releases.empty());
+  EXPECT_EQ(broker_->worker_count(), 2u);
+
+  clock_.Advance(0.5);
+  ASSERT_TRUE(Pump([&] { return b.jobs.size() == 1; }, [&] { b.Drain(); }));
+  ASSERT_EQ(board_.releases.size(), 1u);
+  EXPECT_EQ(board_.releases[0].reason, "worker silent (dead)");
+  EXPECT_TRUE(board_.releases[0].worker_died);
+  EXPECT_EQ(b.jobs[0].attempt(), 2u);
+  EXPECT_EQ(broker_->worker_count(), 1u);
+}
+
+TEST_F(BrokerTest, MasterHeartbeatsIdleWorkersEveryInterval) {
+  StartBroker();
+  FakeWorker w(context_, endpoint_);
+  w.Hello(1);
+  ASSERT_TRUE(Received(1));
+  ASSERT_TRUE(broker_->PollOnce(0).ok());
+  w.Drain();
+  EXPECT_EQ(w.heartbeats, 0);
+  clock_.Advance(1);
+  ASSERT_TRUE(Pump([&] { return w.heartbeats == 1; }, [&] { w.Drain(); }));
+  Pump([] { return false; }, [&] { w.Drain(); }, 0.1);
+  EXPECT_EQ(w.heartbeats, 1);  // not again until another interval passes
+}
+
+TEST_F(BrokerTest, DisconnectedWorkersJobIsReleasedAsDeathAndReLeased) {
+  BrokerOptions options;
+  options.liveness = 1000;  // detection by EHOSTUNREACH, not by silence...
+  options.job_deadline_s = 1e6;  // ...nor by the deadline
+  StartBroker(options);
+  AddJobs(1);
+  FakeWorker a(context_, endpoint_);
+  a.Hello(1, 1);
+  a.Ready(1);
+  ASSERT_TRUE(Pump([&] { return a.jobs.size() == 1; }, [&] { a.Drain(); }));
+  FakeWorker b(context_, endpoint_);
+  b.Hello(1, 2);
+  b.Ready(1);
+  ASSERT_TRUE(Received(4));
+  a.Close();  // like kill -9: the TCP connection drops
+
+  // each heartbeat round probes a; once libzmq has seen the disconnect the
+  // send fails with EHOSTUNREACH
+  ASSERT_TRUE(Pump([&] { return b.jobs.size() == 1; },
+                   [&] {
+                     clock_.Advance(1);
+                     b.Drain();
+                     std::this_thread::sleep_for(std::chrono::milliseconds(10));
+                   }));
+  ASSERT_EQ(board_.releases.size(), 1u);
+  EXPECT_EQ(board_.releases[0].reason, "worker disconnected");
+  EXPECT_TRUE(board_.releases[0].worker_died);
+  EXPECT_EQ(b.jobs[0].attempt(), 2u);
+}
+
+TEST_F(BrokerTest, ByeReleasesLeasesWithoutAStrike) {
+  StartBroker();
+  AddJobs(2);
+  FakeWorker w(context_, endpoint_);
+  w.Hello(2);
+  w.Ready(2);
+  ASSERT_TRUE(Pump([&] { return w.jobs.size() == 2; }, [&] { w.Drain(); }));
+  w.Bye();
+  ASSERT_TRUE(Pump([&] { return board_.releases.size() == 2; }));
+  for (const auto& r : board_.releases) {
+    EXPECT_EQ(r.reason, "worker left");
+    EXPECT_FALSE(r.worker_died);
+  }
+  EXPECT_EQ(broker_->worker_count(), 0u);
+}
+
+TEST_F(BrokerTest, ErrorFromLeaseHolderFailsTheJobButStrayErrorsDoNot) {
+  StartBroker();
+  AddJobs(1);
+  FakeWorker w(context_, endpoint_);
+  w.Hello(1, 1);
+  w.Ready(1);
+  ASSERT_TRUE(Pump([&] { return w.jobs.size() == 1; }, [&] { w.Drain(); }));
+  FakeWorker stray(context_, endpoint_);
+  stray.Hello(1, 2);
+  stray.SendFrames({EncodeError(1, 1, "not mine")});
+  ASSERT_TRUE(Received(4));
+  EXPECT_TRUE(board_.fails.empty());
+  w.SendFrames({EncodeError(1, 1, "job 1:1: unknown node 'Q'")});
+  ASSERT_TRUE(Pump([&] { return board_.fails.size() == 1; }));
+  EXPECT_EQ(board_.fails[0].reason, "job 1:1: unknown node 'Q'");
+  EXPECT_TRUE(board_.IsQuarantined(1));
+}
+
+TEST_F(BrokerTest, NonFiniteResultIsNeverCommittedAndCountsAStrike) {
+  StartBroker();
+  AddJobs(1);
+  FakeWorker w(context_, endpoint_);
+  w.Hello(1);
+  w.Ready(1);
+  ASSERT_TRUE(Pump([&] { return w.jobs.size() == 1; }, [&] { w.Drain(); }));
+  w.Result(1, 1, std::numeric_limits<double>::quiet_NaN());
+  w.Ready(1);
+  ASSERT_TRUE(Pump([&] { return w.jobs.size() == 2; }, [&] { w.Drain(); }));
+  EXPECT_TRUE(board_.commits.empty());
+  ASSERT_EQ(board_.releases.size(), 1u);
+  EXPECT_EQ(board_.releases[0].reason, "result rejected: non-finite");
+  EXPECT_TRUE(board_.releases[0].worker_died);
+  EXPECT_EQ(w.jobs[1].attempt(), 2u);
+  EXPECT_EQ(broker_->stats().results_rejected, 1);
+}
+
+TEST_F(BrokerTest, ResultFromUnknownPeerIsStillPassedToTheBoard) {
+  StartBroker();
+  AddJobs(1);
+  FakeWorker w(context_, endpoint_);
+  w.Result(1, 1, 2.0);  // no Hello: e.g. a worker the master declared dead
+  ASSERT_TRUE(Pump([&] { return board_.commits.size() == 1; }));
+  EXPECT_EQ(board_.commits[0].disposition, ResultDisposition::kAccepted);
+  EXPECT_EQ(board_.commits[0].worker.rfind("unknown:", 0), 0u);
+}
+
+// Sends `bytes` over a plain TCP connection to the broker's port.
+void SendRawTcp(const std::string& endpoint, const std::string& bytes) {
+  const int port = std::stoi(endpoint.substr(endpoint.rfind(':') + 1));
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)), 0);
+  ASSERT_EQ(send(fd, bytes.data(), bytes.size(), MSG_NOSIGNAL), static_cast<ssize_t>(bytes.size()));
+  close(fd);
+}
+
+TEST_F(BrokerTest, HostileInputIsLoggedAndDroppedAndGoodWorkersAreStillServed) {
+  BrokerOptions options;
+  options.max_message_bytes = 4096;
+  StartBroker(options);
+  AddJobs(3);
+
+  FakeWorker bad(context_, endpoint_);
+  wire::Envelope future;
+  future.set_protocol_version(7);
+  future.mutable_heartbeat();
+  std::string future_bytes;
+  future.SerializeToString(&future_bytes);
+  wire::Envelope bodiless;
+  bodiless.set_protocol_version(wire::VERSION_CURRENT);
+  std::string bodiless_bytes;
+  bodiless.SerializeToString(&bodiless_bytes);
+  wire::Envelope job;
+  *job.mutable_job() = MakeJob(99);
+
+  bad.SendFrames({""});                                  // empty frame
+  bad.SendFrames({std::string("\x12\x64\x01", 3)});      // malformed protobuf
+  bad.SendFrames({future_bytes});                        // wrong version
+  bad.SendFrames({bodiless_bytes});                      // no body
+  bad.SendFrames({EncodeHeartbeat(), EncodeHeartbeat()});  // two frames
+  bad.SendFrames({EncodeEnvelope(job)});                 // workers do not send jobs
+  bad.Ready(5);                                          // credits before Hello
+  ASSERT_TRUE(Received(7));
+  EXPECT_EQ(broker_->stats().bad_messages, 7);
+  EXPECT_EQ(broker_->worker_count(), 0u);
+
+  // random bytes on raw TCP connections: libzmq either refuses the handshake
+  // or (ZMTP 1.0 fallback) turns them into garbage messages we must refuse
+  std::mt19937 rng(12345);
+  for (int i = 0; i < 5; ++i) {
+    std::string junk(1 + rng() % 2000, '\0');
+    for (char& c : junk) c = static_cast<char>(rng());
+    SendRawTcp(endpoint_, junk);
+  }
+
+  // a frame over ZMQ_MAXMSGSIZE: libzmq drops that peer, nothing reaches us
+  FakeWorker huge(context_, endpoint_);
+  huge.SendFrames({std::string(8192, 'x')});
+
+  FakeWorker good(context_, endpoint_);
+  good.Hello(1);
+  good.Ready(1);
+  size_t answered = 0;
+  ASSERT_TRUE(Pump([&] { return board_.Done(); },
+                   [&] {
+                     good.Drain();
+                     for (; answered < good.jobs.size(); ++answered) {
+                       good.Result(good.jobs[answered].job_id(), 1, 1.0);
+                       good.Ready(1);
+                     }
+                   }));
+  EXPECT_EQ(board_.Accepted(), 3);
+  EXPECT_EQ(board_.commits.size(), 3u);
+  EXPECT_EQ(broker_->worker_count(), 1u);
+}
+
+TEST_F(BrokerTest, RunStopsOnFlagAndSaysByeToWorkers) {
+  StartBroker();
+  AddJobs(1);
+  FakeWorker w(context_, endpoint_);
+  w.Hello(1);
+  w.Ready(1);
+  std::atomic<bool> stop{false};
+  Status result;
+  std::thread runner([&] { result = broker_->Run(stop); });
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (w.jobs.empty() && std::chrono::steady_clock::now() < give_up) {
+    w.Drain();
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_EQ(w.jobs.size(), 1u);
+  stop = true;
+  runner.join();
+  EXPECT_TRUE(result.ok()) << result.message();
+  while (w.byes == 0 && std::chrono::steady_clock::now() < give_up) {
+    w.Drain();
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  EXPECT_EQ(w.byes, 1);
+  // the lease still out is handed back to the board
+  ASSERT_EQ(board_.releases.size(), 1u);
+  EXPECT_EQ(board_.releases[0].reason, "master stopping");
+  EXPECT_FALSE(board_.releases[0].worker_died);
+}
+
+TEST_F(BrokerTest, RunReturnsWhenTheBoardIsFinished) {
+  StartBroker();
+  board_.finish_when_done = true;
+  std::atomic<bool> stop{false};
+  EXPECT_TRUE(broker_->Run(stop).ok());  // no jobs: finished at once
+}
+
+class ThrowingBoard : public FakeBoard {
+ public:
+  ResultDisposition CommitResult(const wire::Result&, std::string_view) override {
+    throw std::runtime_error("disk full");
+  }
+};
+
+TEST(BrokerCommit, FailedCommitStopsTheBrokerWithAnError) {
+  zmq::context_t context;
+  ManualClock clock;
+  ThrowingBoard board;
+  BrokerOptions options;
+  options.bind = "tcp://127.0.0.1:*";
+  Broker broker(options, board, clock);
+  ASSERT_TRUE(broker.Bind().ok());
+  FakeWorker w(context, broker.endpoint());
+  w.Result(1, 1, 1.0);
+  Status failed;
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (failed.ok() && std::chrono::steady_clock::now() < give_up) failed = broker.PollOnce(5);
+  EXPECT_EQ(failed.message(), "job board failed: disk full");
+}
+
+TEST(BrokerBind, BadEndpointIsAnError) {
+  ManualClock clock;
+  FakeBoard board;
+  BrokerOptions options;
+  options.bind = "bogus://nowhere";
+  Broker broker(options, board, clock);
+  Status s = broker.Bind();
+  EXPECT_FALSE(s.ok());
+  EXPECT_EQ(s.message().rfind("cannot bind bogus://nowhere: ", 0), 0u) << s.message();
+}
+
+}  // namespace
+}  // namespace ercs

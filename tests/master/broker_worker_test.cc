@@ -1,0 +1,330 @@
+// The broker with real `ercs-worker serve` processes on loopback: what a user
+// of the master would check (jobs done, results committed with the worker's
+// host, a killed worker's job re-leased, a crashing job quarantined, exit
+// codes). Skipped when the worker binary is not built.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <optional>
+#include <thread>
+
+#include <zmq.hpp>
+
+#include <gtest/gtest.h>
+
+#include "common/body_plan.h"
+#include "common/clock.h"
+#include "common/morphology.h"
+#include "master/broker.h"
+#include "master/launcher.h"
+#include "master/wire_codec.h"
+#include "tests/master/broker_test_util.h"
+#include "tests/master/fake_board.h"
+
+namespace ercs {
+namespace {
+
+using testing::FakeBoard;
+using testing::PumpUntil;
+
+std::string WorkerBinary() {
+  const char* dir = std::getenv("ERCS_BIN_DIR");
+  return std::string(dir ? dir : ".") + "/ercs-worker";
+}
+
+std::string HostName() {
+  char buf[256] = {};
+  gethostname(buf, sizeof(buf) - 1);
+  return buf;
+}
+
+// A job the real worker runs in milliseconds: snake-0, one simulated second.
+wire::Job QuickJob(uint64_t id) {
+  const std::string text = BuiltinMorphologyText("snake-0").value();
+  const BodyPlan plan = BuildBodyPlan(ParseMorphology(text, "snake-0").value()).value();
+  SimulationSettings sim;
+  sim.locomotion_seconds = 1;
+  wire::Job job;
+  job.set_job_id(id);
+  job.set_morphology_text(text);
+  job.set_task(0);
+  for (int i = 0; i < plan.GeneCount(); ++i) job.add_genes(0.5);
+  job.set_seed(id);
+  *job.mutable_simulation() = ToWire(sim);
+  *job.mutable_controller() = ToWire(ControllerSettings{});
+  return job;
+}
+
+pid_t PidOf(const std::string& worker) {
+  return static_cast<pid_t>(std::stoi(worker.substr(worker.rfind(':') + 1)));
+}
+
+class BrokerWorkerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (access(WorkerBinary().c_str(), X_OK) != 0) {
+      GTEST_SKIP() << WorkerBinary() << " not built";
+    }
+    BrokerOptions options;
+    options.bind = "tcp://127.0.0.1:*";
+    options.heartbeat_interval_s = 0.2;
+    options.liveness = 3;
+    options.job_deadline_s = 30;
+    broker_ = std::make_unique<Broker>(options, board_, clock_);
+    ASSERT_TRUE(broker_->Bind().ok());
+  }
+
+  void StartWorkers(int n) {
+    LocalWorkerPoolOptions o;
+    o.count = n;
+    o.endpoint = broker_->endpoint();
+    o.worker_binary = WorkerBinary();
+    o.extra_args = {"--heartbeat-ms", "200"};
+    o.restart_backoff_s = 0.1;
+    o.stop_timeout_s = 3;
+    auto pool = LocalWorkerPool::Start(o, clock_);
+    ASSERT_TRUE(pool.ok()) << pool.status().message();
+    pool_ = std::move(*pool);
+  }
+
+  bool Pump(const std::function<bool()>& done, double timeout_s = 15) {
+    return PumpUntil(*broker_, done, [&] { pool_->Poll(); }, timeout_s);
+  }
+
+  void TearDown() override {
+    if (broker_) broker_->Shutdown();
+    if (pool_) pool_->Stop();
+  }
+
+  SteadyClock clock_;
+  FakeBoard board_;
+  std::unique_ptr<Broker> broker_;
+  std::unique_ptr<LocalWorkerPool> pool_;
+};
+
+TEST_F(BrokerWorkerTest, JobsAreEvaluatedAndAKilledWorkersJobIsReLeased) {
+  board_.Add(QuickJob(1), 1, "hang");  // attempt 1 never finishes...
+  for (int i = 2; i <= 6; ++i) board_.Add(QuickJob(i));
+  StartWorkers(2);
+
+  ASSERT_TRUE(Pump([&] { return !board_.leases.empty() && board_.leases[0].job_id == 1; }));
+  const pid_t victim = PidOf(board_.leases[0].worker);
+  ASSERT_TRUE(Pump([&] { return board_.commits.size() >= 1; }));  // the other worker is busy
+  kill(victim, SIGKILL);  // ...so its worker is killed
+
+  ASSERT_TRUE(Pump([&] { return board_.Done() && pool_->restarts() >= 1; }));
+  EXPECT_EQ(board_.Accepted(), 6);
+  const auto died = std::find_if(board_.releases.begin(), board_.releases.end(),
+                                 [](const auto& r) { return r.job_id == 1 && r.attempt == 1; });
+  ASSERT_NE(died, board_.releases.end());
+  EXPECT_TRUE(died->worker_died);
+  for (const FakeBoard::Commit& c : board_.commits) {
+    EXPECT_EQ(c.result.host(), HostName());
+    EXPECT_TRUE(std::isfinite(c.result.fitness()));
+    EXPECT_GT(c.result.steps(), 0u);
+    if (c.result.job_id() == 1) {
+      EXPECT_EQ(c.result.attempt(), 2u);
+    }
+  }
+  EXPECT_EQ(pool_->restarts(), 1);
+}
+
+TEST_F(BrokerWorkerTest, CrashingJobIsQuarantinedAfterThreeWorkerDeaths) {
+  board_.Add(QuickJob(1), 1000, "crash");
+  board_.Add(QuickJob(2));
+  board_.Add(QuickJob(3));
+  StartWorkers(2);
+  ASSERT_TRUE(Pump([&] { return board_.Done(); }));
+  EXPECT_TRUE(board_.IsQuarantined(1));
+  EXPECT_TRUE(board_.IsDone(2));
+  EXPECT_TRUE(board_.IsDone(3));
+  const auto deaths = std::count_if(board_.releases.begin(), board_.releases.end(),
+                                    [](const auto& r) { return r.job_id == 1 && r.worker_died; });
+  EXPECT_EQ(deaths, 3);
+}
+
+TEST_F(BrokerWorkerTest, BadJobIsReportedAndTheWorkerCarriesOn) {
+  wire::Job bad = QuickJob(1);
+  bad.clear_genes();
+  bad.add_genes(0.5);  // snake-0 needs more than one gene
+  board_.Add(bad);
+  board_.Add(QuickJob(2));
+  StartWorkers(1);
+  ASSERT_TRUE(Pump([&] { return board_.Done(); }));
+  ASSERT_EQ(board_.fails.size(), 1u);
+  EXPECT_EQ(board_.fails[0].job_id, 1u);
+  EXPECT_FALSE(board_.fails[0].reason.empty());
+  EXPECT_TRUE(board_.IsDone(2));
+}
+
+// Runs the worker binary directly; returns its pid.
+pid_t Spawn(const std::vector<std::string>& args) {
+  std::vector<std::string> all = {WorkerBinary()};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+int WaitExit(pid_t pid, double timeout_s) {
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  int status = 0;
+  while (waitpid(pid, &status, WNOHANG) == 0) {
+    if (std::chrono::steady_clock::now() > give_up) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      return -1;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+TEST_F(BrokerWorkerTest, SigtermMakesTheWorkerSayByeAndExitZero) {
+  const pid_t pid = Spawn({"serve", "--connect", broker_->endpoint(), "--heartbeat-ms", "200"});
+  ASSERT_TRUE(PumpUntil(*broker_, [&] { return broker_->worker_count() == 1; }, nullptr, 10));
+  kill(pid, SIGTERM);
+  ASSERT_TRUE(PumpUntil(*broker_, [&] { return broker_->stats().workers_left == 1; }, nullptr, 10));
+  EXPECT_EQ(WaitExit(pid, 10), 0);
+}
+
+TEST_F(BrokerWorkerTest, MasterByeEndsTheWorker) {
+  const pid_t pid = Spawn({"serve", "--connect", broker_->endpoint(), "--heartbeat-ms", "200"});
+  ASSERT_TRUE(PumpUntil(*broker_, [&] { return broker_->worker_count() == 1; }, nullptr, 10));
+  broker_->Shutdown();
+  EXPECT_EQ(WaitExit(pid, 10), 0);
+}
+
+TEST_F(BrokerWorkerTest, WorkerStartedBeforeTheMasterConnectsWhenItAppears) {
+  // a second broker on a port chosen now but bound only after the worker runs
+  broker_->Shutdown();
+  const std::string endpoint = broker_->endpoint();
+  const pid_t pid = Spawn({"serve", "--connect", endpoint, "--heartbeat-ms", "200"});
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  BrokerOptions options;
+  options.bind = endpoint;
+  options.heartbeat_interval_s = 0.2;
+  FakeBoard board;
+  board.Add(QuickJob(1));
+  Broker late(options, board, clock_);
+  ASSERT_TRUE(late.Bind().ok());
+  EXPECT_TRUE(PumpUntil(late, [&] { return board.Done(); }, nullptr, 15));
+  late.Shutdown();
+  EXPECT_EQ(WaitExit(pid, 10), 0);
+}
+
+TEST(WorkerFlags, BadFlagsExitWithTwo) {
+  if (access(WorkerBinary().c_str(), X_OK) != 0) GTEST_SKIP() << WorkerBinary() << " not built";
+  EXPECT_EQ(WaitExit(Spawn({"serve"}), 10), 2);  // --connect is required
+  EXPECT_EQ(WaitExit(Spawn({"serve", "--connect", "tcp://127.0.0.1:1", "--capacity", "0"}), 10), 2);
+}
+
+// A bare ROUTER in the test plays a master that never answers, or answers
+// only with what the test sends.
+class RawMaster {
+ public:
+  RawMaster() : socket_(context_, zmq::socket_type::router) {
+    socket_.set(zmq::sockopt::linger, 0);
+    socket_.bind("tcp://127.0.0.1:*");
+    endpoint_ = socket_.get(zmq::sockopt::last_endpoint);
+  }
+  // Next message within `timeout_s`: (routing id, envelope).
+  std::optional<std::pair<std::string, wire::Envelope>> Next(double timeout_s) {
+    zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};
+    if (zmq::poll(&item, 1, std::chrono::milliseconds(static_cast<int>(timeout_s * 1000))) == 0) {
+      return std::nullopt;
+    }
+    zmq::message_t id, body;
+    (void)socket_.recv(id);
+    (void)socket_.recv(body);
+    StatusOr<wire::Envelope> e = DecodeFrame(body.to_string_view());
+    EXPECT_TRUE(e.ok()) << e.status().message();
+    return std::make_pair(id.to_string(), e.ok() ? *e : wire::Envelope());
+  }
+  void Send(const std::string& id, const wire::Envelope& e) {
+    socket_.send(zmq::buffer(id), zmq::send_flags::sndmore);
+    socket_.send(zmq::buffer(EncodeEnvelope(e)));
+  }
+  const std::string& endpoint() const { return endpoint_; }
+
+ private:
+  zmq::context_t context_;
+  zmq::socket_t socket_;
+  std::string endpoint_;
+};
+
+TEST(WorkerLiveness, SilentMasterMakesTheWorkerReconnectAndSayHelloAgain) {
+  if (access(WorkerBinary().c_str(), X_OK) != 0) GTEST_SKIP() << WorkerBinary() << " not built";
+  RawMaster master;
+  const pid_t pid = Spawn({"serve", "--connect", master.endpoint(), "--heartbeat-ms", "100",
+                           "--liveness", "3"});
+  std::vector<std::string> hello_ids;
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (hello_ids.size() < 2 && std::chrono::steady_clock::now() < give_up) {
+    auto m = master.Next(0.5);
+    if (m && m->second.has_hello()) hello_ids.push_back(m->first);
+  }
+  kill(pid, SIGTERM);
+  EXPECT_EQ(WaitExit(pid, 10), 0);
+  ASSERT_EQ(hello_ids.size(), 2u);
+  EXPECT_NE(hello_ids[0], hello_ids[1]);  // a fresh socket, so a new routing id
+}
+
+TEST(WorkerLiveness, HeartbeatsContinueDuringALongEvaluationAndSigtermAbandonsIt) {
+  if (access(WorkerBinary().c_str(), X_OK) != 0) GTEST_SKIP() << WorkerBinary() << " not built";
+  RawMaster master;
+  const pid_t pid = Spawn({"serve", "--connect", master.endpoint(), "--heartbeat-ms", "100",
+                           "--stop-grace-s", "0.3"});
+  auto hello = master.Next(5);
+  ASSERT_TRUE(hello && hello->second.has_hello());
+  EXPECT_EQ(hello->second.hello().pid(), static_cast<uint32_t>(pid));
+  EXPECT_EQ(hello->second.hello().capacity(), 1u);
+  auto ready = master.Next(5);
+  ASSERT_TRUE(ready && ready->second.has_ready());
+  EXPECT_EQ(ready->second.ready().credits(), 1u);
+
+  wire::Envelope job;
+  *job.mutable_job() = QuickJob(1);
+  job.mutable_job()->set_attempt(1);
+  job.mutable_job()->set_fault("hang");
+  master.Send(hello->first, job);
+  // the evaluation never ends, yet the worker keeps heartbeating; we answer
+  // so that it does not reconnect
+  int heartbeats = 0;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(800);
+  while (std::chrono::steady_clock::now() < until) {
+    auto m = master.Next(0.2);
+    if (!m) continue;
+    EXPECT_FALSE(m->second.has_result());
+    if (m->second.has_heartbeat()) {
+      ++heartbeats;
+      wire::Envelope beat;
+      beat.mutable_heartbeat();
+      master.Send(m->first, beat);
+    }
+  }
+  EXPECT_GE(heartbeats, 4);
+
+  kill(pid, SIGTERM);
+  bool bye = false;
+  for (int i = 0; i < 20 && !bye; ++i) {
+    auto m = master.Next(0.5);
+    bye = m && m->second.has_bye();
+  }
+  EXPECT_TRUE(bye);
+  EXPECT_EQ(WaitExit(pid, 10), 0);
+}
+
+}  // namespace
+}  // namespace ercs

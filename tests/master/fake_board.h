@@ -1,0 +1,135 @@
+// An in-memory JobBoard for broker tests: a fixed set of jobs, the JobBoard
+// rules of PROTOCOL.md (re-lease after release, quarantine after 3 worker
+// deaths, duplicates), and a record of every call.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "master/job_board.h"
+#include "proto/ercs.pb.h"
+
+namespace ercs::testing {
+
+class FakeBoard : public JobBoard {
+ public:
+  struct Commit {
+    wire::Result result;
+    std::string worker;
+    ResultDisposition disposition;
+  };
+  struct Release {
+    uint64_t job_id;
+    uint32_t attempt;
+    std::string reason;
+    bool worker_died;
+  };
+  struct Leased {
+    uint64_t job_id;
+    uint32_t attempt;
+    std::string worker;
+    double deadline;
+  };
+
+  // Adds a job; job.fault = `fault` for attempts 1..fault_until_attempt.
+  void Add(wire::Job job, uint32_t fault_until_attempt = 0, std::string fault = "") {
+    const uint64_t id = job.job_id();
+    jobs_[id] = State{std::move(job), 0, 0, false, false, fault_until_attempt, std::move(fault)};
+    pending_.push_back(id);
+  }
+
+  std::optional<wire::Job> LeaseJob(std::string_view worker, double lease_deadline) override {
+    if (pending_.empty()) return std::nullopt;
+    const uint64_t id = pending_.front();
+    pending_.pop_front();
+    State& s = jobs_.at(id);
+    wire::Job job = s.job;
+    job.set_attempt(++s.attempts);
+    if (s.attempts <= s.fault_until_attempt) job.set_fault(s.fault);
+    leases.push_back({id, job.attempt(), std::string(worker), lease_deadline});
+    return job;
+  }
+
+  ResultDisposition CommitResult(const wire::Result& result, std::string_view worker) override {
+    ResultDisposition d;
+    auto it = jobs_.find(result.job_id());
+    if (it == jobs_.end()) {
+      d = ResultDisposition::kUnknown;
+    } else if (it->second.done) {
+      d = ResultDisposition::kDuplicate;
+    } else {
+      d = ResultDisposition::kAccepted;
+      it->second.done = true;
+      RemovePending(result.job_id());
+    }
+    commits.push_back({result, std::string(worker), d});
+    return d;
+  }
+
+  void ReleaseJob(uint64_t job_id, uint32_t attempt, std::string_view reason,
+                  bool worker_died) override {
+    releases.push_back({job_id, attempt, std::string(reason), worker_died});
+    auto it = jobs_.find(job_id);
+    if (it == jobs_.end() || it->second.done || it->second.quarantined) return;
+    if (worker_died && ++it->second.deaths >= 3) {
+      it->second.quarantined = true;
+      return;
+    }
+    pending_.push_back(job_id);
+  }
+
+  void FailJob(uint64_t job_id, uint32_t attempt, std::string_view message) override {
+    fails.push_back({job_id, attempt, std::string(message), false});
+    auto it = jobs_.find(job_id);
+    if (it != jobs_.end()) it->second.quarantined = true;
+  }
+
+  bool Finished() const override { return finish_when_done && Done(); }
+  void Tick(double) override { ++ticks; }
+
+  // Every job is done or quarantined.
+  bool Done() const {
+    for (const auto& [id, s] : jobs_) {
+      if (!s.done && !s.quarantined) return false;
+    }
+    return true;
+  }
+  bool IsDone(uint64_t id) const { return jobs_.at(id).done; }
+  bool IsQuarantined(uint64_t id) const { return jobs_.at(id).quarantined; }
+  int Accepted() const {
+    int n = 0;
+    for (const Commit& c : commits) n += c.disposition == ResultDisposition::kAccepted;
+    return n;
+  }
+
+  std::vector<Commit> commits;
+  std::vector<Release> releases;
+  std::vector<Release> fails;
+  std::vector<Leased> leases;
+  int ticks = 0;
+  bool finish_when_done = false;
+
+ private:
+  struct State {
+    wire::Job job;
+    uint32_t attempts;
+    int deaths;
+    bool done;
+    bool quarantined;
+    uint32_t fault_until_attempt;
+    std::string fault;
+  };
+  void RemovePending(uint64_t id) {
+    for (auto it = pending_.begin(); it != pending_.end();) {
+      it = *it == id ? pending_.erase(it) : std::next(it);
+    }
+  }
+  std::map<uint64_t, State> jobs_;
+  std::deque<uint64_t> pending_;
+};
+
+}  // namespace ercs::testing

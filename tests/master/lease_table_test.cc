@@ -1,0 +1,153 @@
+#include "master/lease_table.h"
+
+#include <gtest/gtest.h>
+
+#include "common/clock.h"
+
+namespace ercs {
+namespace {
+
+class LeaseTableTest : public ::testing::Test {
+ protected:
+  LeaseTableTest() : table_(LeaseTableOptions{1.0, 3, 10.0}, clock_) {}
+
+  void Join(const std::string& peer, uint32_t capacity, uint32_t credits) {
+    EXPECT_TRUE(table_.Hello(peer, "host", 42, capacity).empty());
+    table_.Grant(peer, credits);
+  }
+
+  ManualClock clock_{100};
+  LeaseTable table_;
+};
+
+TEST_F(LeaseTableTest, HelloNamesWorkerByHostAndPid) {
+  Join("A", 1, 0);
+  EXPECT_TRUE(table_.Known("A"));
+  EXPECT_EQ(table_.WorkerName("A"), "host:42");
+  EXPECT_EQ(table_.WorkerName(std::string("\x00\x1f", 2)), "unknown:001f");
+}
+
+TEST_F(LeaseTableTest, CreditsNeverExceedCapacityMinusLeases) {
+  Join("A", 2, 0);
+  EXPECT_EQ(table_.Grant("A", 1), 1u);
+  EXPECT_EQ(table_.Grant("A", 100), 2u);
+  table_.AddLease("A", 1, 1);
+  EXPECT_EQ(table_.Credits("A"), 1u);
+  EXPECT_EQ(table_.Grant("A", 5), 1u);  // one slot busy
+  table_.AddLease("A", 2, 1);
+  EXPECT_EQ(table_.Credits("A"), 0u);
+  EXPECT_TRUE(table_.WorkersWithCredit().empty());
+  EXPECT_EQ(table_.Complete("A", 1, 1), LeaseMatch::kHeld);
+  EXPECT_EQ(table_.Grant("A", 1), 1u);
+}
+
+TEST_F(LeaseTableTest, ReadyFromUnknownPeerGrantsNothing) {
+  EXPECT_EQ(table_.Grant("ghost", 3), 0u);
+  EXPECT_TRUE(table_.WorkersWithCredit().empty());
+}
+
+TEST_F(LeaseTableTest, CapacityIsClampedToAtLeastOne) {
+  Join("A", 0, 5);
+  EXPECT_EQ(table_.Credits("A"), 1u);
+}
+
+TEST_F(LeaseTableTest, WorkersWithCreditLeastRecentlyLeasedFirst) {
+  Join("A", 2, 2);
+  Join("B", 2, 2);
+  EXPECT_EQ(table_.WorkersWithCredit(), (std::vector<std::string>{"A", "B"}));
+  clock_.Advance(1);
+  table_.AddLease("A", 1, 1);
+  EXPECT_EQ(table_.WorkersWithCredit(), (std::vector<std::string>{"B", "A"}));
+}
+
+TEST_F(LeaseTableTest, LeaseExpiresAtDeadlineAndIsReturnedOnce) {
+  Join("A", 1, 1);
+  const Lease lease = table_.AddLease("A", 7, 1);
+  EXPECT_DOUBLE_EQ(lease.deadline, 110);
+  clock_.Set(109.9);
+  EXPECT_TRUE(table_.ExpireLeases().empty());
+  clock_.Set(110);
+  std::vector<Lease> expired = table_.ExpireLeases();
+  ASSERT_EQ(expired.size(), 1u);
+  EXPECT_EQ(expired[0].job_id, 7u);
+  EXPECT_EQ(expired[0].attempt, 1u);
+  EXPECT_EQ(expired[0].worker, "host:42");
+  EXPECT_TRUE(table_.ExpireLeases().empty());
+  EXPECT_EQ(table_.LeaseCount("A"), 0);
+  // the late result no longer matches a lease
+  EXPECT_EQ(table_.Complete("A", 7, 1), LeaseMatch::kNotLeased);
+}
+
+TEST_F(LeaseTableTest, ResultForJobLeasedElsewhereIsNotHeld) {
+  Join("A", 1, 1);
+  Join("B", 1, 1);
+  table_.AddLease("B", 7, 2);
+  EXPECT_EQ(table_.Complete("A", 7, 2), LeaseMatch::kHeldByOther);
+  EXPECT_EQ(table_.Complete("B", 7, 1), LeaseMatch::kHeldByOther);  // stale attempt
+  EXPECT_EQ(table_.Complete("A", 99, 1), LeaseMatch::kNotLeased);
+  EXPECT_TRUE(table_.Find(7).has_value());
+  EXPECT_EQ(table_.Complete("B", 7, 2), LeaseMatch::kHeld);
+  EXPECT_FALSE(table_.Find(7).has_value());
+}
+
+TEST_F(LeaseTableTest, WorkerSilentForLivenessTimesIntervalIsDeadWithItsLeases) {
+  Join("A", 2, 2);
+  Join("B", 1, 1);
+  table_.AddLease("A", 1, 1);
+  table_.AddLease("A", 2, 1);
+  table_.AddLease("B", 3, 1);
+  clock_.Advance(2);
+  table_.Heard("B");
+  clock_.Advance(1);  // A silent for exactly 3 s: still alive
+  EXPECT_TRUE(table_.ReapDeadWorkers().empty());
+  clock_.Advance(0.01);
+  std::vector<LeaseTable::DeadWorker> dead = table_.ReapDeadWorkers();
+  ASSERT_EQ(dead.size(), 1u);
+  EXPECT_EQ(dead[0].peer, "A");
+  EXPECT_NEAR(dead[0].silent_s, 3.01, 1e-9);
+  ASSERT_EQ(dead[0].leases.size(), 2u);
+  EXPECT_EQ(dead[0].leases[0].job_id, 1u);
+  EXPECT_EQ(dead[0].leases[1].job_id, 2u);
+  EXPECT_FALSE(table_.Known("A"));
+  EXPECT_TRUE(table_.Known("B"));
+  EXPECT_EQ(table_.LeaseCount(), 1u);
+  EXPECT_EQ(table_.stats().workers_dead, 1);
+}
+
+TEST_F(LeaseTableTest, HeartbeatDueAfterIntervalOfSendSilence) {
+  Join("A", 1, 0);
+  Join("B", 1, 0);
+  EXPECT_TRUE(table_.HeartbeatsDue().empty());
+  clock_.Advance(0.5);
+  table_.Sent("B");
+  clock_.Advance(0.5);
+  EXPECT_EQ(table_.HeartbeatsDue(), (std::vector<std::string>{"A"}));
+  table_.Sent("A");
+  EXPECT_TRUE(table_.HeartbeatsDue().empty());
+  clock_.Advance(0.5);
+  EXPECT_EQ(table_.HeartbeatsDue(), (std::vector<std::string>{"B"}));
+}
+
+TEST_F(LeaseTableTest, RemoveWorkerReturnsItsLeases) {
+  Join("A", 2, 2);
+  table_.AddLease("A", 5, 1);
+  std::vector<Lease> leases = table_.RemoveWorker("A");
+  ASSERT_EQ(leases.size(), 1u);
+  EXPECT_EQ(leases[0].job_id, 5u);
+  EXPECT_FALSE(table_.Known("A"));
+  EXPECT_TRUE(table_.RemoveWorker("A").empty());
+}
+
+TEST_F(LeaseTableTest, SecondHelloReturnsOldLeasesAndResetsCredits) {
+  Join("A", 2, 2);
+  table_.AddLease("A", 5, 1);
+  std::vector<Lease> old = table_.Hello("A", "host", 43, 3);
+  ASSERT_EQ(old.size(), 1u);
+  EXPECT_EQ(old[0].job_id, 5u);
+  EXPECT_EQ(table_.Credits("A"), 0u);
+  EXPECT_EQ(table_.WorkerName("A"), "host:43");
+  EXPECT_EQ(table_.Grant("A", 9), 3u);
+}
+
+}  // namespace
+}  // namespace ercs
