@@ -33,8 +33,8 @@ std::string_view TaskName(Task task);
 // Settings of the simulation and of the fitness functions: values that travel
 // with every job so that any worker computes the same bits.
 struct SimulationSettings {
-  double physics_hz = 240;        // fixed physics step rate
-  int solver_iterations = 10;     // constraint solver iterations per step
+  double physics_hz = 120;        // fixed physics step rate (docs/simulation.md)
+  int solver_iterations = 20;     // constraint solver iterations per step
   double control_hz = 60;         // spine controller tick rate
   double locomotion_seconds = 15; // tasks 0, 2, 3, 4, 5
   double rotation_seconds = 5;    // task 1

@@ -1,0 +1,363 @@
+#include "worker/animat_world.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <btBulletDynamicsCommon.h>
+
+namespace ercs {
+namespace {
+
+// Collision groups: an animat's parts never touch each other, everything
+// else touches everything.
+constexpr int kGroupStatic = btBroadphaseProxy::StaticFilter;
+constexpr int kGroupAnimat = 1 << 6;
+constexpr int kGroupWeight = 1 << 7;
+constexpr int kMaskStatic = kGroupAnimat | kGroupWeight;
+constexpr int kMaskAnimat = kGroupStatic | kGroupWeight;
+constexpr int kMaskWeight = kGroupStatic | kGroupAnimat;
+
+// Bullet's Generic6DofSpring2 angular axes.
+constexpr int kTwistAxis = 3;
+constexpr int kRaiseAxis = 4;
+constexpr int kSwingAxis = 5;
+
+btVector3 ToBt(const Eigen::Vector3d& v) {
+  return btVector3(btScalar(v.x()), btScalar(v.y()), btScalar(v.z()));
+}
+Eigen::Vector3d FromBt(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
+
+double Radians(double degrees) { return degrees * std::numbers::pi / 180.0; }
+
+// Orthonormal frame with X along `axis` and Z as close to world up as
+// possible, so that raise (about Y) is vertical bending and swing (about Z)
+// horizontal bending.
+Eigen::Matrix3d FrameAlong(const Eigen::Vector3d& axis) {
+  const Eigen::Vector3d x = axis.normalized();
+  Eigen::Vector3d y = Eigen::Vector3d::UnitZ().cross(x);
+  if (y.norm() < 1e-9) y = Eigen::Vector3d::UnitY();  // vertical part: any horizontal Y
+  y.normalize();
+  Eigen::Matrix3d r;
+  r.col(0) = x;
+  r.col(1) = y;
+  r.col(2) = x.cross(y);
+  return r;
+}
+
+btTransform ToBtTransform(const Eigen::Matrix3d& r, const Eigen::Vector3d& origin) {
+  btMatrix3x3 basis(btScalar(r(0, 0)), btScalar(r(0, 1)), btScalar(r(0, 2)),  //
+                    btScalar(r(1, 0)), btScalar(r(1, 1)), btScalar(r(1, 2)),  //
+                    btScalar(r(2, 0)), btScalar(r(2, 1)), btScalar(r(2, 2)));
+  return btTransform(basis, ToBt(origin));
+}
+
+Eigen::Matrix3d FromBtBasis(const btMatrix3x3& m) {
+  Eigen::Matrix3d r;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) r(i, j) = m[i][j];
+  return r;
+}
+
+bool Finite(const btVector3& v) {
+  return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
+}
+
+// The part at the end of the longest spine (ties: the first), else the last.
+int TailPart(const BodyPlan& plan) {
+  const Spine* longest = nullptr;
+  for (const Spine& spine : plan.spines) {
+    if (!spine.joints.empty() && (longest == nullptr || spine.joints.size() > longest->joints.size()))
+      longest = &spine;
+  }
+  if (longest != nullptr) return plan.joints[longest->joints.back()].child;
+  return static_cast<int>(plan.parts.size()) - 1;
+}
+
+}  // namespace
+
+AnimatWorld::AnimatWorld(const BodyPlan& plan, const TaskScene& scene,
+                         const SimulationSettings& settings, double spawn_heading_rad,
+                         const WorldOptions& options)
+    : options_(options), dt_(1.0 / settings.physics_hz) {
+  config_ = std::make_unique<btDefaultCollisionConfiguration>();
+  dispatcher_ = std::make_unique<btCollisionDispatcher>(config_.get());
+  broadphase_ = std::make_unique<btDbvtBroadphase>();
+  solver_ = std::make_unique<btSequentialImpulseConstraintSolver>();
+  world_ = std::make_unique<btDiscreteDynamicsWorld>(dispatcher_.get(), broadphase_.get(),
+                                                     solver_.get(), config_.get());
+  world_->setGravity(btVector3(0, 0, btScalar(-9.81)));
+  world_->getSolverInfo().m_numIterations = settings.solver_iterations;
+  world_->getSolverInfo().m_leastSquaresResidualThreshold = btScalar(options.solver_residual);
+
+  auto add_static = [&](std::unique_ptr<btCollisionShape> shape, const btTransform& pose,
+                        double friction) {
+    btRigidBody::btRigidBodyConstructionInfo info(0, nullptr, shape.get());
+    info.m_startWorldTransform = pose;
+    info.m_friction = btScalar(friction);
+    auto body = std::make_unique<btRigidBody>(info);
+    world_->addRigidBody(body.get(), kGroupStatic, kMaskStatic);
+    shapes_.push_back(std::move(shape));
+    statics_.push_back(std::move(body));
+  };
+
+  // ground plane z = 0 and the scene's static boxes
+  btTransform identity;
+  identity.setIdentity();
+  add_static(std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), 0), identity,
+             scene.ground_friction);
+  for (const SceneBox& box : scene.boxes) {
+    const Eigen::Matrix3d r = box.rotation.normalized().toRotationMatrix();
+    add_static(std::make_unique<btBoxShape>(ToBt(box.half_extents)), ToBtTransform(r, box.center),
+               box.friction);
+  }
+
+  // spawn pose: the plan turned by the heading, then lifted onto the ground
+  const Eigen::Matrix3d heading =
+      Eigen::AngleAxisd(spawn_heading_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const int n = static_cast<int>(plan.parts.size());
+  std::vector<Eigen::Matrix3d> frames(n);
+  std::vector<Eigen::Vector3d> centers(n);
+  std::vector<Eigen::AlignedBox3d> part_boxes(n);
+  for (int i = 0; i < n; ++i) {
+    const Part& part = plan.parts[i];
+    frames[i] = FrameAlong(heading * part.Axis());
+    centers[i] = heading * part.Center();
+    const Eigen::Vector3d half(0.5 * (part.end - part.start).norm(), 0.5 * part.thickness,
+                               0.5 * part.thickness);
+    const Eigen::Vector3d reach = frames[i].cwiseAbs() * half;
+    part_boxes[i] = Eigen::AlignedBox3d(centers[i] - reach, centers[i] + reach);
+  }
+  // lowest corner at spawn_clearance above the ground, or above any scene box
+  // under a part (bounding boxes, so conservative: the animat may drop a bit)
+  double lift_z = -INFINITY;
+  for (const Eigen::AlignedBox3d& part : part_boxes) {
+    lift_z = std::max(lift_z, options.spawn_clearance - part.min().z());
+    for (const SceneBox& box : scene.boxes) {
+      const Eigen::Vector3d reach =
+          box.rotation.normalized().toRotationMatrix().cwiseAbs() * box.half_extents;
+      const Eigen::AlignedBox3d aabb(box.center - reach, box.center + reach);
+      const bool under = part.min().x() < aabb.max().x() && aabb.min().x() < part.max().x() &&
+                         part.min().y() < aabb.max().y() && aabb.min().y() < part.max().y();
+      if (under) lift_z = std::max(lift_z, aabb.max().z() + options.spawn_clearance - part.min().z());
+    }
+  }
+  const Eigen::Vector3d lift(0, 0, n > 0 ? lift_z : 0);
+
+  // parts: boxes along their axis, mass from volume
+  part_half_length_.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const Part& part = plan.parts[i];
+    const double length = (part.end - part.start).norm();
+    part_half_length_[i] = 0.5 * length;
+    auto shape = std::make_unique<btBoxShape>(
+        btVector3(btScalar(0.5 * length), btScalar(0.5 * part.thickness),
+                  btScalar(0.5 * part.thickness)));
+    const double min_half = 0.5 * std::min(length, part.thickness);
+    shape->setMargin(btScalar(std::min(options.collision_margin, 0.25 * min_half)));
+    const btScalar mass = btScalar(options.density * length * part.thickness * part.thickness);
+    btVector3 inertia(0, 0, 0);
+    shape->calculateLocalInertia(mass, inertia);
+    btRigidBody::btRigidBodyConstructionInfo info(mass, nullptr, shape.get(), inertia);
+    info.m_startWorldTransform = ToBtTransform(frames[i], centers[i] + lift);
+    info.m_friction = btScalar(options.part_friction);
+    auto body = std::make_unique<btRigidBody>(info);
+    body->setActivationState(DISABLE_DEACTIVATION);
+    world_->addRigidBody(body.get(), kGroupAnimat, kMaskAnimat);
+    shapes_.push_back(std::move(shape));
+    parts_.push_back(std::move(body));
+  }
+
+  // joints: X along the child (twist), Y raise, Z swing; linear DOFs locked
+  for (const Joint& joint : plan.joints) {
+    const Eigen::Matrix3d frame = FrameAlong(heading * joint.axis);
+    const btTransform pose = ToBtTransform(frame, heading * joint.anchor + lift);
+    btRigidBody& a = *parts_[joint.parent];
+    btRigidBody& b = *parts_[joint.child];
+    auto c = std::make_unique<btGeneric6DofSpring2Constraint>(
+        a, b, a.getWorldTransform().inverse() * pose, b.getWorldTransform().inverse() * pose,
+        RO_YXZ);
+    c->setLinearLowerLimit(btVector3(0, 0, 0));
+    c->setLinearUpperLimit(btVector3(0, 0, 0));
+    const btVector3 limit(btScalar(Radians(options.twist_limit_deg)),
+                          btScalar(Radians(options.raise_limit_deg)),
+                          btScalar(Radians(options.swing_limit_deg)));
+    c->setAngularLowerLimit(-limit);
+    c->setAngularUpperLimit(limit);
+    for (int axis = kTwistAxis; axis <= kSwingAxis; ++axis) {
+      c->setServo(axis, true);
+      c->setServoTarget(axis, 0);
+      c->setTargetVelocity(axis, btScalar(options.servo_speed));
+      c->setMaxMotorForce(axis, 0);
+      c->enableMotor(axis, false);
+      c->setParam(BT_CONSTRAINT_ERP, btScalar(std::min(1.0, options.servo_gain * dt_)), axis);
+      c->setParam(BT_CONSTRAINT_STOP_ERP, btScalar(options.limit_erp), axis);
+    }
+    world_->addConstraint(c.get(), /*disableCollisionsBetweenLinkedBodies=*/true);
+    joints_.push_back(std::move(c));
+  }
+
+  // task 3: a cube behind the tail, tied to the tail's end by a damped spring
+  if (scene.weighted && n > 0) {
+    tail_part_ = TailPart(plan);
+    tether_rest_ = scene.weight_tether;
+    const btTransform& tail = parts_[tail_part_]->getWorldTransform();
+    const Eigen::Vector3d tail_end =
+        FromBt(tail * btVector3(btScalar(part_half_length_[tail_part_]), 0, 0));
+    Eigen::Vector3d out = frames[tail_part_].col(0);
+    out.z() = 0;
+    if (out.norm() < 1e-9) out = -Eigen::Vector3d::UnitX();
+    out.normalize();
+    Eigen::Vector3d at = tail_end + scene.weight_tether * out;
+    at.z() = 0.5 * scene.weight_edge + options.spawn_clearance;
+    const double half = 0.5 * scene.weight_edge;
+    auto shape = std::make_unique<btBoxShape>(btVector3(btScalar(half), btScalar(half), btScalar(half)));
+    shape->setMargin(btScalar(std::min(options.collision_margin, 0.25 * half)));
+    const btScalar mass = btScalar(scene.weight_mass);
+    btVector3 inertia(0, 0, 0);
+    shape->calculateLocalInertia(mass, inertia);
+    btRigidBody::btRigidBodyConstructionInfo info(mass, nullptr, shape.get(), inertia);
+    info.m_startWorldTransform = ToBtTransform(Eigen::Matrix3d::Identity(), at);
+    info.m_friction = btScalar(options.part_friction);
+    weight_ = std::make_unique<btRigidBody>(info);
+    weight_->setActivationState(DISABLE_DEACTIVATION);
+    world_->addRigidBody(weight_.get(), kGroupWeight, kMaskWeight);
+    shapes_.push_back(std::move(shape));
+  }
+}
+
+AnimatWorld::~AnimatWorld() {
+  for (auto& c : joints_) world_->removeConstraint(c.get());
+  if (weight_) world_->removeRigidBody(weight_.get());
+  for (auto& b : parts_) world_->removeRigidBody(b.get());
+  for (auto& b : statics_) world_->removeRigidBody(b.get());
+}
+
+void AnimatWorld::SetJointTarget(int joint, const JointTarget& target) {
+  btGeneric6DofSpring2Constraint& c = *joints_[joint];
+  const double force = std::isfinite(target.force) ? std::max(0.0, target.force) : 0.0;
+  // Spring2 (Bullet 3.24) takes the limit as a torque and divides it by the
+  // step rate itself, so the motors do not depend on physics_hz
+  const btScalar torque = btScalar(force * options_.torque_per_force);
+  const bool on = torque > 0;
+  const double raise = std::isfinite(target.raise_deg) ? target.raise_deg : 0.0;
+  const double swing = std::isfinite(target.swing_deg) ? target.swing_deg : 0.0;
+  // Bullet's angles are those of the parent frame seen from the child: a
+  // positive Y angle lifts the child's tip, a positive Z angle turns it right
+  c.setServoTarget(kTwistAxis, 0);
+  c.setServoTarget(kRaiseAxis, btScalar(Radians(raise)));
+  c.setServoTarget(kSwingAxis, btScalar(-Radians(swing)));
+  for (int axis = kTwistAxis; axis <= kSwingAxis; ++axis) {
+    c.enableMotor(axis, on);
+    c.setMaxMotorForce(axis, torque);
+  }
+}
+
+void AnimatWorld::ApplyTetherForce() {
+  if (!weight_) return;
+  btRigidBody& tail = *parts_[tail_part_];
+  const btVector3 local_end(btScalar(part_half_length_[tail_part_]), 0, 0);
+  const btVector3 anchor = tail.getWorldTransform() * local_end;
+  const btVector3 rel_anchor = anchor - tail.getCenterOfMassPosition();
+  const btVector3 d = weight_->getCenterOfMassPosition() - anchor;
+  const btScalar length = d.length();
+  if (!(length > btScalar(1e-6))) return;
+  const btVector3 dir = d / length;
+  const btVector3 v_anchor = tail.getVelocityInLocalPoint(rel_anchor);
+  const btScalar stretch_rate = (weight_->getLinearVelocity() - v_anchor).dot(dir);
+  // force on the tail, towards the weight when stretched
+  const btScalar pull = btScalar(options_.tether_stiffness) * (length - btScalar(tether_rest_)) +
+                        btScalar(options_.tether_damping) * stretch_rate;
+  tail.applyForce(pull * dir, rel_anchor);
+  weight_->applyCentralForce(-pull * dir);
+}
+
+void AnimatWorld::Step() {
+  ApplyTetherForce();
+  // maxSubSteps = 0: exactly one internal step of dt, no interpolation
+  world_->stepSimulation(btScalar(dt_), 0);
+  ++steps_;
+}
+
+Eigen::Vector3d AnimatWorld::PartPosition(int part) const {
+  return FromBt(parts_[part]->getCenterOfMassPosition());
+}
+
+Eigen::Quaterniond AnimatWorld::PartRotation(int part) const {
+  const btQuaternion q = parts_[part]->getOrientation();
+  return Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z());
+}
+
+Eigen::Vector3d AnimatWorld::WeightPosition() const {
+  return FromBt(weight_->getCenterOfMassPosition());
+}
+
+double AnimatWorld::PartMass(int part) const {
+  const btScalar inv = parts_[part]->getInvMass();
+  return inv > 0 ? 1.0 / inv : 0.0;
+}
+
+Eigen::Vector3d AnimatWorld::CenterOfMass() const {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  double mass = 0;
+  for (int i = 0; i < num_parts(); ++i) {
+    const double m = PartMass(i);
+    sum += m * PartPosition(i);
+    mass += m;
+  }
+  return mass > 0 ? Eigen::Vector3d(sum / mass) : sum;
+}
+
+Eigen::Vector3d AnimatWorld::HeadDirection() const {
+  if (parts_.empty()) return Eigen::Vector3d::UnitX();
+  return FromBt(parts_[0]->getWorldTransform().getBasis().getColumn(0));
+}
+
+JointAngles AnimatWorld::MeasureJoint(int joint) const {
+  const btGeneric6DofSpring2Constraint& c = *joints_[joint];
+  const btTransform a = c.getRigidBodyA().getWorldTransform() * c.getFrameOffsetA();
+  const btTransform b = c.getRigidBodyB().getWorldTransform() * c.getFrameOffsetB();
+  // Bullet limits the YXZ Euler angles of the parent frame seen from the
+  // child: m = Ry(y) Rx(x) Rz(z) with m = child^-1 * parent. Twist (X) is the
+  // middle angle, and it stays small, so the decomposition never nears
+  // gimbal lock.
+  const Eigen::Matrix3d m = FromBtBasis(b.getBasis()).transpose() * FromBtBasis(a.getBasis());
+  const double x = std::asin(std::clamp(-m(1, 2), -1.0, 1.0));
+  const double y = std::atan2(m(0, 2), m(2, 2));
+  const double z = std::atan2(m(1, 0), m(1, 1));
+  // signs as documented: raise lifts the tip, swing turns it left
+  JointAngles angles;
+  angles.twist_rad = -x;
+  angles.raise_rad = y;
+  angles.swing_rad = -z;
+  return angles;
+}
+
+std::optional<std::string> AnimatWorld::CheckHealth() const {
+  auto check = [&](const btRigidBody& body, const std::string& name) -> std::optional<std::string> {
+    const btVector3 p = body.getCenterOfMassPosition();
+    const btVector3 v = body.getLinearVelocity();
+    const btVector3 w = body.getAngularVelocity();
+    const btQuaternion q = body.getOrientation();
+    const bool finite_q = std::isfinite(q.x()) && std::isfinite(q.y()) && std::isfinite(q.z()) &&
+                          std::isfinite(q.w());
+    if (!Finite(p) || !Finite(v) || !Finite(w) || !finite_q)
+      return name + " has a non-finite position or velocity";
+    if (p.length() > options_.max_position)
+      return name + " is " + std::to_string(p.length()) + " m from the origin";
+    if (v.length() > options_.max_speed)
+      return name + " moves at " + std::to_string(v.length()) + " m/s";
+    if (w.length() > options_.max_angular_speed)
+      return name + " spins at " + std::to_string(w.length()) + " rad/s";
+    return std::nullopt;
+  };
+  for (int i = 0; i < num_parts(); ++i) {
+    if (auto bad = check(*parts_[i], "part " + std::to_string(i))) return bad;
+  }
+  if (weight_) {
+    if (auto bad = check(*weight_, "the weight")) return bad;
+  }
+  return std::nullopt;
+}
+
+}  // namespace ercs

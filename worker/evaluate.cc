@@ -1,0 +1,149 @@
+#include "worker/evaluate.h"
+
+#include <chrono>
+#include <cstdio>
+#include <cmath>
+#include <exception>
+#include <string>
+
+#include "common/fitness.h"
+#include "common/genes.h"
+#include "common/rng.h"
+#include "worker/animat_world.h"
+
+namespace ercs {
+namespace {
+
+constexpr double kMaxPhysicsHz = 100000;
+constexpr double kMaxDurationS = 3600;
+
+std::string Num(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", value);
+  return text;
+}
+
+// Physics steps per control tick; settings already validated.
+int64_t StepsPerTick(const SimulationSettings& s) {
+  return std::llround(s.physics_hz / s.control_hz);
+}
+
+EvaluationResult Invalid(EvaluationResult result, std::string reason) {
+  result.valid = false;
+  result.fitness = kInvalidFitness;
+  result.invalid_reason = std::move(reason);
+  return result;
+}
+
+Frame Snapshot(const AnimatWorld& world, double t) {
+  Frame frame;
+  frame.t = t;
+  frame.positions.reserve(world.num_parts());
+  frame.rotations.reserve(world.num_parts());
+  for (int i = 0; i < world.num_parts(); ++i) {
+    frame.positions.push_back(world.PartPosition(i));
+    frame.rotations.push_back(world.PartRotation(i));
+  }
+  return frame;
+}
+
+// Spawn heading: zero unless spawn_jitter asks for a seeded random turn.
+double SpawnHeading(const SimulationSettings& s, uint64_t seed) {
+  if (!(s.spawn_jitter > 0)) return 0;
+  Rng rng(MixSeed({seed, 0x5350'4157'4e00ULL /* "SPAWN" */}));
+  return rng.Uniform(-s.spawn_jitter, s.spawn_jitter);
+}
+
+EvaluationResult Run(const EvaluationInput& input, const FrameObserver& observer,
+                     EvaluationResult result) {
+  const BodyPlan& plan = *input.plan;
+  const SimulationSettings& sim = input.simulation;
+  const TaskScene scene = SceneForTask(input.task, sim);
+  AnimatWorld world(plan, scene, sim, SpawnHeading(sim, input.seed));
+
+  std::vector<SpineController> controllers;
+  controllers.reserve(plan.spines.size());
+  for (const Spine& spine : plan.spines)
+    controllers.emplace_back(static_cast<int>(spine.joints.size()), input.controller);
+  std::vector<JointTarget> targets;
+
+  FitnessTracker tracker(input.task, scene, sim);
+  tracker.Sample(world.CenterOfMass(), world.HeadDirection());
+  if (observer) observer(Snapshot(world, 0));
+
+  // exactly duration * physics_hz steps, in ticks of physics_hz / control_hz
+  const int64_t total = std::llround(scene.duration_s * sim.physics_hz);
+  const int64_t per_tick = StepsPerTick(sim);
+  const double dt = 1.0 / sim.physics_hz;
+  while (world.steps() < total) {
+    for (size_t s = 0; s < controllers.size(); ++s) {
+      const Spine& spine = plan.spines[s];
+      targets.assign(spine.joints.size(), JointTarget{});
+      controllers[s].Tick(GenesOfSpine(input.genes, static_cast<int>(s)), targets);
+      for (size_t r = 0; r < spine.joints.size(); ++r) world.SetJointTarget(spine.joints[r], targets[r]);
+    }
+    const int64_t n = std::min(per_tick, total - world.steps());
+    for (int64_t i = 0; i < n; ++i) world.Step();
+
+    result.steps = world.steps();
+    if (auto bad = world.CheckHealth()) {
+      return Invalid(std::move(result), *bad + " at t=" + Num(world.steps() * dt) + " s");
+    }
+    tracker.Sample(world.CenterOfMass(), world.HeadDirection());
+    if (observer) observer(Snapshot(world, world.steps() * dt));
+  }
+
+  for (const SpineController& c : controllers) result.energy += c.energy_used();
+  result.fitness = tracker.Fitness();
+  if (!std::isfinite(result.fitness)) return Invalid(std::move(result), "fitness is not finite");
+  return result;
+}
+
+}  // namespace
+
+Status ValidateSimulationSettings(const SimulationSettings& s) {
+  if (!(std::isfinite(s.physics_hz) && s.physics_hz > 0 && s.physics_hz <= kMaxPhysicsHz))
+    return Status::Error("physics_hz is " + Num(s.physics_hz) + ", outside (0, " +
+                         Num(kMaxPhysicsHz) + "]");
+  if (!(std::isfinite(s.control_hz) && s.control_hz > 0 && s.control_hz <= s.physics_hz))
+    return Status::Error("control_hz is " + Num(s.control_hz) + ", outside (0, physics_hz]");
+  const double ratio = s.physics_hz / s.control_hz;
+  if (std::abs(ratio - std::round(ratio)) > 1e-9 * ratio)
+    return Status::Error("physics_hz (" + Num(s.physics_hz) + ") is not a multiple of control_hz (" +
+                         Num(s.control_hz) + ")");
+  if (s.solver_iterations < 1 || s.solver_iterations > 1000)
+    return Status::Error("solver_iterations is " + std::to_string(s.solver_iterations) +
+                         ", outside [1, 1000]");
+  for (auto [name, value] : {std::pair{"locomotion_seconds", s.locomotion_seconds},
+                             std::pair{"rotation_seconds", s.rotation_seconds}}) {
+    if (!(std::isfinite(value) && value > 0 && value <= kMaxDurationS))
+      return Status::Error(std::string(name) + " is " + Num(value) + ", outside (0, " +
+                           Num(kMaxDurationS) + "]");
+  }
+  if (!(std::isfinite(s.spawn_jitter) && s.spawn_jitter >= 0))
+    return Status::Error("spawn_jitter is " + Num(s.spawn_jitter) + ", must be >= 0");
+  return OkStatus();
+}
+
+EvaluationResult Evaluate(const EvaluationInput& input, const FrameObserver& observer) {
+  const auto start = std::chrono::steady_clock::now();
+  EvaluationResult result;
+  auto finish = [&](EvaluationResult r) {
+    r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return r;
+  };
+
+  // defensive checks: callers validate, but a worker must never crash
+  if (input.plan == nullptr) return finish(Invalid(result, "no body plan"));
+  if (Status s = ValidateSimulationSettings(input.simulation); !s.ok())
+    return finish(Invalid(result, s.message()));
+  if (Status s = ValidateGenes(input.genes, static_cast<int>(input.plan->spines.size())); !s.ok())
+    return finish(Invalid(result, s.message()));
+  try {
+    return finish(Run(input, observer, result));
+  } catch (const std::exception& e) {
+    return finish(Invalid(result, std::string("simulation failed: ") + e.what()));
+  }
+}
+
+}  // namespace ercs

@@ -1,0 +1,502 @@
+#include "worker/serve.h"
+
+#include <sys/eventfd.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <csignal>
+#include <cstdlib>
+#include <cstring>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <thread>
+#include <variant>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+#include <zmq.hpp>
+
+#include "common/body_plan.h"
+#include "common/genes.h"
+#include "common/morphology.h"
+#include "common/task.h"
+#include "master/wire_codec.h"
+#include "worker/evaluate.h"
+
+namespace ercs {
+
+namespace {
+
+std::shared_ptr<spdlog::logger> Log() {
+  static const std::shared_ptr<spdlog::logger> log = [] {
+    if (auto existing = spdlog::get("ercs.worker")) return existing;
+    return spdlog::stderr_color_mt("ercs.worker");
+  }();
+  return log;
+}
+
+double Now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+std::string HostName() {
+  char buf[256] = {};
+  if (gethostname(buf, sizeof(buf) - 1) != 0) return "unknown";
+  return buf;
+}
+
+// Signal handlers may only touch these: the flag, and the eventfd that wakes
+// the loop (write is async-signal-safe).
+std::atomic<bool> g_signalled{false};
+std::atomic<int> g_wake_fd{-1};
+
+void OnSignal(int) {
+  g_signalled.store(true);
+  const int fd = g_wake_fd.load();
+  if (fd >= 0) {
+    const uint64_t one = 1;
+    (void)!write(fd, &one, sizeof(one));
+  }
+}
+
+Status CheckRange(const char* field, double v, double lo, double hi) {
+  if (std::isfinite(v) && v >= lo && v <= hi) return OkStatus();
+  return Status::Error(std::string(field) + " is " + std::to_string(v) + ", outside [" +
+                       std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
+
+// Settings that would make the simulation meaningless or endless.
+Status CheckSettings(const SimulationSettings& s, const ControllerSettings& c) {
+  const std::pair<const char*, std::tuple<double, double, double>> checks[] = {
+      {"simulation.physics_hz", {s.physics_hz, 1, 100000}},
+      {"simulation.solver_iterations", {static_cast<double>(s.solver_iterations), 1, 10000}},
+      {"simulation.control_hz", {s.control_hz, 1e-3, 100000}},
+      {"simulation.locomotion_seconds", {s.locomotion_seconds, 1e-3, 3600}},
+      {"simulation.rotation_seconds", {s.rotation_seconds, 1e-3, 3600}},
+      {"simulation.box_distance", {s.box_distance, 0, 1e6}},
+      {"simulation.alpha", {s.alpha, -1e9, 1e9}},
+      {"simulation.beta", {s.beta, -1e9, 1e9}},
+      {"simulation.ground_friction", {s.ground_friction, 0, 1e3}},
+      {"simulation.slippery_friction", {s.slippery_friction, 0, 1e3}},
+      {"simulation.spawn_jitter", {s.spawn_jitter, 0, 1e3}},
+      {"controller.raise_amount", {c.raise_amount, -1e6, 1e6}},
+      {"controller.swing_amount", {c.swing_amount, -1e6, 1e6}},
+      {"controller.spring", {c.spring, 0, 1e9}},
+      {"controller.max_frequency", {c.max_frequency, 0, 1e6}},
+  };
+  for (const auto& [field, range] : checks) {
+    const auto& [v, lo, hi] = range;
+    if (Status st = CheckRange(field, v, lo, hi); !st.ok()) return st;
+  }
+  return OkStatus();
+}
+
+// What an evaluation thread hands back to the loop.
+struct Outcome {
+  uint64_t job_id = 0;
+  uint32_t attempt = 0;
+  StatusOr<wire::Result> result = Status::Error("not run");
+};
+
+// Evaluation threads: jobs in, outcomes out; `wake_fd` is written after each
+// outcome so the loop's poll returns at once.
+class Evaluators {
+ public:
+  Evaluators(int threads, int wake_fd, std::string host) : wake_fd_(wake_fd), host_(std::move(host)) {
+    for (int i = 0; i < threads; ++i) threads_.emplace_back([this] { Loop(); });
+  }
+  ~Evaluators() {
+    {
+      std::lock_guard lock(mu_);
+      closing_ = true;
+      jobs_.clear();
+    }
+    cv_.notify_all();
+    for (std::thread& t : threads_) {
+      if (t.joinable()) t.join();
+    }
+  }
+
+  void Submit(wire::Job job) {
+    {
+      std::lock_guard lock(mu_);
+      jobs_.push_back(std::move(job));
+    }
+    cv_.notify_one();
+  }
+
+  std::vector<Outcome> TakeOutcomes() {
+    std::lock_guard lock(mu_);
+    std::vector<Outcome> out(std::make_move_iterator(outcomes_.begin()),
+                             std::make_move_iterator(outcomes_.end()));
+    outcomes_.clear();
+    return out;
+  }
+
+  // Jobs queued or running.
+  int InFlight() const {
+    std::lock_guard lock(mu_);
+    return static_cast<int>(jobs_.size()) + running_;
+  }
+  int Running() const {
+    std::lock_guard lock(mu_);
+    return running_;
+  }
+  // Drops jobs not started yet (on stop: the master re-leases them).
+  int DropQueued() {
+    std::lock_guard lock(mu_);
+    const int n = static_cast<int>(jobs_.size());
+    jobs_.clear();
+    return n;
+  }
+  // A hung evaluation cannot be joined: let the process exit around it.
+  void Abandon() {
+    for (std::thread& t : threads_) t.detach();
+  }
+
+ private:
+  void Loop() {
+    for (;;) {
+      wire::Job job;
+      {
+        std::unique_lock lock(mu_);
+        cv_.wait(lock, [&] { return closing_ || !jobs_.empty(); });
+        if (closing_) return;
+        job = std::move(jobs_.front());
+        jobs_.pop_front();
+        ++running_;
+      }
+      Outcome outcome{job.job_id(), job.attempt(), RunJob(job, host_)};
+      {
+        std::lock_guard lock(mu_);
+        --running_;
+        outcomes_.push_back(std::move(outcome));
+      }
+      const uint64_t one = 1;
+      (void)!write(wake_fd_, &one, sizeof(one));
+    }
+  }
+
+  const int wake_fd_;
+  const std::string host_;
+  mutable std::mutex mu_;
+  std::condition_variable cv_;
+  std::deque<wire::Job> jobs_;
+  std::deque<Outcome> outcomes_;
+  int running_ = 0;
+  bool closing_ = false;
+  std::vector<std::thread> threads_;
+};
+
+// The DEALER and when we last heard from / sent to the master.
+class Connection {
+ public:
+  Connection(zmq::context_t& context, const ServeOptions& options) {
+    socket_ = zmq::socket_t(context, zmq::socket_type::dealer);
+    socket_.set(zmq::sockopt::linger, 0);
+    socket_.set(zmq::sockopt::maxmsgsize, options.max_message_bytes);
+    socket_.set(zmq::sockopt::reconnect_ivl, 100);
+    socket_.set(zmq::sockopt::reconnect_ivl_max, 2000);
+    socket_.set(zmq::sockopt::heartbeat_ivl, options.heartbeat_ms);
+    socket_.set(zmq::sockopt::heartbeat_timeout, options.heartbeat_ms * options.liveness);
+    socket_.connect(options.connect);
+    last_heard_ = last_sent_ = Now();
+  }
+
+  // False if the message could not be queued (it is dropped and logged).
+  bool Send(const std::string& payload) {
+    try {
+      if (!socket_.send(zmq::buffer(payload), zmq::send_flags::dontwait)) {
+        Log()->warn("send queue to the master is full; message dropped");
+        return false;
+      }
+    } catch (const zmq::error_t& e) {
+      Log()->warn("send to the master failed: {}", e.what());
+      return false;
+    }
+    last_sent_ = Now();
+    return true;
+  }
+
+  // Next whole message, if one is waiting: its frames.
+  std::optional<std::vector<zmq::message_t>> Receive() {
+    zmq::message_t first;
+    if (!socket_.recv(first, zmq::recv_flags::dontwait)) return std::nullopt;
+    last_heard_ = Now();
+    std::vector<zmq::message_t> frames;
+    bool more = first.more();
+    frames.push_back(std::move(first));
+    while (more) {
+      zmq::message_t part;
+      (void)socket_.recv(part, zmq::recv_flags::none);
+      more = part.more();
+      if (frames.size() < 16) frames.push_back(std::move(part));
+    }
+    return frames;
+  }
+
+  void SetLinger(int ms) { socket_.set(zmq::sockopt::linger, ms); }
+  void* handle() { return socket_.handle(); }
+  double last_heard() const { return last_heard_; }
+  double last_sent() const { return last_sent_; }
+
+ private:
+  zmq::socket_t socket_;
+  double last_heard_ = 0;
+  double last_sent_ = 0;
+};
+
+std::string EncodeOutcome(const Outcome& o) {
+  if (!o.result.ok()) return EncodeError(o.job_id, o.attempt, o.result.status().message());
+  wire::Envelope e;
+  *e.mutable_result() = o.result.value();
+  return EncodeEnvelope(std::move(e));
+}
+
+std::string EncodeHello(const std::string& host, int capacity) {
+  wire::Envelope e;
+  wire::Hello* hello = e.mutable_hello();
+  hello->set_host(host);
+  hello->set_pid(static_cast<uint32_t>(getpid()));
+  hello->set_capacity(static_cast<uint32_t>(capacity));
+  hello->set_version(ERCS_VERSION);
+  return EncodeEnvelope(std::move(e));
+}
+
+// zmq::poll that treats a signal's EINTR as an ordinary wake-up.
+void Poll(zmq::pollitem_t* items, size_t n, int timeout_ms) {
+  try {
+    zmq::poll(items, n, std::chrono::milliseconds(timeout_ms));
+  } catch (const zmq::error_t& e) {
+    if (e.num() != EINTR) throw;
+  }
+}
+
+void DrainEventFd(int fd) {
+  uint64_t value;
+  (void)!read(fd, &value, sizeof(value));
+}
+
+}  // namespace
+
+StatusOr<wire::Result> RunJob(const wire::Job& job, std::string_view host) {
+  StatusOr<MorphologyGraph> graph = ParseMorphology(job.morphology_text(),
+                                                    "job " + std::to_string(job.job_id()));
+  if (!graph.ok()) return graph.status();
+  StatusOr<BodyPlan> plan = BuildBodyPlan(*graph);
+  if (!plan.ok()) return plan.status();
+  if (job.task() >= static_cast<uint32_t>(kNumTasks)) {
+    return Status::Error("task " + std::to_string(job.task()) + " is not one of 0.." +
+                         std::to_string(kNumTasks - 1));
+  }
+  EvaluationInput input;
+  input.plan = &*plan;
+  input.task = static_cast<Task>(job.task());
+  input.genes.assign(job.genes().begin(), job.genes().end());
+  input.seed = job.seed();
+  input.simulation = FromWire(job.simulation());
+  input.controller = FromWire(job.controller());
+  if (Status s = ValidateGenes(input.genes, static_cast<int>(plan->spines.size())); !s.ok()) return s;
+  if (Status s = CheckSettings(input.simulation, input.controller); !s.ok()) return s;
+
+  // test-only fault hooks (quarantine and deadline tests)
+  if (job.fault() == "crash") std::abort();
+  if (job.fault() == "hang") {
+    for (;;) std::this_thread::sleep_for(std::chrono::hours(1));
+  }
+  if (!job.fault().empty()) return Status::Error("unknown fault hook '" + job.fault() + "'");
+
+  const EvaluationResult r = Evaluate(input);
+  wire::Result result;
+  result.set_job_id(job.job_id());
+  result.set_attempt(job.attempt());
+  result.set_fitness(r.fitness);
+  result.set_valid(r.valid);
+  result.set_energy(r.energy);
+  result.set_steps(static_cast<uint64_t>(std::max<int64_t>(0, r.steps)));
+  result.set_wall_s(r.wall_s);
+  result.set_host(std::string(host));
+  result.set_invalid_reason(r.invalid_reason);
+  return result;
+}
+
+int Serve(const ServeOptions& options, const std::atomic<bool>& stop) {
+  const int wake_fd = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
+  if (wake_fd < 0) {
+    Log()->error("eventfd: {}", std::strerror(errno));
+    return 1;
+  }
+  g_wake_fd.store(wake_fd);
+  const std::string host = HostName();
+  const double interval_s = options.heartbeat_ms / 1000.0;
+  const double silence_limit_s = interval_s * options.liveness;
+  int exit_code = 0;
+  bool abandon = false;
+  {
+    zmq::context_t context(1);
+    Evaluators evaluators(options.capacity, wake_fd, host);
+    int backoff_ms = options.initial_backoff_ms;
+    bool master_left = false;
+
+    while (!stop.load() && !master_left) {
+      std::unique_ptr<Connection> conn;
+      try {
+        conn = std::make_unique<Connection>(context, options);
+      } catch (const zmq::error_t& e) {
+        Log()->error("cannot connect to {}: {}", options.connect, e.what());
+        exit_code = 1;
+        break;
+      }
+      // credits: whatever is not busy with jobs from before a reconnect
+      conn->Send(EncodeHello(host, options.capacity));
+      conn->Send(EncodeReady(static_cast<uint32_t>(std::max(0, options.capacity - evaluators.InFlight()))));
+      Log()->info("worker {}:{} connecting to {} (capacity {})", host, getpid(), options.connect,
+                  options.capacity);
+
+      bool reconnect = false;
+      while (!reconnect) {
+        zmq::pollitem_t items[2] = {{conn->handle(), 0, ZMQ_POLLIN, 0},
+                                    {nullptr, wake_fd, ZMQ_POLLIN, 0}};
+        const double next_beat = conn->last_sent() + interval_s - Now();
+        const int timeout_ms = std::clamp(static_cast<int>(next_beat * 1000), 0, 50);
+        Poll(items, 2, timeout_ms);
+        if (items[1].revents & ZMQ_POLLIN) DrainEventFd(wake_fd);
+
+        while (auto frames = conn->Receive()) {
+          std::vector<std::string_view> views;
+          for (const zmq::message_t& f : *frames) views.push_back(f.to_string_view());
+          StatusOr<wire::Envelope> envelope = DecodeMessage(views);
+          if (!envelope.ok()) {
+            Log()->warn("bad message from the master: {}", envelope.status().message());
+            continue;
+          }
+          backoff_ms = options.initial_backoff_ms;
+          switch (envelope->body_case()) {
+            case wire::Envelope::kJob:
+              evaluators.Submit(std::move(*envelope->mutable_job()));
+              break;
+            case wire::Envelope::kHeartbeat:
+              break;
+            case wire::Envelope::kBye:
+              Log()->info("master said bye");
+              master_left = true;
+              break;
+            case wire::Envelope::kError:
+              Log()->warn("master refused a message: {}", envelope->error().message());
+              break;
+            default:
+              Log()->warn("unexpected {} from the master", BodyName(*envelope));
+              break;
+          }
+        }
+        for (const Outcome& o : evaluators.TakeOutcomes()) {
+          if (!o.result.ok()) {
+            Log()->warn("job {} attempt {} is bad: {}", o.job_id, o.attempt, o.result.status().message());
+          }
+          conn->Send(EncodeOutcome(o));
+          conn->Send(EncodeReady(1));
+        }
+        if (master_left) break;
+
+        if (stop.load()) {
+          // finish what is running (up to the grace period), then say bye
+          const int dropped = evaluators.DropQueued();
+          const double give_up = Now() + options.stop_grace_s;
+          Log()->info("stopping: {} job(s) running, {} queued dropped", evaluators.Running(), dropped);
+          while (evaluators.Running() > 0 && Now() < give_up) {
+            zmq::pollitem_t wake{nullptr, wake_fd, ZMQ_POLLIN, 0};
+            Poll(&wake, 1, 50);
+            DrainEventFd(wake_fd);
+            for (const Outcome& o : evaluators.TakeOutcomes()) conn->Send(EncodeOutcome(o));
+            if (Now() - conn->last_sent() >= interval_s) conn->Send(EncodeHeartbeat());
+          }
+          for (const Outcome& o : evaluators.TakeOutcomes()) conn->Send(EncodeOutcome(o));
+          abandon = evaluators.Running() > 0;
+          if (abandon) Log()->warn("abandoning a job still running after {} s", options.stop_grace_s);
+          conn->Send(EncodeBye());
+          conn->SetLinger(500);
+          break;
+        }
+
+        const double now = Now();
+        if (now - conn->last_heard() > silence_limit_s) {
+          // Paranoid Pirate: a silent master gets a fresh socket, after a backoff
+          Log()->warn("master silent for {:.1f} s; reconnecting in {} ms", now - conn->last_heard(),
+                      backoff_ms);
+          reconnect = true;
+        } else if (now - conn->last_sent() >= interval_s) {
+          conn->Send(EncodeHeartbeat());
+        }
+      }
+      conn.reset();
+      if (!reconnect) break;
+      const double wake_at = Now() + backoff_ms / 1000.0;
+      while (!stop.load() && Now() < wake_at) {
+        zmq::pollitem_t wake{nullptr, wake_fd, ZMQ_POLLIN, 0};
+        Poll(&wake, 1, 50);
+        DrainEventFd(wake_fd);
+      }
+      backoff_ms = std::min(2 * backoff_ms, options.max_backoff_ms);
+    }
+    if (stop.load() || master_left) Log()->info("worker {}:{} stopped", host, getpid());
+    if (abandon || evaluators.Running() > 0) {
+      // a hung or long simulation cannot be interrupted: leave without it,
+      // after the context has flushed our Bye (closing it honours the linger)
+      evaluators.Abandon();
+      context.close();
+      g_wake_fd.store(-1);
+      spdlog::default_logger()->flush();
+      Log()->flush();
+      std::_Exit(exit_code);
+    }
+  }
+  g_wake_fd.store(-1);
+  close(wake_fd);
+  return exit_code;
+}
+
+int ServeMain(int argc, char** argv) {
+  ServeOptions options;
+  CLI::App app{"Evaluate jobs for an ERCS master", "ercs-worker serve"};
+  app.add_option("--connect", options.connect, "master endpoint, e.g. tcp://host:5555")->required();
+  app.add_option("--capacity", options.capacity, "jobs in flight")
+      ->check(CLI::Range(1, 1024))
+      ->capture_default_str();
+  app.add_option("--heartbeat-ms", options.heartbeat_ms, "heartbeat period (ms)")
+      ->check(CLI::Range(10, 600000))
+      ->capture_default_str();
+  app.add_option("--liveness", options.liveness, "missed heartbeats before reconnecting")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  app.add_option("--max-message-bytes", options.max_message_bytes, "largest frame accepted")
+      ->check(CLI::Range(int64_t{1024}, int64_t{1} << 40))
+      ->capture_default_str();
+  app.add_option("--stop-grace-s", options.stop_grace_s,
+                 "on SIGTERM, how long running jobs may finish before being abandoned")
+      ->check(CLI::Range(0.0, 3600.0))
+      ->capture_default_str();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+
+  // the handlers only set a flag and wake the loop
+  struct sigaction sa {};
+  sa.sa_handler = OnSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGINT, &sa, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+  return Serve(options, g_signalled);
+}
+
+}  // namespace ercs

@@ -1,0 +1,185 @@
+#include "worker/worker_cli.h"
+
+#include <algorithm>
+#include <charconv>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "common/body_plan.h"
+#include "common/genes.h"
+#include "common/task.h"
+#include "worker/evaluate.h"
+
+namespace ercs {
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+std::string JoinedBuiltins() {
+  std::string names;
+  for (const std::string& name : BuiltinMorphologyNames()) {
+    if (!names.empty()) names += ", ";
+    names += name;
+  }
+  return names;
+}
+
+StatusOr<std::string> ReadFile(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    return Status::Error("--morphology '" + path + "' is neither a built-in morphology (" +
+                         JoinedBuiltins() + ") nor a readable file");
+  }
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (!in && !in.eof()) return Status::Error("cannot read morphology file '" + path + "'");
+  return text.str();
+}
+
+StatusOr<BodyPlan> LoadPlan(const std::string& name_or_path, std::string* name) {
+  StatusOr<MorphologyGraph> graph = ResolveMorphology(name_or_path);
+  if (!graph.ok()) return graph.status();
+  *name = graph->name;
+  return BuildBodyPlan(*graph);
+}
+
+// Runs `app` over args[1..]; empty when the command should go on, else the
+// exit status (help printed, or the parse error reported).
+std::optional<int> Parse(CLI::App& app, const std::vector<std::string>& args, std::ostream& out,
+                         std::ostream& err) {
+  std::vector<std::string> reversed(args.rbegin(), args.rend() - 1);  // CLI11 wants them reversed
+  try {
+    app.parse(reversed);
+  } catch (const CLI::CallForHelp&) {
+    out << app.help();
+    return kExitOk;
+  } catch (const CLI::ParseError& e) {
+    err << app.get_name() << ": " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  return std::nullopt;
+}
+
+int Fail(const CLI::App& app, const std::string& message, std::ostream& err) {
+  err << app.get_name() << ": " << message << "\n";
+  return kExitBadInput;
+}
+
+int Describe(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  CLI::App app("Prints the parts, joints, spines and gene count of a morphology.",
+               "ercs-worker describe");
+  std::string morphology;
+  app.add_option("--morphology", morphology, "built-in name or path of a .ercs file")->required();
+  if (auto exit = Parse(app, args, out, err)) return *exit;
+
+  std::string name;
+  StatusOr<BodyPlan> plan = LoadPlan(morphology, &name);
+  if (!plan.ok()) return Fail(app, plan.status().message(), err);
+  Json j;
+  j["name"] = name;
+  j["parts"] = plan->parts.size();
+  j["joints"] = plan->joints.size();
+  j["spines"] = plan->spines.size();
+  j["length"] = plan->Length();
+  j["genes"] = plan->GeneCount();
+  out << j.dump() << "\n";
+  return kExitOk;
+}
+
+int Eval(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  CLI::App app("Evaluates one control strategy of a morphology at a task.", "ercs-worker eval");
+  std::string morphology, task_text, genes_text, seed_text = "0";
+  SimulationSettings sim;
+  std::optional<double> duration;
+  app.add_option("--morphology", morphology, "built-in name or path of a .ercs file")->required();
+  app.add_option("--task", task_text, "0..5 or level|rotation|slippery|weighted|unlevel|rough")
+      ->required();
+  app.add_option("--genes", genes_text, "comma-separated genes, 4 per spine")->required();
+  app.add_option("--seed", seed_text, "job seed, 0..2^64-1 (only used when spawn_jitter > 0)");
+  app.add_option("--physics-hz", sim.physics_hz, "physics step rate")->capture_default_str();
+  app.add_option("--control-hz", sim.control_hz, "controller tick rate")->capture_default_str();
+  app.add_option("--solver-iterations", sim.solver_iterations, "constraint solver iterations")
+      ->capture_default_str();
+  app.add_option("--duration", duration, "simulated seconds (overrides the task's duration)");
+  if (auto exit = Parse(app, args, out, err)) return *exit;
+
+  uint64_t seed = 0;
+  const auto [end, ec] = std::from_chars(seed_text.data(), seed_text.data() + seed_text.size(), seed);
+  if (ec != std::errc() || end != seed_text.data() + seed_text.size() || seed_text.empty())
+    return Fail(app, "--seed '" + seed_text + "' is not an integer in [0, 2^64-1]", err);
+  StatusOr<Task> task = ParseTask(task_text);
+  if (!task.ok()) return Fail(app, task.status().message(), err);
+  std::string name;
+  StatusOr<BodyPlan> plan = LoadPlan(morphology, &name);
+  if (!plan.ok()) return Fail(app, plan.status().message(), err);
+  StatusOr<std::vector<double>> genes = ParseGeneList(genes_text);
+  if (!genes.ok()) return Fail(app, genes.status().message(), err);
+  if (Status s = ValidateGenes(*genes, static_cast<int>(plan->spines.size())); !s.ok())
+    return Fail(app, s.message(), err);
+  if (duration) sim.locomotion_seconds = sim.rotation_seconds = *duration;
+  if (Status s = ValidateSimulationSettings(sim); !s.ok()) return Fail(app, s.message(), err);
+
+  EvaluationInput input;
+  input.plan = &*plan;
+  input.task = *task;
+  input.genes = *genes;
+  input.seed = seed;
+  input.simulation = sim;
+  const EvaluationResult result = Evaluate(input);
+  Json j;
+  j["fitness"] = result.fitness;
+  j["valid"] = result.valid;
+  j["energy"] = result.energy;
+  j["steps"] = result.steps;
+  j["wall_s"] = result.wall_s;
+  if (!result.valid) j["invalid_reason"] = result.invalid_reason;
+  out << j.dump() << "\n";
+  return kExitOk;
+}
+
+}  // namespace
+
+StatusOr<MorphologyGraph> ResolveMorphology(const std::string& name_or_path) {
+  const std::vector<std::string> builtins = BuiltinMorphologyNames();
+  if (std::find(builtins.begin(), builtins.end(), name_or_path) != builtins.end()) {
+    StatusOr<std::string> text = BuiltinMorphologyText(name_or_path);
+    if (!text.ok()) return text.status();
+    return ParseMorphology(*text, name_or_path + ".ercs");
+  }
+  StatusOr<std::string> text = ReadFile(name_or_path);
+  if (!text.ok()) return text.status();
+  return ParseMorphology(*text, name_or_path);
+}
+
+int RunWorkerCommand(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  // Output is buffered so that a failing command leaves `out` empty.
+  std::ostringstream buffer;
+  int status = kExitBadInput;
+  try {
+    if (args.empty()) {
+      err << "ercs-worker: missing command (describe, eval or serve)\n";
+      return kExitBadInput;
+    }
+    if (args[0] == "describe") {
+      status = Describe(args, buffer, err);
+    } else if (args[0] == "eval") {
+      status = Eval(args, buffer, err);
+    } else {
+      err << "ercs-worker: unknown command '" << args[0] << "' (expected describe, eval or serve)\n";
+      return kExitBadInput;
+    }
+  } catch (const std::exception& e) {
+    err << "ercs-worker " << args[0] << ": internal error: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  if (status == kExitOk) out << buffer.str();
+  return status;
+}
+
+}  // namespace ercs
