@@ -14,6 +14,7 @@ add_custom_command(
 
 add_library(ercs_common
   body_plan.cc
+  findings.cc
   fitness.cc
   ga.cc
   genes.cc

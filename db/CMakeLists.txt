@@ -3,6 +3,7 @@ add_library(ercs_db
   gene_blob.cc
   ledger.cc
   query.cc
+  report.cc
   schema.cc)
 target_link_libraries(ercs_db
   PUBLIC ercs_common

@@ -5,12 +5,14 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <optional>
 
 #include "common/task.h"
 #include "db/gene_blob.h"
 #include "db/ledger.h"
+#include "db/report.h"
 
 namespace ercs {
 namespace {
@@ -24,6 +26,8 @@ struct QueryOptions {
   std::string sweep;
   bool json = false;
   int experiment = -1;  // history
+  std::string report_dir;           // report
+  std::string gnuplot = "gnuplot";  // report
 };
 
 std::string Num(double v) {
@@ -278,6 +282,26 @@ class QueryRunner {
     return std::nullopt;
   }
 
+  std::optional<Failure> Report() {
+    ReportOptions ro;
+    ro.out_dir = opts_.report_dir;
+    ro.db_path = opts_.db;
+    ro.gnuplot = opts_.gnuplot;
+    StatusOr<ReportSummary> r = WriteReport(*ledger_, sweep_, ro);
+    if (!r.ok()) return Failure{r.status().message()};
+    const std::string index = (std::filesystem::path(opts_.report_dir) / "index.html").string();
+    if (opts_.json) {
+      out_ << json{{"sweep", sweep_.name}, {"index", index}, {"tables", r->tables}, {"plots", r->plots},
+                   {"plot_note", r->plot_note}, {"unfinished", r->unfinished}}.dump(2)
+           << '\n';
+    } else {
+      out_ << "wrote " << index << " (" << r->tables.size() << " tables, " << r->plots.size() << " plots)"
+           << (r->unfinished ? "; the sweep is unfinished" : "") << '\n';
+      if (!r->plot_note.empty()) out_ << r->plot_note << '\n';
+    }
+    return std::nullopt;
+  }
+
  private:
   const QueryOptions& opts_;
   std::ostream& out_;
@@ -305,6 +329,9 @@ int RunQuery(const std::vector<std::string>& args, std::ostream& out, std::ostre
   bool csv = false;
   exporter->add_flag("--csv", csv, "CSV output (the default)");
   CLI::App* stats = app.add_subcommand("stats", "counts of individuals, evaluations, requeues, ...");
+  CLI::App* report = app.add_subcommand("report", "the report's Chapter 4 as HTML, CSV tables and plots");
+  report->add_option("--out", opts.report_dir, "output directory (created if missing)")->required();
+  report->add_option("--gnuplot", opts.gnuplot, "gnuplot executable (default: gnuplot in PATH; empty: no plots)");
 
   // CLI11 wants argv; it writes help and errors through the streams we pass.
   std::vector<std::string> storage = {"ercs-query"};
@@ -335,6 +362,7 @@ int RunQuery(const std::vector<std::string>& args, std::ostream& out, std::ostre
         if (history->parsed()) failure = runner.History();
         if (exporter->parsed()) failure = runner.Export();
         if (stats->parsed()) failure = runner.Stats();
+        if (report->parsed()) failure = runner.Report();
       }
     }
   }

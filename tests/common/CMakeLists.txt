@@ -4,3 +4,4 @@ ercs_add_test(ercs_common_test
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/h3_tests.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/h3_tests.cmake)
 endif()
+include(${CMAKE_CURRENT_SOURCE_DIR}/findings_tests.cmake)

@@ -38,7 +38,7 @@ TEST(ParseSweepConfig, MinimalFileTakesDefaults) {
   EXPECT_EQ(c->ga.population, 50);
   EXPECT_EQ(c->ga.generations, 10);
   EXPECT_EQ(c->ga.elitism, 20);
-  EXPECT_EQ(c->simulation.physics_hz, 240);
+  EXPECT_EQ(c->simulation.physics_hz, SimulationSettings{}.physics_hz);
   EXPECT_EQ(c->controller.raise_amount, 50);
 }
 
@@ -174,7 +174,7 @@ TEST(ParseSweepConfig, RejectsElitismAbovePopulation) {
 
 TEST(ParseSweepConfig, RejectsControlFasterThanPhysics) {
   EXPECT_EQ(ErrorWith("[simulation]\ncontrol_hz = 300\n"),
-            "t.toml:6: field 'simulation.control_hz' is 300 but 'simulation.physics_hz' is 240; "
+            "t.toml:6: field 'simulation.control_hz' is 300 but 'simulation.physics_hz' is 120; "
             "control must not tick faster than physics");
 }
 

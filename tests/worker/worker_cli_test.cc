@@ -11,6 +11,8 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+
+#include "common/task.h"
 #include <nlohmann/json.hpp>
 
 namespace ercs {
@@ -120,7 +122,8 @@ TEST(WorkerCli, EvalPrintsTheFiveFieldsInOrder) {
   for (auto it = j.begin(); it != j.end(); ++it) keys.push_back(it.key());
   EXPECT_EQ(keys, (std::vector<std::string>{"fitness", "valid", "energy", "steps", "wall_s"}));
   EXPECT_EQ(j["valid"], true);
-  EXPECT_EQ(j["steps"], 120);
+  // 0.5 s at the default physics rate.
+  EXPECT_EQ(j["steps"], static_cast<int>(0.5 * SimulationSettings{}.physics_hz));
 }
 
 struct BadInput {

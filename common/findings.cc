@@ -1,0 +1,367 @@
+#include "common/findings.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+namespace ercs {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kEps = 1e-15;
+constexpr double kTiny = 1e-300;
+constexpr int kMaxIterations = 1000;
+
+// Continued fraction of the incomplete beta (Numerical Recipes §6.4), by the
+// modified Lentz method; converges fast for x < (a + 1) / (a + b + 2).
+double BetaContinuedFraction(double a, double b, double x) {
+  const double qab = a + b, qap = a + 1, qam = a - 1;
+  double c = 1;
+  double d = 1 - qab * x / qap;
+  if (std::fabs(d) < kTiny) d = kTiny;
+  d = 1 / d;
+  double h = d;
+  for (int m = 1; m <= kMaxIterations; ++m) {
+    const double m2 = 2.0 * m;
+    // even step
+    double aa = m * (b - m) * x / ((qam + m2) * (a + m2));
+    d = 1 + aa * d;
+    if (std::fabs(d) < kTiny) d = kTiny;
+    c = 1 + aa / c;
+    if (std::fabs(c) < kTiny) c = kTiny;
+    d = 1 / d;
+    h *= d * c;
+    // odd step
+    aa = -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2));
+    d = 1 + aa * d;
+    if (std::fabs(d) < kTiny) d = kTiny;
+    c = 1 + aa / c;
+    if (std::fabs(c) < kTiny) c = kTiny;
+    d = 1 / d;
+    const double del = d * c;
+    h *= del;
+    if (std::fabs(del - 1) < kEps) break;
+  }
+  return h;
+}
+
+// ln of x^a e^-x / Γ(a): the common prefactor of P and Q.
+double GammaPrefactor(double a, double x) { return std::exp(-x + a * std::log(x) - LogGamma(a)); }
+
+double GammaSeries(double a, double x) {
+  double ap = a, sum = 1 / a, del = sum;
+  for (int n = 0; n < kMaxIterations; ++n) {
+    ap += 1;
+    del *= x / ap;
+    sum += del;
+    if (std::fabs(del) < std::fabs(sum) * kEps) break;
+  }
+  return sum * GammaPrefactor(a, x);
+}
+
+double GammaContinuedFraction(double a, double x) {
+  double b = x + 1 - a, c = 1 / kTiny, d = 1 / b, h = d;
+  for (int i = 1; i <= kMaxIterations; ++i) {
+    const double an = -i * (i - a);
+    b += 2;
+    d = an * d + b;
+    if (std::fabs(d) < kTiny) d = kTiny;
+    c = b + an / c;
+    if (std::fabs(c) < kTiny) c = kTiny;
+    d = 1 / d;
+    const double del = d * c;
+    h *= del;
+    if (std::fabs(del - 1) < kEps) break;
+  }
+  return GammaPrefactor(a, x) * h;
+}
+
+// Non-empty groups only.
+std::vector<std::vector<double>> NonEmpty(const std::vector<std::vector<double>>& groups) {
+  std::vector<std::vector<double>> out;
+  for (const auto& g : groups) {
+    if (!g.empty()) out.push_back(g);
+  }
+  return out;
+}
+
+}  // namespace
+
+double LogGamma(double x) {
+  static constexpr double kLanczos[9] = {0.99999999999980993,  676.5203681218851,     -1259.1392167224028,
+                                         771.32342877765313,   -176.61502916214059,   12.507343278686905,
+                                         -0.13857109526572012, 9.9843695780195716e-6, 1.5056327351493116e-7};
+  // reflection keeps the series in its accurate range
+  if (x < 0.5) return std::log(kPi / std::fabs(std::sin(kPi * x))) - LogGamma(1 - x);
+  x -= 1;
+  double sum = kLanczos[0];
+  for (int i = 1; i < 9; ++i) sum += kLanczos[i] / (x + i);
+  const double t = x + 7.5;
+  return 0.5 * std::log(2 * kPi) + (x + 0.5) * std::log(t) - t + std::log(sum);
+}
+
+double RegularizedIncompleteBeta(double a, double b, double x) {
+  if (x <= 0) return 0;
+  if (x >= 1) return 1;
+  const double front = std::exp(LogGamma(a + b) - LogGamma(a) - LogGamma(b) + a * std::log(x) + b * std::log1p(-x));
+  // the continued fraction converges quickly on one side; use symmetry on the other
+  if (x < (a + 1) / (a + b + 2)) return front * BetaContinuedFraction(a, b, x) / a;
+  return 1 - front * BetaContinuedFraction(b, a, 1 - x) / b;
+}
+
+double RegularizedGammaP(double a, double x) {
+  if (x <= 0) return 0;
+  if (x < a + 1) return GammaSeries(a, x);
+  return 1 - GammaContinuedFraction(a, x);
+}
+
+double RegularizedGammaQ(double a, double x) {
+  if (x <= 0) return 1;
+  if (x < a + 1) return 1 - GammaSeries(a, x);
+  return GammaContinuedFraction(a, x);
+}
+
+double StudentTTwoSided(double t, double df) {
+  if (std::isinf(t)) return 0;
+  return RegularizedIncompleteBeta(df / 2, 0.5, df / (df + t * t));
+}
+
+double StudentTCdf(double t, double df) {
+  const double tail = 0.5 * StudentTTwoSided(t, df);
+  return t > 0 ? 1 - tail : tail;
+}
+
+double StudentTQuantile(double p, double df) {
+  if (p <= 0) return -std::numeric_limits<double>::infinity();
+  if (p >= 1) return std::numeric_limits<double>::infinity();
+  if (p == 0.5) return 0;
+  // bracket, then bisect: the CDF is monotone, so this cannot fail
+  double lo = -1, hi = 1;
+  while (StudentTCdf(lo, df) > p && lo > -1e300) lo *= 2;
+  while (StudentTCdf(hi, df) < p && hi < 1e300) hi *= 2;
+  for (int i = 0; i < 400; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    if (StudentTCdf(mid, df) < p) {
+      lo = mid;
+    } else {
+      hi = mid;
+    }
+    if (hi - lo <= 1e-14 * std::max(1.0, std::fabs(mid))) break;
+  }
+  return 0.5 * (lo + hi);
+}
+
+double FSurvival(double f, double d1, double d2) {
+  if (f <= 0) return 1;
+  if (std::isinf(f)) return 0;
+  return RegularizedIncompleteBeta(d2 / 2, d1 / 2, d2 / (d2 + d1 * f));
+}
+
+double ChiSquareSurvival(double x, double df) { return RegularizedGammaQ(df / 2, x / 2); }
+
+double Mean(std::span<const double> values) {
+  if (values.empty()) return 0;
+  return std::accumulate(values.begin(), values.end(), 0.0) / static_cast<double>(values.size());
+}
+
+namespace {
+double SumSquaredDeviations(std::span<const double> values) {
+  const double m = Mean(values);
+  double ss = 0;
+  for (double v : values) ss += (v - m) * (v - m);
+  return ss;
+}
+}  // namespace
+
+std::optional<double> SampleVariance(std::span<const double> values) {
+  if (values.size() < 2) return std::nullopt;
+  return SumSquaredDeviations(values) / static_cast<double>(values.size() - 1);
+}
+
+std::optional<double> PopulationVariance(std::span<const double> values) {
+  if (values.empty()) return std::nullopt;
+  return SumSquaredDeviations(values) / static_cast<double>(values.size());
+}
+
+std::optional<MeanInterval> ConfidenceInterval(std::span<const double> values, double level) {
+  if (values.size() < 2) return std::nullopt;
+  MeanInterval ci;
+  ci.n = static_cast<int>(values.size());
+  ci.mean = Mean(values);
+  ci.sd = std::sqrt(*SampleVariance(values));
+  const double half = StudentTQuantile(0.5 + level / 2, ci.n - 1) * ci.sd / std::sqrt(static_cast<double>(ci.n));
+  ci.low = ci.mean - half;
+  ci.high = ci.mean + half;
+  return ci;
+}
+
+std::vector<std::optional<double>> NormaliseScores(const std::vector<std::optional<double>>& scores) {
+  std::optional<double> lo, hi;
+  for (const auto& s : scores) {
+    if (!s) continue;
+    lo = lo ? std::min(*lo, *s) : *s;
+    hi = hi ? std::max(*hi, *s) : *s;
+  }
+  std::vector<std::optional<double>> out(scores.size());
+  for (size_t i = 0; i < scores.size(); ++i) {
+    if (!scores[i]) continue;
+    out[i] = *hi == *lo ? kTiedNormalisedScore : (*scores[i] - *lo) / (*hi - *lo);
+  }
+  return out;
+}
+
+std::optional<Correlation> Pearson(std::span<const double> x, std::span<const double> y) {
+  if (x.size() != y.size() || x.size() < 2) return std::nullopt;
+  const double mx = Mean(x), my = Mean(y);
+  double sxy = 0, sxx = 0, syy = 0;
+  for (size_t i = 0; i < x.size(); ++i) {
+    sxy += (x[i] - mx) * (y[i] - my);
+    sxx += (x[i] - mx) * (x[i] - mx);
+    syy += (y[i] - my) * (y[i] - my);
+  }
+  if (sxx == 0 || syy == 0) return std::nullopt;
+  Correlation c;
+  c.n = static_cast<int>(x.size());
+  c.r = std::clamp(sxy / std::sqrt(sxx * syy), -1.0, 1.0);
+  if (c.n >= 3) {
+    const double df = c.n - 2;
+    const double one_minus = 1 - c.r * c.r;
+    c.p = one_minus <= 0 ? 0.0 : StudentTTwoSided(c.r * std::sqrt(df / one_minus), df);
+  }
+  return c;
+}
+
+std::vector<double> Ranks(std::span<const double> values) {
+  std::vector<size_t> order(values.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return values[a] < values[b]; });
+  std::vector<double> ranks(values.size());
+  for (size_t i = 0; i < order.size();) {
+    size_t j = i;
+    while (j + 1 < order.size() && values[order[j + 1]] == values[order[i]]) ++j;
+    // positions i..j (0-based) share the mean of ranks i+1..j+1
+    const double rank = 0.5 * static_cast<double>(i + j) + 1;
+    for (size_t k = i; k <= j; ++k) ranks[order[k]] = rank;
+    i = j + 1;
+  }
+  return ranks;
+}
+
+std::optional<Correlation> Spearman(std::span<const double> x, std::span<const double> y) {
+  if (x.size() != y.size()) return std::nullopt;
+  const std::vector<double> rx = Ranks(x), ry = Ranks(y);
+  return Pearson(rx, ry);
+}
+
+std::optional<GroupTest> OneWayAnova(const std::vector<std::vector<double>>& input) {
+  const std::vector<std::vector<double>> groups = NonEmpty(input);
+  const size_t k = groups.size();
+  size_t n = 0;
+  double total = 0;
+  for (const auto& g : groups) {
+    n += g.size();
+    total += std::accumulate(g.begin(), g.end(), 0.0);
+  }
+  if (k < 2 || n <= k) return std::nullopt;
+  const double grand = total / static_cast<double>(n);
+  double ssb = 0, ssw = 0;
+  for (const auto& g : groups) {
+    const double m = Mean(g);
+    ssb += static_cast<double>(g.size()) * (m - grand) * (m - grand);
+    ssw += SumSquaredDeviations(g);
+  }
+  GroupTest t;
+  t.df1 = static_cast<double>(k - 1);
+  t.df2 = static_cast<double>(n - k);
+  if (ssw == 0) {
+    if (ssb == 0) return std::nullopt;
+    t.statistic = std::numeric_limits<double>::infinity();
+    t.p = 0;
+    return t;
+  }
+  t.statistic = (ssb / t.df1) / (ssw / t.df2);
+  t.p = FSurvival(t.statistic, t.df1, t.df2);
+  return t;
+}
+
+std::optional<GroupTest> KruskalWallis(const std::vector<std::vector<double>>& input) {
+  const std::vector<std::vector<double>> groups = NonEmpty(input);
+  const size_t k = groups.size();
+  if (k < 2) return std::nullopt;
+  std::vector<double> all;
+  for (const auto& g : groups) all.insert(all.end(), g.begin(), g.end());
+  const double n = static_cast<double>(all.size());
+  const std::vector<double> ranks = Ranks(all);
+
+  // tie correction 1 - sum(t^3 - t) / (N^3 - N)
+  std::vector<double> sorted = all;
+  std::sort(sorted.begin(), sorted.end());
+  double ties = 0;
+  for (size_t i = 0; i < sorted.size();) {
+    size_t j = i;
+    while (j < sorted.size() && sorted[j] == sorted[i]) ++j;
+    const double t = static_cast<double>(j - i);
+    ties += t * t * t - t;
+    i = j;
+  }
+  const double correction = 1 - ties / (n * n * n - n);
+  if (correction <= 0) return std::nullopt;
+
+  double sum = 0;
+  size_t at = 0;
+  for (const auto& g : groups) {
+    double r = 0;
+    for (size_t i = 0; i < g.size(); ++i) r += ranks[at++];
+    sum += r * r / static_cast<double>(g.size());
+  }
+  GroupTest t;
+  t.statistic = (12 / (n * (n + 1)) * sum - 3 * (n + 1)) / correction;
+  t.df1 = static_cast<double>(k - 1);
+  t.p = ChiSquareSurvival(t.statistic, t.df1);
+  return t;
+}
+
+SimplexPoint ProjectToSimplex(double a, double b, double c, SimplexProjection mode) {
+  SimplexPoint p;
+  const double sum = a + b + c;
+  if (mode == SimplexProjection::kOrthogonal) {
+    const double shift = (1 - sum) / 3;
+    p.weights = {a + shift, b + shift, c + shift};
+  } else if (sum == 0) {
+    p.weights = {1.0 / 3, 1.0 / 3, 1.0 / 3};
+  } else {
+    p.weights = {a / sum, b / sum, c / sum};
+  }
+  p.x = p.weights[1] + 0.5 * p.weights[2];
+  p.y = std::sqrt(3.0) / 2 * p.weights[2];
+  p.radius = std::sqrt(a * a + b * b + c * c) / std::sqrt(3.0);
+  return p;
+}
+
+std::vector<std::array<int, 3>> Triples(int n) {
+  std::vector<std::array<int, 3>> out;
+  for (int i = 0; i < n; ++i) {
+    for (int j = i + 1; j < n; ++j) {
+      for (int k = j + 1; k < n; ++k) out.push_back({i, j, k});
+    }
+  }
+  return out;
+}
+
+std::string MorphologyType(std::string_view name) {
+  const size_t slash = name.find_last_of('/');
+  if (slash != std::string_view::npos) name.remove_prefix(slash + 1);
+  constexpr std::string_view kSuffix = ".ercs";
+  if (name.size() > kSuffix.size() && name.substr(name.size() - kSuffix.size()) == kSuffix) {
+    name.remove_suffix(kSuffix.size());
+  }
+  for (std::string_view family : {"starfish", "snake", "insect"}) {
+    if (name.substr(0, family.size()) == family) return std::string(family);
+  }
+  const size_t dash = name.find_last_of('-');
+  if (dash != std::string_view::npos && dash > 0) return std::string(name.substr(0, dash));
+  return std::string(name);
+}
+
+}  // namespace ercs

@@ -1,0 +1,55 @@
+// The report's Chapter 4 from a ledger: `ercs-query --db FILE report --out DIR`.
+//
+// Writes DIR/index.html (one page, viewable offline: no external URLs, plots
+// as SVG files in DIR/plots) and every table as a CSV in DIR:
+//
+//   scores.csv               best fitness per (morphology, task), mean over
+//                            replicates, and normalised (eq. 4.1): Tables A.1-A.3
+//   score_matrix.csv         the same, one row per morphology, one column per task
+//   normalised_matrix.csv
+//   type_means.csv           mean score and normalised score per (type, task)
+//   variance.csv             sample variance of each morphology's normalised
+//                            scores across tasks (Table 4.1)
+//   type_variance.csv        mean variance per type, specialist / generalist
+//   features.csv             parts, spines, length (Tables B.1-B.3)
+//   feature_correlations.csv Pearson and Spearman r with two-sided p (§4.4)
+//   simplex.csv              projections of every task triple (§4.5)
+//   confidence_intervals.csv 95% t intervals per (morphology, task) (replicates > 1)
+//   type_tests.csv           one-way ANOVA and Kruskal-Wallis across types per task
+//   generations.csv          best and mean fitness per generation (v_generation_stats)
+//   experiments.csv          state, best fitness and a replay command per experiment
+//
+// Plots are drawn by gnuplot, run as a subprocess on scripts and data files
+// written into DIR/plots; without gnuplot the tables and page are still
+// written and the page says the plots were skipped. Reads the ledger only, so
+// it can run while a master is writing: an unfinished sweep is reported from
+// what is committed so far, and the page says so. Not thread-safe (one Ledger).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+#include "db/ledger.h"
+
+namespace ercs {
+
+struct ReportOptions {
+  std::string out_dir;              // created if missing (with parents)
+  std::string db_path;              // shown in the page and the replay commands
+  std::string gnuplot = "gnuplot";  // executable, looked up in PATH; empty: no plots
+};
+
+struct ReportSummary {
+  std::vector<std::string> tables;  // CSV files written, relative to out_dir
+  std::vector<std::string> plots;   // SVG files written, relative to out_dir
+  std::string plot_note;            // why plots were skipped or failed; empty if none
+  bool unfinished = false;          // the sweep has experiments still to finish
+};
+
+// Errors: the output directory cannot be created or written ("cannot write
+// report: ..."), or the ledger cannot be read. A failing gnuplot is not an
+// error: it ends up in `plot_note` and on the page.
+StatusOr<ReportSummary> WriteReport(Ledger& ledger, const SweepRecord& sweep, const ReportOptions& options);
+
+}  // namespace ercs

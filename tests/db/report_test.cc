@@ -1,0 +1,390 @@
+#include "db/report.h"
+
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "common/morphology.h"
+#include "db/query.h"
+#include "tests/db/ledger_fixture.h"
+
+namespace ercs {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+// A hand-made sweep of 3 morphologies (types snake, starfish) x 2 tasks:
+//
+//   experiment  morphology  task      best  state
+//   0           snake-0     level     2     finished
+//   1           snake-0     rotation  1     finished
+//   2           snake-1     level     4     finished
+//   3           snake-1     rotation  1     finished
+//   4           starfish-0  level     6     finished
+//   5           starfish-0  rotation  3     running (generation 1 pending)
+//
+// Normalised: level 0, 0.5, 1; rotation 0, 0, 1 (min 1, max 3).
+// Sample variances: snake-0 0, snake-1 0.125, starfish-0 0; per type snake
+// 0.0625 (specialist), starfish 0 (generalist).
+class ReportTest : public testing::LedgerTest {
+ protected:
+  struct Spec {
+    std::string morphology;
+    int task;
+    int replicate;
+    std::vector<double> fitness;  // generation 0, one individual each; none: one pending
+    bool finished;
+  };
+
+  void Build(const std::vector<Spec>& specs, bool sweep_finished = false) {
+    auto ledger = OpenMaster();
+    ASSERT_NE(ledger, nullptr);
+    std::vector<ExperimentRecord> exps;
+    for (size_t i = 0; i < specs.size(); ++i) {
+      ExperimentRecord e;
+      e.index = static_cast<int>(i);
+      e.morphology = specs[i].morphology;
+      StatusOr<std::string> text = BuiltinMorphologyText(specs[i].morphology);
+      e.morphology_text = text.ok() ? *text : "not a morphology";
+      e.task = specs[i].task;
+      e.replicate = specs[i].replicate;
+      e.gene_count = 4;
+      exps.push_back(e);
+    }
+    StatusOr<int64_t> sweep = ledger->CreateSweep(Sweep("small"), exps);
+    ASSERT_TRUE(sweep.ok()) << sweep.status().message();
+    for (size_t i = 0; i < specs.size(); ++i) {
+      const int e = static_cast<int>(i);
+      std::vector<IndividualRecord> gen;
+      for (size_t k = 0; k < specs[i].fitness.size(); ++k) {
+        gen.push_back(Individual(static_cast<int>(k), {0.1 * static_cast<double>(k), 0.2, 0.3, 0.4}));
+      }
+      if (gen.empty()) gen.push_back(Individual(0, {0.5, 0.5, 0.5, 0.5}));  // pending, never evaluated
+      ASSERT_TRUE(ledger->InsertGeneration(*sweep, e, 0, gen).ok());
+      for (size_t k = 0; k < specs[i].fitness.size(); ++k) {
+        ASSERT_EQ(*ledger->CommitResult(Result(gen[k].job_id, specs[i].fitness[k])), CommitOutcome::kAccepted);
+      }
+      if (specs[i].finished) {
+        ASSERT_TRUE(ledger->MarkExperimentFinished(*sweep, e).ok());
+      } else if (!specs[i].fitness.empty()) {
+        std::vector<IndividualRecord> next = {Individual(0, {0.9, 0.9, 0.9, 0.9})};
+        ASSERT_TRUE(ledger->InsertGeneration(*sweep, e, 1, next).ok());
+      }
+    }
+    if (sweep_finished) {
+      ASSERT_TRUE(ledger->MarkSweepFinished(*sweep).ok());
+    }
+  }
+
+  void BuildSmall() {
+    Build({{"snake-0", 0, 0, {1, 2}, true},
+           {"snake-0", 1, 0, {0, 1}, true},
+           {"snake-1", 0, 0, {3, 4}, true},
+           {"snake-1", 1, 0, {0, 1}, true},
+           {"starfish-0", 0, 0, {5, 6}, true},
+           {"starfish-0", 1, 0, {2, 3}, false}});
+  }
+
+  int Run(std::vector<std::string> args) {
+    out_.str("");
+    err_.str("");
+    std::vector<std::string> full = {"--db", path_};
+    full.insert(full.end(), args.begin(), args.end());
+    return RunQuery(full, out_, err_);
+  }
+
+  std::string Out(const std::string& file) { return ReadFile(dir_ / "report" / file); }
+
+  std::string report_dir() const { return (dir_ / "report").string(); }
+
+  std::ostringstream out_, err_;
+};
+
+TEST_F(ReportTest, ScoresAndNormalisedScoresAreExact) {
+  BuildSmall();
+  ASSERT_EQ(Run({"report", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
+  EXPECT_EQ(Out("scores.csv"),
+            "morphology,type,task,task_name,replicates,unfinished,score,normalised\n"
+            "snake-0,snake,0,level,1,0,2,0\n"
+            "snake-0,snake,1,rotation,1,0,1,0\n"
+            "snake-1,snake,0,level,1,0,4,0.5\n"
+            "snake-1,snake,1,rotation,1,0,1,0\n"
+            "starfish-0,starfish,0,level,1,0,6,1\n"
+            "starfish-0,starfish,1,rotation,1,1,3,1\n");
+  EXPECT_EQ(Out("score_matrix.csv"),
+            "morphology,type,level,rotation\n"
+            "snake-0,snake,2,1\n"
+            "snake-1,snake,4,1\n"
+            "starfish-0,starfish,6,3\n");
+  EXPECT_EQ(Out("normalised_matrix.csv"),
+            "morphology,type,level,rotation\n"
+            "snake-0,snake,0,0\n"
+            "snake-1,snake,0.5,0\n"
+            "starfish-0,starfish,1,1\n");
+  EXPECT_EQ(Out("type_means.csv"),
+            "type,task,task_name,instances,mean_score,mean_normalised\n"
+            "snake,0,level,2,3,0.25\n"
+            "snake,1,rotation,2,1,0\n"
+            "starfish,0,level,1,6,1\n"
+            "starfish,1,rotation,1,3,1\n");
+}
+
+TEST_F(ReportTest, VarianceIsTheSampleVarianceAndNamesSpecialists) {
+  BuildSmall();
+  ASSERT_EQ(Run({"report", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
+  EXPECT_EQ(Out("variance.csv"),
+            "morphology,type,tasks,variance\n"
+            "snake-0,snake,2,0\n"
+            "snake-1,snake,2,0.125\n"
+            "starfish-0,starfish,2,0\n");
+  EXPECT_EQ(Out("type_variance.csv"),
+            "type,instances,mean_variance,role\n"
+            "snake,2,0.0625,specialist\n"
+            "starfish,1,0,generalist\n");
+  EXPECT_NE(Out("index.html").find("the <b>snake</b> type comes out the specialist and the <b>starfish</b> type"),
+            std::string::npos);
+}
+
+TEST_F(ReportTest, FeaturesAndCorrelationsAreExact) {
+  BuildSmall();
+  ASSERT_EQ(Run({"report", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
+  // Appendix B's Tables B.1-B.3 for these three
+  EXPECT_EQ(Out("features.csv"),
+            "morphology,type,parts,spines,length\n"
+            "snake-0,snake,2,1,2\n"
+            "snake-1,snake,3,1,3\n"
+            "starfish-0,starfish,7,3,3\n");
+  // parts (2, 3, 7) against level (2, 4, 6): r = 10 / sqrt(112); with 1 df,
+  // p = 1 - (2 / pi) atan(t), t = 10 / sqrt(12). Spearman: identical ranks.
+  // length (2, 3, 3) against rotation (1, 1, 3): r = 0.5, p = 2/3.
+  EXPECT_EQ(Out("feature_correlations.csv"),
+            "feature,task,task_name,n,pearson_r,pearson_p,spearman_rho,spearman_p\n"
+            "parts,0,level,3,0.944911182523,0.21229561501,1,0\n"
+            "parts,1,rotation,3,0.981980506062,0.121037718324,0.866025403784,0.333333333333\n"
+            "spines,0,level,3,0.866025403784,0.333333333333,0.866025403784,0.333333333333\n"
+            "spines,1,rotation,3,1,0,1,0\n"
+            "length,0,level,3,0.866025403784,0.333333333333,0.866025403784,0.333333333333\n"
+            "length,1,rotation,3,0.5,0.666666666667,0.5,0.666666666667\n");
+}
+
+TEST_F(ReportTest, TypeTestsAcrossInstancesWithoutReplicates) {
+  BuildSmall();
+  ASSERT_EQ(Run({"report", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
+  // level: snake {2, 4}, starfish {6}: F = 6 / 2 = 3 on (1, 1) df, p = 1/3;
+  //   ranks 1 2 | 3, H = 1.5, p = erfc(sqrt(0.75)) (chi-square, 1 df).
+  // rotation: snake {1, 1}, starfish {3}: no spread within, F = inf, p = 0;
+  //   ranks 1.5 1.5 | 3, H = 1.5 / 0.75 = 2, p = erfc(1).
+  EXPECT_EQ(Out("type_tests.csv"),
+            "task,task_name,unit,groups,n,anova_f,anova_df1,anova_df2,anova_p,kruskal_h,kruskal_df,kruskal_p\n"
+            "0,level,instances,2,3,3,1,1,0.333333333333,1.5,1,0.22067136192\n"
+            "1,rotation,instances,2,3,inf,1,1,0,2,1,0.15729920705\n");
+  const std::string page = Out("index.html");
+  EXPECT_NE(page.find("treat the instances (morphologies) of a type as its observations"), std::string::npos);
+  // one replicate: the interval columns are empty
+  const std::string intervals = Out("confidence_intervals.csv");
+  EXPECT_EQ(intervals.substr(0, intervals.find("snake-0,snake,1")),
+            "morphology,type,task,task_name,n,mean,sd,ci95_low,ci95_high\n"
+            "snake-0,snake,0,level,1,2,,,\n");
+}
+
+TEST_F(ReportTest, GenerationsAndExperimentsWithReplayCommands) {
+  BuildSmall();
+  ASSERT_EQ(Run({"report", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
+  EXPECT_EQ(Out("generations.csv"),
+            "experiment,morphology,task,task_name,replicate,generation,individuals,evaluated,valid,best,mean,complete\n"
+            "0,snake-0,0,level,0,0,2,2,2,2,1.5,1\n"
+            "1,snake-0,1,rotation,0,0,2,2,2,1,0.5,1\n"
+            "2,snake-1,0,level,0,0,2,2,2,4,3.5,1\n"
+            "3,snake-1,1,rotation,0,0,2,2,2,1,0.5,1\n"
+            "4,starfish-0,0,level,0,0,2,2,2,6,5.5,1\n"
+            "5,starfish-0,1,rotation,0,0,2,2,2,3,2.5,1\n"
+            "5,starfish-0,1,rotation,0,1,1,0,0,,,0\n");
+  const std::string db = path_;
+  EXPECT_EQ(Out("experiments.csv"),
+            "experiment,morphology,type,task,task_name,replicate,state,generation,best_fitness,valid,replay\n"
+            "0,snake-0,snake,0,level,0,finished,0,2,1,ercs-worker replay --db " +
+                db +
+                " --experiment 0 --out gait-0\n"
+                "1,snake-0,snake,1,rotation,0,finished,0,1,1,ercs-worker replay --db " +
+                db +
+                " --experiment 1 --out gait-1\n"
+                "2,snake-1,snake,0,level,0,finished,0,4,1,ercs-worker replay --db " +
+                db +
+                " --experiment 2 --out gait-2\n"
+                "3,snake-1,snake,1,rotation,0,finished,0,1,1,ercs-worker replay --db " +
+                db +
+                " --experiment 3 --out gait-3\n"
+                "4,starfish-0,starfish,0,level,0,finished,0,6,1,ercs-worker replay --db " +
+                db +
+                " --experiment 4 --out gait-4\n"
+                "5,starfish-0,starfish,1,rotation,0,running,1,3,1,ercs-worker replay --db " +
+                db + " --experiment 5 --out gait-5\n");
+  EXPECT_NE(Out("index.html").find("ercs-worker replay --db " + db + " --experiment 5 --out gait-5"),
+            std::string::npos);
+}
+
+TEST_F(ReportTest, PageIsOfflineAndSaysUnfinished) {
+  BuildSmall();
+  ASSERT_EQ(Run({"report", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
+  EXPECT_EQ(out_.str(), "wrote " + report_dir() +
+                            "/index.html (13 tables, 0 plots); the sweep is unfinished\n"
+                            "plots were skipped: no gnuplot configured\n");
+  const std::string page = Out("index.html");
+  ASSERT_FALSE(page.empty());
+  EXPECT_NE(page.find("This sweep is unfinished."), std::string::npos);
+  EXPECT_NE(page.find("5 of 6 experiments finished, 1 running, 0 not started"), std::string::npos);
+  EXPECT_EQ(page.find("http://"), std::string::npos);
+  EXPECT_EQ(page.find("https://"), std::string::npos);
+  // two tasks: no simplex, and the page says why
+  EXPECT_NE(page.find("simplex projections need at least 3 tasks"), std::string::npos);
+  EXPECT_EQ(Out("simplex.csv"), "task_a,task_b,task_c,morphology,type,a,b,c,x,y,radius\n");
+  EXPECT_NE(page.find("plots were skipped"), std::string::npos);
+}
+
+TEST_F(ReportTest, FinishedSweepWithReplicatesHasIntervalsAndTests) {
+  // snake-0 and snake-1, starfish-0; one task (level); two replicates each
+  Build({{"snake-0", 0, 0, {1, 2}, true},
+         {"snake-0", 0, 1, {3, 4}, true},
+         {"snake-1", 0, 0, {0, 3}, true},
+         {"snake-1", 0, 1, {0, 5}, true},
+         {"starfish-0", 0, 0, {9, 10}, true},
+         {"starfish-0", 0, 1, {11, 12}, true}},
+        /*sweep_finished=*/true);
+  ASSERT_EQ(Run({"report", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
+  // snake-0: mean 3 of {2, 4}; sd sqrt(2); half width t(0.975, 1) * sqrt(2) / sqrt(2) = 12.7062...
+  EXPECT_EQ(Out("confidence_intervals.csv"),
+            "morphology,type,task,task_name,n,mean,sd,ci95_low,ci95_high\n"
+            "snake-0,snake,0,level,2,3,1.41421356237,-9.70620473617,15.7062047362\n"
+            "snake-1,snake,0,level,2,4,1.41421356237,-8.70620473617,16.7062047362\n"
+            "starfish-0,starfish,0,level,2,11,1.41421356237,-1.70620473617,23.7062047362\n");
+  // replicates as observations: snake {2, 4, 3, 5}, starfish {10, 12}:
+  // means 3.5 and 11, grand 6; SSB = 4 * 6.25 + 2 * 25 = 75, SSW = 5 + 2 = 7,
+  // F = 75 / (7 / 4); ranks 1..4 | 5 6: H = 12/42 * (100/4 + 121/2) - 21.
+  EXPECT_EQ(Out("type_tests.csv"),
+            "task,task_name,unit,groups,n,anova_f,anova_df1,anova_df2,anova_p,kruskal_h,kruskal_df,kruskal_p\n"
+            "0,level,replicates,2,6,42.8571428571,1,4,0.0028144701174,3.42857142857,1,0.0640775064511\n");
+  EXPECT_EQ(Out("scores.csv"),
+            "morphology,type,task,task_name,replicates,unfinished,score,normalised\n"
+            "snake-0,snake,0,level,2,0,3,0\n"
+            "snake-1,snake,0,level,2,0,4,0.125\n"
+            "starfish-0,starfish,0,level,2,0,11,1\n");
+  // one task: variance undefined
+  EXPECT_EQ(Out("variance.csv"),
+            "morphology,type,tasks,variance\n"
+            "snake-0,snake,1,\n"
+            "snake-1,snake,1,\n"
+            "starfish-0,starfish,1,\n");
+  const std::string page = Out("index.html");
+  EXPECT_EQ(page.find("This sweep is unfinished"), std::string::npos);
+  EXPECT_NE(page.find("The sweep is finished"), std::string::npos);
+  EXPECT_NE(page.find("This sweep has 1 task: simplex projections need at least 3 tasks"), std::string::npos);
+  EXPECT_NE(page.find("every replicate's best fitness as one observation"), std::string::npos);
+}
+
+TEST_F(ReportTest, SingleScoreOfATaskNormalisesToOneHalf) {
+  Build({{"worm-a-1", 0, 0, {7}, true}}, true);
+  ASSERT_EQ(Run({"report", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
+  EXPECT_EQ(Out("scores.csv"),
+            "morphology,type,task,task_name,replicates,unfinished,score,normalised\n"
+            "worm-a-1,worm-a,0,level,1,0,7,0.5\n");
+  // not a morphology text: features are empty and the page says why
+  EXPECT_EQ(Out("features.csv"), "morphology,type,parts,spines,length\nworm-a-1,worm-a,,,\n");
+  EXPECT_NE(Out("index.html").find("Features of worm-a-1 unavailable: worm-a-1:1:"), std::string::npos);
+}
+
+TEST_F(ReportTest, SixTasksGiveTwentySimplexTriples) {
+  std::vector<Spec> specs;
+  const std::vector<std::string> names = {"snake-0", "starfish-0", "insect-0"};
+  for (size_t m = 0; m < names.size(); ++m) {
+    for (int t = 0; t < 6; ++t) specs.push_back({names[m], t, 0, {static_cast<double>(m * t + m)}, true});
+  }
+  Build(specs, true);
+  ASSERT_EQ(Run({"report", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
+  const std::string simplex = Out("simplex.csv");
+  EXPECT_EQ(std::count(simplex.begin(), simplex.end(), '\n'), 1 + 20 * 3);
+  // task 0: scores 0, 1, 2 -> 0, 0.5, 1; snake-0 scores 0 everywhere: the origin, centred, radius 0
+  EXPECT_NE(simplex.find("0,1,2,snake-0,snake,0,0,0,0.5,0.288675134595,0\n"), std::string::npos);
+  // insect-0: 2, 4, 6 at tasks 0, 1, 2 normalise to 1, 1, 1: centre, radius 1
+  EXPECT_NE(simplex.find("0,1,2,insect-0,insect,1,1,1,0.5,0.288675134595,1\n"), std::string::npos);
+}
+
+TEST_F(ReportTest, UnwritableOutputIsAnErrorWithStatus2) {
+  BuildSmall();
+  const fs::path file = dir_ / "a-file";
+  std::ofstream(file) << "x";
+  EXPECT_EQ(Run({"report", "--out", (file / "sub").string()}), 2);
+  EXPECT_EQ(err_.str(), "ercs-query: cannot write report: cannot create directory " +
+                            (file / "sub" / "plots").string() + ": Not a directory\n");
+  EXPECT_EQ(Run({"report", "--out", file.string()}), 2);
+  EXPECT_EQ(err_.str(), "ercs-query: cannot write report: cannot create directory " + (file / "plots").string() +
+                            ": Not a directory\n");
+  EXPECT_EQ(Run({"report"}), 2);
+  EXPECT_NE(err_.str().find("--out is required"), std::string::npos);
+}
+
+TEST_F(ReportTest, MissingGnuplotSkipsPlotsButWritesThePage) {
+  BuildSmall();
+  ASSERT_EQ(Run({"--json", "report", "--out", report_dir(), "--gnuplot", (dir_ / "no-such-gnuplot").string()}), 0)
+      << err_.str();
+  nlohmann::json j = nlohmann::json::parse(out_.str());
+  EXPECT_EQ(j["tables"].size(), 13u);
+  EXPECT_TRUE(j["plots"].empty());
+  EXPECT_EQ(j["unfinished"], true);
+  const std::string note = j["plot_note"];
+  EXPECT_EQ(note.rfind("plots were skipped: cannot run gnuplot", 0), 0u) << note;
+  EXPECT_NE(Out("index.html").find("plots were skipped"), std::string::npos);
+  // the scripts and data are there for a later run by hand
+  EXPECT_TRUE(fs::exists(dir_ / "report" / "plots" / "scores_0_snake.gp"));
+  EXPECT_TRUE(fs::exists(dir_ / "report" / "plots" / "scores_0_snake.dat"));
+}
+
+TEST_F(ReportTest, FailingGnuplotIsReportedPerPlot) {
+  BuildSmall();
+  // a "gnuplot" that accepts the probe and fails every script
+  const fs::path fake = dir_ / "fake-gnuplot";
+  std::ofstream(fake) << "#!/bin/sh\n[ \"$1\" = \"-e\" ] && exit 0\necho failing >&2\nexit 1\n";
+  fs::permissions(fake, fs::perms::owner_all);
+  ASSERT_EQ(Run({"report", "--out", report_dir(), "--gnuplot", fake.string()}), 0) << err_.str();
+  EXPECT_NE(out_.str().find("plots failed (see plots/gnuplot.log): scores_0_snake"), std::string::npos) << out_.str();
+  EXPECT_NE(ReadFile(dir_ / "report" / "plots" / "gnuplot.log").find("failing"), std::string::npos);
+}
+
+TEST_F(ReportTest, DrawsSvgPlotsWithGnuplot) {
+  if (std::system("gnuplot -e 'set terminal svg' >/dev/null 2>&1") != 0) GTEST_SKIP() << "gnuplot not installed";
+  std::vector<Spec> specs;
+  const std::vector<std::string> names = {"snake-0", "snake-1", "starfish-0", "insect-0"};
+  for (size_t m = 0; m < names.size(); ++m) {
+    for (int t = 0; t < 3; ++t) {
+      specs.push_back({names[m], t, 0, {static_cast<double>(m), static_cast<double>((m + 1) * (t + 1))}, m != 3});
+    }
+  }
+  // a type with nothing evaluated yet: empty plots must not break gnuplot
+  for (int t = 0; t < 3; ++t) specs.push_back({"worm-1", t, 0, {}, false});
+  Build(specs);
+  ASSERT_EQ(Run({"--json", "report", "--out", report_dir()}), 0) << err_.str();
+  nlohmann::json j = nlohmann::json::parse(out_.str());
+  EXPECT_EQ(j["plot_note"], "") << ReadFile(dir_ / "report" / "plots" / "gnuplot.log");
+  // 4 types, 3 features, 1 simplex, 5 morphologies' generations
+  EXPECT_EQ(j["plots"].size(), 13u);
+  for (const auto& p : j["plots"]) {
+    const std::string svg = ReadFile(dir_ / "report" / p.get<std::string>());
+    EXPECT_NE(svg.find("</svg>"), std::string::npos) << p;
+  }
+  const std::string page = Out("index.html");
+  EXPECT_NE(page.find("<img src=\"plots/simplex_0_1_2.svg\""), std::string::npos);
+  EXPECT_EQ(page.find("http://"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace ercs
