@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# The deployment files parse and say what the deployment relies on:
+# deploy/systemd units (systemd-analyze verify when available, and a parser
+# for sections and keys), deploy/k8s manifests (PyYAML: kinds, the master's
+# ReadWriteOnce volume claim, restart policies, command lines), and options on
+# their command lines that the binaries accept. Installs python3-yaml with
+# apt-get if it is missing (as root).
+set -euo pipefail
+SRC=${ERCS_SOURCE_DIR:?ERCS_SOURCE_DIR must point at the source tree}
+BIN=${ERCS_BIN_DIR:-}
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+# Debian's python3 has python3-yaml; a python3 earlier in PATH may not
+PY=
+for p in /usr/bin/python3 "$(command -v python3 || true)"; do
+  [ -x "$p" ] && "$p" -c 'import yaml' 2>/dev/null && { PY=$p; break; }
+done
+if [ -z "$PY" ]; then
+  [ "$(id -u)" -eq 0 ] || fail "python3 cannot import yaml; install python3-yaml"
+  echo "installing python3-yaml with apt-get"
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends \
+    -o DPkg::Lock::Timeout=300 python3-yaml >/dev/null 2>&1 ||
+    { apt-get update -q >/dev/null 2>&1 &&
+      DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends \
+        -o DPkg::Lock::Timeout=300 python3-yaml >/dev/null 2>&1; } ||
+    fail "apt-get install python3-yaml failed"
+  PY=/usr/bin/python3
+  "$PY" -c 'import yaml' || fail "python3-yaml installed but /usr/bin/python3 cannot import yaml"
+fi
+
+TMP=$(mktemp -d /tmp/ercs-deploy.XXXXXX)
+trap 'rm -rf "$TMP"' EXIT
+
+if command -v systemd-analyze >/dev/null; then
+  # verify checks that ExecStart's binary exists: point it at the build's
+  bin=${BIN:-/bin}
+  for unit in "$SRC"/deploy/systemd/*.service; do
+    sed "s|/usr/local/bin/\(ercs-[a-z]*\)|$bin/\1|" "$unit" >"$TMP/$(basename "$unit")"
+  done
+  [ -n "$BIN" ] || sed -i 's|^ExecStart=/bin/ercs-[a-z]*|ExecStart=/bin/true|' "$TMP"/*.service
+  for unit in ercs-master.service ercs-worker@1.service; do
+    out=$(systemd-analyze verify "$TMP/$unit" 2>&1) || fail "systemd-analyze verify $unit: $out"
+    # unknown keys and bad values are only warnings: any word on our units fails
+    if echo "$out" | grep -q "ercs-"; then fail "systemd-analyze verify $unit: $out"; fi
+  done
+  echo "systemd-analyze verify: ok"
+else
+  echo "note: no systemd-analyze; the units are checked by the parser only"
+fi
+
+"$PY" "$SRC/tests/deploy/check_deploy_files.py" "$SRC" ${BIN:+"$BIN"} || fail "deployment files have problems (above)"
+echo "ok: systemd units and Kubernetes manifests"
