@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <map>
 #include <stdexcept>
 #include <string_view>
@@ -12,6 +14,7 @@
 #include <spdlog/spdlog.h>
 #include <zmq.hpp>
 
+#include "master/curve.h"
 #include "master/lease_table.h"
 #include "master/wire_codec.h"
 
@@ -72,6 +75,23 @@ class OffenceLog {
 
 enum class SendOutcome { kSent, kUnreachable, kWouldBlock };
 
+// Why a handshake failed, from a socket-monitor event value.
+std::string HandshakeFailure(uint16_t event, uint32_t value) {
+  if (event == ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL) {
+    if (value == ZMQ_PROTOCOL_ERROR_ZMTP_MECHANISM_MISMATCH) {
+      return "the client does not use CURVE (a worker without --curve-server-key and --curve-secret-key?)";
+    }
+    if (value == ZMQ_PROTOCOL_ERROR_ZMTP_CRYPTOGRAPHIC) {
+      return "CURVE cryptographic error (a worker whose --curve-server-key is not this master's key?)";
+    }
+    char hex[16];
+    std::snprintf(hex, sizeof(hex), "0x%08x", value);
+    return std::string("protocol error ") + hex;
+  }
+  return "handshake failed (" + std::string(std::strerror(static_cast<int>(value))) +
+         "; a worker without CURVE keys, or with another master's public key?)";
+}
+
 }  // namespace
 
 class Broker::Impl {
@@ -86,8 +106,27 @@ class Broker::Impl {
         offences_(options.offences_logged_per_peer) {}
 
   Status Bind() {
+    // access rules first (docs/security.md): no plain socket off this host
+    const bool curve = !options_.curve_secret_key.empty();
+    if (!curve && BindNeedsCurve(options_.bind)) {
+      return Status::Error(CurveRequiredMessage(options_.bind));
+    }
+    if (curve && !IsZ85Key(options_.curve_secret_key)) {
+      return Status::Error("the CURVE secret key is not a 40-character Z85 key");
+    }
+    // the authenticator runs before the socket binds, so no key slips in
+    if (curve && !zap_) {
+      StatusOr<std::unique_ptr<ZapHandler>> zap = ZapHandler::Start(context_, options_.curve_allowed_keys);
+      if (!zap.ok()) return zap.status();
+      zap_ = std::move(zap).value();
+    }
     try {
       socket_ = zmq::socket_t(context_, zmq::socket_type::router);
+      if (curve) {
+        socket_.set(zmq::sockopt::curve_server, 1);
+        socket_.set(zmq::sockopt::curve_secretkey, options_.curve_secret_key);
+        StartMonitor();
+      }
       socket_.set(zmq::sockopt::router_mandatory, 1);
       socket_.set(zmq::sockopt::maxmsgsize, options_.max_message_bytes);
       socket_.set(zmq::sockopt::linger, options_.linger_ms);
@@ -99,20 +138,28 @@ class Broker::Impl {
       socket_.bind(options_.bind);
       endpoint_ = socket_.get(zmq::sockopt::last_endpoint);
     } catch (const zmq::error_t& e) {
+      monitor_.close();
       socket_.close();
       return Status::Error("cannot bind " + options_.bind + ": " + e.what());
     }
     bound_ = true;
     last_tick_ = clock_.Now();
-    Log()->info("broker listening on {}", endpoint_);
+    if (curve) {
+      Log()->info("broker listening on {} (CURVE; master public key {}; {} worker key(s) allowed)", endpoint_,
+                  CurvePublicKey(options_.curve_secret_key).value(), options_.curve_allowed_keys.size());
+    } else {
+      Log()->info("broker listening on {}", endpoint_);
+    }
     return OkStatus();
   }
 
   Status PollOnce(int timeout_ms) {
     if (!bound_) return Status::Error("broker is not bound");
     try {
-      zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};
-      zmq::poll(&item, 1, std::chrono::milliseconds(std::clamp(timeout_ms, 0, options_.poll_ms)));
+      zmq::pollitem_t items[2] = {{socket_.handle(), 0, ZMQ_POLLIN, 0},
+                                  {monitor_.handle(), 0, ZMQ_POLLIN, 0}};
+      zmq::poll(items, monitor_ ? 2 : 1, std::chrono::milliseconds(std::clamp(timeout_ms, 0, options_.poll_ms)));
+      if (monitor_) ReadMonitor();
       // drain everything that is queued, so a flood cannot starve timers
       for (int i = 0; i < 10000; ++i) {
         if (!ReceiveOne()) break;
@@ -141,6 +188,7 @@ class Broker::Impl {
         SafeRelease(lease, "master stopping", false);
       }
     }
+    monitor_.close();
     socket_.close();
     bound_ = false;
     Log()->info("broker stopped: {} jobs sent, {} results committed, {} bad messages",
@@ -170,13 +218,66 @@ class Broker::Impl {
   size_t worker_count() const { return table_.WorkerCount(); }
   size_t lease_count() const { return table_.LeaseCount(); }
   std::string endpoint() const { return endpoint_; }
+  int64_t curve_refusals() const { return (zap_ ? zap_->refused() : 0) + handshake_failures_; }
 
  private:
+  // Handshake failures (plain or mis-keyed clients) never reach the
+  // application: a socket monitor reports them, logged at most every 10 s.
+  void StartMonitor() {
+    const std::string endpoint = "inproc://ercs-broker-monitor-" + std::to_string(reinterpret_cast<uintptr_t>(this));
+    if (zmq_socket_monitor(socket_.handle(), endpoint.c_str(),
+                           ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL | ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL) != 0) {
+      throw zmq::error_t();
+    }
+    monitor_ = zmq::socket_t(context_, zmq::socket_type::pair);
+    monitor_.set(zmq::sockopt::linger, 0);
+    monitor_.connect(endpoint);
+  }
+
+  void ReadMonitor() {
+    for (;;) {
+      zmq::message_t event;
+      try {
+        if (!monitor_.recv(event, zmq::recv_flags::dontwait)) return;
+      } catch (const zmq::error_t& e) {
+        if (e.num() == EINTR) return;
+        throw;
+      }
+      std::string address;
+      while (event.more()) {  // the endpoint frame follows
+        zmq::message_t part;
+        (void)monitor_.recv(part, zmq::recv_flags::none);
+        address = part.to_string();
+        if (!part.more()) break;
+      }
+      if (event.size() < 6) continue;
+      uint16_t id;
+      uint32_t value;
+      std::memcpy(&id, event.data(), 2);
+      std::memcpy(&value, static_cast<const char*>(event.data()) + 2, 4);
+      ++handshake_failures_;
+      const double now = clock_.Now();
+      if (now - handshake_logged_at_ < 10) {
+        ++handshake_unlogged_;
+        continue;
+      }
+      handshake_logged_at_ = now;
+      if (handshake_unlogged_ > 0) {
+        Log()->warn("refused a connection on {}: {} ({} more refused handshake(s) not logged)", address,
+                    HandshakeFailure(id, value), handshake_unlogged_);
+        handshake_unlogged_ = 0;
+      } else {
+        Log()->warn("refused a connection on {}: {}", address, HandshakeFailure(id, value));
+      }
+    }
+  }
+
   // Receives one whole message if one is waiting; false when none is.
   bool ReceiveOne() {
     zmq::message_t id;
     if (!socket_.recv(id, zmq::recv_flags::dontwait)) return false;
     const std::string peer = id.to_string();
+
     std::vector<zmq::message_t> frames;
     bool more = id.more();
     while (more) {
@@ -186,6 +287,14 @@ class Broker::Impl {
       if (frames.size() < 16) frames.push_back(std::move(part));
     }
     ++stats_.messages_received;
+    // with CURVE the ZAP handler made the client's public key its User-Id
+    current_key_.clear();
+    if (zap_ && !frames.empty()) {
+      try {
+        current_key_ = frames.front().gets("User-Id");
+      } catch (const zmq::error_t&) {
+      }
+    }
     std::vector<std::string_view> views;
     for (const zmq::message_t& f : frames) views.push_back(f.to_string_view());
     StatusOr<wire::Envelope> envelope = DecodeMessage(views);
@@ -243,9 +352,10 @@ class Broker::Impl {
     for (const Lease& lease : table_.Hello(peer, hello.host(), hello.pid(), hello.capacity())) {
       SafeRelease(lease, "worker said hello again", false);
     }
-    Log()->info("worker {} {} (capacity {}, version {})", table_.WorkerName(peer),
+    Log()->info("worker {} {} (capacity {}, version {}{}{})", table_.WorkerName(peer),
                 again ? "re-registered" : "joined", hello.capacity(),
-                hello.version().empty() ? "?" : hello.version());
+                hello.version().empty() ? "?" : hello.version(), current_key_.empty() ? "" : ", key ",
+                current_key_);
   }
 
   void OnResult(const std::string& peer, const wire::Result& result) {
@@ -421,7 +531,14 @@ class Broker::Impl {
   LeaseTable table_;
   OffenceLog offences_;
   zmq::context_t context_;
+  // after the context (closed before it), before the socket (outlives it)
+  std::unique_ptr<ZapHandler> zap_;
   zmq::socket_t socket_;
+  zmq::socket_t monitor_;
+  std::string current_key_;  // User-Id of the message being handled
+  int64_t handshake_failures_ = 0;
+  int64_t handshake_unlogged_ = 0;
+  double handshake_logged_at_ = -1e300;
   bool bound_ = false;
   std::string endpoint_;
   double last_tick_ = 0;
@@ -449,6 +566,7 @@ Status Broker::Run(const std::atomic<bool>& stop, const std::function<void()>& e
 const BrokerStats& Broker::stats() const { return impl_->stats(); }
 size_t Broker::worker_count() const { return impl_->worker_count(); }
 size_t Broker::lease_count() const { return impl_->lease_count(); }
+int64_t Broker::curve_refusals() const { return impl_->curve_refusals(); }
 
 Status RunBroker(const BrokerOptions& options, JobBoard& board, const Clock& clock,
                  const std::atomic<bool>& stop) {

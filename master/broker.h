@@ -5,7 +5,9 @@
 // the wire contract; LeaseTable holds the socket-free bookkeeping.
 //
 // Single-threaded: the broker, its socket and every JobBoard call live on the
-// thread that calls Bind/Run/PollOnce. Bad input from the network (garbage,
+// thread that calls Bind/Run/PollOnce. With CURVE, a ZapHandler
+// (master/curve.h) answers authentication requests on a thread of its own
+// that owns only the ZAP socket. Bad input from the network (garbage,
 // wrong version, multi-frame messages, non-finite results) is logged (rate
 // limited per peer) to the "ercs.broker" stderr logger and dropped; the
 // broker never stops because of it. A JobBoard::CommitResult that throws
@@ -17,6 +19,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "common/clock.h"
 #include "common/status.h"
@@ -43,6 +46,13 @@ struct BrokerOptions {
   int poll_ms = 100;
   // Offence log lines per peer per 10 s before suppression.
   int offences_logged_per_peer = 5;
+  // CURVE (docs/security.md): the master's secret key in Z85; empty for a
+  // plain socket, which Bind allows only on a local-only endpoint (loopback,
+  // ipc://, inproc://). Never logged.
+  std::string curve_secret_key;
+  // With CURVE: the Z85 public keys of the workers admitted (by a ZAP
+  // handler the broker runs); every other client is refused and logged.
+  std::vector<std::string> curve_allowed_keys;
 };
 
 // Counters for progress display and tests.
@@ -69,7 +79,9 @@ class Broker {
   Broker(const Broker&) = delete;
   Broker& operator=(const Broker&) = delete;
 
-  // Creates and binds the ROUTER. Error if the endpoint cannot be bound.
+  // Creates and binds the ROUTER (with CURVE: starts the ZAP handler first).
+  // Error if the endpoint cannot be bound, if it is not local-only and no
+  // CURVE key is set, or if the keys are malformed.
   [[nodiscard]] Status Bind();
   // The endpoint actually bound (resolves a "*" port); empty before Bind.
   std::string endpoint() const;
@@ -91,6 +103,8 @@ class Broker {
   const BrokerStats& stats() const;
   size_t worker_count() const;
   size_t lease_count() const;
+  // CURVE clients refused by the ZAP handler so far (0 without CURVE).
+  int64_t curve_refusals() const;
 
  private:
   class Impl;

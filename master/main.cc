@@ -6,6 +6,7 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "master/curve.h"
 #include "master/sweep_runner.h"
 
 namespace {
@@ -36,8 +37,16 @@ int main(int argc, char** argv) {
   cmd->add_option("--heartbeat-ms", heartbeat_ms, "heartbeat interval")->check(CLI::Range(10.0, 60000.0));
   cmd->add_option("--liveness", run.broker.liveness, "missed heartbeats before a worker is dead")
       ->check(CLI::Range(1, 100));
+  cmd->add_option("--curve-secret-key", run.curve_secret_key_file,
+                  "CURVE: the master's secret key file (see ercs-master keygen); needed for non-loopback binds");
+  cmd->add_option("--curve-allow", run.curve_allow,
+                  "CURVE: worker public keys to admit (a file, one key per line, or a folder of *.pub)");
   cmd->add_option("--fault", run.fault, "test only: fault for jobs with --fault-genes")->group("");
   cmd->add_option("--fault-genes", run.fault_genes, "test only")->group("");
+
+  std::string keygen_out;
+  CLI::App* keygen = app.add_subcommand("keygen", "write a CURVE key pair: PREFIX.key (secret, 0600) and PREFIX.pub");
+  keygen->add_option("--out", keygen_out, "path prefix of the two files")->required();
 
   try {
     app.parse(argc, argv);
@@ -45,6 +54,16 @@ int main(int argc, char** argv) {
     if (e.get_exit_code() == 0) return app.exit(e);
     std::cerr << "ercs-master: " << e.what() << "\n";
     return 2;
+  }
+  if (keygen->parsed()) {
+    ercs::StatusOr<std::string> public_key = ercs::WriteKeyPairFiles(keygen_out);
+    if (!public_key.ok()) {
+      std::cerr << "ercs-master keygen: " << public_key.status().message() << "\n";
+      return 2;
+    }
+    std::cout << "wrote " << keygen_out << ".key (secret: keep it private) and " << keygen_out
+              << ".pub (public key " << *public_key << ")\n";
+    return 0;
   }
   run.broker.heartbeat_interval_s = heartbeat_ms / 1000.0;
   std::signal(SIGINT, OnSignal);

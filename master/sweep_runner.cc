@@ -11,6 +11,7 @@
 
 #include "common/genes.h"
 #include "db/ledger.h"
+#include "master/curve.h"
 #include "master/launcher.h"
 #include "master/sweep_board.h"
 
@@ -62,6 +63,12 @@ int RunSweep(const RunOptions& options, const std::atomic<bool>& stop, std::ostr
     spdlog::error("{}", sweep.status().message());
     return 2;
   }
+  // access rules: a bind reachable from other hosts needs CURVE
+  auto access = ResolveMasterAccess(options.broker.bind, options.curve_secret_key_file, options.curve_allow);
+  if (!access.ok()) {
+    spdlog::error("{}", access.status().message());
+    return 2;
+  }
   std::vector<double> fault_genes;
   if (!options.fault.empty()) {
     auto g = ParseGeneList(options.fault_genes);
@@ -89,7 +96,23 @@ int RunSweep(const RunOptions& options, const std::atomic<bool>& stop, std::ostr
   int status = 0;
   if (!(*board)->Finished()) {
     SteadyClock clock;
-    Broker broker(options.broker, **board, clock);
+    BrokerOptions broker_options = options.broker;
+    std::unique_ptr<LocalWorkerKeys> local_keys;
+    if (access->curve) {
+      broker_options.curve_secret_key = access->secret_key;
+      broker_options.curve_allowed_keys = access->allowed_keys;
+      if (options.local_workers > 0) {
+        // the local pool gets a key pair of its own, valid for this run only
+        auto keys = LocalWorkerKeys::Create(access->public_key);
+        if (!keys.ok()) {
+          spdlog::error("local workers: {}", keys.status().message());
+          return 2;
+        }
+        local_keys = std::move(keys).value();
+        broker_options.curve_allowed_keys.push_back(local_keys->public_key());
+      }
+    }
+    Broker broker(broker_options, **board, clock);
     if (Status s = broker.Bind(); !s.ok()) {
       spdlog::error("{}", s.message());
       return 2;
@@ -102,6 +125,9 @@ int RunSweep(const RunOptions& options, const std::atomic<bool>& stop, std::ostr
       po.endpoint = ConnectEndpoint(broker.endpoint());
       po.worker_binary = options.worker_binary;
       po.extra_args = {"--capacity", std::to_string(options.worker_capacity)};
+      if (local_keys) {
+        for (std::string& arg : local_keys->WorkerArgs()) po.extra_args.push_back(std::move(arg));
+      }
       auto started = LocalWorkerPool::Start(po, clock);
       if (!started.ok()) {
         spdlog::error("local workers: {}", started.status().message());

@@ -18,6 +18,12 @@ struct RunOptions {
   int local_workers = 0;        // ercs-worker serve processes to keep running here
   std::string worker_binary;    // empty: beside ercs-master
   int worker_capacity = 1;      // credits per local worker
+  // CURVE (docs/security.md): the master's secret key file and the allowed
+  // worker public keys (a file, or a folder of *.pub). Both or neither;
+  // required when `broker.bind` is not loopback. Local workers then get an
+  // ephemeral key pair of their own for this run.
+  std::string curve_secret_key_file;
+  std::string curve_allow;
   // Test-only fault hook: jobs with exactly these genes carry `fault`.
   std::string fault;
   std::string fault_genes;

@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <deque>
+#include <iostream>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -27,6 +28,7 @@
 #include "common/genes.h"
 #include "common/morphology.h"
 #include "common/task.h"
+#include "master/curve.h"
 #include "master/wire_codec.h"
 #include "worker/evaluate.h"
 
@@ -195,11 +197,35 @@ class Evaluators {
   std::vector<std::thread> threads_;
 };
 
+// Refused handshakes, logged at most every 30 s across reconnects.
+struct HandshakeLog {
+  double logged_at = -1e300;
+  int64_t unlogged = 0;
+};
+
 // The DEALER and when we last heard from / sent to the master.
 class Connection {
  public:
-  Connection(zmq::context_t& context, const ServeOptions& options) {
+  // `curve_public_key`: this worker's, derived from options.curve_secret_key.
+  Connection(zmq::context_t& context, const ServeOptions& options, const std::string& curve_public_key)
+      : curve_public_key_(curve_public_key) {
     socket_ = zmq::socket_t(context, zmq::socket_type::dealer);
+    if (!options.curve_server_key.empty()) {
+      socket_.set(zmq::sockopt::curve_serverkey, options.curve_server_key);
+      socket_.set(zmq::sockopt::curve_publickey, curve_public_key);
+      socket_.set(zmq::sockopt::curve_secretkey, options.curve_secret_key);
+    }
+    // handshake failures never reach the application: a monitor reports them
+    static std::atomic<int> monitors{0};
+    const std::string monitor = "inproc://ercs-worker-monitor-" + std::to_string(monitors++);
+    if (zmq_socket_monitor(socket_.handle(), monitor.c_str(),
+                           ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL | ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL |
+                               ZMQ_EVENT_HANDSHAKE_FAILED_AUTH) != 0) {
+      throw zmq::error_t();
+    }
+    monitor_ = zmq::socket_t(context, zmq::socket_type::pair);
+    monitor_.set(zmq::sockopt::linger, 0);
+    monitor_.connect(monitor);
     socket_.set(zmq::sockopt::linger, 0);
     socket_.set(zmq::sockopt::maxmsgsize, options.max_message_bytes);
     socket_.set(zmq::sockopt::reconnect_ivl, 100);
@@ -211,24 +237,38 @@ class Connection {
   }
 
   // False if the message could not be queued (it is dropped and logged).
+  // A failed attempt counts as sent for heartbeat pacing, so that a socket
+  // with no usable pipe (e.g. a refused handshake) is not retried in a busy
+  // loop; drops are logged at most every 10 s.
   bool Send(const std::string& payload) {
+    std::string failure;
     try {
       if (!socket_.send(zmq::buffer(payload), zmq::send_flags::dontwait)) {
-        Log()->warn("send queue to the master is full; message dropped");
-        return false;
+        failure = "send queue to the master is full";
       }
     } catch (const zmq::error_t& e) {
-      Log()->warn("send to the master failed: {}", e.what());
-      return false;
+      failure = std::string("send to the master failed: ") + e.what();
     }
-    last_sent_ = Now();
-    return true;
+    const double now = Now();
+    last_sent_ = now;
+    if (failure.empty()) return true;
+    ++drops_;
+    if (now - drop_logged_at_ >= 10) {
+      Log()->warn("{}; message dropped ({} dropped so far)", failure, drops_);
+      drop_logged_at_ = now;
+    }
+    return false;
   }
 
   // Next whole message, if one is waiting: its frames.
   std::optional<std::vector<zmq::message_t>> Receive() {
     zmq::message_t first;
-    if (!socket_.recv(first, zmq::recv_flags::dontwait)) return std::nullopt;
+    try {
+      if (!socket_.recv(first, zmq::recv_flags::dontwait)) return std::nullopt;
+    } catch (const zmq::error_t& e) {
+      if (e.num() == EINTR) return std::nullopt;  // a signal: the loop checks its flag
+      throw;
+    }
     last_heard_ = Now();
     std::vector<zmq::message_t> frames;
     bool more = first.more();
@@ -242,15 +282,69 @@ class Connection {
     return frames;
   }
 
+  // Logs refused handshakes reported by the monitor (rate limited by `log`).
+  void ReadMonitor(HandshakeLog& log) {
+    for (;;) {
+      zmq::message_t event;
+      try {
+        if (!monitor_.recv(event, zmq::recv_flags::dontwait)) return;
+      } catch (const zmq::error_t& e) {
+        if (e.num() == EINTR) return;
+        throw;
+      }
+      while (event.more()) {  // the endpoint frame
+        zmq::message_t part;
+        (void)monitor_.recv(part, zmq::recv_flags::none);
+        if (!part.more()) break;
+      }
+      if (event.size() < 6) continue;
+      uint16_t id;
+      uint32_t value;
+      std::memcpy(&id, event.data(), 2);
+      std::memcpy(&value, static_cast<const char*>(event.data()) + 2, 4);
+      const double now = Now();
+      if (now - log.logged_at < 30) {
+        ++log.unlogged;
+        continue;
+      }
+      log.logged_at = now;
+      std::string why;
+      if (id == ZMQ_EVENT_HANDSHAKE_FAILED_AUTH) {
+        why = "the master refused this worker's CURVE key " + curve_public_key_ + " (status " +
+              std::to_string(value) + "): add it to the master's --curve-allow list";
+      } else if (id == ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL && value == ZMQ_PROTOCOL_ERROR_ZMTP_MECHANISM_MISMATCH) {
+        why = curve_public_key_.empty()
+                  ? "the master requires CURVE: start the worker with --curve-server-key and --curve-secret-key"
+                  : "the master does not use CURVE but this worker does";
+      } else if (id == ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL) {
+        why = "protocol error " + std::to_string(value) + " (is --curve-server-key the master's public key?)";
+      } else {
+        why = std::string(std::strerror(static_cast<int>(value))) +
+              " (is --curve-server-key the master's public key?)";
+      }
+      if (log.unlogged > 0) {
+        Log()->warn("handshake with the master failed: {} ({} more not logged)", why, log.unlogged);
+        log.unlogged = 0;
+      } else {
+        Log()->warn("handshake with the master failed: {}", why);
+      }
+    }
+  }
+
   void SetLinger(int ms) { socket_.set(zmq::sockopt::linger, ms); }
   void* handle() { return socket_.handle(); }
+  void* monitor_handle() { return monitor_.handle(); }
   double last_heard() const { return last_heard_; }
   double last_sent() const { return last_sent_; }
 
  private:
+  std::string curve_public_key_;
   zmq::socket_t socket_;
+  zmq::socket_t monitor_;  // declared after socket_: closed first
   double last_heard_ = 0;
   double last_sent_ = 0;
+  int64_t drops_ = 0;
+  double drop_logged_at_ = -1e300;
 };
 
 std::string EncodeOutcome(const Outcome& o) {
@@ -335,6 +429,18 @@ int Serve(const ServeOptions& options, const std::atomic<bool>& stop) {
   }
   g_wake_fd.store(wake_fd);
   const std::string host = HostName();
+  std::string curve_public_key;
+  if (!options.curve_server_key.empty() || !options.curve_secret_key.empty()) {
+    StatusOr<std::string> derived = CurvePublicKey(options.curve_secret_key);
+    if (!IsZ85Key(options.curve_server_key) || !derived.ok()) {
+      Log()->error("CURVE needs the master's public key and this worker's secret key, 40-character Z85 each");
+      g_wake_fd.store(-1);
+      close(wake_fd);
+      return 1;
+    }
+    curve_public_key = *derived;
+  }
+  HandshakeLog handshake_log;
   const double interval_s = options.heartbeat_ms / 1000.0;
   const double silence_limit_s = interval_s * options.liveness;
   int exit_code = 0;
@@ -348,7 +454,7 @@ int Serve(const ServeOptions& options, const std::atomic<bool>& stop) {
     while (!stop.load() && !master_left) {
       std::unique_ptr<Connection> conn;
       try {
-        conn = std::make_unique<Connection>(context, options);
+        conn = std::make_unique<Connection>(context, options, curve_public_key);
       } catch (const zmq::error_t& e) {
         Log()->error("cannot connect to {}: {}", options.connect, e.what());
         exit_code = 1;
@@ -357,17 +463,19 @@ int Serve(const ServeOptions& options, const std::atomic<bool>& stop) {
       // credits: whatever is not busy with jobs from before a reconnect
       conn->Send(EncodeHello(host, options.capacity));
       conn->Send(EncodeReady(static_cast<uint32_t>(std::max(0, options.capacity - evaluators.InFlight()))));
-      Log()->info("worker {}:{} connecting to {} (capacity {})", host, getpid(), options.connect,
-                  options.capacity);
+      Log()->info("worker {}:{} connecting to {} (capacity {}{}{})", host, getpid(), options.connect,
+                  options.capacity, curve_public_key.empty() ? "" : ", CURVE key ", curve_public_key);
 
       bool reconnect = false;
       while (!reconnect) {
-        zmq::pollitem_t items[2] = {{conn->handle(), 0, ZMQ_POLLIN, 0},
-                                    {nullptr, wake_fd, ZMQ_POLLIN, 0}};
+        zmq::pollitem_t items[3] = {{conn->handle(), 0, ZMQ_POLLIN, 0},
+                                    {nullptr, wake_fd, ZMQ_POLLIN, 0},
+                                    {conn->monitor_handle(), 0, ZMQ_POLLIN, 0}};
         const double next_beat = conn->last_sent() + interval_s - Now();
         const int timeout_ms = std::clamp(static_cast<int>(next_beat * 1000), 0, 50);
-        Poll(items, 2, timeout_ms);
+        Poll(items, 3, timeout_ms);
         if (items[1].revents & ZMQ_POLLIN) DrainEventFd(wake_fd);
+        if (items[2].revents & ZMQ_POLLIN) conn->ReadMonitor(handshake_log);
 
         while (auto frames = conn->Receive()) {
           std::vector<std::string_view> views;
@@ -482,11 +590,33 @@ int ServeMain(int argc, char** argv) {
                  "on SIGTERM, how long running jobs may finish before being abandoned")
       ->check(CLI::Range(0.0, 3600.0))
       ->capture_default_str();
+  std::string server_key_file, secret_key_file;
+  app.add_option("--curve-server-key", server_key_file,
+                 "CURVE: the master's public key file (needed unless the master binds loopback)");
+  app.add_option("--curve-secret-key", secret_key_file,
+                 "CURVE: this worker's secret key file (mode 0600; from ercs-master keygen)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;
+  }
+  if (server_key_file.empty() != secret_key_file.empty()) {
+    std::cerr << "ercs-worker serve: --curve-server-key and --curve-secret-key go together\n";
+    return 2;
+  }
+  if (!server_key_file.empty()) {
+    StatusOr<std::string> server_key = ReadKeyFile(server_key_file, false);
+    StatusOr<std::string> secret_key = server_key.ok() ? ReadKeyFile(secret_key_file, true) : server_key;
+    if (!secret_key.ok()) {
+      std::cerr << "ercs-worker serve: " << secret_key.status().message() << "\n";
+      return 2;
+    }
+    options.curve_server_key = std::move(server_key).value();
+    options.curve_secret_key = std::move(secret_key).value();
+  } else if (!IsLocalOnlyEndpoint(options.connect)) {
+    Log()->warn("connecting to {} without CURVE keys: a master off this host refuses plain workers",
+                options.connect);
   }
 
   // the handlers only set a flag and wake the loop

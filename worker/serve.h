@@ -10,7 +10,9 @@
 // liveness * heartbeat the socket is recreated (Paranoid Pirate) with a
 // backoff doubling from 1 s to 32 s. SIGTERM/SIGINT: running jobs get a few
 // seconds to finish, then the worker says Bye and exits 0. A Bye from the
-// master also ends the worker (exit 0).
+// master also ends the worker (exit 0). With CURVE keys the connection is
+// encrypted and authenticated; a refused handshake (unknown key, wrong master
+// key, CURVE on one side only) is logged, rate limited, from a socket monitor.
 #pragma once
 
 #include <atomic>
@@ -32,6 +34,11 @@ struct ServeOptions {
   int initial_backoff_ms = 1000;        // first reconnect delay, doubling...
   int max_backoff_ms = 32000;           // ...up to this
   double stop_grace_s = 5;              // on stop, how long running jobs may finish
+  // CURVE (docs/security.md): the master's public key and this worker's
+  // secret key, both Z85; both empty for a plain connection (which a master
+  // accepts only on loopback). The public key is derived. Never logged.
+  std::string curve_server_key;
+  std::string curve_secret_key;
 };
 
 // Runs one job: builds the plan (ParseMorphology, BuildBodyPlan,
@@ -42,13 +49,14 @@ struct ServeOptions {
 [[nodiscard]] StatusOr<wire::Result> RunJob(const wire::Job& job, std::string_view host);
 
 // The serve loop; returns the process exit code (0 on a clean stop, 1 if the
-// socket could not be set up). Stops when `stop` becomes true or the master
+// socket or the CURVE keys could not be set up). Stops when `stop` becomes true or the master
 // says Bye. `stop` is checked at least every 50 ms, and at once when it is set
 // by ServeMain's signal handler.
 int Serve(const ServeOptions& options, const std::atomic<bool>& stop);
 
 // Entry point of `ercs-worker serve ...` (argv[0] == "serve"). Installs
-// SIGTERM/SIGINT handlers. Exit code 0 on clean stop, 2 on bad flags.
+// SIGTERM/SIGINT handlers. Exit code 0 on clean stop, 2 on bad flags or
+// bad or missing key files (--curve-server-key, --curve-secret-key).
 int ServeMain(int argc, char** argv);
 
 }  // namespace ercs

@@ -9,3 +9,11 @@ ercs_add_test(ercs_broker_worker_test SOURCES broker_worker_test.cc LIBS ercs_ma
 if(TARGET ercs-worker)
   add_dependencies(ercs_broker_worker_test ercs-worker)
 endif()
+# CURVE access control: key files, bind rules, the ZAP handler over loopback,
+# and the binaries' refusals (runs ercs-master and ercs-worker from bin).
+ercs_add_test(ercs_curve_test SOURCES curve_test.cc LIBS ercs_master LABELS integration)
+foreach(binary ercs-master ercs-worker)
+  if(TARGET ${binary})
+    add_dependencies(ercs_curve_test ${binary})
+  endif()
+endforeach()
