@@ -13,14 +13,12 @@
 
 #include "common/body_plan.h"
 #include "common/fitness.h"
+#include "common/job_seed.h"
 #include "common/morphology.h"
 #include "common/rng.h"
 
 namespace ercs {
 namespace {
-
-// Job seeds mix in a constant so they never coincide with breeding streams.
-constexpr uint64_t kJobSeedSalt = 0x6a6f62ULL;  // "job"
 
 std::string Num(double v) {
   char buf[32];
@@ -288,8 +286,7 @@ wire::Job SweepBoard::MakeJob(int64_t job_id, const JobInfo& info) const {
   job.set_morphology_text(rec.morphology_text);
   job.set_task(static_cast<uint32_t>(rec.task));
   for (double g : info.genes) job.add_genes(g);
-  job.set_seed(MixSeed({c.seed, static_cast<uint64_t>(info.experiment), static_cast<uint64_t>(info.generation),
-                        kJobSeedSalt}));
+  job.set_seed(JobSeed(c.seed, info.experiment, info.generation));
   const SimulationSettings& s = c.simulation;
   wire::SimulationSettings* ws = job.mutable_simulation();
   ws->set_physics_hz(s.physics_hz);
