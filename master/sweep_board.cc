@@ -16,6 +16,7 @@
 #include "common/job_seed.h"
 #include "common/morphology.h"
 #include "common/rng.h"
+#include "master/wire_codec.h"
 
 namespace ercs {
 namespace {
@@ -287,24 +288,8 @@ wire::Job SweepBoard::MakeJob(int64_t job_id, const JobInfo& info) const {
   job.set_task(static_cast<uint32_t>(rec.task));
   for (double g : info.genes) job.add_genes(g);
   job.set_seed(JobSeed(c.seed, info.experiment, info.generation));
-  const SimulationSettings& s = c.simulation;
-  wire::SimulationSettings* ws = job.mutable_simulation();
-  ws->set_physics_hz(s.physics_hz);
-  ws->set_solver_iterations(s.solver_iterations);
-  ws->set_control_hz(s.control_hz);
-  ws->set_locomotion_seconds(s.locomotion_seconds);
-  ws->set_rotation_seconds(s.rotation_seconds);
-  ws->set_box_distance(s.box_distance);
-  ws->set_alpha(s.alpha);
-  ws->set_beta(s.beta);
-  ws->set_ground_friction(s.ground_friction);
-  ws->set_slippery_friction(s.slippery_friction);
-  ws->set_spawn_jitter(s.spawn_jitter);
-  wire::ControllerSettings* wc = job.mutable_controller();
-  wc->set_raise_amount(c.controller.raise_amount);
-  wc->set_swing_amount(c.controller.swing_amount);
-  wc->set_spring(c.controller.spring);
-  wc->set_max_frequency(c.controller.max_frequency);
+  *job.mutable_simulation() = ToWire(c.simulation);
+  *job.mutable_controller() = ToWire(c.controller);
   if (!fault_.empty() && info.genes == fault_genes_) job.set_fault(fault_);
   return job;
 }
