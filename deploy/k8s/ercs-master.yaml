@@ -19,9 +19,12 @@
 #
 # The master binds every interface, which it allows only with CURVE: it
 # admits the workers whose public key is in worker.pub and encrypts all
-# traffic. Secret volumes are group-readable (fsGroup), and the master refuses
-# such a secret key, so an init container copies the keys to a private
-# in-memory folder with mode 0600.
+# traffic. The Secret ercs-curve-master (master.key, worker.pub) is mounted
+# read-only with defaultMode 0400, but the kubelet adds group read for the
+# pod's fsGroup (the files show as 0440), and ercs-master refuses a secret
+# key readable by group or others (0400 or 0600 is required). So an init
+# container copies the keys to a private in-memory folder, mode 0600, that
+# only user 10001 can read.
 apiVersion: v1
 kind: Service
 metadata:
@@ -134,7 +137,7 @@ spec:
         - name: curve-secret
           secret:
             secretName: ercs-curve-master
-            defaultMode: 0440
+            defaultMode: 0400
         - name: curve
           emptyDir:
             medium: Memory

@@ -5,10 +5,12 @@
 # leaves (exit 0) when the master says bye and is restarted by the kubelet; it
 # then reconnects until a master is back. See docs/cluster.md.
 #
-# CURVE: the Secret ercs-curve-worker holds worker.key (whose public half is
-# in the master's allow-list) and master.pub; an init container copies them
-# to a private in-memory folder with mode 0600. Requires CURVE support in
-# ercs-worker (--curve-server-key, --curve-secret-key: in progress).
+# CURVE: the Secret ercs-curve-worker holds worker.key (whose public half,
+# worker.pub, is the master's allow-list) and master.pub. It is mounted
+# read-only with defaultMode 0400; the kubelet makes the files group-readable
+# for the fsGroup (0440), which ercs-worker refuses for a secret key (0400 or
+# 0600 is required), so an init container copies them to a private in-memory
+# folder with mode 0600.
 apiVersion: apps/v1
 kind: Deployment
 metadata:
@@ -84,7 +86,7 @@ spec:
         - name: curve-secret
           secret:
             secretName: ercs-curve-worker
-            defaultMode: 0440
+            defaultMode: 0400
         - name: curve
           emptyDir:
             medium: Memory

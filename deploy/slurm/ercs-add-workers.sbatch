@@ -16,14 +16,15 @@
 #   ERCS_WATCH_INTERVAL     seconds between looks at that job (30)
 #   ERCS_BIN_DIR            folder with ercs-worker (default: PATH)
 #   ERCS_WORKERS            number of workers (default: all allocated CPUs)
-#   ERCS_CURVE_DIR          CURVE keys, as for ercs-sweep.sbatch: master.pub and
-#                           worker.key (its worker.pub must be in the master's
-#                           allow-list). Requires CURVE support in ercs-worker
-#                           (in progress).
+#   ERCS_CURVE_DIR          CURVE keys, the folder of ercs-sweep.sbatch: the
+#                           workers use master.pub and worker.key (whose
+#                           public half, worker.pub or a copy in workers/, must
+#                           be in the master's allow-list)
 #   ERCS_WORKER_ARGS        extra ercs-worker arguments
 #
 # A master bound to tcp://127.0.0.1 (a single-node sweep without CURVE) is
-# reachable only from its own node.
+# reachable only from its own node; a master with CURVE (ERCS_CURVE_DIR) needs
+# the same ERCS_CURVE_DIR here.
 #
 #SBATCH --job-name=ercs-workers
 #SBATCH --requeue
@@ -49,11 +50,14 @@ worker_bin=$bin/ercs-worker
 
 worker_curve=()
 if [ -n "${ERCS_CURVE_DIR:-}" ]; then
-  "$worker_bin" serve --help 2>&1 | grep -q -- --curve-server-key ||
-    refuse "ERCS_CURVE_DIR is set but $worker_bin has no --curve-server-key (CURVE support in progress)"
+  [ -d "$ERCS_CURVE_DIR" ] || refuse "ERCS_CURVE_DIR $ERCS_CURVE_DIR is not a folder"
   for f in master.pub worker.key; do
-    [ -r "$ERCS_CURVE_DIR/$f" ] || refuse "missing CURVE key file $ERCS_CURVE_DIR/$f"
+    [ -r "$ERCS_CURVE_DIR/$f" ] ||
+      refuse "missing CURVE key file $ERCS_CURVE_DIR/$f (the keys of the sweep job: ercs-master keygen --out $ERCS_CURVE_DIR/master; ercs-master keygen --out $ERCS_CURVE_DIR/worker)"
   done
+  mode=$(stat -L -c %a "$ERCS_CURVE_DIR/worker.key") || refuse "cannot stat $ERCS_CURVE_DIR/worker.key"
+  [ $((8#$mode & 8#077)) -eq 0 ] ||
+    refuse "CURVE secret key $ERCS_CURVE_DIR/worker.key has mode $mode, readable by group or others; chmod 600 $ERCS_CURVE_DIR/worker.key"
   worker_curve=(--curve-server-key "$ERCS_CURVE_DIR/master.pub" --curve-secret-key "$ERCS_CURVE_DIR/worker.key")
 fi
 

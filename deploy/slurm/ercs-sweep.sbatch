@@ -31,14 +31,17 @@
 #   ERCS_PORT               master port (default 20000 + job id % 20000: stable
 #                           across requeues, unlikely to collide on a shared node)
 #   ERCS_WORKERS            number of workers (default: all allocated CPUs)
-#   ERCS_CURVE_DIR          a private folder (on shared storage, or copied to
-#                           every node) with CURVE keys made by `ercs-master
-#                           keygen --out DIR/master` and `... --out DIR/worker`:
-#                           master.key, master.pub, worker.key and worker.pub
-#                           (or a folder workers/ of allowed *.pub keys). With
-#                           it the master binds every interface and admits only
-#                           those workers, encrypted. (Requires CURVE support in
-#                           ercs-worker: in progress.)
+#   ERCS_CURVE_DIR          a private folder (mode 0700, on storage every node
+#                           sees at the same path, e.g. the home directory)
+#                           holding the CURVE keys made once with
+#                             ercs-master keygen --out $ERCS_CURVE_DIR/master
+#                             ercs-master keygen --out $ERCS_CURVE_DIR/worker
+#                           i.e. master.key, master.pub, worker.key, worker.pub.
+#                           The master's allow-list is the folder
+#                           $ERCS_CURVE_DIR/workers/ (every *.pub in it) if it
+#                           exists, else the file worker.pub. With it the master
+#                           binds every interface, admits only those workers,
+#                           and all traffic is encrypted.
 #   ERCS_BIND               endpoint to bind, overriding the rules below
 #   ERCS_MASTER_HOST        host name workers connect to (default: `hostname`)
 #   ERCS_ENDPOINT_FILE      file to write the workers' endpoint into
@@ -50,7 +53,9 @@
 # tcp://127.0.0.1:PORT (nothing outside the node can connect). A multi-node
 # allocation needs ERCS_CURVE_DIR (the master refuses other binds without
 # CURVE): the master binds tcp://*:PORT and the workers connect to
-# tcp://<first node's host name>:PORT.
+# tcp://<first node's host name>:PORT. With ERCS_BIND on one address
+# (tcp://10.1.2.3:PORT) the workers connect to that address unless
+# ERCS_MASTER_HOST says otherwise.
 #
 # Exit status: the master's: 0 the sweep finished, 1 failed, 2 refused,
 # 130 interrupted (resumable).
@@ -120,27 +125,51 @@ fi
 port=${ERCS_PORT:-$((20000 + SLURM_JOB_ID % 20000))}
 nodes=${SLURM_JOB_NUM_NODES:-${SLURM_NNODES:-1}}
 master_host=${ERCS_MASTER_HOST:-$(hostname)}
+# connect_to BIND: the endpoint workers connect to for a bound endpoint. A
+# wildcard bind (*, 0.0.0.0, [::]) or an interface name is reached by the
+# master's host name (ERCS_MASTER_HOST); a bind on one IP address by that
+# address (a loopback one always, another unless ERCS_MASTER_HOST is set).
+connect_to() {
+  local host=${1#tcp://}
+  host=${host%:*}
+  if [[ $host == 127.* ]]; then
+    echo "$1"
+  elif [ -z "${ERCS_MASTER_HOST:-}" ] && [ "$host" != 0.0.0.0 ] &&
+    { [[ $host =~ ^[0-9]+(\.[0-9]+){3}$ ]] || { [[ $host == \[*\] ]] && [ "$host" != "[::]" ]; }; }; then
+    echo "tcp://$host:${1##*:}"
+  else
+    echo "tcp://$master_host:${1##*:}"
+  fi
+}
+# private_key FILE: a secret key only its owner can read (the binaries refuse others)
+private_key() {
+  local mode
+  mode=$(stat -L -c %a "$1" 2>/dev/null) || refuse "cannot stat $1"
+  [ $((8#$mode & 8#077)) -eq 0 ] ||
+    refuse "CURVE secret key $1 has mode $mode, readable by group or others; chmod 600 $1"
+}
 master_curve=()
 worker_curve=()
 if [ -n "${ERCS_CURVE_DIR:-}" ]; then
-  "$master_bin" run --help 2>&1 | grep -q -- --curve-secret-key ||
-    refuse "ERCS_CURVE_DIR is set but $master_bin has no --curve-secret-key (CURVE support in progress)"
-  "$worker_bin" serve --help 2>&1 | grep -q -- --curve-server-key ||
-    refuse "ERCS_CURVE_DIR is set but $worker_bin has no --curve-server-key (CURVE support in progress)"
+  [ -d "$ERCS_CURVE_DIR" ] || refuse "ERCS_CURVE_DIR $ERCS_CURVE_DIR is not a folder"
   # the allow-list: every *.pub in workers/ if there is such a folder, else worker.pub
   allow=$ERCS_CURVE_DIR/worker.pub
   [ -d "$ERCS_CURVE_DIR/workers" ] && allow=$ERCS_CURVE_DIR/workers
   for f in "$ERCS_CURVE_DIR/master.key" "$ERCS_CURVE_DIR/master.pub" "$ERCS_CURVE_DIR/worker.key" "$allow"; do
-    [ -r "$f" ] || refuse "missing CURVE key file $f (make them with: ercs-master keygen --out $ERCS_CURVE_DIR/master; ercs-master keygen --out $ERCS_CURVE_DIR/worker)"
+    [ -r "$f" ] || refuse "missing CURVE key file $f (make the keys once with: ercs-master keygen --out $ERCS_CURVE_DIR/master; ercs-master keygen --out $ERCS_CURVE_DIR/worker)"
   done
+  if [ -d "$allow" ]; then
+    compgen -G "$allow/*.pub" >/dev/null || refuse "the allow-list folder $allow has no *.pub file"
+  fi
+  private_key "$ERCS_CURVE_DIR/master.key"
+  private_key "$ERCS_CURVE_DIR/worker.key"
   master_curve=(--curve-secret-key "$ERCS_CURVE_DIR/master.key" --curve-allow "$allow")
   worker_curve=(--curve-server-key "$ERCS_CURVE_DIR/master.pub" --curve-secret-key "$ERCS_CURVE_DIR/worker.key")
   bind=${ERCS_BIND:-tcp://*:$port}
-  connect=tcp://$master_host:${bind##*:}
+  connect=$(connect_to "$bind")
 elif [ -n "${ERCS_BIND:-}" ]; then
   bind=$ERCS_BIND
-  connect=tcp://$master_host:${bind##*:}
-  [[ $bind == tcp://127.0.0.1:* ]] && connect=$bind
+  connect=$(connect_to "$bind")
 elif [ "$nodes" -eq 1 ]; then
   bind=tcp://127.0.0.1:$port
   connect=$bind
@@ -165,6 +194,7 @@ read -ra worker_extra <<<"${ERCS_WORKER_ARGS:-}"
 
 say "job $SLURM_JOB_ID (restart ${SLURM_RESTART_COUNT:-0}) on $(hostname): sweep $sweep, database $db"
 say "master endpoint: $connect (bound to $bind); $workers worker(s) on $nodes node(s)"
+[ ${#master_curve[@]} -gt 0 ] && say "CURVE keys in $ERCS_CURVE_DIR, allow-list $allow"
 [ -n "${ERCS_ENDPOINT_FILE:-}" ] && echo "$connect" >"$ERCS_ENDPOINT_FILE"
 
 # --- run -----------------------------------------------------------------------

@@ -2,12 +2,14 @@
 
 Usage: check_deploy_files.py SOURCE_DIR [BIN_DIR]
 
-systemd units are parsed as INI-like files (sections, keys, the values the
-deployment relies on); Kubernetes manifests with PyYAML (kinds, the master's
-ReadWriteOnce volume claim, restart policies, resources, the command lines).
-With BIN_DIR, every --option on a command line must be one the binary
-accepts (CURVE options are let through, with a note, while the binary has no
-CURVE support). Prints one line per problem; exit status 1 if any.
+systemd units and the workers' CURVE drop-in are parsed as INI-like files
+(sections, keys, the values the deployment relies on); Kubernetes manifests
+with PyYAML (kinds, the master's ReadWriteOnce volume claim, restart
+policies, resources, the command lines, the CURVE Secrets). CURVE key files
+must have keygen's names (master.key, master.pub, worker.key, worker.pub or a
+workers/ folder) and secret volumes mode 0400 or 0600. With BIN_DIR, every
+--option on a command line, and in the example environment files, must be
+one the binary accepts. Prints one line per problem; exit status 1 if any.
 """
 
 import os
@@ -52,12 +54,66 @@ def check_options(where, words, bin_dir):
                 if not opt.startswith("--") or opt in ("&", "\\"):
                     continue
                 name = opt.split("=", 1)[0]
-                if name in have:
-                    continue
-                if name.startswith("--curve-") and not any(h.startswith("--curve-") for h in have):
-                    print(f"note: {where}: {base} {sub} has no {name} yet (CURVE support in progress)")
-                    continue
-                problem(where, f"{base} {sub} does not accept {name}")
+                if name not in have:
+                    problem(where, f"{base} {sub} does not accept {name}")
+
+
+# --- CURVE key files: keygen's names --------------------------------------------------
+
+# option -> the file names it may point at (ercs-master keygen --out DIR/master
+# and --out DIR/worker; the allow-list is worker.pub or a folder workers/)
+KEY_NAMES = {
+    ("ercs-master", "--curve-secret-key"): ("master.key",),
+    ("ercs-master", "--curve-allow"): ("worker.pub", "workers", "workers/"),
+    ("ercs-worker", "--curve-server-key"): ("master.pub",),
+    ("ercs-worker", "--curve-secret-key"): ("worker.key",),
+}
+
+
+def check_curve(where, words, binary, required):
+    """The CURVE options of a command line name keygen's files; with
+    required, both of the binary's CURVE options are there."""
+    i = next((n for n, w in enumerate(words) if os.path.basename(w) == binary), None)
+    if i is None:
+        problem(where, f"no {binary} command line")
+        return {}
+    opts = {}
+    for opt, value in zip(words[i:], words[i + 1:]):
+        if (binary, opt) in KEY_NAMES:
+            opts[opt] = value
+    for (b, opt), names in KEY_NAMES.items():
+        if b != binary:
+            continue
+        if opt not in opts:
+            if required:
+                problem(where, f"{binary} has no {opt}")
+            continue
+        value = opts[opt]
+        name = value.rstrip("/").rsplit("/", 1)[-1] + ("/" if value.endswith("/") else "")
+        if name not in names:
+            problem(where, f"{opt} {value}: want a file named {' or '.join(names)} (ercs-master keygen's names)")
+    return opts
+
+
+def check_env_example(path, binary, subcommand, bin_dir):
+    """Every --option in an example environment file (comments included:
+    they show the CURVE settings) is one the binary accepts, and the CURVE
+    options name keygen's files."""
+    with open(path, encoding="utf-8") as f:
+        text = f.read()
+    if re.search(r"in progress", text, re.I):
+        problem(path, "still says 'in progress'")
+    if bin_dir:
+        have = accepted_options(bin_dir, binary, subcommand)
+        # (lines with `ercs-master keygen` show another subcommand)
+        options = "\n".join(line for line in text.splitlines() if "keygen" not in line)
+        for name in sorted(set(re.findall(r"(?<![\w-])(--[a-z][a-z0-9-]*)", options))):
+            if name not in have:
+                problem(path, f"{binary} {subcommand} does not accept {name}")
+    for line in text.splitlines():
+        words = shlex.split(line.lstrip("# "), comments=False) if "--curve-" in line else []
+        if words:
+            check_curve(path, [binary] + [w.split("=", 1)[-1] for w in words], binary, required=False)
 
 
 # --- systemd ------------------------------------------------------------------------
@@ -148,6 +204,34 @@ def check_systemd(src, bin_dir):
         problem("ercs-worker@.service", "Restart= must be 'always'")
     if "%i" not in (one(worker, "Unit", "Description") or ""):
         problem("ercs-worker@.service", "a template's Description= should name the instance (%i)")
+    check_env_example(os.path.join(d, "master.env.example"), "ercs-master", "run", bin_dir)
+    check_env_example(os.path.join(d, "worker.env.example"), "ercs-worker", "serve", bin_dir)
+
+    # the workers' CURVE drop-in: a static user that can own the key files,
+    # ExecStart reset and replaced by one with both CURVE options
+    path = os.path.join(d, "ercs-worker-curve.conf")
+    dropin = parse_unit(path)
+    if set(dropin) != {"Service"}:
+        problem(path, f"a drop-in with sections {sorted(dropin)}, want only [Service]")
+    if one(dropin, "Service", "DynamicUser") != "no" or one(dropin, "Service", "User") != "ercs":
+        problem(path, "want DynamicUser=no and User=ercs (a dynamic user cannot own worker.key)")
+    starts = dropin.get("Service", {}).get("ExecStart", [])
+    if len(starts) != 2 or starts[0] != "":
+        problem(path, "want 'ExecStart=' (reset) then one ExecStart=")
+    elif starts:
+        words = shlex.split(starts[-1])
+        if os.path.basename(words[0]) != "ercs-worker" or words[1:2] != ["serve"]:
+            problem(path, f"ExecStart does not run 'ercs-worker serve': {starts[-1]}")
+        check_options(path, words, bin_dir)
+        check_curve(path, words, "ercs-worker", required=True)
+        base = shlex.split(one(worker, "Service", "ExecStart") or "")
+        missing = [w for w in base if w.startswith(("--", "$", "${")) and w not in words]
+        if missing:
+            problem(path, f"ExecStart drops {missing} of the unit's command line")
+    for unit in ("ercs-master.service", "ercs-worker@.service", "ercs-worker-curve.conf"):
+        with open(os.path.join(d, unit), encoding="utf-8") as f:
+            if re.search(r"in progress", f.read(), re.I):
+                problem(unit, "still says 'in progress'")
 
 
 # --- Kubernetes -------------------------------------------------------------------------
@@ -205,13 +289,48 @@ def check_pod(path, spec, what):
     for k, v in spec["selector"]["matchLabels"].items():
         if labels.get(k) != v:
             problem(path, f"{what}: selector {k}={v} does not match the pod labels")
+    # CURVE Secrets: mounted read-only, mode 0400 or 0600 (ercs binaries refuse
+    # group- or other-readable secret keys). With an fsGroup the kubelet adds
+    # group read, so the binaries must not read a secret key straight from one.
+    secrets = {v["name"]: v for v in pod.get("volumes", []) if "secret" in v}
+    for name, v in secrets.items():
+        mode = v["secret"].get("defaultMode")
+        if mode not in (0o400, 0o600):
+            problem(path, f"{what}: secret volume {name} has defaultMode "
+                    f"{oct(mode) if isinstance(mode, int) else mode}, want 0400 (or 0600)")
+        for item in v["secret"].get("items", []):
+            if item.get("mode", mode) not in (0o400, 0o600):
+                problem(path, f"{what}: secret volume {name} item {item.get('key')} is not mode 0400 or 0600")
+    for c in pod.get("containers", []) + pod.get("initContainers", []):
+        for m in c.get("volumeMounts", []):
+            if m["name"] in secrets and m.get("readOnly") is not True:
+                problem(path, f"{what}: container {c.get('name')} mounts secret {m['name']} writable")
+        words = container_words(c)
+        secret_dirs = [m["mountPath"].rstrip("/") + "/" for m in c.get("volumeMounts", []) if m["name"] in secrets]
+        mount_dirs = [m["mountPath"].rstrip("/") + "/" for m in c.get("volumeMounts", [])]
+        for opt, value in zip(words, words[1:]):
+            if opt.startswith("--curve-") and not any(value.startswith(md) for md in mount_dirs):
+                problem(path, f"{what}: {opt} {value} is on no volume container {c.get('name')} mounts")
+            if opt == "--curve-secret-key" and pod.get("securityContext", {}).get("fsGroup") is not None and \
+                    any(value.startswith(sd) for sd in secret_dirs):
+                problem(path, f"{what}: {opt} {value} is on a secret volume, group-readable under fsGroup")
     return pod
+
+
+def opts_loopback(words):
+    """True when the command line binds loopback (CURVE not required)."""
+    bind = dict(zip(words, words[1:])).get("--bind", "tcp://127.0.0.1:5555")
+    return re.match(r"tcp://(127\.|localhost:|\[::1\]:)", bind) is not None
 
 
 def check_k8s(src, bin_dir):
     d = os.path.join(src, "deploy", "k8s")
     path = os.path.join(d, "ercs-master.yaml")
     docs = load_yaml(path)
+    for manifest in ("ercs-master.yaml", "ercs-workers.yaml", "Dockerfile"):
+        with open(os.path.join(d, manifest), encoding="utf-8") as f:
+            if re.search(r"in progress", f.read(), re.I):
+                problem(manifest, "still says 'in progress'")
     service = by_kind(docs, "Service", path)
     sts = by_kind(docs, "StatefulSet", path)
     if not service or not sts:
@@ -244,6 +363,7 @@ def check_k8s(src, bin_dir):
     if words[i + 1:i + 2] != ["run"]:
         problem(path, "the master container does not run 'ercs-master run'")
     check_options(path, words[i:], bin_dir)
+    check_curve(path, words, "ercs-master", required=not opts_loopback(words))
     opts = dict(zip(words[i:], words[i + 1:]))
     mounts = {m["name"]: m["mountPath"] for m in master[0].get("volumeMounts", [])}
     claim_path = mounts.get(claims[0]["metadata"]["name"])
@@ -271,6 +391,7 @@ def check_k8s(src, bin_dir):
     if words[i + 1:i + 2] != ["serve"]:
         problem(path, "the worker container does not run 'ercs-worker serve'")
     check_options(path, words[i:], bin_dir)
+    check_curve(path, words, "ercs-worker", required=True)
     opts = dict(zip(words[i:], words[i + 1:]))
     want = f"tcp://{service['metadata']['name']}:5555"
     if opts.get("--connect") != want:

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The deployment files parse and say what the deployment relies on:
-# deploy/systemd units (systemd-analyze verify when available, and a parser
-# for sections and keys), deploy/k8s manifests (PyYAML: kinds, the master's
+# deploy/systemd units and the workers' CURVE drop-in (systemd-analyze verify
+# when available, and a parser for sections and keys), deploy/k8s manifests (PyYAML: kinds, the master's
 # ReadWriteOnce volume claim, restart policies, command lines), and options on
 # their command lines that the binaries accept. Installs python3-yaml with
 # apt-get if it is missing (as root).
@@ -43,6 +43,15 @@ if command -v systemd-analyze >/dev/null; then
     # unknown keys and bad values are only warnings: any word on our units fails
     if echo "$out" | grep -q "ercs-"; then fail "systemd-analyze verify $unit: $out"; fi
   done
+  # the workers' CURVE drop-in, in the place it is installed (next to the unit)
+  mkdir -p "$TMP/curve/ercs-worker@.service.d"
+  cp "$TMP/ercs-worker@.service" "$TMP/curve/"
+  sed "s|/usr/local/bin/\(ercs-[a-z]*\)|$bin/\1|" "$SRC/deploy/systemd/ercs-worker-curve.conf" \
+    >"$TMP/curve/ercs-worker@.service.d/curve.conf"
+  [ -n "$BIN" ] || sed -i 's|^ExecStart=/bin/ercs-[a-z]*.*|ExecStart=/bin/true|' "$TMP/curve/ercs-worker@.service.d/curve.conf"
+  out=$(systemd-analyze verify "$TMP/curve/ercs-worker@1.service" 2>&1) ||
+    fail "systemd-analyze verify ercs-worker@1.service with ercs-worker-curve.conf: $out"
+  if echo "$out" | grep -q "ercs-\|curve.conf"; then fail "systemd-analyze verify with ercs-worker-curve.conf: $out"; fi
   echo "systemd-analyze verify: ok"
 else
   echo "note: no systemd-analyze; the units are checked by the parser only"

@@ -6,9 +6,12 @@
 #     the shared-storage copy (ERCS_DB_COPY) holds the same results;
 #  2. the same script resubmitted after the local database is lost: it is
 #     restored from the copy and the job completes without evaluating again;
-#  3. with ERCS_CURVE_DIR the master binds every interface with CURVE keys
-#     and the workers connect by host name (or, while ercs-worker has no CURVE
-#     options, the script refuses with status 2);
+#  3. CURVE, with keys made by `ercs-master keygen` in a 0700 folder
+#     (ERCS_CURVE_DIR): the master binds every interface and the workers
+#     connect by host name, then the master binds the node's non-loopback
+#     address with a workers/ allow-list folder; both complete with the same
+#     export, the allowed key joins and no secret key is logged; a missing
+#     and a group-readable key file are refused (FAILED, exit code 2);
 #  4. a slower sweep that is requeued with `scontrol requeue` mid-sweep, gets
 #     extra workers from ercs-add-workers.sbatch, then is stopped as at its
 #     time limit (USR1 to the batch shell) and requeues itself: it completes
@@ -291,33 +294,86 @@ grep -q "0 evaluations this run" "$TMP/out/job-$job.out" || fail "job $job evalu
 expect_finished "$TMP/node/tiny.db" "$TMP/reference-tiny.db" "job $job"
 say "2. ok: restored from the copy, nothing evaluated again"
 
-# --- 3. CURVE: the master binds every interface, workers connect by host name ---------------
+# --- 3. CURVE: keys from keygen, a bind beyond loopback, workers admitted by key ----------
 
 K=$TMP/curve
 mkdir -m 700 "$K"
-if "$BIN/ercs-master" run --help 2>&1 | grep -q -- --curve-secret-key &&
-  "$BIN/ercs-worker" serve --help 2>&1 | grep -q -- --curve-server-key; then
-  { "$BIN/ercs-master" keygen --out "$K/master" && "$BIN/ercs-master" keygen --out "$K/worker"; } >/dev/null ||
-    fail "ercs-master keygen failed"
-  job=$(ERCS_DB=$TMP/node/curve.db ERCS_CURVE_DIR=$K ERCS_PORT=$MASTER_PORT submit -N1 -n"$CPUS" "$SBATCH_SWEEP" "$TINY") ||
-    fail "sbatch refused the sweep job"
-  say "3. job $job: tiny sweep over CURVE"
-  wait_until 180 "job $job to end" job_ended "$job"
-  expect_completed "$job"
-  grep -qF "master endpoint: tcp://$(hostname):$MASTER_PORT (bound to tcp://*:$MASTER_PORT)" "$TMP/out/job-$job.out" ||
-    fail "job $job did not bind every interface with CURVE"
-  expect_finished "$TMP/node/curve.db" "$TMP/reference-tiny.db" "job $job"
-  say "3. ok: CURVE sweep, same export"
+{ "$BIN/ercs-master" keygen --out "$K/master" && "$BIN/ercs-master" keygen --out "$K/worker"; } >/dev/null ||
+  fail "ercs-master keygen failed"
+for f in master.key master.pub worker.key worker.pub; do [ -f "$K/$f" ] || fail "keygen did not write $K/$f"; done
+[ "$(command stat -c %a "$K/master.key")" = 600 ] && [ "$(command stat -c %a "$K/worker.key")" = 600 ] ||
+  fail "keygen's secret keys are not mode 0600"
+# the Z85 key is the file's one line that is not a comment
+z85() { grep -v '^#' "$1" | head -n1; }
+WORKER_PUB=$(z85 "$K/worker.pub")
+# curve_checks JOB: CURVE was used, the allowed worker joined, no secret key in the output
+curve_checks() {
+  local out=$TMP/out/job-$1.out
+  grep -qF "key $WORKER_PUB)" "$out" || fail "job $1: no worker joined with the allowed key $WORKER_PUB"
+  grep -qF "$(z85 "$K/master.key")" "$out" && fail "job $1: the master's secret key is in the job output"
+  grep -qF "$(z85 "$K/worker.key")" "$out" && fail "job $1: the worker's secret key is in the job output"
+  return 0
+}
+
+# 3a. the default: bind every interface, workers connect by host name,
+# allow-list worker.pub
+job=$(ERCS_DB=$TMP/node/curve.db ERCS_CURVE_DIR=$K ERCS_PORT=$MASTER_PORT submit -N1 -n"$CPUS" "$SBATCH_SWEEP" "$TINY") ||
+  fail "sbatch refused the sweep job"
+say "3a. job $job: tiny sweep over CURVE, bound to tcp://*:$MASTER_PORT"
+wait_until 180 "job $job to end" job_ended "$job"
+expect_completed "$job"
+grep -qF "master endpoint: tcp://$(hostname):$MASTER_PORT (bound to tcp://*:$MASTER_PORT)" "$TMP/out/job-$job.out" ||
+  fail "job $job did not bind every interface with CURVE"
+expect_finished "$TMP/node/curve.db" "$TMP/reference-tiny.db" "job $job"
+grep -qF "CURVE keys in $K, allow-list $K/worker.pub" "$TMP/out/job-$job.out" ||
+  fail "job $job did not use the allow-list worker.pub"
+curve_checks "$job"
+say "3a. ok: CURVE sweep on every interface, same export"
+
+# 3b. a bind on the node's own non-loopback address (if it has one: the host
+# name may resolve to loopback), allow-list a workers/ folder of *.pub
+ADDR=$(hostname -I 2>/dev/null | tr ' ' '\n' | grep -E '^[0-9]+(\.[0-9]+){3}$' | grep -v '^127\.' | head -n1) || true
+mkdir -m 700 "$K/workers"
+cp "$K/worker.pub" "$K/workers/node.pub"
+if [ -n "$ADDR" ]; then
+  bind=tcp://$ADDR:$MASTER_PORT
+  want="master endpoint: tcp://$ADDR:$MASTER_PORT (bound to $bind)"
 else
-  # until ercs-worker has CURVE: a clear refusal, status 2
-  job=$(ERCS_DB=$TMP/node/curve.db ERCS_CURVE_DIR=$K ERCS_PORT=$MASTER_PORT submit -N1 -n"$CPUS" "$SBATCH_SWEEP" "$TINY") ||
-    fail "sbatch refused the sweep job"
-  wait_until 120 "job $job to end" job_ended "$job"
-  [ "$(job_state "$job")" = FAILED ] && [ "$(job_field "$job" ExitCode)" = 2:0 ] ||
-    fail "job $job with ERCS_CURVE_DIR ended $(job_state "$job") $(job_field "$job" ExitCode), want FAILED 2:0"
-  grep -q "CURVE support in progress" "$TMP/out/job-$job.out" || fail "job $job did not say why it refused"
-  say "3. ok: no CURVE in this build; ERCS_CURVE_DIR is refused clearly (job $job)"
+  bind="tcp://*:$MASTER_PORT"
+  want="master endpoint: tcp://$(hostname):$MASTER_PORT (bound to $bind)"
 fi
+job=$(ERCS_DB=$TMP/node/curve2.db ERCS_CURVE_DIR=$K ERCS_BIND=$bind submit -N1 -n"$CPUS" "$SBATCH_SWEEP" "$TINY") ||
+  fail "sbatch refused the sweep job"
+say "3b. job $job: tiny sweep over CURVE, bound to $bind, allow-list $K/workers/"
+wait_until 180 "job $job to end" job_ended "$job"
+expect_completed "$job"
+grep -qF "$want" "$TMP/out/job-$job.out" || fail "job $job: no line '$want'"
+grep -qF "CURVE keys in $K, allow-list $K/workers" "$TMP/out/job-$job.out" ||
+  fail "job $job did not use the workers/ allow-list"
+expect_finished "$TMP/node/curve2.db" "$TMP/reference-tiny.db" "job $job"
+curve_checks "$job"
+say "3b. ok: CURVE sweep bound to $bind with a workers/ allow-list, same export"
+
+# 3c. refusals before anything runs: a missing key file, a group-readable secret key
+# expect_refused JOB TEXT: FAILED with exit code 2, TEXT in the job output, no database
+expect_refused() {
+  wait_until 120 "job $1 to end" job_ended "$1"
+  [ "$(job_state "$1")" = FAILED ] && [ "$(job_field "$1" ExitCode)" = 2:0 ] ||
+    fail "job $1 ended $(job_state "$1") $(job_field "$1" ExitCode), want FAILED 2:0"
+  grep -qF "$2" "$TMP/out/job-$1.out" || fail "job $1 did not say '$2': $(tail -3 "$TMP/out/job-$1.out")"
+}
+K2=$TMP/curve-incomplete
+mkdir -m 700 "$K2"
+cp -p "$K/master.key" "$K/master.pub" "$K/worker.pub" "$K2/"
+job=$(ERCS_DB=$TMP/node/refused.db ERCS_CURVE_DIR=$K2 submit -N1 -n1 "$SBATCH_SWEEP" "$TINY") ||
+  fail "sbatch refused the sweep job"
+expect_refused "$job" "missing CURVE key file $K2/worker.key"
+cp -p "$K/worker.key" "$K2/" && chmod 640 "$K2/worker.key"
+job2=$(ERCS_DB=$TMP/node/refused.db ERCS_CURVE_DIR=$K2 submit -N1 -n1 "$SBATCH_SWEEP" "$TINY") ||
+  fail "sbatch refused the sweep job"
+expect_refused "$job2" "CURVE secret key $K2/worker.key has mode 640, readable by group or others"
+[ ! -e "$TMP/node/refused.db" ] || fail "a refused job created its database"
+say "3c. ok: a missing and a group-readable key are refused (jobs $job, $job2: FAILED 2:0)"
 
 # --- 4. requeued, more workers, self-requeued at the "time limit" -------------------------
 
