@@ -8,7 +8,13 @@ packages=(
   libsqlite3-dev sqlite3 libspdlog-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
   gnuplot-nox
+  libtinygltf-dev chromium
 )
+# The replay viewer is bundled with npm at build time (viewer/, ERCS_BUILD_VIEWER):
+# Debian's nodejs + npm, unless an npm (e.g. NodeSource's) is already on PATH.
+if ! command -v npm >/dev/null 2>&1; then
+  packages+=(nodejs npm)
+fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -6,6 +6,8 @@
 #include <exception>
 #include <string>
 
+#include <btBulletDynamicsCommon.h>
+
 #include "common/fitness.h"
 #include "common/genes.h"
 #include "common/rng.h"
@@ -35,7 +37,23 @@ EvaluationResult Invalid(EvaluationResult result, std::string reason) {
   return result;
 }
 
-Frame Snapshot(const AnimatWorld& world, double t) {
+// The task-3 weight's body: AnimatWorld exposes only its position, so look
+// it up among the world's bodies (the one dynamic body that is not a part).
+// Read-only, for observers; nullptr without a weight.
+const btRigidBody* FindWeightBody(AnimatWorld& world) {
+  if (!world.has_weight()) return nullptr;
+  const btCollisionObjectArray& objects = world.dynamics().getCollisionObjectArray();
+  for (int i = objects.size() - 1; i >= 0; --i) {
+    const btRigidBody* body = btRigidBody::upcast(objects[i]);
+    if (body == nullptr || body->getInvMass() == 0) continue;
+    bool is_part = false;
+    for (int p = 0; p < world.num_parts() && !is_part; ++p) is_part = body == &world.part_body(p);
+    if (!is_part) return body;
+  }
+  return nullptr;
+}
+
+Frame Snapshot(const AnimatWorld& world, const btRigidBody* weight, double t) {
   Frame frame;
   frame.t = t;
   frame.positions.reserve(world.num_parts());
@@ -43,6 +61,13 @@ Frame Snapshot(const AnimatWorld& world, double t) {
   for (int i = 0; i < world.num_parts(); ++i) {
     frame.positions.push_back(world.PartPosition(i));
     frame.rotations.push_back(world.PartRotation(i));
+  }
+  if (world.has_weight()) {
+    frame.weight_position = world.WeightPosition();
+    if (weight != nullptr) {
+      const btQuaternion q = weight->getOrientation();
+      frame.weight_rotation = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z());
+    }
   }
   return frame;
 }
@@ -69,7 +94,8 @@ EvaluationResult Run(const EvaluationInput& input, const FrameObserver& observer
 
   FitnessTracker tracker(input.task, scene, sim);
   tracker.Sample(world.CenterOfMass(), world.HeadDirection());
-  if (observer) observer(Snapshot(world, 0));
+  const btRigidBody* weight = observer ? FindWeightBody(world) : nullptr;
+  if (observer) observer(Snapshot(world, weight, 0));
 
   // exactly duration * physics_hz steps, in ticks of physics_hz / control_hz
   const int64_t total = std::llround(scene.duration_s * sim.physics_hz);
@@ -90,7 +116,7 @@ EvaluationResult Run(const EvaluationInput& input, const FrameObserver& observer
       return Invalid(std::move(result), *bad + " at t=" + Num(world.steps() * dt) + " s");
     }
     tracker.Sample(world.CenterOfMass(), world.HeadDirection());
-    if (observer) observer(Snapshot(world, world.steps() * dt));
+    if (observer) observer(Snapshot(world, weight, world.steps() * dt));
   }
 
   for (const SpineController& c : controllers) result.energy += c.energy_used();

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -34,11 +35,14 @@ struct EvaluationResult {
 
 // kInvalidFitness (common/fitness.h) is what an invalid evaluation scores.
 
-// One frame of motion, for replay/export: every part's pose at time t.
+// One frame of motion, for replay/export: every part's pose at time t (and
+// the task-3 weight's, when the scene has one).
 struct Frame {
   double t = 0;
   std::vector<Eigen::Vector3d> positions;
   std::vector<Eigen::Quaterniond> rotations;
+  std::optional<Eigen::Vector3d> weight_position;  // set iff TaskScene::weighted
+  Eigen::Quaterniond weight_rotation = Eigen::Quaterniond::Identity();
 };
 using FrameObserver = std::function<void(const Frame&)>;
 

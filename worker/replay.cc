@@ -1,0 +1,433 @@
+#include "worker/replay.h"
+
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <bit>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+
+#include "common/body_plan.h"
+#include "common/genes.h"
+#include "common/job_seed.h"
+#include "common/morphology.h"
+#include "common/status.h"
+#include "common/sweep_config.h"
+#include "common/task.h"
+#include "db/ledger.h"
+#include "worker/evaluate.h"
+#include "worker/gltf_export.h"
+
+namespace ercs {
+namespace {
+
+constexpr std::string_view kDataMarker = "@@ERCS_REPLAY_DATA@@";
+
+struct ReplayFlags {
+  std::string db;
+  std::string sweep;  // empty: the ledger's only sweep
+  int experiment = -1;
+  std::optional<int> generation;
+  std::optional<int> index;
+  double fps = 30;
+  std::string out;
+};
+
+// Where the files go: PATH.gltf + PATH.html, or PATH itself when it already
+// ends in .gltf or .glb (the page then replaces that suffix).
+struct OutputPaths {
+  std::filesystem::path model;
+  std::filesystem::path html;
+  GltfFormat format = GltfFormat::kGltf;
+};
+
+// A bad-input error: the message is the whole line after "ercs-worker replay: ".
+struct BadInput {
+  std::string message;
+};
+
+std::string G17(double value) {
+  char text[40];
+  std::snprintf(text, sizeof text, "%.17g", value);
+  return text;
+}
+
+std::string Quoted(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+
+OutputPaths ResolveOutputs(const std::string& out) {
+  OutputPaths paths;
+  std::filesystem::path p(out);
+  const std::string ext = p.extension().string();
+  if (ext == ".gltf" || ext == ".glb") {
+    paths.model = p;
+    paths.format = ext == ".glb" ? GltfFormat::kGlb : GltfFormat::kGltf;
+    paths.html = std::filesystem::path(p).replace_extension(".html");
+  } else {
+    paths.model = std::filesystem::path(out + ".gltf");
+    paths.html = std::filesystem::path(out + ".html");
+  }
+  return paths;
+}
+
+// Fails unless `file` can be created or overwritten: checked before the
+// simulation so that a typo in --out costs nothing.
+std::optional<std::string> CheckWritable(const std::filesystem::path& file) {
+  std::error_code ec;
+  std::filesystem::path dir = file.parent_path();
+  if (dir.empty()) dir = ".";
+  if (!std::filesystem::is_directory(dir, ec))
+    return "cannot write " + Quoted(file) + ": directory " + Quoted(dir) + " does not exist";
+  if (std::filesystem::exists(file, ec)) {
+    if (std::filesystem::is_directory(file, ec))
+      return "cannot write " + Quoted(file) + ": it is a directory";
+    if (access(file.c_str(), W_OK) != 0) return "cannot write " + Quoted(file) + ": " + std::strerror(errno);
+  } else if (access(dir.c_str(), W_OK | X_OK) != 0) {
+    return "cannot write " + Quoted(file) + ": " + std::strerror(errno);
+  }
+  return std::nullopt;
+}
+
+Status WriteFile(const std::filesystem::path& path, std::string_view bytes) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (out) out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  if (out) out.close();
+  if (!out) return Status::Error("cannot write " + Quoted(path) + ": " + std::strerror(errno));
+  return OkStatus();
+}
+
+std::string Base64(std::string_view bytes) {
+  static constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  size_t i = 0;
+  for (; i + 2 < bytes.size(); i += 3) {
+    const uint32_t v = (uint32_t(uint8_t(bytes[i])) << 16) | (uint32_t(uint8_t(bytes[i + 1])) << 8) |
+                       uint32_t(uint8_t(bytes[i + 2]));
+    for (int shift : {18, 12, 6, 0}) out += kAlphabet[(v >> shift) & 63];
+  }
+  if (i < bytes.size()) {
+    uint32_t v = uint32_t(uint8_t(bytes[i])) << 16;
+    if (i + 1 < bytes.size()) v |= uint32_t(uint8_t(bytes[i + 1])) << 8;
+    out += kAlphabet[(v >> 18) & 63];
+    out += kAlphabet[(v >> 12) & 63];
+    out += i + 1 < bytes.size() ? kAlphabet[(v >> 6) & 63] : '=';
+    out += '=';
+  }
+  return out;
+}
+
+std::string JobStateName(JobState s) {
+  switch (s) {
+    case JobState::kPending:
+      return "pending";
+    case JobState::kLeased:
+      return "leased";
+    case JobState::kDone:
+      return "done";
+    case JobState::kQuarantined:
+      return "quarantined";
+  }
+  return "unknown";
+}
+
+template <typename T>
+T Unwrap(StatusOr<T> value, const std::string& what) {
+  if (!value.ok()) throw BadInput{what + ": " + value.status().message()};
+  return std::move(value).value();
+}
+
+// Everything the replay needs, read from the ledger.
+struct Target {
+  SweepRecord sweep;
+  SweepConfig config;
+  ExperimentRecord experiment;
+  IndividualRecord individual;
+  JobRecord job;
+  EvaluationRecord stored;
+};
+
+SweepRecord PickSweep(Ledger& ledger, const std::string& db, const std::string& name) {
+  std::vector<SweepRecord> sweeps = Unwrap(ledger.Sweeps(), "reading sweeps of " + db);
+  std::string names;
+  for (const SweepRecord& s : sweeps) names += (names.empty() ? "'" : ", '") + s.name + "'";
+  if (!name.empty()) {
+    for (const SweepRecord& s : sweeps)
+      if (s.name == name) return s;
+    throw BadInput{"sweep '" + name + "' not found in " + db + " (it holds " +
+                   (names.empty() ? std::string("none") : names) + ")"};
+  }
+  if (sweeps.empty()) throw BadInput{db + " holds no sweep"};
+  if (sweeps.size() > 1)
+    throw BadInput{db + " holds " + std::to_string(sweeps.size()) + " sweeps (" + names +
+                   "); pick one with --sweep NAME"};
+  return sweeps.front();
+}
+
+Target LoadTarget(Ledger& ledger, const ReplayFlags& f) {
+  Target t;
+  t.sweep = PickSweep(ledger, f.db, f.sweep);
+  const std::string sweep_name = "sweep '" + t.sweep.name + "'";
+  t.config = Unwrap(ParseSweepConfig(t.sweep.config_text, t.sweep.name + ".toml (stored in the ledger)"),
+                    "settings of " + sweep_name);
+
+  std::vector<ExperimentRecord> experiments = Unwrap(ledger.Experiments(t.sweep.id), "reading experiments");
+  auto exp = std::find_if(experiments.begin(), experiments.end(),
+                          [&](const ExperimentRecord& e) { return e.index == f.experiment; });
+  if (exp == experiments.end()) {
+    throw BadInput{"experiment " + std::to_string(f.experiment) + " not found in " + sweep_name +
+                   (experiments.empty()
+                        ? std::string(" (it has none)")
+                        : " (experiments 0.." + std::to_string(experiments.size() - 1) + ")")};
+  }
+  t.experiment = *exp;
+  const std::string exp_name = "experiment " + std::to_string(f.experiment);
+
+  // the individual: the experiment's best, the best of a generation, or G/I
+  int generation = 0, index = 0;
+  if (!f.generation) {
+    std::vector<BestRecord> best = Unwrap(ledger.BestPerExperiment(t.sweep.id), "reading best individuals");
+    auto b = std::find_if(best.begin(), best.end(),
+                          [&](const BestRecord& r) { return r.experiment == f.experiment; });
+    if (b == best.end()) throw BadInput{exp_name + " has no evaluated individual yet"};
+    generation = b->generation;
+    index = b->index;
+  } else {
+    generation = *f.generation;
+    const int newest = t.experiment.generation;
+    const std::string range =
+        newest < 0 ? " (it has none yet)" : " (generations 0.." + std::to_string(newest) + ")";
+    if (generation < 0 || generation > newest)
+      throw BadInput{"generation " + std::to_string(generation) + " not found in " + exp_name + range};
+  }
+  std::vector<IndividualRecord> population =
+      Unwrap(ledger.Individuals(t.sweep.id, f.experiment, generation), "reading generation");
+  if (population.empty())
+    throw BadInput{"generation " + std::to_string(generation) + " not found in " + exp_name};
+  const std::string gen_name = "generation " + std::to_string(generation) + " of " + exp_name;
+  if (f.generation && f.index) {
+    index = *f.index;
+    if (index < 0 || index >= static_cast<int>(population.size()))
+      throw BadInput{"individual " + std::to_string(index) + " not found in " + gen_name + " (indices 0.." +
+                     std::to_string(population.size() - 1) + ")"};
+  } else if (f.generation) {
+    // best evaluated individual of the generation; ties to the lowest index
+    std::optional<double> best;
+    for (const IndividualRecord& ind : population) {
+      std::optional<EvaluationRecord> ev = Unwrap(ledger.Evaluation(ind.job_id), "reading evaluations");
+      if (ev && (!best || ev->fitness > *best)) {
+        best = ev->fitness;
+        index = ind.index;
+      }
+    }
+    if (!best) throw BadInput{gen_name + " has no evaluated individual yet"};
+  }
+  auto ind = std::find_if(population.begin(), population.end(),
+                          [&](const IndividualRecord& r) { return r.index == index; });
+  if (ind == population.end())
+    throw BadInput{"individual " + std::to_string(index) + " not found in " + gen_name};
+  t.individual = *ind;
+
+  std::vector<JobRecord> jobs = Unwrap(ledger.Jobs(t.sweep.id), "reading jobs");
+  auto job =
+      std::find_if(jobs.begin(), jobs.end(), [&](const JobRecord& j) { return j.id == t.individual.job_id; });
+  if (job == jobs.end())
+    throw BadInput{"individual " + std::to_string(generation) + "/" + std::to_string(index) +
+                   " refers to job " + std::to_string(t.individual.job_id) + ", which is not in the ledger"};
+  t.job = *job;
+  std::optional<EvaluationRecord> ev = Unwrap(ledger.Evaluation(t.job.id), "reading the evaluation");
+  if (!ev) {
+    throw BadInput{"individual " + std::to_string(generation) + "/" + std::to_string(index) + " (job " +
+                   std::to_string(t.job.id) + ") has no stored evaluation (job " + JobStateName(t.job.state) +
+                   (t.job.failure.empty() ? std::string() : ": " + t.job.failure) + ")"};
+  }
+  t.stored = *ev;
+  return t;
+}
+
+// The HTML page: the bundled viewer with the replay's data in place of the
+// marker. '<' is escaped so that no string can close the <script> element.
+std::string ViewerPage(std::string_view viewer, const nlohmann::ordered_json& meta, std::string_view glb) {
+  std::string data = "{\"meta\":" + meta.dump() + ",\"glb\":\"" + Base64(glb) + "\"}";
+  std::string escaped;
+  escaped.reserve(data.size());
+  for (char c : data) {
+    if (c == '<')
+      escaped += "\\u003c";
+    else
+      escaped += c;
+  }
+  std::string page(viewer);
+  const size_t at = page.find(kDataMarker);
+  page.replace(at, kDataMarker.size(), escaped);
+  return page;
+}
+
+int Replay(const ReplayFlags& f, std::ostream& out, std::ostream& err) {
+  const OutputPaths paths = ResolveOutputs(f.out);
+  const std::string_view viewer = ReplayViewerHtml();
+  const bool with_html = !viewer.empty() && viewer.find(kDataMarker) != std::string_view::npos;
+  for (const std::filesystem::path& p : {paths.model, paths.html}) {
+    if (p == paths.html && !with_html) continue;
+    if (auto bad = CheckWritable(p)) throw BadInput{"--out: " + *bad};
+  }
+  if (!(f.fps >= 0 && f.fps <= 1000)) throw BadInput{"--fps " + G17(f.fps) + " is outside [0, 1000]"};
+
+  std::unique_ptr<Ledger> ledger = Unwrap(Ledger::Open(f.db, OpenMode::kReadOnly), "--db");
+  const Target t = LoadTarget(*ledger, f);
+  ledger.reset();
+
+  // the job exactly as the master sent it (master/sweep_board.cc MakeJob)
+  const ExperimentRecord& e = t.experiment;
+  if (e.task < 0 || e.task >= kNumTasks)
+    throw BadInput{"experiment " + std::to_string(e.index) + " has task " + std::to_string(e.task) +
+                   ", not one of 0.." + std::to_string(kNumTasks - 1)};
+  const Task task = static_cast<Task>(e.task);
+  MorphologyGraph graph = Unwrap(ParseMorphology(e.morphology_text, "experiment " + std::to_string(e.index) +
+                                                                        " morphology (in the ledger)"),
+                                 "morphology");
+  const BodyPlan plan = Unwrap(BuildBodyPlan(graph), "morphology '" + e.morphology + "'");
+  if (Status s = ValidateGenes(t.job.genes, static_cast<int>(plan.spines.size())); !s.ok())
+    throw BadInput{"genes of job " + std::to_string(t.job.id) + ": " + s.message()};
+  if (Status s = ValidateSimulationSettings(t.config.simulation); !s.ok())
+    throw BadInput{"settings of sweep '" + t.sweep.name + "': " + s.message()};
+  const uint64_t seed = JobSeed(t.config.seed, e.index, t.job.generation);
+
+  out << "replay: sweep '" << t.sweep.name << "', experiment " << e.index << " (" << e.morphology << ", "
+      << TaskName(task) << ", replicate " << e.replicate << "): generation " << t.individual.generation
+      << ", individual " << t.individual.index << ", job " << t.job.id << " (first needed in generation "
+      << t.job.generation << "), seed " << seed << "\n";
+  out.flush();
+
+  EvaluationInput input;
+  input.plan = &plan;
+  input.task = task;
+  input.genes = t.job.genes;
+  input.seed = seed;
+  input.simulation = t.config.simulation;
+  input.controller = t.config.controller;
+  std::vector<Frame> frames;
+  const EvaluationResult result = Evaluate(input, [&](const Frame& frame) { frames.push_back(frame); });
+
+  const bool same = std::bit_cast<uint64_t>(result.fitness) == std::bit_cast<uint64_t>(t.stored.fitness) &&
+                    result.valid == t.stored.valid;
+  out << "stored fitness:   " << G17(t.stored.fitness) << (t.stored.valid ? "" : " (invalid)") << "\n";
+  out << "replayed fitness: " << G17(result.fitness)
+      << (result.valid ? "" : " (invalid: " + result.invalid_reason + ")") << "\n";
+  if (same) out << "fitness reproduced bit for bit\n";
+  out.flush();
+
+  // the files, whether or not the fitness matched: they show what happened
+  const TaskScene scene = SceneForTask(task, t.config.simulation);
+  GltfReplay replay;
+  replay.plan = &plan;
+  replay.scene = &scene;
+  replay.frames = SubsampleFrames(frames, f.fps);
+  replay.title = "ERCS replay: " + t.sweep.name + " experiment " + std::to_string(e.index) + " (" +
+                 e.morphology + ", " + std::string(TaskName(task)) + ") generation " +
+                 std::to_string(t.individual.generation) + " individual " +
+                 std::to_string(t.individual.index);
+  const std::string model = Unwrap(ExportGltf(replay, paths.format), "glTF");
+  int status = kReplayOk;
+  if (Status s = WriteFile(paths.model, model); !s.ok()) {
+    err << "ercs-worker replay: " << s.message() << "\n";
+    status = kReplayBadInput;
+  }
+  if (with_html && status == kReplayOk) {
+    nlohmann::ordered_json meta;
+    meta["title"] = replay.title;
+    meta["sweep"] = t.sweep.name;
+    meta["experiment"] = e.index;
+    meta["morphology"] = e.morphology;
+    meta["task"] = TaskName(task);
+    meta["replicate"] = e.replicate;
+    meta["generation"] = t.individual.generation;
+    meta["index"] = t.individual.index;
+    meta["job"] = t.job.id;
+    meta["seed"] = std::to_string(seed);
+    meta["stored_fitness"] = G17(t.stored.fitness);
+    meta["replayed_fitness"] = G17(result.fitness);
+    meta["deterministic"] = same;
+    meta["valid"] = result.valid;
+    meta["parts"] = plan.parts.size();
+    meta["frames"] = replay.frames.size();
+    meta["duration_s"] = replay.frames.back().t - replay.frames.front().t;
+    const std::string glb =
+        paths.format == GltfFormat::kGlb ? model : Unwrap(ExportGltf(replay, GltfFormat::kGlb), "glTF");
+    if (Status s = WriteFile(paths.html, ViewerPage(viewer, meta, glb)); !s.ok()) {
+      err << "ercs-worker replay: " << s.message() << "\n";
+      status = kReplayBadInput;
+    }
+  }
+  if (status == kReplayOk) {
+    out << "wrote " << paths.model.string() << " (" << plan.parts.size() << " parts, " << scene.boxes.size()
+        << " scene boxes, " << replay.frames.size() << " frames over " << G17(replay.frames.back().t)
+        << " s)";
+    if (with_html) out << " and " << paths.html.string();
+    out << "\n";
+    if (!with_html)
+      err << "ercs-worker replay: this build has no HTML viewer (built without npm or with "
+             "ERCS_BUILD_VIEWER=OFF); wrote the glTF only\n";
+  }
+
+  if (!same) {
+    err << "DETERMINISM FAILURE: the replay of job " << t.job.id << " (experiment " << e.index
+        << ", generation " << t.individual.generation << ", individual " << t.individual.index
+        << ") gives fitness " << G17(result.fitness) << (result.valid ? "" : " (invalid)")
+        << ", the ledger holds " << G17(t.stored.fitness) << (t.stored.valid ? "" : " (invalid)")
+        << ". The sweep was run by ercs " << t.sweep.ercs_version << " (git " << t.sweep.git_revision
+        << ", Bullet " << t.sweep.bullet_version << "); this is ercs " << ERCS_VERSION << " (git "
+        << ERCS_GIT_REVISION << ")\n";
+    if (status == kReplayOk) status = kReplayNotReproduced;
+  }
+  return status;
+}
+
+}  // namespace
+
+int RunReplayCommand(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  CLI::App app(
+      "Re-simulates a stored individual (by default the experiment's best), checks that it reproduces the "
+      "stored fitness bit for bit, and writes an animated glTF plus a self-contained HTML viewer.",
+      "ercs-worker replay");
+  ReplayFlags f;
+  int generation = -1, index = -1;
+  app.add_option("--db", f.db, "the sweep's SQLite ledger (opened read-only)")->required();
+  app.add_option("--sweep", f.sweep, "sweep name (needed when the ledger holds several)");
+  app.add_option("--experiment", f.experiment, "experiment index (ercs-query experiments)")->required();
+  auto* gen_opt = app.add_option("--generation", generation, "replay the best of this generation");
+  app.add_option("--index", index, "with --generation: replay this individual of it")->needs(gen_opt);
+  app.add_option("--fps", f.fps, "animation frames per second (0: every control tick)")
+      ->capture_default_str();
+  app.add_option("--out", f.out, "PATH: writes PATH.gltf and PATH.html (or PATH if it ends in .gltf/.glb)")
+      ->required();
+  try {
+    std::vector<std::string> reversed(args.rbegin(), args.rend() - 1);  // CLI11 wants them reversed
+    app.parse(reversed);
+  } catch (const CLI::CallForHelp&) {
+    out << app.help();
+    return kReplayOk;
+  } catch (const CLI::ParseError& e) {
+    err << "ercs-worker replay: " << e.what() << "\n";
+    return kReplayBadInput;
+  }
+  if (app.count("--generation")) f.generation = generation;
+  if (app.count("--index")) f.index = index;
+  try {
+    return Replay(f, out, err);
+  } catch (const BadInput& bad) {
+    err << "ercs-worker replay: " << bad.message << "\n";
+    return kReplayBadInput;
+  } catch (const std::exception& e) {
+    err << "ercs-worker replay: internal error: " << e.what() << "\n";
+    return kReplayBadInput;
+  }
+}
+
+}  // namespace ercs
