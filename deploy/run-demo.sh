@@ -5,7 +5,12 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 deploy/install-deps.sh
 deploy/build.sh
+# A fresh demo database each time (a previous one is kept as demo.db.old);
+# set ERCS_DEMO_DB to resume or keep a database of your own.
 db=${ERCS_DEMO_DB:-demo.db}
+if [ -z "${ERCS_DEMO_DB:-}" ] && [ -e "$db" ]; then
+  for f in "$db" "$db-wal" "$db-shm"; do [ -e "$f" ] && mv -f "$f" "${f/demo.db/demo.db.old}"; done
+fi
 build/bin/ercs-master run --sweep deploy/sweeps/demo.toml --db "$db" --local-workers "$(nproc)"
 echo
 echo "results are in $db; try: build/bin/ercs-query --db $db best"
