@@ -9,7 +9,9 @@ deploy/build.sh
 # set ERCS_DEMO_DB to resume or keep a database of your own.
 db=${ERCS_DEMO_DB:-demo.db}
 if [ -z "${ERCS_DEMO_DB:-}" ] && [ -e "$db" ]; then
-  for f in "$db" "$db-wal" "$db-shm"; do [ -e "$f" ] && mv -f "$f" "${f/demo.db/demo.db.old}"; done
+  for f in "$db" "$db-wal" "$db-shm"; do
+    if [ -e "$f" ]; then mv -f "$f" "${f/demo.db/demo.db.old}"; fi
+  done
 fi
 build/bin/ercs-master run --sweep deploy/sweeps/demo.toml --db "$db" --local-workers "$(nproc)"
 echo
