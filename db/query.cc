@@ -11,6 +11,7 @@
 
 #include "common/task.h"
 #include "db/gene_blob.h"
+#include "db/csv.h"
 #include "db/ledger.h"
 #include "db/report.h"
 
@@ -52,16 +53,6 @@ json GenesJson(const std::vector<double>& genes) {
   json a = json::array();
   for (double g : genes) a.push_back(g);
   return a;
-}
-
-std::string CsvField(const std::string& s) {
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string q = "\"";
-  for (char c : s) {
-    if (c == '"') q += '"';
-    q += c;
-  }
-  return q + "\"";
 }
 
 // Left-aligned columns separated by two spaces.

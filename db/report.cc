@@ -1,4 +1,5 @@
 #include "db/report.h"
+#include "db/csv.h"
 
 #include <fcntl.h>
 #include <spawn.h>
@@ -51,16 +52,6 @@ std::string PageNumber(double v) { return Format("%.4g", v); }
 std::string TaskLabel(int task) {
   if (task >= 0 && task < kNumTasks) return std::string(TaskName(static_cast<Task>(task)));
   return "task " + std::to_string(task);
-}
-
-std::string CsvField(const std::string& s) {
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string q = "\"";
-  for (char c : s) {
-    if (c == '"') q += '"';
-    q += c;
-  }
-  return q + "\"";
 }
 
 std::string Html(const std::string& s) {
