@@ -1,5 +1,4 @@
 #include "db/report.h"
-#include "db/csv.h"
 
 #include <fcntl.h>
 #include <spawn.h>
@@ -23,6 +22,7 @@
 #include "common/findings.h"
 #include "common/morphology.h"
 #include "common/task.h"
+#include "db/csv.h"
 
 extern char** environ;
 
