@@ -4,7 +4,9 @@ add_library(ercs_db
   ledger.cc
   query.cc
   report.cc
-  schema.cc)
+  report_gaits.cc
+  schema.cc
+  subprocess.cc)
 target_link_libraries(ercs_db
   PUBLIC ercs_common
   PRIVATE SQLite::SQLite3 spdlog::spdlog CLI11::CLI11 nlohmann_json::nlohmann_json)

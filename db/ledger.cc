@@ -134,6 +134,9 @@ struct Ledger::Impl {
   // statements are finalized before the connection closes.
   sqlite::Connection db;
   std::map<std::string, sqlite::StatementPtr, std::less<>> statements;
+  // BeginBatch..CommitBatch: one open transaction; the first failure in it
+  bool batch_open = false;
+  std::string batch_error;
 
   // The plain SQLite error, to be prefixed with the operation by Transaction().
   Status LastError() const { return Status::Error(sqlite3_errmsg(db.get())); }
@@ -202,6 +205,14 @@ struct Ledger::Impl {
   // failure the transaction is rolled back and the error names `op`.
   Status Transaction(const std::string& op, const std::function<Status()>& body) {
     if (mode != OpenMode::kMaster) return Status::Error(op + ": ledger " + path + " is open read-only");
+    if (batch_open) {
+      // inside a batch: part of its one transaction; a failure dooms the batch
+      if (!batch_error.empty()) return Status::Error(op + ": an earlier write of this batch failed");
+      Status s = body();
+      if (s.ok()) return OkStatus();
+      batch_error = op + ": " + s.message();
+      return Status::Error(batch_error);
+    }
     if (sqlite3_exec(db.get(), "BEGIN IMMEDIATE", nullptr, nullptr, nullptr) != SQLITE_OK) {
       return Status::Error(op + ": " + sqlite3_errmsg(db.get()));
     }
@@ -219,6 +230,12 @@ struct Ledger::Impl {
   // Reads run in one read transaction so that multi-query reports see a
   // single snapshot.
   Status Read(const std::string& op, const std::function<Status()>& body) {
+    if (batch_open) {
+      // the batch's transaction already gives one snapshot (and its own writes)
+      Status s = body();
+      if (!s.ok()) return Status::Error(op + ": " + s.message());
+      return OkStatus();
+    }
     if (sqlite3_exec(db.get(), "BEGIN", nullptr, nullptr, nullptr) != SQLITE_OK) {
       return Status::Error(op + ": " + sqlite3_errmsg(db.get()));
     }
@@ -881,6 +898,41 @@ Status Ledger::ForEachEvaluatedIndividual(int64_t sweep_id,
   if (!inner.ok()) return inner;
   return s;
 }
+
+Status Ledger::BeginBatch() {
+  if (impl_->mode != OpenMode::kMaster) return Status::Error("begin batch: ledger " + impl_->path + " is open read-only");
+  if (impl_->batch_open) return Status::Error("begin batch: a batch is already open");
+  if (sqlite3_exec(impl_->db.get(), "BEGIN IMMEDIATE", nullptr, nullptr, nullptr) != SQLITE_OK) {
+    return Status::Error(std::string("begin batch: ") + sqlite3_errmsg(impl_->db.get()));
+  }
+  impl_->batch_open = true;
+  impl_->batch_error.clear();
+  return OkStatus();
+}
+
+Status Ledger::CommitBatch() {
+  if (!impl_->batch_open) return Status::Error("commit batch: no batch is open");
+  impl_->batch_open = false;
+  sqlite3* db = impl_->db.get();
+  Status s;
+  if (!impl_->batch_error.empty()) {
+    s = Status::Error("batch rolled back: " + impl_->batch_error);
+  } else if (sqlite3_exec(db, "COMMIT", nullptr, nullptr, nullptr) == SQLITE_OK) {
+    return OkStatus();
+  } else {
+    s = Status::Error(std::string("commit batch: ") + sqlite3_errmsg(db));
+  }
+  if (!sqlite3_get_autocommit(db)) sqlite3_exec(db, "ROLLBACK", nullptr, nullptr, nullptr);
+  return s;
+}
+
+void Ledger::RollbackBatch() {
+  if (!impl_->batch_open) return;
+  impl_->batch_open = false;
+  if (!sqlite3_get_autocommit(impl_->db.get())) sqlite3_exec(impl_->db.get(), "ROLLBACK", nullptr, nullptr, nullptr);
+}
+
+bool Ledger::InBatch() const { return impl_->batch_open; }
 
 Status Ledger::ExecuteForTesting(const std::string& sql) {
   return sqlite::Exec(impl_->db.get(), sql, "execute for testing");

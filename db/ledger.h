@@ -3,7 +3,8 @@
 // WAL mode, synchronous=FULL; the master is the only writer (an exclusive
 // lock on "<db>.lock" keeps a second master out) and read-only tools open it
 // with a busy timeout. Every mutating call is one transaction: when it returns
-// ok, the change survives a crash or power loss. Not thread-safe: one Ledger
+// ok, the change survives a crash or power loss; or, between BeginBatch and
+// CommitBatch, part of one transaction that is durable once CommitBatch is. Not thread-safe: one Ledger
 // per thread. The schema is versioned and migrated forward on open; a file
 // from a newer schema is refused.
 #pragma once
@@ -176,6 +177,17 @@ class Ledger {
   // At master start: every leased job goes back to pending (no worker holds
   // it any more); returns how many.
   StatusOr<int> RequeueAllLeased(int64_t sweep_id);
+
+  // --- batches (master) ---
+  // Groups every mutating call until CommitBatch into one transaction: one
+  // fsync for all of them. Nothing of a batch is durable before CommitBatch
+  // returns ok; if any call in it failed, CommitBatch rolls the whole batch
+  // back and fails. Reads inside a batch see its writes.
+  Status BeginBatch();
+  Status CommitBatch();
+  // Drops an open batch (nothing of it is stored); no-op without one.
+  void RollbackBatch();
+  bool InBatch() const;
 
   // --- reading (master on resume, query tool) ---
   StatusOr<std::vector<SweepRecord>> Sweeps();

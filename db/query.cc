@@ -21,6 +21,7 @@ namespace {
 using nlohmann::json;
 
 constexpr int kExitError = 2;
+constexpr int kExitReportGaitsWrong = 1;  // report written, but some gaits failed or did not reproduce
 
 struct QueryOptions {
   std::string db;
@@ -29,6 +30,9 @@ struct QueryOptions {
   int experiment = -1;  // history
   std::string report_dir;           // report
   std::string gnuplot = "gnuplot";  // report
+  bool no_gaits = false;            // report
+  std::string worker_binary;        // report
+  int jobs = 0;                     // report
 };
 
 std::string Num(double v) {
@@ -83,7 +87,11 @@ struct Failure {
 
 class QueryRunner {
  public:
-  QueryRunner(const QueryOptions& opts, std::ostream& out) : opts_(opts), out_(out) {}
+  QueryRunner(const QueryOptions& opts, std::ostream& out, std::ostream& err) : opts_(opts), out_(out), err_(err) {}
+
+  // The exit status of a command that did not fail: 0, or 1 for a report
+  // whose gaits went wrong.
+  int status() const { return status_; }
 
   std::optional<Failure> Open() {
     StatusOr<std::unique_ptr<Ledger>> ledger = Ledger::Open(opts_.db, OpenMode::kReadOnly);
@@ -278,24 +286,62 @@ class QueryRunner {
     ro.out_dir = opts_.report_dir;
     ro.db_path = opts_.db;
     ro.gnuplot = opts_.gnuplot;
+    ro.gaits = !opts_.no_gaits;
+    ro.worker_binary = opts_.worker_binary;
+    ro.jobs = opts_.jobs;
+    ro.progress = &err_;  // stdout stays clean for --json
     StatusOr<ReportSummary> r = WriteReport(*ledger_, sweep_, ro);
     if (!r.ok()) return Failure{r.status().message()};
     const std::string index = (std::filesystem::path(opts_.report_dir) / "index.html").string();
+    int rendered = 0;
+    for (const Gait& g : r->gaits) rendered += g.check != GaitCheck::kFailed;
     if (opts_.json) {
-      out_ << json{{"sweep", sweep_.name}, {"index", index}, {"tables", r->tables}, {"plots", r->plots},
-                   {"plot_note", r->plot_note}, {"unfinished", r->unfinished}}.dump(2)
+      json gaits = json::array();
+      for (const Gait& g : r->gaits) {
+        const char* check = g.check == GaitCheck::kReproduced      ? "reproduced"
+                            : g.check == GaitCheck::kNotReproduced ? "not_reproduced"
+                                                                   : "failed";
+        gaits.push_back({{"experiment", g.experiment}, {"check", check}, {"page", g.page}, {"gltf", g.model},
+                         {"log", g.log}, {"message", g.message}});
+      }
+      out_ << json{{"sweep", sweep_.name},      {"index", index},         {"tables", r->tables},
+                   {"plots", r->plots},         {"plot_note", r->plot_note}, {"gaits", gaits},
+                   {"gait_note", r->gait_note}, {"unfinished", r->unfinished}}
+                  .dump(2)
            << '\n';
     } else {
-      out_ << "wrote " << index << " (" << r->tables.size() << " tables, " << r->plots.size() << " plots)"
+      out_ << "wrote " << index << " (" << r->tables.size() << " tables, " << r->plots.size() << " plots, "
+           << rendered << (rendered == 1 ? " gait" : " gaits") << ")"
            << (r->unfinished ? "; the sweep is unfinished" : "") << '\n';
       if (!r->plot_note.empty()) out_ << r->plot_note << '\n';
+      if (!r->gait_note.empty() && !opts_.no_gaits) out_ << r->gait_note << '\n';
     }
+    // loud, on stderr, whatever the output format
+    auto list = [&](GaitCheck check) {
+      std::string ids;
+      for (const Gait& g : r->gaits) {
+        if (g.check == check) ids += (ids.empty() ? "" : ", ") + std::to_string(g.experiment);
+      }
+      return ids;
+    };
+    if (r->gaits_not_reproduced > 0) {
+      err_ << "ercs-query: DETERMINISM FAILURE: " << r->gaits_not_reproduced << " of " << r->gaits.size()
+           << " replays do not reproduce the stored fitness (experiments " << list(GaitCheck::kNotReproduced)
+           << "); see " << index << '\n';
+    }
+    if (r->gaits_failed > 0) {
+      err_ << "ercs-query: " << r->gaits_failed << " of " << r->gaits.size() << " replays failed (experiments "
+           << list(GaitCheck::kFailed) << "); see " << index << '\n';
+    }
+    if (r->gaits_not_reproduced > 0 || r->gaits_failed > 0) status_ = kExitReportGaitsWrong;
     return std::nullopt;
   }
 
  private:
   const QueryOptions& opts_;
   std::ostream& out_;
+  std::ostream& err_;
+  int status_ = 0;
   std::unique_ptr<Ledger> ledger_;
   SweepRecord sweep_;
 };
@@ -323,6 +369,10 @@ int RunQuery(const std::vector<std::string>& args, std::ostream& out, std::ostre
   CLI::App* report = app.add_subcommand("report", "the report's Chapter 4 as HTML, CSV tables and plots");
   report->add_option("--out", opts.report_dir, "output directory (created if missing)")->required();
   report->add_option("--gnuplot", opts.gnuplot, "gnuplot executable (default: gnuplot in PATH; empty: no plots)");
+  report->add_flag("--no-gaits", opts.no_gaits, "do not replay the experiments' best gaits into OUT/gaits");
+  report->add_option("--worker-binary", opts.worker_binary,
+                     "ercs-worker for the gaits (default: the one beside ercs-query)");
+  report->add_option("--jobs", opts.jobs, "replays at a time (default: one per CPU)")->check(CLI::PositiveNumber);
 
   // CLI11 wants argv; it writes help and errors through the streams we pass.
   std::vector<std::string> storage = {"ercs-query"};
@@ -340,7 +390,7 @@ int RunQuery(const std::vector<std::string>& args, std::ostream& out, std::ostre
     return kExitError;
   }
 
-  QueryRunner runner(opts, out);
+  QueryRunner runner(opts, out, err);
   std::optional<Failure> failure = runner.Open();
   if (!failure) {
     if (sweeps->parsed()) {
@@ -361,7 +411,7 @@ int RunQuery(const std::vector<std::string>& args, std::ostream& out, std::ostre
     err << "ercs-query: " << failure->message << '\n';
     return kExitError;
   }
-  return 0;
+  return runner.status();
 }
 
 }  // namespace ercs

@@ -1,10 +1,5 @@
 #include "db/report.h"
 
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -23,8 +18,8 @@
 #include "common/morphology.h"
 #include "common/task.h"
 #include "db/csv.h"
-
-extern char** environ;
+#include "db/report_gaits.h"
+#include "db/subprocess.h"
 
 namespace ercs {
 namespace {
@@ -112,7 +107,17 @@ struct Value {
   std::string text;
   std::optional<double> number;
   const char* page_format = "%.4g";
+  std::string href = {};       // the page shows a link (to a file in the report)
+  std::string page_text = {};  // the page shows this instead of `text`, if set
+  bool alarm = false;          // the page shows the cell in red
 
+  // `text` in the CSV, a link reading `page_text` on the page
+  static Value Link(std::string text, std::string page_text) {
+    Value v{text, std::nullopt};
+    v.href = std::move(text);
+    v.page_text = std::move(page_text);
+    return v;
+  }
   static Value Text(std::string t) { return Value{std::move(t), std::nullopt}; }
   static Value Int(int64_t v) { return Value{std::to_string(v), std::nullopt}; }
   static Value Num(std::optional<double> v, const char* page_format = "%.4g") {
@@ -124,7 +129,7 @@ struct Value {
   std::string Csv() const { return number ? CsvNumber(*number) : text; }
   std::string Page() const {
     if (number) return Format(page_format, *number);
-    return text;
+    return page_text.empty() ? text : page_text;
   }
   // right-aligned in the page
   bool IsNumeric() const {
@@ -157,7 +162,9 @@ struct Table {
       out += "<tr>";
       for (const auto& v : row) {
         const std::string text = v.Page();
-        out += std::string(v.IsNumeric() ? "<td class=\"n\">" : "<td>") + (text.empty() ? "&ndash;" : Html(text)) +
+        std::string cell = text.empty() ? "&ndash;" : Html(text);
+        if (!v.href.empty() && !text.empty()) cell = "<a href=\"" + Html(v.href) + "\">" + cell + "</a>";
+        out += std::string(v.alarm ? "<td class=\"alarm\">" : v.IsNumeric() ? "<td class=\"n\">" : "<td>") + cell +
                "</td>";
       }
       out += "</tr>\n";
@@ -302,7 +309,19 @@ struct Analysis {
   std::string test_unit;                    // "replicates" or "instances"
 };
 
-Analysis Analyse(const Model& m, const std::string& db_path) {
+std::string CheckName(GaitCheck check) {
+  switch (check) {
+    case GaitCheck::kReproduced:
+      return "reproduced";
+    case GaitCheck::kNotReproduced:
+      return "NOT REPRODUCED";
+    case GaitCheck::kFailed:
+      return "replay failed";
+  }
+  return "";
+}
+
+Analysis Analyse(const Model& m, const std::string& db_path, const std::map<int, const Gait*>& gaits) {
   Analysis a;
   const size_t n_inst = m.instances.size(), n_task = m.tasks.size();
 
@@ -494,7 +513,7 @@ Analysis Analyse(const Model& m, const std::string& db_path) {
                    {}};
   a.experiments = {"experiments.csv",
                    {"experiment", "morphology", "type", "task", "task_name", "replicate", "state", "generation",
-                    "best_fitness", "valid", "replay"},
+                    "best_fitness", "valid", "replay", "gait", "gltf", "replay_check"},
                    {}};
   for (const ExperimentRecord& e : m.experiments) {
     for (const GenerationStatsRecord& g : m.generations.at(e.index)) {
@@ -509,11 +528,19 @@ Analysis Analyse(const Model& m, const std::string& db_path) {
     const std::string replay = has_best ? "ercs-worker replay --db " + ShellWord(db_path) + " --experiment " +
                                               std::to_string(e.index) + " --out gait-" + std::to_string(e.index)
                                         : "";
+    auto gait = gaits.find(e.index);
+    Value page = Value::Text(""), model = Value::Text(""), check = Value::Text("");
+    if (gait != gaits.end()) {
+      if (!gait->second->page.empty()) page = Value::Link(gait->second->page, "watch");
+      if (!gait->second->model.empty()) model = Value::Link(gait->second->model, "glTF");
+      check = Value::Text(CheckName(gait->second->check));
+      check.alarm = gait->second->check != GaitCheck::kReproduced;
+    }
     a.experiments.rows.push_back(
         {Value::Int(e.index), Value::Text(e.morphology), Value::Text(MorphologyType(e.morphology)), Value::Int(e.task),
          Value::Text(TaskLabel(e.task)), Value::Int(e.replicate), Value::Text(state), Value::Int(e.generation),
          Value::Num(has_best ? std::optional(b->second.fitness) : std::nullopt),
-         has_best ? Value::Int(b->second.valid ? 1 : 0) : Value::Text(""), Value::Text(replay)});
+         has_best ? Value::Int(b->second.valid ? 1 : 0) : Value::Text(""), Value::Text(replay), page, model, check});
   }
   return a;
 }
@@ -586,34 +613,21 @@ class Gnuplot {
  private:
   // Starts `argv` in dir_ with stdout and stderr appended to the log.
   std::optional<pid_t> Start(std::vector<std::string> argv, std::string& error) {
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    const std::string log = (dir_ / "gnuplot.log").string();
-    posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-    posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-    posix_spawn_file_actions_addchdir_np(&actions, dir_.c_str());
-    std::vector<char*> args;
-    for (std::string& a : argv) args.push_back(a.data());
-    args.push_back(nullptr);
-    pid_t pid = 0;
-    const int rc = posix_spawnp(&pid, exe_.c_str(), &actions, nullptr, args.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    if (rc != 0) {
-      error = std::strerror(rc);
+    ChildOptions child;
+    child.argv = std::move(argv);
+    child.search_path = true;
+    child.log = (dir_ / "gnuplot.log").string();
+    child.append_log = true;
+    child.cwd = dir_.string();
+    StatusOr<pid_t> pid = StartChild(child);
+    if (!pid.ok()) {
+      error = pid.status().message();
       return std::nullopt;
     }
-    return pid;
+    return *pid;
   }
 
-  // The exit status; 128 + signal if killed, -1 if it cannot be waited for.
-  static int Wait(pid_t pid) {
-    int status = 0;
-    while (waitpid(pid, &status, 0) < 0) {
-      if (errno != EINTR) return -1;
-    }
-    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  }
+  static int Wait(pid_t pid) { return WaitChild(pid); }
 
   std::string exe_;
   fs::path dir_;
@@ -827,7 +841,8 @@ th,td{border:1px solid #bbb;padding:.15em .5em}th{background:#eee}td.n{text-alig
 .banner{padding:.6em 1em;border-radius:4px;margin:1em 0}.unfinished{background:#fff3cd;border:1px solid #e0b000}
 .finished{background:#e6f4ea;border:1px solid #5a9}.note{color:#555}figure{display:inline-block;margin:.5em}
 figcaption{font-size:.85em;color:#444;max-width:40em}img{max-width:100%}code{background:#f4f4f4;padding:0 .2em}
-.grid figure img{width:26em})";
+.grid figure img{width:26em}.failure{background:#fde8e8;border:2px solid #b00020;color:#6d0012}
+td.alarm{background:#fde8e8;color:#b00020;font-weight:bold})";
 
 struct Page {
   std::string body;
@@ -894,8 +909,24 @@ std::string RankingSentence(const Model& m) {
   return out;
 }
 
+// The replays that went wrong, one list item each, with links to what exists.
+std::string GaitProblems(const Model& m, const ReportSummary& summary, GaitCheck check) {
+  std::string out;
+  for (const Gait& g : summary.gaits) {
+    if (g.check != check) continue;
+    std::string label = "experiment " + std::to_string(g.experiment);
+    for (const ExperimentRecord& e : m.experiments) {
+      if (e.index == g.experiment) label += " (" + e.morphology + ", " + TaskLabel(e.task) + ")";
+    }
+    out += "<li>" + (g.page.empty() ? Html(label) : "<a href=\"" + Html(g.page) + "\">" + Html(label) + "</a>") +
+           ": " + Html(g.message) + " <a href=\"" + Html(g.log) + "\">(log)</a></li>\n";
+  }
+  return out.empty() ? out : "<ul>\n" + out + "</ul>\n";
+}
+
 std::string BuildPage(const Model& m, const Analysis& a, const std::vector<Plot>& plots,
-                      const std::set<std::string>& drawn, const std::string& plot_note, const std::string& db_path) {
+                      const std::set<std::string>& drawn, const ReportSummary& summary, const std::string& db_path) {
+  const std::string& plot_note = summary.plot_note;
   Page pg;
   const std::string title = "ERCS results: sweep " + m.sweep.name;
   pg.H(1, title);
@@ -916,6 +947,21 @@ std::string BuildPage(const Model& m, const Analysis& a, const std::vector<Plot>
     pg.Raw("<div class=\"banner finished\">The sweep is finished: all " + std::to_string(m.experiments.size()) +
            " experiments completed.</div>\n");
   }
+  if (summary.gaits_not_reproduced > 0) {
+    pg.Raw("<div class=\"banner failure\"><b>DETERMINISM FAILURE: the replays of " +
+           std::to_string(summary.gaits_not_reproduced) + " of " + std::to_string(summary.gaits.size()) +
+           " experiments do not reproduce the stored fitness bit for bit.</b> Their gaits are shown as replayed "
+           "now, which is not what the sweep evaluated. Likely causes: a different ercs-worker build or Bullet "
+           "version than the one that ran the sweep, different compiler flags, or an edited database "
+           "(docs/replay.md).\n" +
+           GaitProblems(m, summary, GaitCheck::kNotReproduced) + "</div>\n");
+  }
+  if (summary.gaits_failed > 0) {
+    pg.Raw("<div class=\"banner failure\"><b>" + std::to_string(summary.gaits_failed) + " of " +
+           std::to_string(summary.gaits.size()) + " replays failed</b>; those experiments have no gait.\n" +
+           GaitProblems(m, summary, GaitCheck::kFailed) + "</div>\n");
+  }
+  if (!summary.gait_note.empty()) pg.P("<b>Gaits:</b> " + Html(summary.gait_note));
   if (!plot_note.empty()) pg.P("<b>Plots:</b> " + Html(plot_note));
 
   pg.H(2, "How the numbers are computed");
@@ -1045,9 +1091,23 @@ std::string BuildPage(const Model& m, const Analysis& a, const std::vector<Plot>
   }
 
   // experiments
-  pg.H(2, "Experiments and their best gaits");
-  pg.P("Replay an experiment's best gait with the command in the last column.");
-  pg.Raw(a.experiments.PageHtml("Every experiment: state, best fitness, replay command."));
+  pg.Raw("<h2 id=\"gaits\">Experiments and their best gaits</h2>\n");
+  if (!summary.gaits.empty()) {
+    const int good = static_cast<int>(summary.gaits.size()) - summary.gaits_not_reproduced - summary.gaits_failed;
+    pg.P("Each experiment's best individual (the one in this report) was re-simulated by <code>ercs-worker "
+         "replay</code> into <code>gaits/</code>: <i>watch</i> opens its viewer page (three.js, works offline; "
+         "the pages share <code>gaits/viewer.js</code>), <i>glTF</i> is the animation for any glTF viewer. " +
+         std::to_string(good) + " of " + std::to_string(summary.gaits.size()) +
+         " replays reproduced the stored fitness bit for bit." +
+         (m.Unfinished() ? " The sweep is unfinished: a running experiment shows its best so far." : ""));
+  } else if (summary.gait_note.empty()) {
+    pg.P("No experiment has an evaluated individual yet: no gaits.");
+  } else {
+    pg.P(Html(summary.gait_note) + ".");
+  }
+  pg.P("The <code>replay</code> column is the command that renders a gait by hand (add <code>--fps 0</code> for "
+       "every control tick).");
+  pg.Raw(a.experiments.PageHtml("Every experiment: state, best fitness, replay command, gait."));
 
   pg.H(2, "Files");
   std::string files = "<ul>\n";
@@ -1057,7 +1117,13 @@ std::string BuildPage(const Model& m, const Analysis& a, const std::vector<Plot>
     files += "<li><a href=\"" + Html(t->file) + "\">" + Html(t->file) + "</a> (" + std::to_string(t->rows.size()) +
              " rows)</li>\n";
   }
-  files += "<li><code>plots/</code>: each plot's gnuplot script (.gp), data (.dat) and SVG</li>\n</ul>\n";
+  files += "<li><code>plots/</code>: each plot's gnuplot script (.gp), data (.dat) and SVG</li>\n";
+  if (!summary.gaits.empty()) {
+    files += "<li><code>gaits/</code>: per experiment a glTF (<code>experiment-ID.gltf</code>), its viewer page "
+             "(<code>.html</code>) and the replay's output (<code>.log</code>); <code>viewer.js</code>, the viewer "
+             "the pages share</li>\n";
+  }
+  files += "</ul>\n";
   pg.Raw(files);
 
   return "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>" + Html(title) +
@@ -1080,10 +1146,35 @@ StatusOr<ReportSummary> WriteReport(Ledger& ledger, const SweepRecord& sweep, co
   StatusOr<Model> model = LoadModel(ledger, sweep);
   if (!model.ok()) return model.status();
   const Model& m = *model;
-  const Analysis a = Analyse(m, options.db_path);
 
   ReportSummary summary;
   summary.unfinished = m.Unfinished();
+  // the gaits first: the experiments table links them
+  std::map<int, const Gait*> gait_of;
+  if (options.gaits) {
+    std::vector<GaitRequest> requests;
+    for (const ExperimentRecord& e : m.experiments) {
+      auto b = m.best.find(e.index);
+      if (b == m.best.end()) continue;
+      requests.push_back({e.index, b->second.generation, b->second.index, e.morphology + ", " + TaskLabel(e.task)});
+    }
+    GaitOptions go;
+    go.worker_binary = options.worker_binary;
+    go.db_path = options.db_path;
+    go.sweep = m.sweep.name;
+    go.jobs = options.jobs;
+    go.progress = options.progress;
+    GaitRun run = RenderGaits(options.out_dir, requests, go);
+    summary.gaits = std::move(run.gaits);
+    summary.gait_note = run.note;
+    summary.gaits_not_reproduced = run.not_reproduced;
+    summary.gaits_failed = run.failed;
+    for (const Gait& g : summary.gaits) gait_of[g.experiment] = &g;
+  } else {
+    summary.gait_note = "gaits were not rendered (--no-gaits)";
+  }
+  const Analysis a = Analyse(m, options.db_path, gait_of);
+
   for (const Table* t :
        {&a.scores, &a.score_matrix, &a.normalised_matrix, &a.type_means, &a.variance, &a.type_variance, &a.features,
         &a.correlations, &a.simplex, &a.intervals, &a.type_tests, &a.generations, &a.experiments}) {
@@ -1136,7 +1227,7 @@ StatusOr<ReportSummary> WriteReport(Ledger& ledger, const SweepRecord& sweep, co
     }
   }
 
-  Status s = WriteFile(out / "index.html", BuildPage(m, a, plots, drawn, summary.plot_note, options.db_path));
+  Status s = WriteFile(out / "index.html", BuildPage(m, a, plots, drawn, summary, options.db_path));
   if (!s.ok()) return s;
   return summary;
 }

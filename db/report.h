@@ -17,7 +17,13 @@
 //   confidence_intervals.csv 95% t intervals per (morphology, task) (replicates > 1)
 //   type_tests.csv           one-way ANOVA and Kruskal-Wallis across types per task
 //   generations.csv          best and mean fitness per generation (v_generation_stats)
-//   experiments.csv          state, best fitness and a replay command per experiment
+//   experiments.csv          state, best fitness, replay command, gait files and
+//                            replay check per experiment
+//
+// and, unless `gaits` is off, every experiment's best gait in DIR/gaits
+// (db/report_gaits.h): a glTF and a viewer page each, linked from the page.
+// The replays run as `ercs-worker replay` child processes; one that does not
+// reproduce the stored fitness is shown in red at the top of the page.
 //
 // Plots are drawn by gnuplot, run as a subprocess on scripts and data files
 // written into DIR/plots; without gnuplot the tables and page are still
@@ -26,11 +32,13 @@
 // what is committed so far, and the page says so. Not thread-safe (one Ledger).
 #pragma once
 
+#include <ostream>
 #include <string>
 #include <vector>
 
 #include "common/status.h"
 #include "db/ledger.h"
+#include "db/report_gaits.h"
 
 namespace ercs {
 
@@ -38,6 +46,10 @@ struct ReportOptions {
   std::string out_dir;              // created if missing (with parents)
   std::string db_path;              // shown in the page and the replay commands
   std::string gnuplot = "gnuplot";  // executable, looked up in PATH; empty: no plots
+  bool gaits = true;                // replay every experiment's best into gaits/
+  std::string worker_binary;        // ercs-worker for the gaits; empty: the one beside this executable
+  int jobs = 0;                     // replays at a time; <= 0: one per usable CPU
+  std::ostream* progress = nullptr;  // gait progress lines; null: quiet
 };
 
 struct ReportSummary {
@@ -45,11 +57,17 @@ struct ReportSummary {
   std::vector<std::string> plots;   // SVG files written, relative to out_dir
   std::string plot_note;            // why plots were skipped or failed; empty if none
   bool unfinished = false;          // the sweep has experiments still to finish
+  std::vector<Gait> gaits;          // one per experiment with a result, when gaits were rendered
+  std::string gait_note;            // why gaits were not rendered; empty if they were
+  int gaits_not_reproduced = 0;     // DETERMINISM FAILUREs among `gaits`
+  int gaits_failed = 0;             // replays that wrote nothing
 };
 
 // Errors: the output directory cannot be created or written ("cannot write
 // report: ..."), or the ledger cannot be read. A failing gnuplot is not an
-// error: it ends up in `plot_note` and on the page.
+// error: it ends up in `plot_note` and on the page; neither is a missing
+// ercs-worker (`gait_note`) nor a failed or unfaithful replay (in `gaits`,
+// counted, and on the page).
 StatusOr<ReportSummary> WriteReport(Ledger& ledger, const SweepRecord& sweep, const ReportOptions& options);
 
 }  // namespace ercs

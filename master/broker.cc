@@ -160,12 +160,18 @@ class Broker::Impl {
                                   {monitor_.handle(), 0, ZMQ_POLLIN, 0}};
       zmq::poll(items, monitor_ ? 2 : 1, std::chrono::milliseconds(std::clamp(timeout_ms, 0, options_.poll_ms)));
       if (monitor_) ReadMonitor();
-      // drain everything that is queued, so a flood cannot starve timers
+      // One batch per iteration: every result, release and lease of it is
+      // made durable by one commit, and the jobs leased in it are sent only
+      // after that commit. Drain everything that is queued, so a flood
+      // cannot starve timers (and a busy master commits bigger batches).
+      if (options_.batch_commits) board_.BeginBatch();
       for (int i = 0; i < 10000; ++i) {
         if (!ReceiveOne()) break;
       }
       Housekeeping();
-      Dispatch();
+      std::vector<Outgoing> outgoing = LeaseJobs();
+      if (options_.batch_commits) board_.CommitBatch();
+      SendJobs(outgoing);
       SendHeartbeats();
     } catch (const std::runtime_error& e) {
       // zmq::error_t derives from std::exception, not runtime_error: this is
@@ -349,7 +355,7 @@ class Broker::Impl {
 
   void OnHello(const std::string& peer, const wire::Hello& hello) {
     const bool again = table_.Known(peer);
-    for (const Lease& lease : table_.Hello(peer, hello.host(), hello.pid(), hello.capacity())) {
+    for (const Lease& lease : table_.Hello(peer, hello.host(), hello.pid(), hello.capacity(), hello.threads())) {
       SafeRelease(lease, "worker said hello again", false);
     }
     Log()->info("worker {} {} (capacity {}, version {}{}{})", table_.WorkerName(peer),
@@ -442,9 +448,7 @@ class Broker::Impl {
       ++stats_.workers_lost;
       Log()->warn("worker {} silent for {:.1f} s: dead, releasing {} lease(s)", dead.worker,
                   dead.silent_s, dead.leases.size());
-      for (const Lease& lease : dead.leases) {
-        board_.ReleaseJob(lease.job_id, lease.attempt, "worker silent (dead)", true);
-      }
+      for (const Lease& lease : dead.leases) ReleaseOfDead(lease, "worker silent (dead)");
     }
     if (now - last_tick_ >= 1.0) {
       last_tick_ = now;
@@ -453,29 +457,47 @@ class Broker::Impl {
     }
   }
 
-  void Dispatch() {
+  struct Outgoing {
+    std::string peer;
+    Lease lease;
+    std::string payload;
+  };
+
+  // Leases jobs to every worker with credit (recorded in the current batch);
+  // nothing is sent yet.
+  std::vector<Outgoing> LeaseJobs() {
+    std::vector<Outgoing> outgoing;
     for (const std::string& peer : table_.WorkersWithCredit()) {
       while (table_.Known(peer) && table_.Credits(peer) > 0) {
         std::optional<wire::Job> job = board_.LeaseJob(table_.WorkerName(peer), table_.NextDeadline());
-        if (!job) return;  // nothing pending for anyone
+        if (!job) return outgoing;  // nothing pending for anyone
         if (table_.Find(job->job_id())) {
           Log()->error("board leased job {} which is still leased; not sent", job->job_id());
-          return;
+          return outgoing;
         }
         const Lease lease = table_.AddLease(peer, job->job_id(), job->attempt());
         wire::Envelope envelope;
         *envelope.mutable_job() = std::move(*job);
-        const SendOutcome sent = Send(peer, EncodeEnvelope(std::move(envelope)));
-        if (sent == SendOutcome::kSent) {
-          ++stats_.jobs_sent;
-          continue;
-        }
-        // the job never left: releasing it is no strike against it
-        (void)table_.Complete(peer, lease.job_id, lease.attempt);
-        board_.ReleaseJob(lease.job_id, lease.attempt, "job could not be sent", false);
-        if (sent == SendOutcome::kUnreachable) Lost(peer, "unreachable");
-        break;
+        outgoing.push_back(Outgoing{peer, lease, EncodeEnvelope(std::move(envelope))});
       }
+    }
+    return outgoing;
+  }
+
+  // Sends the jobs leased by LeaseJobs, once their leases are durable. A job
+  // that cannot be sent is released (no strike against it).
+  void SendJobs(const std::vector<Outgoing>& outgoing) {
+    for (const Outgoing& out : outgoing) {
+      // a peer found unreachable earlier in this loop had its leases released
+      if (!table_.Known(out.peer)) continue;
+      const SendOutcome sent = Send(out.peer, out.payload);
+      if (sent == SendOutcome::kSent) {
+        ++stats_.jobs_sent;
+        continue;
+      }
+      (void)table_.Complete(out.peer, out.lease.job_id, out.lease.attempt);
+      board_.ReleaseJob(out.lease.job_id, out.lease.attempt, "job could not be sent", false);
+      if (sent == SendOutcome::kUnreachable) Lost(out.peer, "unreachable");
     }
   }
 
@@ -491,9 +513,7 @@ class Broker::Impl {
     const std::string name = table_.WorkerName(peer);
     std::vector<Lease> leases = table_.RemoveWorker(peer);
     Log()->warn("worker {} {}: gone, releasing {} lease(s)", name, why, leases.size());
-    for (const Lease& lease : leases) {
-      board_.ReleaseJob(lease.job_id, lease.attempt, "worker disconnected", true);
-    }
+    for (const Lease& lease : leases) ReleaseOfDead(lease, "worker disconnected");
   }
 
   SendOutcome Send(const std::string& peer, const std::string& payload) {
@@ -509,6 +529,16 @@ class Broker::Impl {
     }
     table_.Sent(peer);
     return SendOutcome::kSent;
+  }
+
+  // A lease of a worker that died: a strike only if its job may have been
+  // running; a job merely queued there (prefetch) did not kill it.
+  void ReleaseOfDead(const Lease& lease, std::string_view why) {
+    if (lease.maybe_running) {
+      board_.ReleaseJob(lease.job_id, lease.attempt, why, true);
+    } else {
+      board_.ReleaseJob(lease.job_id, lease.attempt, std::string(why) + "; job was queued, not running", false);
+    }
   }
 
   // Releases during shutdown must not throw past the destructor.

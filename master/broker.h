@@ -2,7 +2,9 @@
 // their credits (Ready), leases jobs from a JobBoard to workers with credit,
 // commits their Results through the board, and keeps workers honest with
 // heartbeats (Paranoid Pirate) and per-lease deadlines. proto/PROTOCOL.md is
-// the wire contract; LeaseTable holds the socket-free bookkeeping.
+// the wire contract; LeaseTable holds the socket-free bookkeeping. Each loop
+// iteration is one board batch: everything received in it is committed with
+// one fsync, and the jobs leased in it leave only after that commit.
 //
 // Single-threaded: the broker, its socket and every JobBoard call live on the
 // thread that calls Bind/Run/PollOnce. With CURVE, a ZapHandler
@@ -42,6 +44,10 @@ struct BrokerOptions {
   int linger_ms = 100;
   // Also enable libzmq's ZMTP pings (detect stopped peers at the TCP level).
   bool zmtp_heartbeats = true;
+  // Make each loop iteration's results, releases and leases durable with
+  // one commit (JobBoard::BeginBatch/CommitBatch). Off: a commit per call
+  // (only for measuring what batching buys).
+  bool batch_commits = true;
   // Upper bound of one poll; keeps stop flags and deadlines timely.
   int poll_ms = 100;
   // Offence log lines per peer per 10 s before suppression.

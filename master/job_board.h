@@ -43,6 +43,17 @@ class JobBoard {
   // The worker reported it cannot run this job (bad job): quarantine it.
   virtual void FailJob(uint64_t job_id, uint32_t attempt, std::string_view message) = 0;
 
+  // Batching: the broker brackets each loop iteration's board calls with
+  // BeginBatch/CommitBatch, so that the board may make all their writes
+  // durable at once in CommitBatch (one fsync). Until CommitBatch returns,
+  // the broker sends nothing that depends on them (no job leased in the
+  // batch leaves the process); "commits durably before returning" above
+  // then means "before CommitBatch returns". CommitBatch throws
+  // std::runtime_error if the batch cannot be made durable: the master must
+  // stop. Calls outside a batch are durable on return.
+  virtual void BeginBatch() {}
+  virtual void CommitBatch() {}
+
   // True when every experiment is finished: the broker stops.
   virtual bool Finished() const = 0;
 

@@ -25,13 +25,14 @@ LeaseTable::LeaseTable(const LeaseTableOptions& options, const Clock& clock)
     : options_(options), clock_(clock) {}
 
 std::vector<Lease> LeaseTable::Hello(std::string_view peer, std::string_view host, uint32_t pid,
-                                     uint32_t capacity) {
+                                     uint32_t capacity, uint32_t threads) {
   // a second Hello on the same connection means the worker lost its state
   std::vector<Lease> old = TakeLeasesOf(peer);
   const double now = clock_.Now();
   Worker& w = workers_[std::string(peer)];
   w.name = std::string(host.empty() ? "unknown" : host) + ":" + std::to_string(pid);
   w.capacity = std::clamp<uint32_t>(capacity, 1, options_.max_capacity);
+  w.threads = threads == 0 ? w.capacity : std::min(threads, w.capacity);
   w.credits = 0;
   w.leases = 0;
   w.last_heard = now;
@@ -101,7 +102,7 @@ const Lease& LeaseTable::AddLease(std::string_view peer, uint64_t job_id, uint32
   ++w.leases;
   w.last_leased = clock_.Now();
   ++stats_.leases_granted;
-  Lease lease{job_id, attempt, std::string(peer), w.name, NextDeadline()};
+  Lease lease{job_id, attempt, std::string(peer), w.name, NextDeadline(), next_seq_++};
   return leases_.emplace(job_id, std::move(lease)).first->second;
 }
 
@@ -158,8 +159,13 @@ std::vector<LeaseTable::DeadWorker> LeaseTable::ReapDeadWorkers() {
 
 std::vector<Lease> LeaseTable::RemoveWorker(std::string_view peer) {
   std::vector<Lease> leases = TakeLeasesOf(peer);
+  std::sort(leases.begin(), leases.end(), [](const Lease& a, const Lease& b) { return a.seq < b.seq; });
   auto it = workers_.find(peer);
-  if (it != workers_.end()) workers_.erase(it);
+  if (it != workers_.end()) {
+    // a worker runs its jobs in the order they were sent
+    for (size_t i = 0; i < leases.size(); ++i) leases[i].maybe_running = i < it->second.threads;
+    workers_.erase(it);
+  }
   return leases;
 }
 

@@ -36,6 +36,11 @@ struct Lease {
   std::string peer;    // routing id of the worker holding it
   std::string worker;  // "host:pid", the name given to the JobBoard
   double deadline = 0;
+  uint64_t seq = 0;    // grant order across the table
+  // Set by RemoveWorker: one of the worker's `threads` oldest leases, so
+  // possibly running when the worker went; the younger ones were queued
+  // behind them (prefetch) and cannot be what killed it.
+  bool maybe_running = true;
 };
 
 // How a Result or Error relates to the leases the table holds.
@@ -57,9 +62,10 @@ class LeaseTable {
   LeaseTable(const LeaseTableOptions& options, const Clock& clock);
 
   // Registers `peer` (or re-registers it: its old leases are returned and its
-  // credits reset to 0). `host`/`pid` name it for the board.
+  // credits reset to 0). `host`/`pid` name it for the board. It holds up to
+  // `capacity` jobs and runs `threads` of them at once (0: all of them).
   [[nodiscard]] std::vector<Lease> Hello(std::string_view peer, std::string_view host, uint32_t pid,
-                                         uint32_t capacity);
+                                         uint32_t capacity, uint32_t threads = 0);
 
   bool Known(std::string_view peer) const;
   // "host:pid" of a known peer, or "unknown:<hex routing id>" (first 8 bytes).
@@ -104,7 +110,8 @@ class LeaseTable {
   // Removes workers silent for more than liveness * heartbeat_interval_s.
   [[nodiscard]] std::vector<DeadWorker> ReapDeadWorkers();
 
-  // Forgets `peer` (Bye, or a send to it failed) and returns its leases.
+  // Forgets `peer` (Bye, or a send to it failed) and returns its leases,
+  // oldest first, with maybe_running set on the worker's `threads` oldest.
   [[nodiscard]] std::vector<Lease> RemoveWorker(std::string_view peer);
 
   // Known workers nothing was sent to for heartbeat_interval_s.
@@ -119,6 +126,7 @@ class LeaseTable {
   struct Worker {
     std::string name;
     uint32_t capacity = 1;
+    uint32_t threads = 1;  // jobs it runs at once; the rest of capacity is prefetch
     uint32_t credits = 0;
     int leases = 0;
     double last_heard = 0;
@@ -134,6 +142,7 @@ class LeaseTable {
   std::map<std::string, Worker, std::less<>> workers_;
   std::map<uint64_t, Lease> leases_;  // by job id: at most one live lease per job
   uint64_t next_order_ = 0;
+  uint64_t next_seq_ = 0;
   LeaseTableStats stats_;
 };
 

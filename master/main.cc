@@ -28,8 +28,13 @@ int main(int argc, char** argv) {
   cmd->add_option("--bind", run.broker.bind, "endpoint the master binds")->capture_default_str();
   cmd->add_option("--local-workers", run.local_workers, "worker processes to start on this machine")
       ->check(CLI::Range(0, 1024));
-  cmd->add_option("--worker-capacity", run.worker_capacity, "jobs in flight per local worker")
-      ->check(CLI::Range(1, 64));
+  cmd->add_option("--worker-capacity", run.worker_capacity, "evaluation threads per local worker")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
+  cmd->add_option("--worker-prefetch", run.worker_prefetch,
+                  "jobs queued per local worker behind its running ones (hides the round trip)")
+      ->check(CLI::Range(0, 64))
+      ->capture_default_str();
   cmd->add_option("--worker-binary", run.worker_binary, "ercs-worker to start (default: beside ercs-master)");
   cmd->add_option("--job-deadline", run.broker.job_deadline_s, "seconds before a leased job is re-leased")
       ->check(CLI::PositiveNumber)
@@ -41,6 +46,8 @@ int main(int argc, char** argv) {
                   "CURVE: the master's secret key file (see ercs-master keygen); needed for non-loopback binds");
   cmd->add_option("--curve-allow", run.curve_allow,
                   "CURVE: worker public keys to admit (a file, one key per line, or a folder of *.pub)");
+  bool no_batch = false;
+  cmd->add_flag("--no-batch-commits", no_batch, "benchmarks only: one commit per result and lease")->group("");
   cmd->add_option("--fault", run.fault, "test only: fault for jobs with --fault-genes")->group("");
   cmd->add_option("--fault-genes", run.fault_genes, "test only")->group("");
 
@@ -66,6 +73,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   run.broker.heartbeat_interval_s = heartbeat_ms / 1000.0;
+  run.broker.batch_commits = !no_batch;
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
   std::signal(SIGPIPE, SIG_IGN);

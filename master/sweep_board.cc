@@ -108,6 +108,7 @@ StatusOr<std::unique_ptr<SweepBoard>> SweepBoard::Open(Ledger& ledger, const Res
 
 void SweepBoard::Fatal(const Status& status) {
   spdlog::critical("ledger: {}", status.message());
+  ledger_.RollbackBatch();  // nothing of a failed batch is kept
   throw std::runtime_error(status.message());
 }
 
@@ -326,7 +327,9 @@ ResultDisposition SweepBoard::CommitResult(const wire::Result& result, std::stri
   ev.energy = result.energy();
   ev.steps = static_cast<int64_t>(result.steps());
   ev.wall_s = result.wall_s();
-  ev.worker = result.host().empty() ? std::string(worker) : result.host();
+  // the registered host:pid; what the result says only for unregistered peers
+  const bool registered = worker.rfind("unknown:", 0) != 0;
+  ev.worker = registered || result.host().empty() ? std::string(worker) : result.host();
   ev.attempt = static_cast<int>(result.attempt());
   ev.invalid_reason = result.invalid_reason();
   auto outcome = ledger_.CommitResult(ev);
@@ -368,6 +371,14 @@ void SweepBoard::FailJob(uint64_t job_id, uint32_t attempt, std::string_view mes
   spdlog::warn("job {} quarantined: worker could not run it: {}", job_id, message);
   it->second.state = JobState::kQuarantined;
   Resolved(static_cast<int64_t>(job_id));
+}
+
+void SweepBoard::BeginBatch() {
+  if (Status s = ledger_.BeginBatch(); !s.ok()) Fatal(s);
+}
+
+void SweepBoard::CommitBatch() {
+  if (Status s = ledger_.CommitBatch(); !s.ok()) Fatal(s);
 }
 
 SweepProgress SweepBoard::Progress() const {

@@ -60,6 +60,8 @@ class SweepBoard final : public JobBoard {
   ResultDisposition CommitResult(const wire::Result& result, std::string_view worker) override;
   void ReleaseJob(uint64_t job_id, uint32_t attempt, std::string_view reason, bool worker_died) override;
   void FailJob(uint64_t job_id, uint32_t attempt, std::string_view message) override;
+  void BeginBatch() override;
+  void CommitBatch() override;
   bool Finished() const override { return experiments_done_ == static_cast<int>(experiments_.size()); }
   void Tick(double now) override;
 

@@ -124,7 +124,8 @@ int RunSweep(const RunOptions& options, const std::atomic<bool>& stop, std::ostr
       po.count = options.local_workers;
       po.endpoint = ConnectEndpoint(broker.endpoint());
       po.worker_binary = options.worker_binary;
-      po.extra_args = {"--capacity", std::to_string(options.worker_capacity)};
+      po.extra_args = {"--capacity", std::to_string(options.worker_capacity), "--prefetch",
+                       std::to_string(options.worker_prefetch)};
       if (local_keys) {
         for (std::string& arg : local_keys->WorkerArgs()) po.extra_args.push_back(std::move(arg));
       }

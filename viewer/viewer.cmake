@@ -1,11 +1,12 @@
 # The replay viewer (viewer/): three.js + the viewer script bundled by esbuild
 # into one self-contained HTML page, compiled into ercs-worker as
-# ercs::ReplayViewerHtml(). Included by worker/CMakeLists.txt.
+# ercs::ReplayViewerTemplate() + ercs::ReplayViewerScript(). Included by
+# worker/CMakeLists.txt.
 #
 # Needs node (>= 18) and npm; `npm ci` runs in the build tree
 # (<build>/viewer/node_modules) from the committed package-lock.json, so the
 # source tree stays clean. Without npm, or with -DERCS_BUILD_VIEWER=OFF, the
-# viewer is left out: ReplayViewerHtml() is empty and `ercs-worker replay`
+# viewer is left out: both are empty and `ercs-worker replay`
 # writes the .gltf only.
 #
 # Sets ERCS_VIEWER_CC (the source to compile) and ERCS_HAVE_VIEWER (also as
@@ -73,7 +74,8 @@ else()
 #include "worker/replay.h"
 
 namespace ercs {
-std::string_view ReplayViewerHtml() { return {}; }
+std::string_view ReplayViewerTemplate() { return {}; }
+std::string_view ReplayViewerScript() { return {}; }
 }  // namespace ercs
 ]])
 endif()

@@ -5,11 +5,13 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <bit>
+#include <cctype>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -29,6 +31,7 @@ namespace ercs {
 namespace {
 
 constexpr std::string_view kDataMarker = "@@ERCS_REPLAY_DATA@@";
+constexpr std::string_view kScriptMarker = "<!--ERCS_VIEWER_SCRIPT-->";
 
 struct ReplayFlags {
   std::string db;
@@ -38,6 +41,7 @@ struct ReplayFlags {
   std::optional<int> index;
   double fps = 30;
   std::string out;
+  std::string viewer_script;  // empty: the page carries its own copy of the viewer
 };
 
 // Where the files go: PATH.gltf + PATH.html, or PATH itself when it already
@@ -251,9 +255,63 @@ Target LoadTarget(Ledger& ledger, const ReplayFlags& f) {
   return t;
 }
 
-// The HTML page: the bundled viewer with the replay's data in place of the
-// marker. '<' is escaped so that no string can close the <script> element.
-std::string ViewerPage(std::string_view viewer, const nlohmann::ordered_json& meta, std::string_view glb) {
+// `target` as a relative URL from the directory `from` (both made absolute):
+// percent-encoded, so that it is safe in a double-quoted attribute.
+std::string RelativeUrl(const std::filesystem::path& target, const std::filesystem::path& from) {
+  namespace fs = std::filesystem;
+  const fs::path base = fs::absolute(from.empty() ? fs::path(".") : from).lexically_normal();
+  const fs::path rel = fs::absolute(target).lexically_normal().lexically_relative(base);
+  std::string url;
+  for (unsigned char c : rel.generic_string()) {
+    if (std::isalnum(c) || std::strchr("-._~/", c) != nullptr) {
+      url += static_cast<char>(c);
+    } else {
+      char hex[4];
+      std::snprintf(hex, sizeof hex, "%%%02X", c);
+      url += hex;
+    }
+  }
+  return url;
+}
+
+// The viewer's script element: the bundle inline, or a link to the shared
+// copy that shows an error in the page when the file is missing.
+std::string ScriptElement(std::string_view script, const std::string& shared_url) {
+  if (shared_url.empty()) return "<script>" + std::string(script) + "</script>";
+  return "<script src=\"" + shared_url +
+         "\" onerror=\"document.title='error: cannot load the viewer script';var e=document.getElementById("
+         "'error');e.textContent='Replay viewer: cannot load its script " +
+         shared_url + " (relative to this page: copy it along)';e.style.display='block'\"></script>";
+}
+
+// The viewer's script as a file shared by many pages. Replays may run in
+// parallel: the file is replaced atomically, and left alone when it is
+// already the same.
+Status WriteSharedScript(const std::filesystem::path& path, std::string_view script) {
+  {
+    std::ifstream in(path, std::ios::binary);
+    if (in) {
+      std::string have((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      if (have == script) return OkStatus();
+    }
+  }
+  std::filesystem::path tmp = path;
+  tmp += ".tmp" + std::to_string(getpid());
+  if (Status s = WriteFile(tmp, script); !s.ok()) return s;
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    return Status::Error("cannot write " + Quoted(path) + ": " + ec.message());
+  }
+  return OkStatus();
+}
+
+// The HTML page: the viewer template with the replay's data and the script
+// element in place of the markers. '<' in the data is escaped so that no
+// string can close the <script> element (nor look like the script marker).
+std::string ViewerPage(std::string_view viewer, const std::string& script_element,
+                       const nlohmann::ordered_json& meta, std::string_view glb) {
   std::string data = "{\"meta\":" + meta.dump() + ",\"glb\":\"" + Base64(glb) + "\"}";
   std::string escaped;
   escaped.reserve(data.size());
@@ -266,16 +324,23 @@ std::string ViewerPage(std::string_view viewer, const nlohmann::ordered_json& me
   std::string page(viewer);
   const size_t at = page.find(kDataMarker);
   page.replace(at, kDataMarker.size(), escaped);
+  const size_t script_at = page.find(kScriptMarker);
+  page.replace(script_at, kScriptMarker.size(), script_element);
   return page;
 }
 
 int Replay(const ReplayFlags& f, std::ostream& out, std::ostream& err) {
   const OutputPaths paths = ResolveOutputs(f.out);
-  const std::string_view viewer = ReplayViewerHtml();
-  const bool with_html = !viewer.empty() && viewer.find(kDataMarker) != std::string_view::npos;
+  const std::string_view viewer = ReplayViewerTemplate();
+  const std::string_view script = ReplayViewerScript();
+  const bool with_html = !viewer.empty() && !script.empty() && viewer.find(kDataMarker) != std::string_view::npos &&
+                         viewer.find(kScriptMarker) != std::string_view::npos;
   for (const std::filesystem::path& p : {paths.model, paths.html}) {
     if (p == paths.html && !with_html) continue;
     if (auto bad = CheckWritable(p)) throw BadInput{"--out: " + *bad};
+  }
+  if (with_html && !f.viewer_script.empty()) {
+    if (auto bad = CheckWritable(f.viewer_script)) throw BadInput{"--viewer-script: " + *bad};
   }
   if (!(f.fps >= 0 && f.fps <= 1000)) throw BadInput{"--fps " + G17(f.fps) + " is outside [0, 1000]"};
 
@@ -360,9 +425,20 @@ int Replay(const ReplayFlags& f, std::ostream& out, std::ostream& err) {
     meta["duration_s"] = replay.frames.back().t - replay.frames.front().t;
     const std::string glb =
         paths.format == GltfFormat::kGlb ? model : Unwrap(ExportGltf(replay, GltfFormat::kGlb), "glTF");
-    if (Status s = WriteFile(paths.html, ViewerPage(viewer, meta, glb)); !s.ok()) {
-      err << "ercs-worker replay: " << s.message() << "\n";
-      status = kReplayBadInput;
+    std::string shared_url;
+    if (!f.viewer_script.empty()) {
+      shared_url = RelativeUrl(f.viewer_script, paths.html.parent_path());
+      if (Status s = WriteSharedScript(f.viewer_script, script); !s.ok()) {
+        err << "ercs-worker replay: " << s.message() << "\n";
+        status = kReplayBadInput;
+      }
+    }
+    if (status == kReplayOk) {
+      if (Status s = WriteFile(paths.html, ViewerPage(viewer, ScriptElement(script, shared_url), meta, glb));
+          !s.ok()) {
+        err << "ercs-worker replay: " << s.message() << "\n";
+        status = kReplayBadInput;
+      }
     }
   }
   if (status == kReplayOk) {
@@ -370,6 +446,7 @@ int Replay(const ReplayFlags& f, std::ostream& out, std::ostream& err) {
         << " scene boxes, " << replay.frames.size() << " frames over " << G17(replay.frames.back().t)
         << " s)";
     if (with_html) out << " and " << paths.html.string();
+    if (with_html && !f.viewer_script.empty()) out << " (viewer script " << f.viewer_script << ")";
     out << "\n";
     if (!with_html)
       err << "ercs-worker replay: this build has no HTML viewer (built without npm or with "
@@ -407,6 +484,9 @@ int RunReplayCommand(const std::vector<std::string>& args, std::ostream& out, st
       ->capture_default_str();
   app.add_option("--out", f.out, "PATH: writes PATH.gltf and PATH.html (or PATH if it ends in .gltf/.glb)")
       ->required();
+  app.add_option("--viewer-script", f.viewer_script,
+                 "FILE: the page loads the viewer's script from FILE (written there) instead of carrying "
+                 "its own copy; for many pages in one folder");
   try {
     std::vector<std::string> reversed(args.rbegin(), args.rend() - 1);  // CLI11 wants them reversed
     app.parse(reversed);

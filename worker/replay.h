@@ -2,7 +2,7 @@
 // writes what it did as an animated glTF plus a self-contained HTML viewer.
 //
 //   ercs-worker replay --db FILE --experiment ID [--generation G [--index I]]
-//                      [--sweep NAME] [--fps F] --out PATH
+//                      [--sweep NAME] [--fps F] [--viewer-script FILE] --out PATH
 //
 // Everything comes from the ledger, opened read-only (safe while a master
 // runs): the experiment's canonical morphology text and task, the sweep's
@@ -31,9 +31,12 @@ inline constexpr int kReplayBadInput = 2;       // bad flags, unknown ids, unwri
 // (printed with %.17g) go to `out`; errors, one line each, to `err`.
 int RunReplayCommand(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 
-// The bundled viewer page (viewer/, built by CMake with npm), with the data
-// marker "@@ERCS_REPLAY_DATA@@" where the replay goes. Empty when this build
-// has no viewer (ERCS_BUILD_VIEWER=OFF or npm missing).
-std::string_view ReplayViewerHtml();
+// The bundled viewer (viewer/, built by CMake with npm): the page template,
+// with the data marker "@@ERCS_REPLAY_DATA@@" where the replay goes and the
+// script marker "<!--ERCS_VIEWER_SCRIPT-->" where the script goes (inline, or
+// a <script src> to a shared copy: --viewer-script), and the script itself.
+// Both empty when this build has no viewer (ERCS_BUILD_VIEWER=OFF or no npm).
+std::string_view ReplayViewerTemplate();
+std::string_view ReplayViewerScript();
 
 }  // namespace ercs

@@ -111,7 +111,8 @@ struct Outcome {
 // outcome so the loop's poll returns at once.
 class Evaluators {
  public:
-  Evaluators(int threads, int wake_fd, std::string host) : wake_fd_(wake_fd), host_(std::move(host)) {
+  Evaluators(int threads, int wake_fd, std::string host, bool null_evaluator)
+      : wake_fd_(wake_fd), host_(std::move(host)), null_evaluator_(null_evaluator) {
     for (int i = 0; i < threads; ++i) threads_.emplace_back([this] { Loop(); });
   }
   ~Evaluators() {
@@ -175,7 +176,7 @@ class Evaluators {
         jobs_.pop_front();
         ++running_;
       }
-      Outcome outcome{job.job_id(), job.attempt(), RunJob(job, host_)};
+      Outcome outcome{job.job_id(), job.attempt(), null_evaluator_ ? RunNullJob(job, host_) : RunJob(job, host_)};
       {
         std::lock_guard lock(mu_);
         --running_;
@@ -188,6 +189,7 @@ class Evaluators {
 
   const int wake_fd_;
   const std::string host_;
+  const bool null_evaluator_;
   mutable std::mutex mu_;
   std::condition_variable cv_;
   std::deque<wire::Job> jobs_;
@@ -354,12 +356,13 @@ std::string EncodeOutcome(const Outcome& o) {
   return EncodeEnvelope(std::move(e));
 }
 
-std::string EncodeHello(const std::string& host, int capacity) {
+std::string EncodeHello(const std::string& host, int capacity, int threads) {
   wire::Envelope e;
   wire::Hello* hello = e.mutable_hello();
   hello->set_host(host);
   hello->set_pid(static_cast<uint32_t>(getpid()));
   hello->set_capacity(static_cast<uint32_t>(capacity));
+  hello->set_threads(static_cast<uint32_t>(threads));
   hello->set_version(ERCS_VERSION);
   return EncodeEnvelope(std::move(e));
 }
@@ -421,6 +424,18 @@ StatusOr<wire::Result> RunJob(const wire::Job& job, std::string_view host) {
   return result;
 }
 
+wire::Result RunNullJob(const wire::Job& job, std::string_view host) {
+  double fitness = 0;
+  for (double g : job.genes()) fitness -= (g - 0.5) * (g - 0.5);
+  wire::Result result;
+  result.set_job_id(job.job_id());
+  result.set_attempt(job.attempt());
+  result.set_fitness(fitness);
+  result.set_valid(true);
+  result.set_host(std::string(host));
+  return result;
+}
+
 int Serve(const ServeOptions& options, const std::atomic<bool>& stop) {
   const int wake_fd = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
   if (wake_fd < 0) {
@@ -447,7 +462,7 @@ int Serve(const ServeOptions& options, const std::atomic<bool>& stop) {
   bool abandon = false;
   {
     zmq::context_t context(1);
-    Evaluators evaluators(options.capacity, wake_fd, host);
+    Evaluators evaluators(options.capacity, wake_fd, host, options.null_evaluator);
     int backoff_ms = options.initial_backoff_ms;
     bool master_left = false;
 
@@ -461,10 +476,14 @@ int Serve(const ServeOptions& options, const std::atomic<bool>& stop) {
         break;
       }
       // credits: whatever is not busy with jobs from before a reconnect
-      conn->Send(EncodeHello(host, options.capacity));
-      conn->Send(EncodeReady(static_cast<uint32_t>(std::max(0, options.capacity - evaluators.InFlight()))));
-      Log()->info("worker {}:{} connecting to {} (capacity {}{}{})", host, getpid(), options.connect,
-                  options.capacity, curve_public_key.empty() ? "" : ", CURVE key ", curve_public_key);
+      // the master sees capacity + prefetch: that many jobs may be here at
+      // once, `prefetch` of them queued behind the running ones
+      const int credits = options.capacity + options.prefetch;
+      conn->Send(EncodeHello(host, credits, options.capacity));
+      conn->Send(EncodeReady(static_cast<uint32_t>(std::max(0, credits - evaluators.InFlight()))));
+      Log()->info("worker {}:{} connecting to {} ({} evaluation thread(s), prefetch {}{}{})", host, getpid(),
+                  options.connect, options.capacity, options.prefetch, curve_public_key.empty() ? "" : ", CURVE key ",
+                  curve_public_key);
 
       bool reconnect = false;
       while (!reconnect) {
@@ -574,8 +593,12 @@ int ServeMain(int argc, char** argv) {
   ServeOptions options;
   CLI::App app{"Evaluate jobs for an ERCS master", "ercs-worker serve"};
   app.add_option("--connect", options.connect, "master endpoint, e.g. tcp://host:5555")->required();
-  app.add_option("--capacity", options.capacity, "jobs in flight")
+  app.add_option("--capacity", options.capacity, "evaluation threads (jobs running at once)")
       ->check(CLI::Range(1, 1024))
+      ->capture_default_str();
+  app.add_option("--prefetch", options.prefetch,
+                 "jobs queued behind the running ones, so no round trip to the master idles a thread")
+      ->check(CLI::Range(0, 1024))
       ->capture_default_str();
   app.add_option("--heartbeat-ms", options.heartbeat_ms, "heartbeat period (ms)")
       ->check(CLI::Range(10, 600000))
@@ -590,6 +613,9 @@ int ServeMain(int argc, char** argv) {
                  "on SIGTERM, how long running jobs may finish before being abandoned")
       ->check(CLI::Range(0.0, 3600.0))
       ->capture_default_str();
+  app.add_flag("--null-evaluator", options.null_evaluator,
+               "test only: answer every job at once without simulating (load benchmarks)")
+      ->group("");
   std::string server_key_file, secret_key_file;
   app.add_option("--curve-server-key", server_key_file,
                  "CURVE: the master's public key file (needed unless the master binds loopback)");

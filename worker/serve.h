@@ -27,7 +27,8 @@ namespace ercs {
 
 struct ServeOptions {
   std::string connect;                  // master endpoint, e.g. tcp://host:5555
-  int capacity = 1;                     // jobs in flight (evaluation threads)
+  int capacity = 1;                     // evaluation threads (jobs running at once)
+  int prefetch = 1;                     // more jobs queued behind them (credits = capacity + prefetch)
   int heartbeat_ms = 1000;              // heartbeat period both ways
   int liveness = 3;                     // master silent for liveness * heartbeat: reconnect
   int64_t max_message_bytes = 1 << 20;  // ZMQ_MAXMSGSIZE
@@ -39,6 +40,8 @@ struct ServeOptions {
   // accepts only on loopback). The public key is derived. Never logged.
   std::string curve_server_key;
   std::string curve_secret_key;
+  // Test only: answer every job at once with RunNullJob (load benchmarks).
+  bool null_evaluator = false;
 };
 
 // Runs one job: builds the plan (ParseMorphology, BuildBodyPlan,
@@ -47,6 +50,11 @@ struct ServeOptions {
 // (job id and attempt echoed, `host`). Error: the job is bad (its text names
 // what is wrong); the caller sends it as an Error message.
 [[nodiscard]] StatusOr<wire::Result> RunJob(const wire::Job& job, std::string_view host);
+
+// Test-only null evaluator: a valid Result at once, without simulating; the
+// fitness, -sum((g - 0.5)^2), is a deterministic function of the genes so a
+// GA still makes progress. Steps and wall time are 0.
+wire::Result RunNullJob(const wire::Job& job, std::string_view host);
 
 // The serve loop; returns the process exit code (0 on a clean stop, 1 if the
 // socket or the CURVE keys could not be set up). Stops when `stop` becomes true or the master

@@ -1,4 +1,21 @@
-# tests/bench: Google Benchmark binaries (not ctest tests).
+# tests/bench: Google Benchmark binaries and the benchmark scripts (not ctest
+# tests, except one smoke test labelled `bench`). See BENCHMARKS.md.
 find_package(benchmark REQUIRED)
 add_executable(ercs-bench-sim sim_bench.cc)
 target_link_libraries(ercs-bench-sim PRIVATE ercs_worker benchmark::benchmark)
+
+# Cost of one evaluation against the number of parts (generated families).
+add_executable(ercs-bench-growth growth_bench.cc)
+target_link_libraries(ercs-bench-growth PRIVATE ercs_worker benchmark::benchmark)
+
+# The in-process loop over a sweep's stored evaluations: needs the worker's
+# RunJob (serve.cc) and the ledger, so it links both ercs_worker and ercs_db.
+if(TARGET ercs_db)
+  add_executable(ercs-bench-inprocess inprocess_bench.cc)
+  target_link_libraries(ercs-bench-inprocess PRIVATE ercs_worker ercs_db ercs_proto CLI11::CLI11
+                                                     nlohmann_json::nlohmann_json)
+  add_test(NAME bench.inprocess_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/inprocess_smoke_test.sh)
+  set_tests_properties(bench.inprocess_smoke PROPERTIES
+    LABELS bench RUN_SERIAL TRUE TIMEOUT 120
+    ENVIRONMENT "ERCS_BIN_DIR=${CMAKE_BINARY_DIR}/bin;ERCS_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+endif()

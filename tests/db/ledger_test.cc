@@ -580,6 +580,68 @@ TEST_F(LedgerJobsTest, FailedCommitOnFullDiskLeavesDatabaseConsistent) {
   EXPECT_EQ(RawText("PRAGMA integrity_check"), "ok");
 }
 
+TEST_F(LedgerJobsTest, BatchIsInvisibleToReadersUntilCommittedThenDurableAsAWhole) {
+  auto reader = Ledger::Open(path_, OpenMode::kReadOnly);
+  ASSERT_TRUE(reader.ok()) << reader.status().message();
+  ASSERT_TRUE(ledger_->BeginBatch().ok());
+  EXPECT_TRUE(ledger_->InBatch());
+  ASSERT_TRUE(ledger_->RecordLease(job_, 1, "host:1", 5).ok());
+  ASSERT_EQ(*ledger_->CommitResult(Result(job_, 2.0)), CommitOutcome::kAccepted);
+  ASSERT_TRUE(ledger_->RecordLease(gen0_[1].job_id, 1, "host:1", 5).ok());
+  // the batch's own reads see its writes; another connection does not
+  EXPECT_EQ(ledger_->Stats(sweep_)->evaluations, 1);
+  EXPECT_EQ((*reader)->Stats(sweep_)->evaluations, 0);
+  EXPECT_EQ((*reader)->Stats(sweep_)->leased, 0);
+  EXPECT_EQ(ledger_->BeginBatch().message(), "begin batch: a batch is already open");
+  ASSERT_TRUE(ledger_->CommitBatch().ok());
+  EXPECT_FALSE(ledger_->InBatch());
+  EXPECT_EQ((*reader)->Stats(sweep_)->evaluations, 1);
+  EXPECT_EQ((*reader)->Stats(sweep_)->leased, 1);
+  EXPECT_EQ(ledger_->CommitBatch().message(), "commit batch: no batch is open");
+}
+
+TEST_F(LedgerJobsTest, RolledBackBatchLeavesNothing) {
+  ASSERT_TRUE(ledger_->BeginBatch().ok());
+  ASSERT_TRUE(ledger_->RecordLease(job_, 1, "host:1", 5).ok());
+  ASSERT_EQ(*ledger_->CommitResult(Result(job_, 2.0)), CommitOutcome::kAccepted);
+  ledger_->RollbackBatch();
+  EXPECT_EQ(RawInt("SELECT COUNT(*) FROM evaluations"), 0);
+  EXPECT_EQ(Job(job_).state, JobState::kPending);
+  EXPECT_EQ(Job(job_).attempts, 0);
+  // and the ledger carries on outside a batch
+  EXPECT_EQ(*ledger_->CommitResult(Result(job_, 2.0)), CommitOutcome::kAccepted);
+}
+
+TEST_F(LedgerJobsTest, AFailedWriteDoomsTheWholeBatch) {
+  ASSERT_TRUE(ledger_->BeginBatch().ok());
+  ASSERT_EQ(*ledger_->CommitResult(Result(job_, 2.0)), CommitOutcome::kAccepted);
+  EXPECT_EQ(ledger_->RecordLease(999, 1, "host:7", 1).message(), "record lease of job 999: no job 999");
+  // later writes of the batch are refused, and the commit rolls everything back
+  EXPECT_EQ(ledger_->RecordLease(gen0_[1].job_id, 1, "host:7", 1).message(),
+            "record lease of job " + std::to_string(gen0_[1].job_id) + ": an earlier write of this batch failed");
+  EXPECT_EQ(ledger_->CommitBatch().message(),
+            "batch rolled back: record lease of job 999: no job 999");
+  EXPECT_EQ(RawInt("SELECT COUNT(*) FROM evaluations"), 0);
+  EXPECT_EQ(Job(job_).state, JobState::kPending);
+}
+
+TEST_F(LedgerJobsTest, BatchThatHitsAFullDiskFailsAndLeavesTheDatabaseAsBefore) {
+  ASSERT_TRUE(ledger_->BeginBatch().ok());
+  ASSERT_TRUE(ledger_->RecordLease(job_, 1, "host:1", 5).ok());
+  const int64_t pages = RawInt("PRAGMA page_count");
+  ASSERT_TRUE(ledger_->ExecuteForTesting("PRAGMA max_page_count = " + std::to_string(pages)).ok());
+  EvaluationRecord r = Result(job_, 2.0);
+  r.invalid_reason = std::string(1 << 20, 'x');
+  EXPECT_FALSE(ledger_->CommitResult(r).ok());
+  EXPECT_FALSE(ledger_->CommitBatch().ok());
+  EXPECT_FALSE(ledger_->InBatch());
+  EXPECT_EQ(RawText("PRAGMA integrity_check"), "ok");
+  EXPECT_EQ(RawInt("SELECT COUNT(*) FROM evaluations"), 0);
+  EXPECT_EQ(Job(job_).state, JobState::kPending);
+  ASSERT_TRUE(ledger_->ExecuteForTesting("PRAGMA max_page_count = 1073741823").ok());
+  EXPECT_EQ(*ledger_->CommitResult(Result(job_, 2.0)), CommitOutcome::kAccepted);
+}
+
 TEST_F(LedgerJobsTest, ReaderSeesCommittedResultsWhileMasterWrites) {
   auto reader = Ledger::Open(path_, OpenMode::kReadOnly);
   ASSERT_TRUE(reader.ok()) << reader.status().message();

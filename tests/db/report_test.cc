@@ -113,7 +113,7 @@ class ReportTest : public testing::LedgerTest {
 
 TEST_F(ReportTest, ScoresAndNormalisedScoresAreExact) {
   BuildSmall();
-  ASSERT_EQ(Run({"report", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
+  ASSERT_EQ(Run({"report", "--no-gaits", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
   EXPECT_EQ(Out("scores.csv"),
             "morphology,type,task,task_name,replicates,unfinished,score,normalised\n"
             "snake-0,snake,0,level,1,0,2,0\n"
@@ -142,7 +142,7 @@ TEST_F(ReportTest, ScoresAndNormalisedScoresAreExact) {
 
 TEST_F(ReportTest, VarianceIsTheSampleVarianceAndNamesSpecialists) {
   BuildSmall();
-  ASSERT_EQ(Run({"report", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
+  ASSERT_EQ(Run({"report", "--no-gaits", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
   EXPECT_EQ(Out("variance.csv"),
             "morphology,type,tasks,variance\n"
             "snake-0,snake,2,0\n"
@@ -158,7 +158,7 @@ TEST_F(ReportTest, VarianceIsTheSampleVarianceAndNamesSpecialists) {
 
 TEST_F(ReportTest, FeaturesAndCorrelationsAreExact) {
   BuildSmall();
-  ASSERT_EQ(Run({"report", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
+  ASSERT_EQ(Run({"report", "--no-gaits", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
   // Appendix B's Tables B.1-B.3 for these three
   EXPECT_EQ(Out("features.csv"),
             "morphology,type,parts,spines,length\n"
@@ -180,7 +180,7 @@ TEST_F(ReportTest, FeaturesAndCorrelationsAreExact) {
 
 TEST_F(ReportTest, TypeTestsAcrossInstancesWithoutReplicates) {
   BuildSmall();
-  ASSERT_EQ(Run({"report", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
+  ASSERT_EQ(Run({"report", "--no-gaits", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
   // level: snake {2, 4}, starfish {6}: F = 6 / 2 = 3 on (1, 1) df, p = 1/3;
   //   ranks 1 2 | 3, H = 1.5, p = erfc(sqrt(0.75)) (chi-square, 1 df).
   // rotation: snake {1, 1}, starfish {3}: no spread within, F = inf, p = 0;
@@ -200,7 +200,7 @@ TEST_F(ReportTest, TypeTestsAcrossInstancesWithoutReplicates) {
 
 TEST_F(ReportTest, GenerationsAndExperimentsWithReplayCommands) {
   BuildSmall();
-  ASSERT_EQ(Run({"report", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
+  ASSERT_EQ(Run({"report", "--no-gaits", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
   EXPECT_EQ(Out("generations.csv"),
             "experiment,morphology,task,task_name,replicate,generation,individuals,evaluated,valid,best,mean,complete\n"
             "0,snake-0,0,level,0,0,2,2,2,2,1.5,1\n"
@@ -212,33 +212,34 @@ TEST_F(ReportTest, GenerationsAndExperimentsWithReplayCommands) {
             "5,starfish-0,1,rotation,0,1,1,0,0,,,0\n");
   const std::string db = path_;
   EXPECT_EQ(Out("experiments.csv"),
-            "experiment,morphology,type,task,task_name,replicate,state,generation,best_fitness,valid,replay\n"
+            "experiment,morphology,type,task,task_name,replicate,state,generation,best_fitness,valid,replay,gait,gltf,"
+            "replay_check\n"
             "0,snake-0,snake,0,level,0,finished,0,2,1,ercs-worker replay --db " +
                 db +
-                " --experiment 0 --out gait-0\n"
+                " --experiment 0 --out gait-0,,,\n"
                 "1,snake-0,snake,1,rotation,0,finished,0,1,1,ercs-worker replay --db " +
                 db +
-                " --experiment 1 --out gait-1\n"
+                " --experiment 1 --out gait-1,,,\n"
                 "2,snake-1,snake,0,level,0,finished,0,4,1,ercs-worker replay --db " +
                 db +
-                " --experiment 2 --out gait-2\n"
+                " --experiment 2 --out gait-2,,,\n"
                 "3,snake-1,snake,1,rotation,0,finished,0,1,1,ercs-worker replay --db " +
                 db +
-                " --experiment 3 --out gait-3\n"
+                " --experiment 3 --out gait-3,,,\n"
                 "4,starfish-0,starfish,0,level,0,finished,0,6,1,ercs-worker replay --db " +
                 db +
-                " --experiment 4 --out gait-4\n"
+                " --experiment 4 --out gait-4,,,\n"
                 "5,starfish-0,starfish,1,rotation,0,running,1,3,1,ercs-worker replay --db " +
-                db + " --experiment 5 --out gait-5\n");
+                db + " --experiment 5 --out gait-5,,,\n");
   EXPECT_NE(Out("index.html").find("ercs-worker replay --db " + db + " --experiment 5 --out gait-5"),
             std::string::npos);
 }
 
 TEST_F(ReportTest, PageIsOfflineAndSaysUnfinished) {
   BuildSmall();
-  ASSERT_EQ(Run({"report", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
+  ASSERT_EQ(Run({"report", "--no-gaits", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
   EXPECT_EQ(out_.str(), "wrote " + report_dir() +
-                            "/index.html (13 tables, 0 plots); the sweep is unfinished\n"
+                            "/index.html (13 tables, 0 plots, 0 gaits); the sweep is unfinished\n"
                             "plots were skipped: no gnuplot configured\n");
   const std::string page = Out("index.html");
   ASSERT_FALSE(page.empty());
@@ -261,7 +262,7 @@ TEST_F(ReportTest, FinishedSweepWithReplicatesHasIntervalsAndTests) {
          {"starfish-0", 0, 0, {9, 10}, true},
          {"starfish-0", 0, 1, {11, 12}, true}},
         /*sweep_finished=*/true);
-  ASSERT_EQ(Run({"report", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
+  ASSERT_EQ(Run({"report", "--no-gaits", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
   // snake-0: mean 3 of {2, 4}; sd sqrt(2); half width t(0.975, 1) * sqrt(2) / sqrt(2) = 12.7062...
   EXPECT_EQ(Out("confidence_intervals.csv"),
             "morphology,type,task,task_name,n,mean,sd,ci95_low,ci95_high\n"
@@ -294,7 +295,7 @@ TEST_F(ReportTest, FinishedSweepWithReplicatesHasIntervalsAndTests) {
 
 TEST_F(ReportTest, SingleScoreOfATaskNormalisesToOneHalf) {
   Build({{"worm-a-1", 0, 0, {7}, true}}, true);
-  ASSERT_EQ(Run({"report", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
+  ASSERT_EQ(Run({"report", "--no-gaits", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
   EXPECT_EQ(Out("scores.csv"),
             "morphology,type,task,task_name,replicates,unfinished,score,normalised\n"
             "worm-a-1,worm-a,0,level,1,0,7,0.5\n");
@@ -310,7 +311,7 @@ TEST_F(ReportTest, SixTasksGiveTwentySimplexTriples) {
     for (int t = 0; t < 6; ++t) specs.push_back({names[m], t, 0, {static_cast<double>(m * t + m)}, true});
   }
   Build(specs, true);
-  ASSERT_EQ(Run({"report", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
+  ASSERT_EQ(Run({"report", "--no-gaits", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
   const std::string simplex = Out("simplex.csv");
   EXPECT_EQ(std::count(simplex.begin(), simplex.end(), '\n'), 1 + 20 * 3);
   // task 0: scores 0, 1, 2 -> 0, 0.5, 1; snake-0 scores 0 everywhere: the origin, centred, radius 0
@@ -335,7 +336,9 @@ TEST_F(ReportTest, UnwritableOutputIsAnErrorWithStatus2) {
 
 TEST_F(ReportTest, MissingGnuplotSkipsPlotsButWritesThePage) {
   BuildSmall();
-  ASSERT_EQ(Run({"--json", "report", "--out", report_dir(), "--gnuplot", (dir_ / "no-such-gnuplot").string()}), 0)
+  ASSERT_EQ(Run({"--json", "report", "--no-gaits", "--out", report_dir(), "--gnuplot",
+                 (dir_ / "no-such-gnuplot").string()}),
+            0)
       << err_.str();
   nlohmann::json j = nlohmann::json::parse(out_.str());
   EXPECT_EQ(j["tables"].size(), 13u);
@@ -355,9 +358,128 @@ TEST_F(ReportTest, FailingGnuplotIsReportedPerPlot) {
   const fs::path fake = dir_ / "fake-gnuplot";
   std::ofstream(fake) << "#!/bin/sh\n[ \"$1\" = \"-e\" ] && exit 0\necho failing >&2\nexit 1\n";
   fs::permissions(fake, fs::perms::owner_all);
-  ASSERT_EQ(Run({"report", "--out", report_dir(), "--gnuplot", fake.string()}), 0) << err_.str();
+  ASSERT_EQ(Run({"report", "--no-gaits", "--out", report_dir(), "--gnuplot", fake.string()}), 0) << err_.str();
   EXPECT_NE(out_.str().find("plots failed (see plots/gnuplot.log): scores_0_snake"), std::string::npos) << out_.str();
   EXPECT_NE(ReadFile(dir_ / "report" / "plots" / "gnuplot.log").find("failing"), std::string::npos);
+}
+
+// A stand-in for `ercs-worker replay`: writes the files it is asked for and
+// prints its arguments; experiment 3 does not reproduce, experiment 4 fails.
+void WriteFakeWorker(const fs::path& path) {
+  std::ofstream(path) << R"(#!/bin/sh
+[ "$1" = replay ] || exit 2
+[ "$2" = --help ] && { echo "usage: replay"; exit 0; }
+echo "args: $*"
+for a in "$@"; do
+  case "$prev" in --out) out=$a ;; --viewer-script) script=$a ;; --experiment) exp=$a ;; esac
+  prev=$a
+done
+if [ "$exp" = 4 ]; then echo "ercs-worker replay: experiment 4 is broken" >&2; exit 2; fi
+echo gltf >"$out.gltf"; echo page >"$out.html"; echo js >"$script"
+if [ "$exp" = 3 ]; then echo "DETERMINISM FAILURE: job 9 gives 0, the ledger holds 1" >&2; exit 1; fi
+echo "fitness reproduced bit for bit"
+)";
+  fs::permissions(path, fs::perms::owner_all);
+}
+
+TEST_F(ReportTest, GaitsAreLinkedPerExperimentAndFailuresAreLoud) {
+  BuildSmall();
+  const fs::path worker = dir_ / "fake-worker";
+  WriteFakeWorker(worker);
+  EXPECT_EQ(Run({"report", "--out", report_dir(), "--gnuplot", "", "--worker-binary", worker.string(), "--jobs", "2"}),
+            1);
+  const std::string index = report_dir() + "/index.html";
+  EXPECT_NE(err_.str().find("ercs-query: rendering 6 gaits into " + report_dir() + "/gaits with " + worker.string() +
+                            ", 2 at a time\n"),
+            std::string::npos)
+      << err_.str();
+  EXPECT_NE(err_.str().find(": experiment 0 (snake-0, level): reproduced bit for bit, "), std::string::npos);
+  EXPECT_NE(err_.str().find(": experiment 3 (snake-1, rotation): DETERMINISM FAILURE (see " + report_dir() +
+                            "/gaits/experiment-3.log), "),
+            std::string::npos);
+  EXPECT_NE(err_.str().find("ercs-query: DETERMINISM FAILURE: 1 of 6 replays do not reproduce the stored fitness "
+                            "(experiments 3); see " +
+                            index + "\n"),
+            std::string::npos)
+      << err_.str();
+  EXPECT_NE(err_.str().find("ercs-query: 1 of 6 replays failed (experiments 4); see " + index + "\n"),
+            std::string::npos);
+  EXPECT_NE(out_.str().find("(13 tables, 0 plots, 5 gaits)"), std::string::npos) << out_.str();
+
+  // each replay is pinned to the individual the report shows
+  EXPECT_NE(Out("gaits/experiment-0.log").find("--sweep small --experiment 0 --generation 0 --index 1 --out " +
+                                               report_dir() + "/gaits/experiment-0 --viewer-script " + report_dir() +
+                                               "/gaits/viewer.js"),
+            std::string::npos)
+      << Out("gaits/experiment-0.log");
+  const std::string csv = Out("experiments.csv");
+  EXPECT_NE(csv.find(" --out gait-0,gaits/experiment-0.html,gaits/experiment-0.gltf,reproduced\n"), std::string::npos)
+      << csv;
+  EXPECT_NE(csv.find(" --out gait-3,gaits/experiment-3.html,gaits/experiment-3.gltf,NOT REPRODUCED\n"),
+            std::string::npos);
+  EXPECT_NE(csv.find(" --out gait-4,,,replay failed\n"), std::string::npos);
+
+  const std::string page = Out("index.html");
+  for (int e : {0, 1, 2, 3, 5}) {
+    const std::string stem = "gaits/experiment-" + std::to_string(e);
+    EXPECT_NE(page.find("<a href=\"" + stem + ".html\">watch</a>"), std::string::npos) << e;
+    EXPECT_NE(page.find("<a href=\"" + stem + ".gltf\">glTF</a>"), std::string::npos) << e;
+    EXPECT_TRUE(fs::exists(dir_ / "report" / (stem + ".html"))) << e;
+  }
+  EXPECT_EQ(page.find("href=\"gaits/experiment-4.html\""), std::string::npos);
+  EXPECT_NE(page.find("<div class=\"banner failure\"><b>DETERMINISM FAILURE: the replays of 1 of 6 experiments do "
+                      "not reproduce the stored fitness bit for bit.</b>"),
+            std::string::npos);
+  EXPECT_NE(page.find("<li><a href=\"gaits/experiment-3.html\">experiment 3 (snake-1, rotation)</a>: DETERMINISM "
+                      "FAILURE: job 9 gives 0, the ledger holds 1 <a href=\"gaits/experiment-3.log\">(log)</a></li>"),
+            std::string::npos);
+  EXPECT_NE(page.find("<b>1 of 6 replays failed</b>"), std::string::npos);
+  EXPECT_NE(page.find("experiment 4 (starfish-0, level): ercs-worker replay exited with status 2: ercs-worker replay: "
+                      "experiment 4 is broken"),
+            std::string::npos);
+  EXPECT_NE(page.find("<td class=\"alarm\">NOT REPRODUCED</td>"), std::string::npos);
+  EXPECT_NE(page.find("4 of 6 replays reproduced the stored fitness bit for bit."), std::string::npos);
+}
+
+TEST_F(ReportTest, StaleGaitsOfAnEarlierReportAreNotLinked) {
+  BuildSmall();
+  const fs::path gaits = dir_ / "report" / "gaits";
+  fs::create_directories(gaits);
+  std::ofstream(gaits / "experiment-4.html") << "old";
+  std::ofstream(gaits / "experiment-4.gltf") << "old";
+  const fs::path worker = dir_ / "fake-worker";
+  WriteFakeWorker(worker);
+  EXPECT_EQ(Run({"report", "--out", report_dir(), "--gnuplot", "", "--worker-binary", worker.string()}), 1);
+  EXPECT_FALSE(fs::exists(gaits / "experiment-4.html"));
+  EXPECT_FALSE(fs::exists(gaits / "experiment-4.gltf"));
+}
+
+TEST_F(ReportTest, MissingWorkerStillWritesTheReportWithANote) {
+  BuildSmall();
+  const std::string worker = (dir_ / "no-such-worker").string();
+  ASSERT_EQ(Run({"report", "--out", report_dir(), "--gnuplot", "", "--worker-binary", worker}), 0) << err_.str();
+  const std::string note = "gaits were skipped: no executable ercs-worker at " + worker +
+                           " (build ercs-worker, pass --worker-binary PATH, or --no-gaits to skip them)";
+  EXPECT_EQ(out_.str(), "wrote " + report_dir() +
+                            "/index.html (13 tables, 0 plots, 0 gaits); the sweep is unfinished\n"
+                            "plots were skipped: no gnuplot configured\n" +
+                            note + "\n");
+  const std::string page = Out("index.html");
+  EXPECT_NE(page.find("<b>Gaits:</b> " + note), std::string::npos);
+  EXPECT_EQ(page.find("href=\"gaits/"), std::string::npos);
+}
+
+TEST_F(ReportTest, WorkerWithoutReplayCommandIsANote) {
+  BuildSmall();
+  const fs::path worker = dir_ / "old-worker";
+  std::ofstream(worker) << "#!/bin/sh\necho 'ercs-worker: this build has no replay command' >&2\nexit 2\n";
+  fs::permissions(worker, fs::perms::owner_all);
+  ASSERT_EQ(Run({"--json", "report", "--out", report_dir(), "--gnuplot", "", "--worker-binary", worker.string()}), 0);
+  nlohmann::json j = nlohmann::json::parse(out_.str());
+  EXPECT_EQ(j["gait_note"], "gaits were skipped: `" + worker.string() +
+                                " replay --help` exited with status 2: ercs-worker: this build has no replay command "
+                                "(build ercs-worker, pass --worker-binary PATH, or --no-gaits to skip them)");
+  EXPECT_TRUE(j["gaits"].empty());
 }
 
 TEST_F(ReportTest, DrawsSvgPlotsWithGnuplot) {
@@ -372,7 +494,7 @@ TEST_F(ReportTest, DrawsSvgPlotsWithGnuplot) {
   // a type with nothing evaluated yet: empty plots must not break gnuplot
   for (int t = 0; t < 3; ++t) specs.push_back({"worm-1", t, 0, {}, false});
   Build(specs);
-  ASSERT_EQ(Run({"--json", "report", "--out", report_dir()}), 0) << err_.str();
+  ASSERT_EQ(Run({"--json", "report", "--no-gaits", "--out", report_dir()}), 0) << err_.str();
   nlohmann::json j = nlohmann::json::parse(out_.str());
   EXPECT_EQ(j["plot_note"], "") << ReadFile(dir_ / "report" / "plots" / "gnuplot.log");
   // 4 types, 3 features, 1 simplex, 5 morphologies' generations

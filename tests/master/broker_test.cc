@@ -440,6 +440,64 @@ TEST(BrokerCommit, FailedCommitStopsTheBrokerWithAnError) {
   EXPECT_EQ(failed.message(), "job board failed: disk full");
 }
 
+// Counts batches; with `fail_leases`, a batch that leased a job fails to commit.
+class BatchBoard : public FakeBoard {
+ public:
+  explicit BatchBoard(bool fail_leases) : fail_leases_(fail_leases) {}
+  void BeginBatch() override {
+    ++begun;
+    leases_at_begin_ = leases.size();
+  }
+  void CommitBatch() override {
+    if (fail_leases_ && leases.size() > leases_at_begin_) throw std::runtime_error("disk full");
+    ++committed;
+  }
+  int begun = 0, committed = 0;
+
+ private:
+  bool fail_leases_;
+  size_t leases_at_begin_ = 0;
+};
+
+TEST(BrokerCommit, EveryLoopIterationIsOneBatchAndJobsLeaveOnlyAfterItCommits) {
+  zmq::context_t context;
+  ManualClock clock;
+  BatchBoard board(/*fail_leases=*/false);
+  for (int i = 1; i <= 3; ++i) board.Add(MakeJob(i));
+  BrokerOptions options;
+  options.bind = "tcp://127.0.0.1:*";
+  Broker broker(options, board, clock);
+  ASSERT_TRUE(broker.Bind().ok());
+  for (int i = 0; i < 5; ++i) {
+    ASSERT_TRUE(broker.PollOnce(1).ok());
+    EXPECT_EQ(board.begun, board.committed);
+  }
+  EXPECT_EQ(board.committed, 5);
+}
+
+TEST(BrokerCommit, JobLeasedInABatchThatFailsToCommitIsNeverSent) {
+  zmq::context_t context;
+  ManualClock clock;
+  BatchBoard board(/*fail_leases=*/true);
+  board.Add(MakeJob(1));
+  BrokerOptions options;
+  options.bind = "tcp://127.0.0.1:*";
+  options.linger_ms = 0;
+  Broker broker(options, board, clock);
+  ASSERT_TRUE(broker.Bind().ok());
+  FakeWorker w(context, broker.endpoint());
+  w.Hello(1);
+  w.Ready(1);
+  Status failed;
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (failed.ok() && std::chrono::steady_clock::now() < give_up) failed = broker.PollOnce(5);
+  EXPECT_EQ(failed.message(), "job board failed: disk full");
+  EXPECT_EQ(board.leases.size(), 1u);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  w.Drain();
+  EXPECT_TRUE(w.jobs.empty()) << "a job left before its lease was durable";
+}
+
 TEST(BrokerBind, BadEndpointIsAnError) {
   ManualClock clock;
   FakeBoard board;

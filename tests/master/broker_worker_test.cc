@@ -289,10 +289,12 @@ TEST(WorkerLiveness, HeartbeatsContinueDuringALongEvaluationAndSigtermAbandonsIt
   auto hello = master.Next(5);
   ASSERT_TRUE(hello && hello->second.has_hello());
   EXPECT_EQ(hello->second.hello().pid(), static_cast<uint32_t>(pid));
-  EXPECT_EQ(hello->second.hello().capacity(), 1u);
+  // by default one evaluation thread plus one prefetched job
+  EXPECT_EQ(hello->second.hello().capacity(), 2u);
+  EXPECT_EQ(hello->second.hello().threads(), 1u);
   auto ready = master.Next(5);
   ASSERT_TRUE(ready && ready->second.has_ready());
-  EXPECT_EQ(ready->second.ready().credits(), 1u);
+  EXPECT_EQ(ready->second.ready().credits(), 2u);
 
   wire::Envelope job;
   *job.mutable_job() = QuickJob(1);

@@ -138,6 +138,28 @@ TEST_F(LeaseTableTest, RemoveWorkerReturnsItsLeases) {
   EXPECT_TRUE(table_.RemoveWorker("A").empty());
 }
 
+TEST_F(LeaseTableTest, OnlyTheOldestLeasesOfADeadWorkerMayHaveBeenRunning) {
+  // 2 threads + 2 prefetched; jobs sent 9, 3, 7, 5 (not in id order)
+  EXPECT_TRUE(table_.Hello("A", "host", 42, 4, 2).empty());
+  table_.Grant("A", 4);
+  for (uint64_t job : {9, 3, 7, 5}) table_.AddLease("A", job, 1);
+  (void)table_.Complete("A", 9, 1);  // the first finished: 3 and 7 run, 5 waits
+  std::vector<Lease> leases = table_.RemoveWorker("A");
+  ASSERT_EQ(leases.size(), 3u);
+  EXPECT_EQ(leases[0].job_id, 3u);
+  EXPECT_TRUE(leases[0].maybe_running);
+  EXPECT_EQ(leases[1].job_id, 7u);
+  EXPECT_TRUE(leases[1].maybe_running);
+  EXPECT_EQ(leases[2].job_id, 5u);
+  EXPECT_FALSE(leases[2].maybe_running);
+}
+
+TEST_F(LeaseTableTest, WorkerThatSaysNothingOfThreadsRunsAllItHolds) {
+  Join("A", 3, 3);
+  for (uint64_t job : {1, 2, 3}) table_.AddLease("A", job, 1);
+  for (const Lease& lease : table_.RemoveWorker("A")) EXPECT_TRUE(lease.maybe_running);
+}
+
 TEST_F(LeaseTableTest, SecondHelloReturnsOldLeasesAndResetsCredits) {
   Join("A", 2, 2);
   table_.AddLease("A", 5, 1);

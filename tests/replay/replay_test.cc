@@ -312,6 +312,81 @@ TEST_F(ReplayTest, TamperedStoredFitnessIsADeterminismFailure) {
   EXPECT_TRUE(fs::exists(Out("tampered.html")));
 }
 
+// ercs-query report renders every experiment's best with this ercs-worker.
+TEST_F(ReplayTest, ReportLinksAWorkingGaitPerExperiment) {
+  const fs::path dir = Out("report");
+  const std::string query = "'" + (bin_ / "ercs-query").string() + "' --db " + Db("tiny") + " report --out '" +
+                            dir.string() + "' --gnuplot '' --jobs 2 > '" + Out("report.out").string() + "' 2> '" +
+                            Out("report.err").string() + "'";
+  const int status = std::system(query.c_str());
+  const std::string err = ReadText(Out("report.err"));
+  ASSERT_TRUE(WIFEXITED(status)) << err;
+  ASSERT_EQ(WEXITSTATUS(status), 0) << err;
+  EXPECT_NE(ReadText(Out("report.out")).find("(13 tables, 0 plots, 4 gaits)"), std::string::npos);
+  EXPECT_NE(err.find("ercs-query: rendering 4 gaits into " + (dir / "gaits").string() + " with " +
+                     (bin_ / "ercs-worker").string() + ", 2 at a time\n"),
+            std::string::npos)
+      << err;
+
+  const std::string index = ReadText(dir / "index.html");
+  const fs::path script = dir / "gaits" / "viewer.js";
+  ASSERT_TRUE(fs::exists(script));
+  const auto script_size = fs::file_size(script);
+  EXPECT_GT(script_size, 100000u);  // three.js
+  for (int e = 0; e < 4; ++e) {
+    SCOPED_TRACE("experiment " + std::to_string(e));
+    const std::string stem = "gaits/experiment-" + std::to_string(e);
+    EXPECT_NE(index.find("<a href=\"" + stem + ".html\">watch</a>"), std::string::npos);
+    EXPECT_NE(index.find("<a href=\"" + stem + ".gltf\">glTF</a>"), std::string::npos);
+    EXPECT_NE(err.find(": experiment " + std::to_string(e) + " ("), std::string::npos);
+    // the page: this replay's data, the shared viewer linked, not copied
+    const std::string html = ReadText(dir / (stem + ".html"));
+    EXPECT_NE(html.find("\"deterministic\":true"), std::string::npos);
+    EXPECT_NE(html.find("<script src=\"viewer.js\""), std::string::npos);
+    EXPECT_LT(html.size(), script_size);
+    // the glTF plays alone
+    tinygltf::Model model;
+    tinygltf::TinyGLTF loader;
+    std::string error, warning;
+    ASSERT_TRUE(loader.LoadASCIIFromFile(&model, &error, &warning, (dir / (stem + ".gltf")).string())) << error;
+    EXPECT_EQ(model.animations.size(), 1u);
+    EXPECT_EQ(model.buffers.size(), 1u);
+    EXPECT_NE(ReadText(dir / (stem + ".log")).find("fitness reproduced bit for bit"), std::string::npos);
+  }
+  EXPECT_EQ(index.find("DETERMINISM FAILURE"), std::string::npos);
+  EXPECT_NE(ReadText(dir / "experiments.csv").find(",gaits/experiment-3.html,gaits/experiment-3.gltf,reproduced\n"),
+            std::string::npos);
+}
+
+TEST_F(ReplayTest, ReportOnATamperedLedgerShowsTheDeterminismFailure) {
+  const fs::path copy = Out("tampered-report.db");
+  fs::copy_file(dbs_ / "tiny.db", copy, fs::copy_options::overwrite_existing);
+  ASSERT_EQ(std::system(("sqlite3 '" + copy.string() +
+                         "' 'UPDATE evaluations SET fitness = fitness + 1 WHERE job_id IN "
+                         "(SELECT job_id FROM v_best WHERE experiment = 2)'")
+                            .c_str()),
+            0);
+  const fs::path dir = Out("tampered-report");
+  const std::string query = "'" + (bin_ / "ercs-query").string() + "' --db '" + copy.string() + "' report --out '" +
+                            dir.string() + "' --gnuplot '' > /dev/null 2> '" + Out("tampered-report.err").string() +
+                            "'";
+  const int status = std::system(query.c_str());
+  const std::string err = ReadText(Out("tampered-report.err"));
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1) << err;
+  EXPECT_NE(err.find("ercs-query: DETERMINISM FAILURE: 1 of 4 replays do not reproduce the stored fitness "
+                     "(experiments 2); see " +
+                     (dir / "index.html").string() + "\n"),
+            std::string::npos)
+      << err;
+  const std::string index = ReadText(dir / "index.html");
+  EXPECT_NE(index.find("<div class=\"banner failure\"><b>DETERMINISM FAILURE: the replays of 1 of 4 experiments"),
+            std::string::npos);
+  EXPECT_NE(index.find("<td class=\"alarm\">NOT REPRODUCED</td>"), std::string::npos);
+  // the gait is still there, and its page says so too
+  EXPECT_NE(ReadText(dir / "gaits" / "experiment-2.html").find("\"deterministic\":false"), std::string::npos);
+}
+
 TEST_F(ReplayTest, UnknownExperimentIsBadInput) {
   const Outcome r =
       Worker("replay --db " + Db("tiny") + " --experiment 99 --out '" + Out("x").string() + "'");

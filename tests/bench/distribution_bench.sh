@@ -1,0 +1,78 @@
+#!/usr/bin/env bash
+# Distribution efficiency: the same sweep run by the master with 1 local
+# worker and with 2, and by a single in-process loop over exactly the
+# evaluations the 1-worker run stored; all in one run, side by side.
+#
+#   tests/bench/distribution_bench.sh [SWEEP.toml] [OUT_DIR]
+#
+# SWEEP defaults to tests/bench/distribution.toml (a few minutes in all on 2
+# cores); OUT_DIR (default: a new /tmp/ercs-bench-dist.XXXXXX) keeps the
+# databases, master logs and one JSON per run (sweep_probe.py). ERCS_BIN_DIR
+# picks the binaries (default: build/bin of this tree).
+#
+# Evaluations per second of a sweep run = evaluations / master lifetime
+# (spawn to exit), so worker spawn and connect, the last generation's tail
+# and shutdown are all part of the sweep's cost. The in-process loop is timed
+# from its first evaluation to its last (reading the ledger is not timed).
+# Targets: 1 worker >= 97% of the in-process loop; 2 workers >= 1.9x 1 worker.
+set -euo pipefail
+HERE=$(cd "$(dirname "$0")" && pwd)
+ROOT=$(cd "$HERE/../.." && pwd)
+BIN=${ERCS_BIN_DIR:-$ROOT/build/bin}
+SWEEP=${1:-$HERE/distribution.toml}
+OUT=${2:-$(mktemp -d /tmp/ercs-bench-dist.XXXXXX)}
+mkdir -p "$OUT"
+for b in ercs-master ercs-worker ercs-bench-inprocess; do
+  [ -x "$BIN/$b" ] || { echo "missing $BIN/$b (build it: ninja -C build $b)" >&2; exit 2; }
+done
+probe() { python3 "$HERE/sweep_probe.py" run --bin "$BIN" --sweep "$SWEEP" "$@" >/dev/null; }
+
+echo "distribution benchmark: $SWEEP -> $OUT (load average $(cut -d' ' -f1-3 /proc/loadavg))"
+rm -f "$OUT"/w1.db* "$OUT"/w2.db*
+probe --db "$OUT/w1.db" --workers 1 --log "$OUT/w1.log" --out "$OUT/w1.json"
+echo "  1 worker done: $(python3 -c "import json; r=json.load(open('$OUT/w1.json')); print(f\"{r['evaluations']} evaluations in {r['wall_s']:.1f} s\")")"
+probe --db "$OUT/w2.db" --workers 2 --log "$OUT/w2.log" --out "$OUT/w2.json"
+echo "  2 workers done"
+load_a=$(cut -d' ' -f1 /proc/loadavg)
+"$BIN/ercs-bench-inprocess" --db "$OUT/w1.db" --json >"$OUT/inprocess.json"
+echo "  in-process loop done (fitnesses reproduced bit for bit)"
+
+python3 - "$OUT" "$load_a" <<'EOF'
+import json, sys
+out, load_a = sys.argv[1], float(sys.argv[2])
+w1 = json.load(open(f"{out}/w1.json")); w2 = json.load(open(f"{out}/w2.json"))
+a = json.load(open(f"{out}/inprocess.json"))
+if w1["evaluations"] != w2["evaluations"]:
+    print(f"WARNING: 1-worker run stored {w1['evaluations']} evaluations, 2-worker run {w2['evaluations']}")
+rows = [
+    ("(a) in-process loop", a["evaluations"], a["loop_s"], a["evals_per_s"], None, None, load_a),
+    ("(b) master + 1 worker", w1["evaluations"], w1["wall_s"], w1["evals_per_s"], w1["idle_share"],
+     w1["startup_s"], w1["loadavg_start"]),
+    ("(b) master + 2 workers", w2["evaluations"], w2["wall_s"], w2["evals_per_s"], w2["idle_share"],
+     w2["startup_s"], w2["loadavg_start"]),
+]
+print(f"\n{'run':<24}{'evaluations':>12}{'wall s':>9}{'evals/s':>9}{'idle':>8}{'startup s':>11}{'load':>7}")
+for name, n, wall, rate, idle, start, load in rows:
+    idle_s = f"{idle:8.1%}" if idle is not None else f"{'-':>8}"
+    start_s = f"{start:11.2f}" if start is not None else f"{'-':>11}"
+    print(f"{name:<24}{n:>12}{wall:>9.1f}{rate:>9.2f}{idle_s}{start_s}{load:>7.2f}")
+eff = w1["evals_per_s"] / a["evals_per_s"]
+scale = w2["evals_per_s"] / w1["evals_per_s"]
+print(f"\n1 worker / in-process:  {eff:6.3f}   (target >= 0.97: {'met' if eff >= 0.97 else 'MISSED'})")
+print(f"2 workers / 1 worker:   {scale:6.3f}   (target >= 1.90: {'met' if scale >= 1.9 else 'MISSED'})")
+# CPU per evaluation does not depend on what else the machine runs: on a
+# shared machine it is the steadier view of the distribution's overhead
+cpu_a = a["loop_cpu_s"] / a["evaluations"]
+print(f"CPU s per evaluation:   in-process {cpu_a:.4f}, 1 worker {w1['cpu_s_per_eval']:.4f} "
+      f"({cpu_a / w1['cpu_s_per_eval']:.3f} of it), 2 workers {w2['cpu_s_per_eval']:.4f} "
+      f"({cpu_a / w2['cpu_s_per_eval']:.3f}); master CPU {w1['master_cpu_s']:.2f} s / {w2['master_cpu_s']:.2f} s")
+print(f"mean Evaluate() wall time: in-process {a['mean_eval_s']:.4f} s, 1 worker {w1['mean_eval_s']:.4f} s, "
+      f"2 workers {w2['mean_eval_s']:.4f} s")
+summary = {"inprocess_evals_per_s": a["evals_per_s"], "w1_evals_per_s": w1["evals_per_s"],
+           "w2_evals_per_s": w2["evals_per_s"], "w1_over_inprocess": eff, "w2_over_w1": scale,
+           "w1_idle_share": w1["idle_share"], "w2_idle_share": w2["idle_share"],
+           "inprocess_cpu_s_per_eval": cpu_a, "w1_cpu_s_per_eval": w1["cpu_s_per_eval"],
+           "w2_cpu_s_per_eval": w2["cpu_s_per_eval"]}
+json.dump(summary, open(f"{out}/summary.json", "w"), indent=1)
+EOF
+echo "details: $OUT/{w1,w2,inprocess,summary}.json"

@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# Runs every benchmark of BENCHMARKS.md, one after the other, each into its own
+# folder under OUT with its printed summary in OUT/<name>.txt.
+#
+#   tests/bench/run-all.sh [--quick] [--out DIR] [--skip paper,...]
+#
+# Full size takes about 40 minutes on a quiet 2-core machine, most of it the
+# paper sweep (~25-30 min). --quick shrinks every benchmark to validate the
+# tools in a few minutes; its numbers are not measurements. ERCS_BIN_DIR picks
+# the binaries (default: build/bin); build them first:
+#   ninja -C build ercs-master ercs-worker ercs-bench-inprocess ercs-bench-growth
+set -euo pipefail
+HERE=$(cd "$(dirname "$0")" && pwd)
+QUICK=0
+OUT=""
+SKIP=""
+while [ $# -gt 0 ]; do
+  case $1 in
+    --quick) QUICK=1; shift ;;
+    --out) OUT=$2; shift 2 ;;
+    --skip) SKIP=$2; shift 2 ;;
+    *) echo "usage: $0 [--quick] [--out DIR] [--skip distribution,latency,load,paper,growth]" >&2; exit 2 ;;
+  esac
+done
+OUT=${OUT:-$(mktemp -d /tmp/ercs-bench-all.XXXXXX)}
+mkdir -p "$OUT"
+
+step() {
+  local name=$1; shift
+  case ",$SKIP," in *",$name,"*) echo "== $name: skipped"; return ;; esac
+  echo "== $name ($(date -u +%H:%M:%S) UTC, load average $(cut -d' ' -f1-3 /proc/loadavg))"
+  local t0=$SECONDS
+  "$@" 2>&1 | tee "$OUT/$name.txt"
+  echo "== $name took $((SECONDS - t0)) s"
+}
+
+echo "ercs benchmarks -> $OUT ($([ $QUICK = 1 ] && echo quick || echo full size)), $(nproc) cores"
+if [ $QUICK = 1 ]; then
+  step distribution "$HERE/distribution_bench.sh" "$HERE/quick.toml" "$OUT/distribution"
+  step latency "$HERE/latency_bench.sh" --replicates 4 --generations 4 --out "$OUT/latency"
+  step load "$HERE/load_bench.sh" --workers 16 --population 40 --generations 3 --bin "${ERCS_BIN_DIR:-$HERE/../../build/bin}"
+  step paper "$HERE/paper_bench.sh" --population 6 --generations 2 --seconds 2 --out "$OUT/paper"
+  step growth "$HERE/growth_bench.sh" --parts 2,10,50,200 --repetitions 1 --min-time 0.05 \
+    --populations "10 20 40" --generations 2 --out "$OUT/growth"
+else
+  step distribution "$HERE/distribution_bench.sh" "$HERE/distribution.toml" "$OUT/distribution"
+  step latency "$HERE/latency_bench.sh" --out "$OUT/latency"
+  step load "$HERE/load_bench.sh" --bin "${ERCS_BIN_DIR:-$HERE/../../build/bin}"
+  step paper "$HERE/paper_bench.sh" --out "$OUT/paper"
+  step growth "$HERE/growth_bench.sh" --out "$OUT/growth"
+fi
+echo "all done: summaries in $OUT/*.txt"
