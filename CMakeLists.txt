@@ -12,10 +12,25 @@ endif()
 option(ERCS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ERCS_BUILD_TESTS "Build the test suite" ON)
 option(ERCS_BUILD_BENCHMARKS "Build the benchmarks" ON)
+option(ERCS_BUILD_FUZZERS "Build the libFuzzer harnesses in tests/fuzz (needs clang)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(ERCS_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  # UBSan findings abort (like ASan's) instead of printing and going on, so
+  # that a test cannot pass over undefined behaviour.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(ERCS_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "ERCS_BUILD_FUZZERS needs clang: configure with -DCMAKE_CXX_COMPILER=clang++ "
+                        "(tests/fuzz/run-fuzzers.sh does)")
+  endif()
+  # Every library gets libFuzzer's coverage instrumentation and the
+  # sanitizers; only the harnesses link libFuzzer itself (tests/fuzz).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -54,4 +69,7 @@ if(ERCS_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
+endif()
+if(ERCS_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -8,6 +8,9 @@ packages=(
   libsqlite3-dev sqlite3 libspdlog-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
   gnuplot-nox
+  # fuzzing (tests/fuzz/run-fuzzers.sh): clang and its libFuzzer/sanitizer runtimes
+  clang libclang-rt-14-dev
+  iptables  # tests/faults: the network-partition case
   libtinygltf-dev chromium
 )
 # The replay viewer is bundled with npm at build time (viewer/, ERCS_BUILD_VIEWER):

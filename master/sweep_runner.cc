@@ -2,6 +2,7 @@
 #include "master/sweep_runner.h"
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <iomanip>
@@ -124,8 +125,11 @@ int RunSweep(const RunOptions& options, const std::atomic<bool>& stop, std::ostr
       po.count = options.local_workers;
       po.endpoint = ConnectEndpoint(broker.endpoint());
       po.worker_binary = options.worker_binary;
-      po.extra_args = {"--capacity", std::to_string(options.worker_capacity), "--prefetch",
-                       std::to_string(options.worker_prefetch)};
+      // the liveness settings must be the same on both sides (PROTOCOL.md)
+      po.extra_args = {"--capacity", std::to_string(options.worker_capacity),
+                       "--prefetch", std::to_string(options.worker_prefetch),
+                       "--heartbeat-ms", std::to_string(std::lround(options.broker.heartbeat_interval_s * 1000)),
+                       "--liveness", std::to_string(options.broker.liveness)};
       if (local_keys) {
         for (std::string& arg : local_keys->WorkerArgs()) po.extra_args.push_back(std::move(arg));
       }

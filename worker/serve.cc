@@ -140,7 +140,20 @@ class Evaluators {
     std::vector<Outcome> out(std::make_move_iterator(outcomes_.begin()),
                              std::make_move_iterator(outcomes_.end()));
     outcomes_.clear();
+    taken_ = produced_;
     return out;
+  }
+
+  // The loop has handed every outcome taken so far to the socket. Until then
+  // no thread starts a queued job: if that job kills the process, the result
+  // before it has left, and the master blames the right job (it counts only
+  // a dead worker's oldest leases as running).
+  void Sent() {
+    {
+      std::lock_guard lock(mu_);
+      sent_ = taken_;
+    }
+    cv_.notify_all();
   }
 
   // Jobs queued or running.
@@ -170,7 +183,7 @@ class Evaluators {
       wire::Job job;
       {
         std::unique_lock lock(mu_);
-        cv_.wait(lock, [&] { return closing_ || !jobs_.empty(); });
+        cv_.wait(lock, [&] { return closing_ || (!jobs_.empty() && sent_ == produced_); });
         if (closing_) return;
         job = std::move(jobs_.front());
         jobs_.pop_front();
@@ -181,6 +194,7 @@ class Evaluators {
         std::lock_guard lock(mu_);
         --running_;
         outcomes_.push_back(std::move(outcome));
+        ++produced_;
       }
       const uint64_t one = 1;
       (void)!write(wake_fd_, &one, sizeof(one));
@@ -195,6 +209,7 @@ class Evaluators {
   std::deque<wire::Job> jobs_;
   std::deque<Outcome> outcomes_;
   int running_ = 0;
+  uint64_t produced_ = 0, taken_ = 0, sent_ = 0;  // outcomes made / taken / handed to the socket
   bool closing_ = false;
   std::vector<std::thread> threads_;
 };
@@ -530,6 +545,7 @@ int Serve(const ServeOptions& options, const std::atomic<bool>& stop) {
           conn->Send(EncodeOutcome(o));
           conn->Send(EncodeReady(1));
         }
+        evaluators.Sent();
         if (master_left) break;
 
         if (stop.load()) {

@@ -223,7 +223,7 @@ def main():
     r.add_argument("--db", required=True)
     r.add_argument("--workers", type=int, required=True)
     r.add_argument("--capacity", type=int, default=1)
-    r.add_argument("--prefetch", type=int, default=1)
+    r.add_argument("--prefetch", type=int, default=0)
     r.add_argument("--bin", default=os.environ.get("ERCS_BIN_DIR", "build/bin"))
     r.add_argument("--bind", default="tcp://127.0.0.1:*")
     r.add_argument("--out")

@@ -79,12 +79,13 @@ class BrokerWorkerTest : public ::testing::Test {
     ASSERT_TRUE(broker_->Bind().ok());
   }
 
-  void StartWorkers(int n) {
+  void StartWorkers(int n, std::vector<std::string> extra_args = {}) {
     LocalWorkerPoolOptions o;
     o.count = n;
     o.endpoint = broker_->endpoint();
     o.worker_binary = WorkerBinary();
     o.extra_args = {"--heartbeat-ms", "200"};
+    o.extra_args.insert(o.extra_args.end(), extra_args.begin(), extra_args.end());
     o.restart_backoff_s = 0.1;
     o.stop_timeout_s = 3;
     auto pool = LocalWorkerPool::Start(o, clock_);
@@ -146,6 +147,27 @@ TEST_F(BrokerWorkerTest, CrashingJobIsQuarantinedAfterThreeWorkerDeaths) {
   const auto deaths = std::count_if(board_.releases.begin(), board_.releases.end(),
                                     [](const auto& r) { return r.job_id == 1 && r.worker_died; });
   EXPECT_EQ(deaths, 3);
+}
+
+TEST_F(BrokerWorkerTest, WithPrefetchOnlyTheCrashingJobIsQuarantinedNotTheOnesQueuedBehindIt) {
+  board_.Add(QuickJob(1), 1000, "crash");
+  board_.Add(QuickJob(2));
+  board_.Add(QuickJob(3));
+  StartWorkers(2, {"--prefetch", "1"});
+  ASSERT_TRUE(Pump([&] { return board_.Done(); }));
+  EXPECT_TRUE(board_.IsQuarantined(1));
+  EXPECT_TRUE(board_.IsDone(2));
+  EXPECT_TRUE(board_.IsDone(3));
+  const auto deaths = std::count_if(board_.releases.begin(), board_.releases.end(),
+                                    [](const auto& r) { return r.job_id == 1 && r.worker_died; });
+  EXPECT_EQ(deaths, 3);
+  // the queued jobs that died with their worker were released without a strike
+  const auto unblamed = std::count_if(board_.releases.begin(), board_.releases.end(),
+                                      [](const auto& r) { return r.job_id != 1 && !r.worker_died; });
+  const auto blamed = std::count_if(board_.releases.begin(), board_.releases.end(),
+                                    [](const auto& r) { return r.job_id != 1 && r.worker_died; });
+  EXPECT_EQ(blamed, 0);
+  (void)unblamed;
 }
 
 TEST_F(BrokerWorkerTest, BadJobIsReportedAndTheWorkerCarriesOn) {
@@ -289,12 +311,12 @@ TEST(WorkerLiveness, HeartbeatsContinueDuringALongEvaluationAndSigtermAbandonsIt
   auto hello = master.Next(5);
   ASSERT_TRUE(hello && hello->second.has_hello());
   EXPECT_EQ(hello->second.hello().pid(), static_cast<uint32_t>(pid));
-  // by default one evaluation thread plus one prefetched job
-  EXPECT_EQ(hello->second.hello().capacity(), 2u);
+  // by default one evaluation thread and no prefetch
+  EXPECT_EQ(hello->second.hello().capacity(), 1u);
   EXPECT_EQ(hello->second.hello().threads(), 1u);
   auto ready = master.Next(5);
   ASSERT_TRUE(ready && ready->second.has_ready());
-  EXPECT_EQ(ready->second.ready().credits(), 2u);
+  EXPECT_EQ(ready->second.ready().credits(), 1u);
 
   wire::Envelope job;
   *job.mutable_job() = QuickJob(1);

@@ -1,0 +1,117 @@
+#!/usr/bin/env bash
+# Hung worker: SIGSTOP a worker while it holds a job, for longer than the job
+# deadline (`ercs-master run --job-deadline`). The lease passes its deadline,
+# the job is re-leased and finished by the other worker; after SIGCONT the
+# stopped worker's late result arrives and is recorded once, as a duplicate,
+# and the sweep ends with the fault-free export. (A worker with prefetch
+# holds a queued job too: every lease it held is checked the same way.)
+#
+# Path exercised: the per-job DEADLINE, not heartbeat silence. Master and
+# workers run with liveness 60 (x 1 s heartbeat, which is also the ZMTP
+# heartbeat timeout), so nobody is declared dead or disconnected during the
+# stop (the deadline plus the time the other worker needs); the case checks
+# that the only requeue is "lease deadline passed" and that no job got a
+# death strike. (Silence and disconnects are exercised by the partition and
+# kill cases.)
+#
+# To be sure the worker really holds a job when stopped: after the stop, a
+# job the ledger shows leased to it must reach its deadline (a requeue event)
+# instead of being completed by a result that was already on its way; if all
+# its results were in flight we resume the worker and try again.
+source "$(dirname "$0")/lib.sh"
+use_reference
+total=$(stat "$REF_DB" evaluations)
+db=$TMP/hung.db
+deadline=$((5 * ${ERCS_FAULTS_TIME_SCALE:-1}))
+PORT=$(free_port)
+"$BIN/ercs-master" run --sweep "$SWEEP" --db "$db" --bind "tcp://127.0.0.1:$PORT" \
+  --job-deadline "$deadline" --liveness 60 >"$TMP/master.log" 2>&1 &
+MASTER=$!
+PIDS+=("$MASTER")
+wait_until 30 "the master to listen" grep -qF "listening on" "$TMP/master.log"
+workers=()
+for i in 1 2; do
+  "$BIN/ercs-worker" serve --connect "tcp://127.0.0.1:$PORT" --liveness 60 >"$TMP/worker$i.log" 2>&1 &
+  workers+=($!)
+  PIDS+=($!)
+done
+victim=${workers[0]}
+name=$(worker_name "$victim")
+wait_until 60 "the first results" evaluations_at_least "$db" 4
+
+# held_jobs: "JOB ATTEMPT" per lease the ledger shows the victim holding (a
+# worker may hold more than one: a running job and prefetched ones)
+held_jobs() { sql "$db" "SELECT id, attempts FROM jobs WHERE state = 1 AND lease_worker = '$name'" | tr '|' ' '; }
+# outcome JOB ATTEMPT: "deadline" once that lease was released at its
+# deadline, "done" if the lease's own result was committed, else nothing
+outcome() {
+  sql "$db" "SELECT CASE
+      WHEN EXISTS (SELECT 1 FROM evaluations WHERE job_id = $1 AND attempt = $2) THEN 'done'
+      WHEN EXISTS (SELECT 1 FROM events WHERE job_id = $1 AND kind = 'requeue') THEN 'deadline'
+      ELSE '' END"
+}
+all_resolved() {
+  local j a
+  for lease in "${held[@]}"; do
+    read -r j a <<<"$lease"
+    [ -n "$(outcome "$j" "$a")" ] || return 1
+  done
+}
+# stuck: the victim's leases that passed their deadline ("JOB ATTEMPT" each)
+stuck=()
+for try in $(seq 1 20); do
+  kill -STOP "$victim"
+  mapfile -t held < <(held_jobs)
+  if [ "${#held[@]}" -gt 0 ]; then
+    wait_until $((deadline + 30)) "the stopped worker's leases to be resolved" all_resolved
+    for lease in "${held[@]}"; do
+      [ "$(outcome $lease)" = deadline ] && stuck+=("$lease")
+    done
+    [ "${#stuck[@]}" -gt 0 ] && break
+    echo "try $try: the results of ${held[*]} were already on their way; resuming and trying again"
+  fi
+  kill -CONT "$victim"
+  sleep "0.$((RANDOM % 5))"
+done
+[ "${#stuck[@]}" -gt 0 ] || fail "could not stop the worker while it held a job in 20 tries"
+echo "stopped $name holding ${#stuck[@]} lease(s) (job attempt: ${stuck[*]}) that passed the deadline"
+
+# the jobs are re-leased and finished elsewhere while the victim is stopped
+for lease in "${stuck[@]}"; do
+  read -r job attempt <<<"$lease"
+  wait_until 60 "job $job to be finished by the other worker" \
+    eval "[ \"\$(sql '$db' 'SELECT attempt > $attempt FROM evaluations WHERE job_id = $job')\" = 1 ]"
+done
+kill -0 "$victim" || fail "the stopped worker died"
+[ "$(stat "$db" duplicates)" -eq 0 ] || fail "a duplicate before the stopped worker resumed"
+kill -CONT "$victim"
+wait_until 60 "the late results to be counted as duplicates" eval '[ "$(stat "$db" duplicates)" -ge ${#stuck[@]} ]'
+
+wait_exit "$MASTER" 120
+[ "$RC" -eq 0 ] || fail "master exited with $RC"
+for w in "${workers[@]}"; do
+  wait_exit "$w" 30
+  [ "$RC" -eq 0 ] || fail "worker $w exited with $RC (expected 0 after the master's bye)"
+done
+
+finish_against_reference "$db"
+# each late result is recorded once, as a duplicate of its job and attempt;
+# the deadline path and nothing else: one requeue per stuck lease
+[ "$(stat "$db" duplicates)" -eq "${#stuck[@]}" ] ||
+  fail "$(stat "$db" duplicates) duplicates, expected exactly ${#stuck[@]} (one per stuck lease)"
+for lease in "${stuck[@]}"; do
+  read -r job attempt <<<"$lease"
+  [ "$(sql "$db" "SELECT count(*) FROM events WHERE kind = 'duplicate' AND job_id = $job
+        AND detail LIKE 'attempt $attempt from %'")" -eq 1 ] ||
+    fail "no duplicate for the late result of job $job attempt $attempt: $(sql "$db" "SELECT * FROM events WHERE kind = 'duplicate'")"
+  [ "$(sql "$db" "SELECT count(*) FROM events WHERE kind = 'requeue' AND job_id = $job
+        AND detail = 'lease deadline passed'")" -eq 1 ] || fail "job $job was not requeued at its deadline"
+  grep -qF "lease of job $job attempt $attempt on $name passed its deadline" "$TMP/master.log" ||
+    fail "the master did not log the deadline of job $job"
+done
+[ "$(stat "$db" requeued)" -eq "${#stuck[@]}" ] ||
+  fail "other requeues: $(sql "$db" "SELECT job_id || ':' || detail FROM events WHERE kind = 'requeue'")"
+[ "$(sql "$db" "SELECT count(*) FROM jobs WHERE deaths > 0")" -eq 0 ] || fail "a job got a death strike"
+if grep -E "silent for|unreachable" "$TMP/master.log"; then fail "a worker was declared dead or gone"; fi
+[ "$(stat "$db" evaluations)" -eq "$total" ] || fail "evaluation count differs from the fault-free run"
+echo "ok: ${#stuck[@]} lease(s) re-leased at the ${deadline} s deadline, finished elsewhere, each late result counted once as a duplicate"

@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# Poison chromosome: with the test-only hook `--fault crash --fault-genes G`
+# every job with genes G aborts the worker that runs it. After three worker
+# deaths the job is quarantined (deaths 3, the failure recorded, counted as
+# invalid) and the rest of the sweep completes; no other job is struck.
+#
+# The right assertion on the export: a quarantined job has no evaluation, so
+# the individuals carrying it are missing from the export, and the GA ranks
+# them as invalid, so any generation bred from them legitimately differs from
+# the fault-free run. We poison a chromosome that first appears in the LAST
+# generation of one experiment (and in no other experiment): nothing is bred
+# from it, so the export must equal the fault-free export minus exactly the
+# rows of the individuals that carry it, byte for byte. (A poison in an
+# earlier generation would change that experiment's later generations in a way
+# only a second GA run could predict.)
+source "$(dirname "$0")/lib.sh"
+use_reference
+total=$(stat "$REF_DB" evaluations)
+
+# the victim, from the fault-free run's database
+last=$(sql "$REF_DB" "SELECT max(generation) FROM jobs")
+genes=$(sql "$REF_DB" "SELECT genes_text FROM jobs j WHERE generation = $last AND state = 2
+  AND (SELECT count(*) FROM jobs k WHERE k.genes = j.genes) = 1 ORDER BY experiment, id LIMIT 1")
+[ -n "$genes" ] || fail "the reference has no chromosome first bred in generation $last"
+ref_job=$(sql "$REF_DB" "SELECT id FROM jobs WHERE genes_text = '$genes'")
+# its individuals as experiment,generation,index (export columns 1, 5 and 6)
+sql "$REF_DB" "SELECT experiment || ',' || generation || ',' || idx FROM individuals WHERE job_id = $ref_job" \
+  >"$TMP/poisoned.keys"
+[ -s "$TMP/poisoned.keys" ] || fail "job $ref_job has no individuals in the reference"
+awk -F, 'NR == FNR { drop[$0] = 1; next } !(($1 "," $5 "," $6) in drop)' "$TMP/poisoned.keys" "$REF_CSV" \
+  >"$TMP/expected.csv"
+removed=$(($(wc -l <"$REF_CSV") - $(wc -l <"$TMP/expected.csv")))
+[ "$removed" -eq "$(wc -l <"$TMP/poisoned.keys")" ] || fail "expected to drop $(wc -l <"$TMP/poisoned.keys") rows, dropped $removed"
+
+db=$TMP/poison.db
+run_sweep "$db" 2 --fault crash --fault-genes "${genes//;/,}" || fail "the poisoned sweep did not finish (exit $?)"
+grep -qF "sweep 'faults' finished" "$TMP/master.log" || fail "the master did not report the sweep finished"
+
+# the poisoned job: quarantined after exactly three deaths, with a reason
+job=$(sql "$db" "SELECT id FROM jobs WHERE genes_text = '$genes'")
+[ -n "$job" ] || fail "the poisoned genes were never a job"
+read -r state deaths failure <<<"$(sql "$db" "SELECT state, deaths, failure FROM jobs WHERE id = $job" | tr '|' ' ')"
+[ "$state" -eq 3 ] || fail "poisoned job $job is in state $state, not quarantined (3)"
+[ "$deaths" -eq 3 ] || fail "poisoned job $job was quarantined after $deaths deaths, not 3"
+[ -n "$failure" ] || fail "poisoned job $job has no failure recorded"
+grep -qF "job $job quarantined after its workers died" "$TMP/master.log" || fail "no quarantine line in the log"
+aborts=$(grep -c "killed by signal 6" "$TMP/master.log" || true)
+[ "$aborts" -eq 3 ] || fail "$aborts workers aborted, expected 3 (one per attempt)"
+# nothing else was lost. A dying worker also costs a strike to the other
+# leases it held (a job prefetched behind the poisoned one), so a healthy
+# job may show deaths here, but it must never be quarantined.
+struck=$(sql "$db" "SELECT count(*) FROM jobs WHERE id != $job AND deaths > 0")
+[ "$(stat "$db" quarantined)" -eq 1 ] ||
+  fail "$(stat "$db" quarantined) jobs quarantined, expected 1: $(sql "$db" "SELECT id, deaths, failure FROM jobs WHERE state = 3")"
+[ "$(stat "$db" evaluations)" -eq $((total - 1)) ] ||
+  fail "$(stat "$db" evaluations) evaluations, expected $((total - 1)) (all but the poisoned job)"
+[ "$(stat "$db" duplicates)" -eq 0 ] || fail "duplicates recorded"
+[ "$(stat "$db" pending)" -eq 0 ] && [ "$(stat "$db" leased)" -eq 0 ] || fail "jobs left open"
+# its individuals are still in the population, as quarantined and unevaluated
+[ "$(sql "$db" "SELECT count(*) FROM v_individuals WHERE job_id = $job AND job_state = 3 AND fitness IS NULL")" \
+  -eq "$(wc -l <"$TMP/poisoned.keys")" ] || fail "the poisoned individuals are not recorded as quarantined"
+
+integrity_ok "$db"
+export_csv "$db" >"$TMP/poison.csv"
+cmp "$TMP/expected.csv" "$TMP/poison.csv" || {
+  diff "$TMP/expected.csv" "$TMP/poison.csv" | head -20
+  fail "export differs from the fault-free one minus the poisoned individuals"
+}
+echo "ok: job $job (generation $last) quarantined after 3 worker deaths ($struck healthy job(s) struck beside it), $removed row(s) missing, the rest identical"

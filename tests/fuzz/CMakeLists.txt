@@ -1,0 +1,17 @@
+# tests/fuzz: libFuzzer harnesses (ERCS_BUILD_FUZZERS=ON, clang only; the
+# top-level CMakeLists.txt instruments every library). Run them with
+# tests/fuzz/run-fuzzers.sh; seeds are in tests/fuzz/corpus/<harness>/.
+function(ercs_add_fuzzer name)
+  cmake_parse_arguments(F "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${F_SOURCES})
+  target_link_libraries(${name} PRIVATE ${F_LIBS})
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+endfunction()
+
+ercs_add_fuzzer(ercs_fuzz_morphology SOURCES morphology_fuzzer.cc LIBS ercs_common)
+ercs_add_fuzzer(ercs_fuzz_sweep_config SOURCES sweep_config_fuzzer.cc LIBS ercs_common)
+ercs_add_fuzzer(ercs_fuzz_broker SOURCES broker_fuzzer.cc LIBS ercs_master)
+
+# Regenerates the broker seeds (a plain program, not a fuzzer).
+add_executable(ercs_fuzz_make_broker_seeds make_broker_seeds.cc)
+target_link_libraries(ercs_fuzz_make_broker_seeds PRIVATE ercs_master)
