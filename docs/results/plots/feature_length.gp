@@ -1,0 +1,25 @@
+reset session
+set terminal svg size 960,520 noenhanced font "sans,10" background "#ffffff"
+set output "feature_length.svg"
+set datafile separator "\t"
+set datafile missing "?"
+set multiplot layout 2,3 title "normalised score against length"
+set xrange [1:10]
+set yrange [-0.05:1.05]
+set xlabel "length"
+set ylabel "normalised score"
+set key top right font ",8"
+set title "level  (r = -0.07757, p = 0.811)"
+plot "feature_length.dat" index 0 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle, NaN with points pt 7 lc 1 title "snake", NaN with points pt 7 lc 2 title "starfish", NaN with points pt 7 lc 3 title "insect"
+set title "rotation  (r = -0.3063, p = 0.333)"
+plot "feature_length.dat" index 1 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle
+set title "slippery  (r = 0.1276, p = 0.693)"
+plot "feature_length.dat" index 2 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle
+set title "weighted  (r = -0.04158, p = 0.898)"
+plot "feature_length.dat" index 3 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle
+set title "unlevel  (r = -0.1796, p = 0.576)"
+plot "feature_length.dat" index 4 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle
+set title "rough  (r = 0.03004, p = 0.926)"
+plot "feature_length.dat" index 5 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle
+unset multiplot
+unset output

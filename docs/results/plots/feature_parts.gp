@@ -1,0 +1,25 @@
+reset session
+set terminal svg size 960,520 noenhanced font "sans,10" background "#ffffff"
+set output "feature_parts.svg"
+set datafile separator "\t"
+set datafile missing "?"
+set multiplot layout 2,3 title "normalised score against parts"
+set xrange [1:54]
+set yrange [-0.05:1.05]
+set xlabel "parts"
+set ylabel "normalised score"
+set key top right font ",8"
+set title "level  (r = -0.6116, p = 0.0346)"
+plot "feature_parts.dat" index 0 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle, NaN with points pt 7 lc 1 title "snake", NaN with points pt 7 lc 2 title "starfish", NaN with points pt 7 lc 3 title "insect"
+set title "rotation  (r = -0.8505, p = 0.000456)"
+plot "feature_parts.dat" index 1 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle
+set title "slippery  (r = -0.5102, p = 0.0901)"
+plot "feature_parts.dat" index 2 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle
+set title "weighted  (r = -0.5945, p = 0.0415)"
+plot "feature_parts.dat" index 3 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle
+set title "unlevel  (r = -0.5319, p = 0.0751)"
+plot "feature_parts.dat" index 4 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle
+set title "rough  (r = -0.5282, p = 0.0775)"
+plot "feature_parts.dat" index 5 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle
+unset multiplot
+unset output

@@ -1,0 +1,24 @@
+reset session
+set terminal svg size 960,480 noenhanced font "sans,10" background "#ffffff"
+set output "generations_8_insect-0.svg"
+set datafile separator "\t"
+set datafile missing "?"
+set multiplot layout 2,3 title "insect-0"
+set xlabel "generation"
+set ylabel "fitness"
+set key bottom right font ",8"
+set xtics 2
+set title "level"
+plot "generations_8_insect-0.dat" index 0 using 1:2 with linespoints pt 7 ps 0.4 lc 1 title "best", "generations_8_insect-0.dat" index 0 using 1:3 with lines dt 2 lc 2 title "mean"
+set title "rotation"
+plot "generations_8_insect-0.dat" index 1 using 1:2 with linespoints pt 7 ps 0.4 lc 1 title "best", "generations_8_insect-0.dat" index 1 using 1:3 with lines dt 2 lc 2 title "mean"
+set title "slippery"
+plot "generations_8_insect-0.dat" index 2 using 1:2 with linespoints pt 7 ps 0.4 lc 1 title "best", "generations_8_insect-0.dat" index 2 using 1:3 with lines dt 2 lc 2 title "mean"
+set title "weighted"
+plot "generations_8_insect-0.dat" index 3 using 1:2 with linespoints pt 7 ps 0.4 lc 1 title "best", "generations_8_insect-0.dat" index 3 using 1:3 with lines dt 2 lc 2 title "mean"
+set title "unlevel"
+plot "generations_8_insect-0.dat" index 4 using 1:2 with linespoints pt 7 ps 0.4 lc 1 title "best", "generations_8_insect-0.dat" index 4 using 1:3 with lines dt 2 lc 2 title "mean"
+set title "rough"
+plot "generations_8_insect-0.dat" index 5 using 1:2 with linespoints pt 7 ps 0.4 lc 1 title "best", "generations_8_insect-0.dat" index 5 using 1:3 with lines dt 2 lc 2 title "mean"
+unset multiplot
+unset output
