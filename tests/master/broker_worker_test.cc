@@ -79,6 +79,15 @@ class BrokerWorkerTest : public ::testing::Test {
     ASSERT_TRUE(broker_->Bind().ok());
   }
 
+  // Job 1 alone quarantined, after exactly three worker deaths; 2 and 3 done.
+  void ExpectOnlyJob1QuarantinedAfterThreeDeaths() {
+    EXPECT_TRUE(board_.IsQuarantined(1));
+    EXPECT_TRUE(board_.IsDone(2));
+    EXPECT_TRUE(board_.IsDone(3));
+    EXPECT_EQ(std::count_if(board_.releases.begin(), board_.releases.end(),
+                            [](const auto& r) { return r.job_id == 1 && r.worker_died; }),
+              3);
+  }
   void StartWorkers(int n, std::vector<std::string> extra_args = {}) {
     LocalWorkerPoolOptions o;
     o.count = n;
@@ -141,12 +150,7 @@ TEST_F(BrokerWorkerTest, CrashingJobIsQuarantinedAfterThreeWorkerDeaths) {
   board_.Add(QuickJob(3));
   StartWorkers(2);
   ASSERT_TRUE(Pump([&] { return board_.Done(); }));
-  EXPECT_TRUE(board_.IsQuarantined(1));
-  EXPECT_TRUE(board_.IsDone(2));
-  EXPECT_TRUE(board_.IsDone(3));
-  const auto deaths = std::count_if(board_.releases.begin(), board_.releases.end(),
-                                    [](const auto& r) { return r.job_id == 1 && r.worker_died; });
-  EXPECT_EQ(deaths, 3);
+  ExpectOnlyJob1QuarantinedAfterThreeDeaths();
 }
 
 TEST_F(BrokerWorkerTest, WithPrefetchOnlyTheCrashingJobIsQuarantinedNotTheOnesQueuedBehindIt) {
@@ -155,19 +159,11 @@ TEST_F(BrokerWorkerTest, WithPrefetchOnlyTheCrashingJobIsQuarantinedNotTheOnesQu
   board_.Add(QuickJob(3));
   StartWorkers(2, {"--prefetch", "1"});
   ASSERT_TRUE(Pump([&] { return board_.Done(); }));
-  EXPECT_TRUE(board_.IsQuarantined(1));
-  EXPECT_TRUE(board_.IsDone(2));
-  EXPECT_TRUE(board_.IsDone(3));
-  const auto deaths = std::count_if(board_.releases.begin(), board_.releases.end(),
-                                    [](const auto& r) { return r.job_id == 1 && r.worker_died; });
-  EXPECT_EQ(deaths, 3);
+  ExpectOnlyJob1QuarantinedAfterThreeDeaths();
   // the queued jobs that died with their worker were released without a strike
-  const auto unblamed = std::count_if(board_.releases.begin(), board_.releases.end(),
-                                      [](const auto& r) { return r.job_id != 1 && !r.worker_died; });
-  const auto blamed = std::count_if(board_.releases.begin(), board_.releases.end(),
-                                    [](const auto& r) { return r.job_id != 1 && r.worker_died; });
-  EXPECT_EQ(blamed, 0);
-  (void)unblamed;
+  EXPECT_EQ(std::count_if(board_.releases.begin(), board_.releases.end(),
+                          [](const auto& r) { return r.job_id != 1 && r.worker_died; }),
+            0);
 }
 
 TEST_F(BrokerWorkerTest, BadJobIsReportedAndTheWorkerCarriesOn) {
