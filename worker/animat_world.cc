@@ -196,6 +196,7 @@ AnimatWorld::AnimatWorld(const BodyPlan& plan, const TaskScene& scene,
     world_->addConstraint(c.get(), /*disableCollisionsBetweenLinkedBodies=*/true);
     joints_.push_back(std::move(c));
   }
+  limit_armed_.assign(3 * joints_.size(), 1);  // as built: every limit set
 
   // task 3: a cube behind the tail, tied to the tail's end by a damped spring
   if (scene.weighted && n > 0) {
@@ -272,7 +273,55 @@ void AnimatWorld::ApplyTetherForce() {
   weight_->applyCentralForce(-pull * dir);
 }
 
+static double AxisLimitRad(const WorldOptions& o, int axis) {
+  switch (axis) {
+    case kTwistAxis: return Radians(o.twist_limit_deg);
+    case kRaiseAxis: return Radians(o.raise_limit_deg);
+    default: return Radians(o.swing_limit_deg);
+  }
+}
+
+// Spring2 gives an axis with lower < upper limit two solver rows every step,
+// one per limit, even far inside the range, where both stay slack (impulse 0).
+// A slack row changes nothing, so an axis is armed only while its angle
+// could come within reach of a limit: Bullet lets a joint approach a limit
+// at up to stop_erp * distance / dt, so a row can bind only if the relative
+// speed exceeds that. The test uses the angle Bullet computed at the start
+// of the previous step, the relative angular speed now and the servo's top
+// speed, doubled, plus a margin. Disarmed axes are free (lower > upper);
+// the servo rows do not depend on the limits while targets lie inside them.
+void AnimatWorld::ArmLimitRows() {
+  const double stop_erp = std::max(options_.limit_erp, 1e-3);
+  const double margin = Radians(options_.limit_row_margin_deg);
+  for (size_t j = 0; j < joints_.size(); ++j) {
+    btGeneric6DofSpring2Constraint& c = *joints_[j];
+    const double speed =
+        (c.getRigidBodyB().getAngularVelocity() - c.getRigidBodyA().getAngularVelocity()).length();
+    // one step of the previous angle's age, then one step of approach
+    const double reach = 2 * (speed + options_.servo_speed) * dt_ / stop_erp + speed * dt_ + margin;
+    for (int axis = kTwistAxis; axis <= kSwingAxis; ++axis) {
+      const double limit = AxisLimitRad(options_, axis);
+      const double distance = limit - std::abs(double(c.getAngle(axis - kTwistAxis)));
+      const char armed = distance < reach;
+      char& state = limit_armed_[3 * j + (axis - kTwistAxis)];
+      if (armed == state) continue;
+      state = armed;
+      if (armed)
+        c.setLimit(axis, btScalar(-limit), btScalar(limit));
+      else
+        c.setLimit(axis, 1, -1);
+    }
+  }
+}
+
+int AnimatWorld::armed_limit_axes() const {
+  int n = 0;
+  for (char a : limit_armed_) n += a;
+  return n;
+}
+
 void AnimatWorld::Step() {
+  if (options_.lazy_limit_rows) ArmLimitRows();
   ApplyTetherForce();
   // maxSubSteps = 0: exactly one internal step of dt, no interpolation
   world_->stepSimulation(btScalar(dt_), 0);

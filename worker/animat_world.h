@@ -47,6 +47,10 @@ struct WorldOptions {
   double raise_limit_deg = 60;     // |raise|, vertical bending (positive lifts the tip)
   double swing_limit_deg = 45;     // |swing|, horizontal bending (positive turns left)
   double solver_residual = 0;      // stop iterating once the residual is below this (0: never)
+  // Hand an axis's two limit rows to the solver only while the joint could
+  // reach that limit within the step (docs/simulation.md, "Limit rows").
+  bool lazy_limit_rows = true;
+  double limit_row_margin_deg = 2;  // added to the reach of one step
   double limit_erp = 0.8;          // fraction of a limit violation corrected per step
   double collision_margin = 0.01;  // m, Bullet's convex margin of the boxes
   double spawn_clearance = 0.01;   // m, lowest part corner above the ground at spawn
@@ -108,8 +112,12 @@ class AnimatWorld {
   btDiscreteDynamicsWorld& dynamics() { return *world_; }
   btRigidBody& part_body(int part) { return *parts_[part]; }
 
+  // Angular limit rows currently handed to the solver (2 per armed axis).
+  int armed_limit_axes() const;
+
  private:
   void ApplyTetherForce();
+  void ArmLimitRows();
 
   WorldOptions options_;
   double dt_;
@@ -130,6 +138,7 @@ class AnimatWorld {
   std::vector<std::unique_ptr<btGeneric6DofSpring2Constraint>> joints_;
 
   std::vector<double> part_half_length_;
+  std::vector<char> limit_armed_;  // per joint and angular axis (3 per joint)
   int tail_part_ = -1;
   double tether_rest_ = 0;
 };

@@ -84,7 +84,7 @@ EvaluationResult Run(const EvaluationInput& input, const FrameObserver& observer
   const BodyPlan& plan = *input.plan;
   const SimulationSettings& sim = input.simulation;
   const TaskScene scene = SceneForTask(input.task, sim);
-  AnimatWorld world(plan, scene, sim, SpawnHeading(sim, input.seed));
+  AnimatWorld world(plan, scene, sim, SpawnHeading(sim, input.seed), input.world);
 
   std::vector<SpineController> controllers;
   controllers.reserve(plan.spines.size());

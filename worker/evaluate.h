@@ -21,6 +21,7 @@
 #include "common/spine_controller.h"
 #include "common/status.h"
 #include "common/task.h"
+#include "worker/animat_world.h"
 
 namespace ercs {
 
@@ -53,6 +54,7 @@ struct EvaluationInput {
   uint64_t seed = 0;
   SimulationSettings simulation;
   ControllerSettings controller;
+  WorldOptions world;  // the worker's physical constants; tests may vary them
 };
 
 // Checks what Evaluate needs of the settings: positive finite rates,

@@ -4,6 +4,10 @@ find_package(benchmark REQUIRED)
 add_executable(ercs-bench-sim sim_bench.cc)
 target_link_libraries(ercs-bench-sim PRIVATE ercs_worker benchmark::benchmark)
 
+# Physics settings compared side by side (interleaved medians).
+add_executable(ercs-bench-physics physics_choice.cc)
+target_link_libraries(ercs-bench-physics PRIVATE ercs_worker)
+
 # Cost of one evaluation against the number of parts (generated families).
 add_executable(ercs-bench-growth growth_bench.cc)
 target_link_libraries(ercs-bench-growth PRIVATE ercs_worker benchmark::benchmark)

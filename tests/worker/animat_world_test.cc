@@ -1,5 +1,6 @@
 #include "worker/animat_world.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -131,6 +132,52 @@ TEST(AnimatWorld, TargetsBeyondTheLimitsStopAtTheLimits) {
     world.Step();
   }
   EXPECT_LT(testing::LimitExcessDeg(world), 1.0);
+}
+
+TEST(AnimatWorld, LimitRowsAreDisarmedFarFromTheLimits) {
+  const BodyPlan plan = StraightChain(3);
+  const SimulationSettings sim = Settings();
+  AnimatWorld world(plan, SceneForTask(Task::kLevel, sim), sim, 0);
+  EXPECT_EQ(world.armed_limit_axes(), 3 * world.num_joints());  // as built
+  for (int i = 0; i < 60; ++i) world.Step();
+  EXPECT_EQ(world.armed_limit_axes(), 0);  // lying straight, at rest
+}
+
+TEST(AnimatWorld, LimitRowsAreArmedNearALimit) {
+  const BodyPlan plan = StraightChain(2);
+  const SimulationSettings sim = Settings();
+  AnimatWorld world(plan, SceneForTask(Task::kLevel, sim), sim, 0);
+  int most = 0;
+  for (int i = 0; i < 480; ++i) {
+    world.SetJointTarget(0, JointTarget{90, 90, 200});
+    world.Step();
+    most = std::max(most, world.armed_limit_axes());
+  }
+  EXPECT_GE(most, 1);
+  EXPECT_LT(testing::LimitExcessDeg(world), 1.0);
+}
+
+TEST(AnimatWorld, LazyLimitRowsWithAHugeMarginAreBitIdenticalToEagerRows) {
+  // Disarming slack rows is the only difference between the two modes: with
+  // every axis always armed, the trajectories agree bit for bit.
+  const BodyPlan plan = testing::BuiltinPlan("starfish-1");
+  const SimulationSettings sim = Settings();
+  WorldOptions eager;
+  eager.lazy_limit_rows = false;
+  WorldOptions armed;
+  armed.limit_row_margin_deg = 1000;
+  AnimatWorld a(plan, SceneForTask(Task::kLevel, sim), sim, 0, eager);
+  AnimatWorld b(plan, SceneForTask(Task::kLevel, sim), sim, 0, armed);
+  const std::vector<double> genes = testing::UniformGenes(plan, {1, 0.25, 0.6, 1});
+  testing::DriveWorld(a, plan, genes, sim, ControllerSettings{}, 600, nullptr);
+  testing::DriveWorld(b, plan, genes, sim, ControllerSettings{}, 600, nullptr);
+  EXPECT_EQ(b.armed_limit_axes(), 3 * b.num_joints());
+  for (int p = 0; p < a.num_parts(); ++p) {
+    const Eigen::Vector3d pa = a.PartPosition(p), pb = b.PartPosition(p);
+    EXPECT_EQ(pa.x(), pb.x()) << "part " << p;
+    EXPECT_EQ(pa.y(), pb.y()) << "part " << p;
+    EXPECT_EQ(pa.z(), pb.z()) << "part " << p;
+  }
 }
 
 TEST(AnimatWorld, PartsOfOneAnimatNeverTouchEachOther) {

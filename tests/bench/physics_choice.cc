@@ -1,0 +1,150 @@
+// ercs-bench-physics: physics settings compared side by side.
+//
+// For each named variant: the mean CPU seconds of one evaluation over the
+// report's 72 morphology-task pairs (each pair run --reps times per variant,
+// variants interleaved pair by pair so that a shared machine's drift hits all
+// of them alike; the median of the runs counts), and the worst joint-limit
+// excess of a 15 s maximum-amplitude drive of all 12 built-ins. The first
+// variant is the reference of the ratio column. It measures; it asserts
+// nothing. See docs/simulation.md, "Chosen settings and costs".
+//
+//   ercs-bench-physics [--reps N] [VARIANT...]     (default: all, 3 reps)
+#include <time.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "tests/worker/world_driver.h"
+#include "worker/evaluate.h"
+
+namespace ercs {
+namespace {
+
+const char* const kBuiltins[] = {"snake-0",    "snake-1",    "snake-2",    "snake-3",
+                                 "starfish-0", "starfish-1", "starfish-2", "starfish-3",
+                                 "insect-0",   "insect-1",   "insect-2",   "insect-3"};
+constexpr int kNumBuiltins = 12;
+
+double CpuSeconds() {
+  timespec t;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+struct Variant {
+  std::string name;
+  int physics_hz;
+  int iterations;
+  std::function<void(WorldOptions&)> tweak;
+};
+
+std::vector<Variant> AllVariants() {
+  auto eager = [](WorldOptions& o) { o.lazy_limit_rows = false; };
+  auto lazy = [](double margin) { return [margin](WorldOptions& o) { o.limit_row_margin_deg = margin; }; };
+  return {
+      {"eager-120/20", 120, 20, eager},  // every limit row every step (session 1's choice)
+      {"lazy-120/20", 120, 20, lazy(2)}, // the default
+      {"lazy-m5-120/20", 120, 20, lazy(5)},
+      {"lazy-m10-120/20", 120, 20, lazy(10)},
+      {"lazy-120/15", 120, 15, lazy(2)},
+      {"eager-120/15", 120, 15, eager},
+      {"eager-240/10", 240, 10, eager},
+  };
+}
+
+SimulationSettings Settings(const Variant& v) {
+  SimulationSettings s;
+  s.physics_hz = v.physics_hz;
+  s.solver_iterations = v.iterations;
+  s.control_hz = 60;
+  return s;
+}
+
+int Main(int argc, char** argv) {
+  int reps = 3;
+  std::vector<std::string> wanted;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--reps" && i + 1 < argc) {
+      reps = std::atoi(argv[++i]);
+      if (reps < 1) {
+        std::fprintf(stderr, "ercs-bench-physics: --reps must be at least 1\n");
+        return 2;
+      }
+    } else {
+      wanted.push_back(arg);
+    }
+  }
+  std::vector<Variant> variants;
+  for (const Variant& v : AllVariants())
+    if (wanted.empty() || std::find(wanted.begin(), wanted.end(), v.name) != wanted.end())
+      variants.push_back(v);
+  if (variants.empty() || (!wanted.empty() && variants.size() != wanted.size())) {
+    std::fprintf(stderr, "ercs-bench-physics: unknown variant; known:");
+    for (const Variant& v : AllVariants()) std::fprintf(stderr, " %s", v.name.c_str());
+    std::fprintf(stderr, "\n");
+    return 2;
+  }
+
+  std::vector<BodyPlan> plans;
+  for (const char* name : kBuiltins) plans.push_back(testing::BuiltinPlan(name));
+  const SpineGenes genes{1, 0.25, 0.6, 0.5};
+
+  std::vector<double> total(variants.size(), 0);
+  for (int m = 0; m < kNumBuiltins; ++m) {
+    for (int t = 0; t < kNumTasks; ++t) {
+      std::vector<std::vector<double>> runs(variants.size());
+      for (int r = 0; r < reps; ++r) {
+        for (size_t k = 0; k < variants.size(); ++k) {
+          EvaluationInput input;
+          input.plan = &plans[m];
+          input.task = static_cast<Task>(t);
+          input.genes = testing::UniformGenes(plans[m], genes);
+          input.simulation = Settings(variants[k]);
+          variants[k].tweak(input.world);
+          const double start = CpuSeconds();
+          const EvaluationResult result = Evaluate(input);
+          runs[k].push_back(CpuSeconds() - start);
+          if (!result.valid)
+            std::fprintf(stderr, "%s: %s task %d invalid: %s\n", variants[k].name.c_str(),
+                         kBuiltins[m], t, result.invalid_reason.c_str());
+        }
+      }
+      for (size_t k = 0; k < variants.size(); ++k) {
+        std::sort(runs[k].begin(), runs[k].end());
+        total[k] += runs[k][runs[k].size() / 2];
+      }
+    }
+  }
+
+  std::printf("%-18s %14s %8s %18s %10s\n", "variant", "mean s/eval", "ratio", "worst excess deg", "unhealthy");
+  for (size_t k = 0; k < variants.size(); ++k) {
+    const SimulationSettings sim = Settings(variants[k]);
+    WorldOptions options;
+    variants[k].tweak(options);
+    double excess = 0;
+    int unhealthy = 0;
+    for (int m = 0; m < kNumBuiltins; ++m) {
+      for (double raise_or_swing : {1.0, 0.5}) {
+        AnimatWorld world(plans[m], SceneForTask(Task::kLevel, sim), sim, 0, options);
+        testing::DriveWorld(world, plans[m], testing::UniformGenes(plans[m], {1, 0.25, raise_or_swing, 1}), sim,
+                            ControllerSettings{}, std::llround(15 * sim.physics_hz),
+                            [&](const AnimatWorld& w) { excess = std::max(excess, testing::LimitExcessDeg(w, options)); });
+        unhealthy += world.CheckHealth().has_value();
+      }
+    }
+    std::printf("%-18s %14.4f %8.3f %18.1f %10d\n", variants[k].name.c_str(), total[k] / 72,
+                total[k] / total[0], excess, unhealthy);
+  }
+  return 0;
+}
+
+}  // namespace
+}  // namespace ercs
+
+int main(int argc, char** argv) { return ercs::Main(argc, argv); }
