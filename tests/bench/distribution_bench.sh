@@ -3,7 +3,11 @@
 # worker and with 2, and by a single in-process loop over exactly the
 # evaluations the 1-worker run stored; all in one run, side by side.
 #
-#   tests/bench/distribution_bench.sh [SWEEP.toml] [OUT_DIR]
+#   tests/bench/distribution_bench.sh [--rounds N] [SWEEP.toml] [OUT_DIR]
+#
+# --rounds N (default 1) repeats the three runs N times, rotating their order
+# each round so that a drifting machine does not favour one of them, keeps
+# each round in OUT_DIR/round-K and ends with the median of each ratio.
 #
 # SWEEP defaults to tests/bench/distribution.toml (a few minutes in all on 2
 # cores); OUT_DIR (default: a new /tmp/ercs-bench-dist.XXXXXX) keeps the
@@ -19,6 +23,12 @@ set -euo pipefail
 HERE=$(cd "$(dirname "$0")" && pwd)
 ROOT=$(cd "$HERE/../.." && pwd)
 BIN=${ERCS_BIN_DIR:-$ROOT/build/bin}
+ROUNDS=1
+if [ "${1:-}" = "--rounds" ]; then
+  ROUNDS=${2:?--rounds needs a number}
+  [[ "$ROUNDS" =~ ^[1-9][0-9]*$ ]] || { echo "--rounds: '$ROUNDS' is not a positive integer" >&2; exit 2; }
+  shift 2
+fi
 SWEEP=${1:-$HERE/distribution.toml}
 OUT=${2:-$(mktemp -d /tmp/ercs-bench-dist.XXXXXX)}
 mkdir -p "$OUT"
@@ -27,17 +37,44 @@ for b in ercs-master ercs-worker ercs-bench-inprocess; do
 done
 probe() { python3 "$HERE/sweep_probe.py" run --bin "$BIN" --sweep "$SWEEP" "$@" >/dev/null; }
 
-echo "distribution benchmark: $SWEEP -> $OUT (load average $(cut -d' ' -f1-3 /proc/loadavg))"
-rm -f "$OUT"/w1.db* "$OUT"/w2.db*
-probe --db "$OUT/w1.db" --workers 1 --log "$OUT/w1.log" --out "$OUT/w1.json"
-echo "  1 worker done: $(python3 -c "import json; r=json.load(open('$OUT/w1.json')); print(f\"{r['evaluations']} evaluations in {r['wall_s']:.1f} s\")")"
-probe --db "$OUT/w2.db" --workers 2 --log "$OUT/w2.log" --out "$OUT/w2.json"
-echo "  2 workers done"
-load_a=$(cut -d' ' -f1 /proc/loadavg)
-"$BIN/ercs-bench-inprocess" --db "$OUT/w1.db" --json >"$OUT/inprocess.json"
-echo "  in-process loop done (fitnesses reproduced bit for bit)"
-
-python3 - "$OUT" "$load_a" <<'EOF'
+echo "distribution benchmark: $SWEEP -> $OUT, $ROUNDS round(s) (load average $(cut -d' ' -f1-3 /proc/loadavg))"
+run_w1() {
+  probe --db "$R/w1.db" --workers 1 --log "$R/w1.log" --out "$R/w1.json"
+  echo "  1 worker done: $(python3 -c "import json; r=json.load(open('$R/w1.json')); print(f\"{r['evaluations']} evaluations in {r['wall_s']:.1f} s\")")"
+}
+run_w2() {
+  probe --db "$R/w2.db" --workers 2 --log "$R/w2.log" --out "$R/w2.json"
+  echo "  2 workers done"
+}
+run_a() {
+  # the loop replays the 1-worker run's ledger; in a round that runs the
+  # loop first, that is the previous round's (the same sweep)
+  local db=$R/w1.db
+  [ -f "$db" ] || db=${PREV:+$PREV/w1.db}
+  if [ -z "$db" ] || [ ! -f "$db" ]; then run_w1; db=$R/w1.db; DONE_W1=1; fi
+  echo "$(cut -d' ' -f1 /proc/loadavg)" >"$R/load_a"
+  "$BIN/ercs-bench-inprocess" --db "$db" --json >"$R/inprocess.json"
+  echo "  in-process loop done (fitnesses reproduced bit for bit)"
+}
+PREV=
+for ((k = 1; k <= ROUNDS; ++k)); do
+  R=$OUT/round-$k
+  [ "$ROUNDS" -eq 1 ] && R=$OUT
+  mkdir -p "$R"
+  rm -f "$R"/w1.db* "$R"/w2.db*
+  DONE_W1=0
+  case $(( (k - 1) % 3 )) in
+    0) order="w1 w2 a" ;;
+    1) order="w2 a w1" ;;
+    *) order="a w1 w2" ;;
+  esac
+  echo "round $k: $order"
+  for step in $order; do
+    if [ "$step" = w1 ] && [ "$DONE_W1" = 1 ]; then continue; fi
+    "run_$step"
+  done
+  PREV=$R
+  python3 - "$R" "$(cat "$R/load_a")" <<'EOF'
 import json, sys
 out, load_a = sys.argv[1], float(sys.argv[2])
 w1 = json.load(open(f"{out}/w1.json")); w2 = json.load(open(f"{out}/w2.json"))
@@ -75,4 +112,21 @@ summary = {"inprocess_evals_per_s": a["evals_per_s"], "w1_evals_per_s": w1["eval
            "w2_cpu_s_per_eval": w2["cpu_s_per_eval"]}
 json.dump(summary, open(f"{out}/summary.json", "w"), indent=1)
 EOF
-echo "details: $OUT/{w1,w2,inprocess,summary}.json"
+  echo "details: $R/{w1,w2,inprocess,summary}.json"
+done
+
+if [ "$ROUNDS" -gt 1 ]; then
+  python3 - "$OUT" "$ROUNDS" <<'EOF'
+import json, statistics, sys
+out, n = sys.argv[1], int(sys.argv[2])
+rs = [json.load(open(f"{out}/round-{k}/summary.json")) for k in range(1, n + 1)]
+def med(key): return statistics.median(r[key] for r in rs)
+print(f"\nover {n} rounds (median; each round's value):")
+for key, target in (("w1_over_inprocess", 0.97), ("w2_over_w1", 1.9)):
+    m = med(key)
+    print(f"  {key:<18} {m:6.3f}  ({' '.join(f'{r[key]:.3f}' for r in rs)})  target >= {target}: {'met' if m >= target else 'MISSED'}")
+for key in ("w1_idle_share", "w2_idle_share"):
+    print(f"  {key:<18} {med(key):6.1%}  ({' '.join(f'{r[key]:.1%}' for r in rs)})")
+json.dump({k: med(k) for k in rs[0]}, open(f"{out}/median.json", "w"), indent=1)
+EOF
+fi

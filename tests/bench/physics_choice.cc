@@ -6,9 +6,14 @@
 // of them alike; the median of the runs counts), and the worst joint-limit
 // excess of a 15 s maximum-amplitude drive of all 12 built-ins. The first
 // variant is the reference of the ratio column. It measures; it asserts
-// nothing. See docs/simulation.md, "Chosen settings and costs".
+// nothing. A second table compares, at the default settings, Evaluate() of
+// each built-in's level task with bare stepping of the same world replaying
+// the same joint targets (the same trajectory, bit for bit, without the
+// controllers, the fitness bookkeeping and the health checks), interleaved
+// the same way. See docs/simulation.md, "Chosen settings and costs".
 //
-//   ercs-bench-physics [--reps N] [VARIANT...]     (default: all, 3 reps)
+//   ercs-bench-physics [--reps N] [VARIANT... | overhead]   (default: all and the
+//                                                           overhead table, 3 reps)
 #include <time.h>
 
 #include <algorithm>
@@ -16,6 +21,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -65,6 +71,75 @@ SimulationSettings Settings(const Variant& v) {
   return s;
 }
 
+// The joint targets Evaluate()'s controllers give, one vector per tick.
+std::vector<std::vector<JointTarget>> RecordTargets(const BodyPlan& plan, const std::vector<double>& genes,
+                                                    int64_t ticks) {
+  std::vector<SpineController> controllers;
+  for (const Spine& spine : plan.spines)
+    controllers.emplace_back(static_cast<int>(spine.joints.size()), ControllerSettings{});
+  std::vector<std::vector<JointTarget>> out(ticks, std::vector<JointTarget>(plan.joints.size()));
+  std::vector<JointTarget> targets;
+  for (int64_t t = 0; t < ticks; ++t) {
+    for (size_t s = 0; s < controllers.size(); ++s) {
+      targets.assign(plan.spines[s].joints.size(), JointTarget{});
+      controllers[s].Tick(GenesOfSpine(genes, static_cast<int>(s)), targets);
+      for (size_t r = 0; r < targets.size(); ++r) out[t][plan.spines[s].joints[r]] = targets[r];
+    }
+  }
+  return out;
+}
+
+void PrintOverhead(const std::vector<BodyPlan>& plans, SpineGenes spine_genes, int reps) {
+  SimulationSettings sim;
+  sim.physics_hz = 120;
+  sim.solver_iterations = 20;
+  sim.control_hz = 60;
+  const TaskScene scene = SceneForTask(Task::kLevel, sim);
+  const int64_t steps = std::llround(scene.duration_s * sim.physics_hz);
+  const int64_t per_tick = std::llround(sim.physics_hz / sim.control_hz);
+  double bare_sum = 0, full_sum = 0;
+  std::printf("\n%-12s %12s %14s %8s %10s\n", "level task", "bare ms", "Evaluate ms", "ratio", "same bits");
+  for (int m = 0; m < kNumBuiltins; ++m) {
+    const std::vector<double> genes = testing::UniformGenes(plans[m], spine_genes);
+    const auto ticks = RecordTargets(plans[m], genes, (steps + per_tick - 1) / per_tick);
+    EvaluationInput input;
+    input.plan = &plans[m];
+    input.task = Task::kLevel;
+    input.genes = genes;
+    input.simulation = sim;
+    auto replay = [&] {
+      auto world = std::make_unique<AnimatWorld>(plans[m], scene, sim, 0);
+      for (int64_t i = 0; i < steps; ++i) {
+        if (i % per_tick == 0)
+          for (int j = 0; j < world->num_joints(); ++j) world->SetJointTarget(j, ticks[i / per_tick][j]);
+        world->Step();
+      }
+      return world;
+    };
+    // the replay must be the same trajectory (checked untimed)
+    Eigen::Vector3d head = Eigen::Vector3d::Zero();
+    (void)Evaluate(input, [&](const Frame& f) { head = f.positions[0]; });
+    const bool same = head == replay()->PartPosition(0);
+    std::vector<double> bare, full;
+    for (int r = 0; r < reps; ++r) {
+      double start = CpuSeconds();
+      (void)replay();
+      bare.push_back(CpuSeconds() - start);
+      start = CpuSeconds();
+      (void)Evaluate(input);
+      full.push_back(CpuSeconds() - start);
+    }
+    std::sort(bare.begin(), bare.end());
+    std::sort(full.begin(), full.end());
+    const double b = bare[bare.size() / 2], f = full[full.size() / 2];
+    bare_sum += b;
+    full_sum += f;
+    std::printf("%-12s %12.1f %14.1f %8.3f %10s\n", kBuiltins[m], 1e3 * b, 1e3 * f, f / b, same ? "yes" : "NO");
+  }
+  std::printf("%-12s %12.1f %14.1f %8.3f   (Evaluate / bare: the bookkeeping's share)\n", "sum",
+              1e3 * bare_sum, 1e3 * full_sum, full_sum / bare_sum);
+}
+
 int Main(int argc, char** argv) {
   int reps = 3;
   std::vector<std::string> wanted;
@@ -80,20 +155,23 @@ int Main(int argc, char** argv) {
       wanted.push_back(arg);
     }
   }
+  std::vector<BodyPlan> plans;
+  for (const char* name : kBuiltins) plans.push_back(testing::BuiltinPlan(name));
+  const SpineGenes genes{1, 0.25, 0.6, 0.5};
+  if (wanted.size() == 1 && wanted[0] == "overhead") {
+    PrintOverhead(plans, genes, reps);
+    return 0;
+  }
   std::vector<Variant> variants;
   for (const Variant& v : AllVariants())
     if (wanted.empty() || std::find(wanted.begin(), wanted.end(), v.name) != wanted.end())
       variants.push_back(v);
   if (variants.empty() || (!wanted.empty() && variants.size() != wanted.size())) {
-    std::fprintf(stderr, "ercs-bench-physics: unknown variant; known:");
+    std::fprintf(stderr, "ercs-bench-physics: unknown variant; known: overhead");
     for (const Variant& v : AllVariants()) std::fprintf(stderr, " %s", v.name.c_str());
     std::fprintf(stderr, "\n");
     return 2;
   }
-
-  std::vector<BodyPlan> plans;
-  for (const char* name : kBuiltins) plans.push_back(testing::BuiltinPlan(name));
-  const SpineGenes genes{1, 0.25, 0.6, 0.5};
 
   std::vector<double> total(variants.size(), 0);
   for (int m = 0; m < kNumBuiltins; ++m) {
@@ -141,6 +219,7 @@ int Main(int argc, char** argv) {
     std::printf("%-18s %14.4f %8.3f %18.1f %10d\n", variants[k].name.c_str(), total[k] / 72,
                 total[k] / total[0], excess, unhealthy);
   }
+  if (wanted.empty()) PrintOverhead(plans, genes, reps);
   return 0;
 }
 

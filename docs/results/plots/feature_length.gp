@@ -9,17 +9,17 @@ set yrange [-0.05:1.05]
 set xlabel "length"
 set ylabel "normalised score"
 set key top right font ",8"
-set title "level  (r = -0.07757, p = 0.811)"
+set title "level  (r = -0.06329, p = 0.845)"
 plot "feature_length.dat" index 0 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle, NaN with points pt 7 lc 1 title "snake", NaN with points pt 7 lc 2 title "starfish", NaN with points pt 7 lc 3 title "insect"
-set title "rotation  (r = -0.3063, p = 0.333)"
+set title "rotation  (r = -0.2674, p = 0.401)"
 plot "feature_length.dat" index 1 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle
-set title "slippery  (r = 0.1276, p = 0.693)"
+set title "slippery  (r = 0.07381, p = 0.82)"
 plot "feature_length.dat" index 2 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle
-set title "weighted  (r = -0.04158, p = 0.898)"
+set title "weighted  (r = -0.08776, p = 0.786)"
 plot "feature_length.dat" index 3 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle
-set title "unlevel  (r = -0.1796, p = 0.576)"
+set title "unlevel  (r = -0.1957, p = 0.542)"
 plot "feature_length.dat" index 4 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle
-set title "rough  (r = 0.03004, p = 0.926)"
+set title "rough  (r = 0.09191, p = 0.776)"
 plot "feature_length.dat" index 5 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle
 unset multiplot
 unset output

@@ -9,17 +9,17 @@ set yrange [-0.05:1.05]
 set xlabel "parts"
 set ylabel "normalised score"
 set key top right font ",8"
-set title "level  (r = -0.6116, p = 0.0346)"
+set title "level  (r = -0.6181, p = 0.0322)"
 plot "feature_parts.dat" index 0 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle, NaN with points pt 7 lc 1 title "snake", NaN with points pt 7 lc 2 title "starfish", NaN with points pt 7 lc 3 title "insect"
-set title "rotation  (r = -0.8505, p = 0.000456)"
+set title "rotation  (r = -0.8492, p = 0.000474)"
 plot "feature_parts.dat" index 1 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle
-set title "slippery  (r = -0.5102, p = 0.0901)"
+set title "slippery  (r = -0.5104, p = 0.09)"
 plot "feature_parts.dat" index 2 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle
-set title "weighted  (r = -0.5945, p = 0.0415)"
+set title "weighted  (r = -0.5892, p = 0.0438)"
 plot "feature_parts.dat" index 3 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle
-set title "unlevel  (r = -0.5319, p = 0.0751)"
+set title "unlevel  (r = -0.5194, p = 0.0835)"
 plot "feature_parts.dat" index 4 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle
-set title "rough  (r = -0.5282, p = 0.0775)"
+set title "rough  (r = -0.5089, p = 0.0911)"
 plot "feature_parts.dat" index 5 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle
 unset multiplot
 unset output
