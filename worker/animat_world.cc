@@ -80,7 +80,14 @@ AnimatWorld::AnimatWorld(const BodyPlan& plan, const TaskScene& scene,
                          const SimulationSettings& settings, double spawn_heading_rad,
                          const WorldOptions& options)
     : options_(options), dt_(1.0 / settings.physics_hz) {
-  config_ = std::make_unique<btDefaultCollisionConfiguration>();
+  // Bullet's default pools hold 4096 manifolds and 4096 collision algorithms
+  // (about 4 MB, zeroed on construction): most of the cost of building a
+  // world. An animat needs a few hundred at most; beyond the pool Bullet
+  // allocates from the heap, which changes nothing but where they live.
+  btDefaultCollisionConstructionInfo pools;
+  pools.m_defaultMaxPersistentManifoldPoolSize = options.collision_pool_size;
+  pools.m_defaultMaxCollisionAlgorithmPoolSize = options.collision_pool_size;
+  config_ = std::make_unique<btDefaultCollisionConfiguration>(pools);
   dispatcher_ = std::make_unique<btCollisionDispatcher>(config_.get());
   broadphase_ = std::make_unique<btDbvtBroadphase>();
   solver_ = std::make_unique<btSequentialImpulseConstraintSolver>();

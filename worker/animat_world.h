@@ -51,6 +51,7 @@ struct WorldOptions {
   // reach that limit within the step (docs/simulation.md, "Limit rows").
   bool lazy_limit_rows = true;
   double limit_row_margin_deg = 2;  // added to the reach of one step
+  int collision_pool_size = 256;     // manifolds and algorithms pooled per world (Bullet: 4096)
   double limit_erp = 0.8;          // fraction of a limit violation corrected per step
   double collision_margin = 0.01;  // m, Bullet's convex margin of the boxes
   double spawn_clearance = 0.01;   // m, lowest part corner above the ground at spawn

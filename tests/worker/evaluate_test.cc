@@ -74,6 +74,21 @@ TEST(Evaluate, SameInputsGiveBitIdenticalResults) {
   EXPECT_EQ(a.steps, b.steps);
 }
 
+TEST(Evaluate, CollisionPoolSizeDoesNotChangeTheBits) {
+  // A pool too small for the world makes Bullet allocate from the heap: the
+  // memory moves, the physics does not.
+  const BodyPlan plan = BuiltinPlan("insect-1");
+  for (Task task : {Task::kLevel, Task::kRough}) {
+    EvaluationInput input = Input(plan, task, {0.9, 0.2, 0.7, 0.4}, 3);
+    input.world.collision_pool_size = 4096;  // Bullet's default
+    const EvaluationResult a = Evaluate(input);
+    input.world.collision_pool_size = 2;
+    const EvaluationResult b = Evaluate(input);
+    EXPECT_TRUE(SameBits(a.fitness, b.fitness)) << a.fitness << " vs " << b.fitness;
+    EXPECT_EQ(a.steps, b.steps);
+  }
+}
+
 TEST(Evaluate, SeedHasNoEffectWithoutSpawnJitter) {
   const BodyPlan plan = BuiltinPlan("snake-2");
   EvaluationInput input = Input(plan, Task::kLevel, {1, 0.5, 0.5, 0.5}, 1);
