@@ -5,10 +5,10 @@
 #   tests/bench/run-all.sh [--quick] [--out DIR] [--skip paper,...]
 #
 # Full size takes about 40 minutes on a quiet 2-core machine, most of it the
-# paper sweep (~25-30 min). --quick shrinks every benchmark to validate the
+# paper sweep (~19 min) and the 3 distribution rounds (~6 min). --quick shrinks every benchmark to validate the
 # tools in a few minutes; its numbers are not measurements. ERCS_BIN_DIR picks
 # the binaries (default: build/bin); build them first:
-#   ninja -C build ercs-master ercs-worker ercs-bench-inprocess ercs-bench-growth
+#   ninja -C build ercs-master ercs-worker ercs-bench-inprocess ercs-bench-growth ercs-bench-physics
 set -euo pipefail
 HERE=$(cd "$(dirname "$0")" && pwd)
 QUICK=0
@@ -19,7 +19,7 @@ while [ $# -gt 0 ]; do
     --quick) QUICK=1; shift ;;
     --out) OUT=$2; shift 2 ;;
     --skip) SKIP=$2; shift 2 ;;
-    *) echo "usage: $0 [--quick] [--out DIR] [--skip distribution,latency,load,paper,growth]" >&2; exit 2 ;;
+    *) echo "usage: $0 [--quick] [--out DIR] [--skip physics,distribution,latency,load,paper,growth]" >&2; exit 2 ;;
   esac
 done
 OUT=${OUT:-$(mktemp -d /tmp/ercs-bench-all.XXXXXX)}
@@ -35,7 +35,9 @@ step() {
 }
 
 echo "ercs benchmarks -> $OUT ($([ $QUICK = 1 ] && echo quick || echo full size)), $(nproc) cores"
+BIN=${ERCS_BIN_DIR:-$HERE/../../build/bin}
 if [ $QUICK = 1 ]; then
+  step physics "$BIN/ercs-bench-physics" --reps 1 lazy-120/20
   step distribution "$HERE/distribution_bench.sh" "$HERE/quick.toml" "$OUT/distribution"
   step latency "$HERE/latency_bench.sh" --replicates 4 --generations 4 --out "$OUT/latency"
   step load "$HERE/load_bench.sh" --workers 16 --population 40 --generations 3 --bin "${ERCS_BIN_DIR:-$HERE/../../build/bin}"
@@ -43,7 +45,8 @@ if [ $QUICK = 1 ]; then
   step growth "$HERE/growth_bench.sh" --parts 2,10,50,200 --repetitions 1 --min-time 0.05 \
     --populations "10 20 40" --generations 2 --out "$OUT/growth"
 else
-  step distribution "$HERE/distribution_bench.sh" "$HERE/distribution.toml" "$OUT/distribution"
+  step physics "$BIN/ercs-bench-physics" --reps 3
+  step distribution "$HERE/distribution_bench.sh" --rounds 3 "$HERE/distribution.toml" "$OUT/distribution"
   step latency "$HERE/latency_bench.sh" --out "$OUT/latency"
   step load "$HERE/load_bench.sh" --bin "${ERCS_BIN_DIR:-$HERE/../../build/bin}"
   step paper "$HERE/paper_bench.sh" --out "$OUT/paper"
