@@ -7,7 +7,7 @@
 #   tests/bench/paper_bench.sh [--workers N] [--sweep S.toml] [--out DIR]
 #       [--population P --generations G] [--seconds T]
 #
-# Defaults: N = number of cores, the paper sweep as shipped (about 25-30 min
+# Defaults: N = number of cores, the paper sweep as shipped (about 18-20 min
 # on 2 cores). --population/--generations shrink the GA (elitism becomes 2P/5,
 # the paper's 20 of 50) and --seconds shortens every simulation (locomotion
 # and rotation): for a quick check of the tooling only, not a measurement.
