@@ -280,20 +280,23 @@ void AnimatWorld::ApplyTetherForce() {
   weight_->applyCentralForce(-pull * dir);
 }
 
-static double AxisLimitRad(const WorldOptions& o, int axis) {
+namespace {
+double AxisLimitRad(const WorldOptions& o, int axis) {
   switch (axis) {
     case kTwistAxis: return Radians(o.twist_limit_deg);
     case kRaiseAxis: return Radians(o.raise_limit_deg);
     default: return Radians(o.swing_limit_deg);
   }
 }
+}  // namespace
 
 // Spring2 gives an axis with lower < upper limit two solver rows every step,
 // one per limit, even far inside the range, where both stay slack (impulse 0).
-// A slack row changes nothing, so an axis is armed only while its angle
+// A slack row applies no impulse, so an axis is armed only while its angle
 // could come within reach of a limit: Bullet lets a joint approach a limit
 // at up to stop_erp * distance / dt, so a row can bind only if the relative
-// speed exceeds that. The test uses the angle Bullet computed at the start
+// speed exceeds that (an active-set approximation: intermediate solver
+// iterates may overshoot; docs/simulation.md, "Limit rows"). The test uses the angle Bullet computed at the start
 // of the previous step, the relative angular speed now and the servo's top
 // speed, doubled, plus a margin. Disarmed axes are free (lower > upper);
 // the servo rows do not depend on the limits while targets lie inside them.
