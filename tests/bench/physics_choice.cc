@@ -71,24 +71,6 @@ SimulationSettings Settings(const Variant& v) {
   return s;
 }
 
-// The joint targets Evaluate()'s controllers give, one vector per tick.
-std::vector<std::vector<JointTarget>> RecordTargets(const BodyPlan& plan, const std::vector<double>& genes,
-                                                    int64_t ticks) {
-  std::vector<SpineController> controllers;
-  for (const Spine& spine : plan.spines)
-    controllers.emplace_back(static_cast<int>(spine.joints.size()), ControllerSettings{});
-  std::vector<std::vector<JointTarget>> out(ticks, std::vector<JointTarget>(plan.joints.size()));
-  std::vector<JointTarget> targets;
-  for (int64_t t = 0; t < ticks; ++t) {
-    for (size_t s = 0; s < controllers.size(); ++s) {
-      targets.assign(plan.spines[s].joints.size(), JointTarget{});
-      controllers[s].Tick(GenesOfSpine(genes, static_cast<int>(s)), targets);
-      for (size_t r = 0; r < targets.size(); ++r) out[t][plan.spines[s].joints[r]] = targets[r];
-    }
-  }
-  return out;
-}
-
 void PrintOverhead(const std::vector<BodyPlan>& plans, SpineGenes spine_genes, int reps) {
   SimulationSettings sim;
   sim.physics_hz = 120;
@@ -101,7 +83,8 @@ void PrintOverhead(const std::vector<BodyPlan>& plans, SpineGenes spine_genes, i
   std::printf("\n%-12s %12s %14s %8s %10s\n", "level task", "bare ms", "Evaluate ms", "ratio", "same bits");
   for (int m = 0; m < kNumBuiltins; ++m) {
     const std::vector<double> genes = testing::UniformGenes(plans[m], spine_genes);
-    const auto ticks = RecordTargets(plans[m], genes, (steps + per_tick - 1) / per_tick);
+    const testing::TargetTicks ticks =
+        testing::RecordTargets(plans[m], genes, ControllerSettings{}, (steps + per_tick - 1) / per_tick);
     EvaluationInput input;
     input.plan = &plans[m];
     input.task = Task::kLevel;
@@ -109,11 +92,7 @@ void PrintOverhead(const std::vector<BodyPlan>& plans, SpineGenes spine_genes, i
     input.simulation = sim;
     auto replay = [&] {
       auto world = std::make_unique<AnimatWorld>(plans[m], scene, sim, 0);
-      for (int64_t i = 0; i < steps; ++i) {
-        if (i % per_tick == 0)
-          for (int j = 0; j < world->num_joints(); ++j) world->SetJointTarget(j, ticks[i / per_tick][j]);
-        world->Step();
-      }
+      testing::ReplayTargets(*world, ticks, per_tick, steps);
       return world;
     };
     // the replay must be the same trajectory (checked untimed)

@@ -80,43 +80,20 @@ void BM_Evaluate(benchmark::State& state) {
                  std::string(TaskName(static_cast<Task>(state.range(1)))));
 }
 
-// The joint targets BM_Controlled's controllers give, tick by tick, computed
-// once: replaying them steps exactly the same world without the controllers,
-// the fitness bookkeeping or the health checks.
-std::vector<std::vector<JointTarget>> RecordTargets(const BodyPlan& plan, const std::vector<double>& genes,
-                                                    int64_t ticks) {
-  std::vector<SpineController> controllers;
-  for (const Spine& spine : plan.spines)
-    controllers.emplace_back(static_cast<int>(spine.joints.size()), ControllerSettings{});
-  std::vector<std::vector<JointTarget>> out(ticks, std::vector<JointTarget>(plan.joints.size()));
-  std::vector<JointTarget> targets;
-  for (int64_t t = 0; t < ticks; ++t) {
-    for (size_t s = 0; s < controllers.size(); ++s) {
-      targets.assign(plan.spines[s].joints.size(), JointTarget{});
-      controllers[s].Tick(GenesOfSpine(genes, static_cast<int>(s)), targets);
-      for (size_t r = 0; r < targets.size(); ++r) out[t][plan.spines[s].joints[r]] = targets[r];
-    }
-  }
-  return out;
-}
-
+// BM_BareStepping replays the joint targets BM_Controlled's controllers give
+// (testing::RecordTargets): the same world, without the controllers, the
+// fitness bookkeeping or the health checks.
 void BM_BareStepping(benchmark::State& state) {
   const int m = static_cast<int>(state.range(0));
   const SimulationSettings sim = Chosen();
   const TaskScene scene = SceneForTask(Task::kLevel, sim);
   const int64_t steps = std::llround(scene.duration_s * sim.physics_hz);
   const int64_t per_tick = std::llround(sim.physics_hz / sim.control_hz);
-  const auto ticks =
-      RecordTargets(Plan(m), testing::UniformGenes(Plan(m), kGenes), (steps + per_tick - 1) / per_tick);
+  const testing::TargetTicks ticks = testing::RecordTargets(
+      Plan(m), testing::UniformGenes(Plan(m), kGenes), ControllerSettings{}, (steps + per_tick - 1) / per_tick);
   for (auto _ : state) {
     AnimatWorld world(Plan(m), scene, sim, 0);
-    for (int64_t i = 0; i < steps; ++i) {
-      if (i % per_tick == 0) {
-        const std::vector<JointTarget>& tick = ticks[i / per_tick];
-        for (int j = 0; j < world.num_joints(); ++j) world.SetJointTarget(j, tick[j]);
-      }
-      world.Step();
-    }
+    testing::ReplayTargets(world, ticks, per_tick, steps);
     benchmark::DoNotOptimize(world.PartPosition(0));
   }
   state.SetItemsProcessed(steps * state.iterations());

@@ -64,6 +64,38 @@ inline void DriveWorld(AnimatWorld& world, const BodyPlan& plan, const std::vect
   }
 }
 
+// The joint targets the spines' controllers give, one vector (indexed by
+// joint) per control tick: replaying them (ReplayTargets) steps the same
+// world as DriveWorld or Evaluate, without the controllers.
+using TargetTicks = std::vector<std::vector<JointTarget>>;
+inline TargetTicks RecordTargets(const BodyPlan& plan, const std::vector<double>& genes,
+                                 const ControllerSettings& controller, int64_t ticks) {
+  std::vector<SpineController> controllers;
+  for (const Spine& spine : plan.spines)
+    controllers.emplace_back(static_cast<int>(spine.joints.size()), controller);
+  TargetTicks out(ticks, std::vector<JointTarget>(plan.joints.size()));
+  std::vector<JointTarget> targets;
+  for (int64_t t = 0; t < ticks; ++t) {
+    for (size_t s = 0; s < controllers.size(); ++s) {
+      targets.assign(plan.spines[s].joints.size(), JointTarget{});
+      controllers[s].Tick(GenesOfSpine(genes, static_cast<int>(s)), targets);
+      for (size_t r = 0; r < targets.size(); ++r) out[t][plan.spines[s].joints[r]] = targets[r];
+    }
+  }
+  return out;
+}
+
+// Runs `steps` physics steps, setting tick t's targets every `per_tick` steps.
+inline void ReplayTargets(AnimatWorld& world, const TargetTicks& ticks, int64_t per_tick, int64_t steps) {
+  for (int64_t i = 0; i < steps; ++i) {
+    if (i % per_tick == 0) {
+      const std::vector<JointTarget>& tick = ticks[i / per_tick];
+      for (int j = 0; j < world.num_joints(); ++j) world.SetJointTarget(j, tick[j]);
+    }
+    world.Step();
+  }
+}
+
 // Largest excess in degrees of any joint angle over its limit (0 if none).
 inline double LimitExcessDeg(const AnimatWorld& world, const WorldOptions& o = {}) {
   double worst = 0;
