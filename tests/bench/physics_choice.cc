@@ -25,16 +25,19 @@
 #include <string>
 #include <vector>
 
+#include "common/morphology.h"
 #include "tests/worker/world_driver.h"
 #include "worker/evaluate.h"
 
 namespace ercs {
 namespace {
 
-const char* const kBuiltins[] = {"snake-0",    "snake-1",    "snake-2",    "snake-3",
-                                 "starfish-0", "starfish-1", "starfish-2", "starfish-3",
-                                 "insect-0",   "insect-1",   "insect-2",   "insect-3"};
-constexpr int kNumBuiltins = 12;
+// The report's 12 instances, in the report's order.
+const std::vector<std::string>& Builtins() {
+  static const std::vector<std::string> names = BuiltinMorphologyNames();
+  return names;
+}
+constexpr int kNumBuiltins = 12;  // a constant: benchmark registration runs at static initialisation
 
 double CpuSeconds() {
   timespec t;
@@ -113,7 +116,7 @@ void PrintOverhead(const std::vector<BodyPlan>& plans, SpineGenes spine_genes, i
     const double b = bare[bare.size() / 2], f = full[full.size() / 2];
     bare_sum += b;
     full_sum += f;
-    std::printf("%-12s %12.1f %14.1f %8.3f %10s\n", kBuiltins[m], 1e3 * b, 1e3 * f, f / b, same ? "yes" : "NO");
+    std::printf("%-12s %12.1f %14.1f %8.3f %10s\n", Builtins()[m].c_str(), 1e3 * b, 1e3 * f, f / b, same ? "yes" : "NO");
   }
   std::printf("%-12s %12.1f %14.1f %8.3f   (Evaluate / bare: the bookkeeping's share)\n", "sum",
               1e3 * bare_sum, 1e3 * full_sum, full_sum / bare_sum);
@@ -135,7 +138,7 @@ int Main(int argc, char** argv) {
     }
   }
   std::vector<BodyPlan> plans;
-  for (const char* name : kBuiltins) plans.push_back(testing::BuiltinPlan(name));
+  for (const std::string& name : Builtins()) plans.push_back(testing::BuiltinPlan(name));
   const SpineGenes genes{1, 0.25, 0.6, 0.5};
   if (wanted.size() == 1 && wanted[0] == "overhead") {
     PrintOverhead(plans, genes, reps);
@@ -169,7 +172,7 @@ int Main(int argc, char** argv) {
           runs[k].push_back(CpuSeconds() - start);
           if (!result.valid)
             std::fprintf(stderr, "%s: %s task %d invalid: %s\n", variants[k].name.c_str(),
-                         kBuiltins[m], t, result.invalid_reason.c_str());
+                         Builtins()[m].c_str(), t, result.invalid_reason.c_str());
         }
       }
       for (size_t k = 0; k < variants.size(); ++k) {

@@ -24,16 +24,19 @@
 #include <BulletDynamics/Featherstone/btMultiBodySphericalJointLimit.h>
 #include <BulletDynamics/Featherstone/btMultiBodySphericalJointMotor.h>
 
+#include "common/morphology.h"
 #include "tests/worker/world_driver.h"
 #include "worker/evaluate.h"
 
 namespace ercs {
 namespace {
 
-const char* const kBuiltins[] = {"snake-0",    "snake-1",    "snake-2",    "snake-3",
-                                 "starfish-0", "starfish-1", "starfish-2", "starfish-3",
-                                 "insect-0",   "insect-1",   "insect-2",   "insect-3"};
-constexpr int kNumBuiltins = 12;
+// The report's 12 instances, in the report's order.
+const std::vector<std::string>& Builtins() {
+  static const std::vector<std::string> names = BuiltinMorphologyNames();
+  return names;
+}
+constexpr int kNumBuiltins = 12;  // a constant: benchmark registration runs at static initialisation
 
 // The settings chosen for production (docs/simulation.md).
 SimulationSettings Chosen() {
@@ -49,7 +52,7 @@ const SpineGenes kGenes{1, 0.25, 0.6, 0.5};
 const BodyPlan& Plan(int index) {
   static std::vector<BodyPlan> plans = [] {
     std::vector<BodyPlan> v;
-    for (const char* name : kBuiltins) v.push_back(testing::BuiltinPlan(name));
+    for (const std::string& name : Builtins()) v.push_back(testing::BuiltinPlan(name));
     return v;
   }();
   return plans[index];
@@ -76,7 +79,7 @@ void BM_Evaluate(benchmark::State& state) {
   state.SetItemsProcessed(steps);  // items/s = physics steps/s
   state.counters["evals_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()),
                                                      benchmark::Counter::kIsRate);
-  state.SetLabel(std::string(kBuiltins[state.range(0)]) + "/" +
+  state.SetLabel(Builtins()[state.range(0)] + "/" +
                  std::string(TaskName(static_cast<Task>(state.range(1)))));
 }
 
@@ -97,7 +100,7 @@ void BM_BareStepping(benchmark::State& state) {
     benchmark::DoNotOptimize(world.PartPosition(0));
   }
   state.SetItemsProcessed(steps * state.iterations());
-  state.SetLabel(kBuiltins[m]);
+  state.SetLabel(Builtins()[m]);
 }
 
 void BM_Controlled(benchmark::State& state) {
@@ -105,7 +108,7 @@ void BM_Controlled(benchmark::State& state) {
   int64_t steps = 0;
   for (auto _ : state) steps += Evaluate(input).steps;
   state.SetItemsProcessed(steps);
-  state.SetLabel(kBuiltins[state.range(0)]);
+  state.SetLabel(Builtins()[state.range(0)]);
 }
 
 // A minimal Featherstone animat: spherical joints, a position motor and a
@@ -218,7 +221,7 @@ void BM_MultiBody(benchmark::State& state) {
     benchmark::DoNotOptimize(animat.Base());
   }
   state.SetItemsProcessed(steps * state.iterations());
-  state.SetLabel(kBuiltins[m]);
+  state.SetLabel(Builtins()[m]);
 }
 
 // All 72 pairs at one setting. The wall time per iteration / 72 is the mean
