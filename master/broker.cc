@@ -17,6 +17,7 @@
 #include "master/curve.h"
 #include "master/lease_table.h"
 #include "master/wire_codec.h"
+#include "master/zmq_retry.h"
 
 namespace ercs {
 
@@ -158,7 +159,15 @@ class Broker::Impl {
     try {
       zmq::pollitem_t items[2] = {{socket_.handle(), 0, ZMQ_POLLIN, 0},
                                   {monitor_.handle(), 0, ZMQ_POLLIN, 0}};
-      zmq::poll(items, monitor_ ? 2 : 1, std::chrono::milliseconds(std::clamp(timeout_ms, 0, options_.poll_ms)));
+      try {
+        zmq::poll(items, monitor_ ? 2 : 1, std::chrono::milliseconds(std::clamp(timeout_ms, 0, options_.poll_ms)));
+      } catch (const zmq::error_t& e) {
+        // a signal (Ctrl-C, SIGTERM) woke the poll: not an error, the caller
+        // checks its stop flag. Every call below retries instead (zmq_retry.h),
+        // so no batch is ever left open and no message half read or sent.
+        if (e.num() == EINTR) return OkStatus();
+        throw;
+      }
       if (monitor_) ReadMonitor();
       // One batch per iteration: every result, release and lease of it is
       // made durable by one commit, and the jobs leased in it are sent only
@@ -178,9 +187,6 @@ class Broker::Impl {
       // the board failing to commit, which must stop the master
       return Status::Error(std::string("job board failed: ") + e.what());
     } catch (const zmq::error_t& e) {
-      // a signal (Ctrl-C, SIGCHLD) interrupting the poll is not an error: the
-      // caller checks its stop flag
-      if (e.num() == EINTR) return OkStatus();
       return Status::Error(std::string("broker socket error: ") + e.what());
     }
     return OkStatus();
@@ -243,16 +249,11 @@ class Broker::Impl {
   void ReadMonitor() {
     for (;;) {
       zmq::message_t event;
-      try {
-        if (!monitor_.recv(event, zmq::recv_flags::dontwait)) return;
-      } catch (const zmq::error_t& e) {
-        if (e.num() == EINTR) return;
-        throw;
-      }
+      if (!RetryOnSignal([&] { return monitor_.recv(event, zmq::recv_flags::dontwait); })) return;
       std::string address;
       while (event.more()) {  // the endpoint frame follows
         zmq::message_t part;
-        (void)monitor_.recv(part, zmq::recv_flags::none);
+        (void)RetryOnSignal([&] { return monitor_.recv(part, zmq::recv_flags::none); });
         address = part.to_string();
         if (!part.more()) break;
       }
@@ -281,14 +282,15 @@ class Broker::Impl {
   // Receives one whole message if one is waiting; false when none is.
   bool ReceiveOne() {
     zmq::message_t id;
-    if (!socket_.recv(id, zmq::recv_flags::dontwait)) return false;
+    if (!RetryOnSignal([&] { return socket_.recv(id, zmq::recv_flags::dontwait); })) return false;
     const std::string peer = id.to_string();
 
     std::vector<zmq::message_t> frames;
     bool more = id.more();
     while (more) {
       zmq::message_t part;
-      (void)socket_.recv(part, zmq::recv_flags::none);  // parts of a message arrive together
+      // parts of a message arrive together
+      (void)RetryOnSignal([&] { return socket_.recv(part, zmq::recv_flags::none); });
       more = part.more();
       if (frames.size() < 16) frames.push_back(std::move(part));
     }
@@ -518,11 +520,13 @@ class Broker::Impl {
 
   SendOutcome Send(const std::string& peer, const std::string& payload) {
     try {
-      if (!socket_.send(zmq::buffer(peer), zmq::send_flags::sndmore | zmq::send_flags::dontwait)) {
+      if (!RetryOnSignal([&] {
+            return socket_.send(zmq::buffer(peer), zmq::send_flags::sndmore | zmq::send_flags::dontwait);
+          })) {
         return SendOutcome::kWouldBlock;
       }
       // once the routing frame is accepted the rest of the message goes too
-      (void)socket_.send(zmq::buffer(payload), zmq::send_flags::dontwait);
+      (void)RetryOnSignal([&] { return socket_.send(zmq::buffer(payload), zmq::send_flags::dontwait); });
     } catch (const zmq::error_t& e) {
       if (e.num() == EHOSTUNREACH) return SendOutcome::kUnreachable;
       throw;

@@ -48,6 +48,7 @@
 #include <zmq.hpp>
 
 #include "common/status.h"
+#include "master/zmq_retry.h"
 
 namespace ercs {
 
@@ -526,7 +527,7 @@ inline void ZapHandler::Loop() {
       bool more = true;
       while (more) {
         zmq::message_t part;
-        if (!socket_.recv(part, zmq::recv_flags::none)) break;
+        if (!RetryOnSignal([&] { return socket_.recv(part, zmq::recv_flags::none); })) break;
         more = part.more();
         if (frames.size() < 16) frames.push_back(part.to_string());
       }
@@ -550,10 +551,11 @@ inline void ZapHandler::Loop() {
       }
       const std::string reply[] = {"1.0", request_id, status, text, user, ""};
       for (size_t i = 0; i < 6; ++i) {
-        socket_.send(zmq::buffer(reply[i]), i + 1 < 6 ? zmq::send_flags::sndmore : zmq::send_flags::none);
+        const auto flags = i + 1 < 6 ? zmq::send_flags::sndmore : zmq::send_flags::none;
+        RetryOnSignal([&] { return socket_.send(zmq::buffer(reply[i]), flags); });
       }
     } catch (const zmq::error_t& e) {
-      if (e.num() == EINTR) continue;
+      if (e.num() == EINTR) continue;  // only the poll: the rest retries
       if (e.num() == ETERM) break;
       curve_detail::Log()->error("CURVE authenticator: {}", e.what());
       std::this_thread::sleep_for(std::chrono::milliseconds(50));

@@ -45,6 +45,7 @@
 #include "master/broker.h"
 #include "master/job_board.h"
 #include "master/wire_codec.h"
+#include "master/zmq_retry.h"
 #include "proto/ercs.pb.h"
 #include "tests/fuzz/broker_fuzz_input.h"
 
@@ -262,7 +263,10 @@ class Harness {
     zmq::socket_t& socket = peers_[m.peer];
     for (size_t f = 0; f < m.frames.size(); ++f) {
       const auto flags = f + 1 < m.frames.size() ? zmq::send_flags::sndmore : zmq::send_flags::none;
-      if (!socket.send(zmq::buffer(m.frames[f]), flags)) Fail("a worker socket would block");
+      // libFuzzer's timeout alarm (SIGALRM) interrupts zmq calls: retry them
+      if (!RetryOnSignal([&] { return socket.send(zmq::buffer(m.frames[f]), flags); })) {
+        Fail("a worker socket would block");
+      }
     }
   }
 
@@ -271,12 +275,12 @@ class Harness {
     if (wait) {
       std::vector<zmq::pollitem_t> items;
       for (zmq::socket_t& s : peers_) items.push_back({s.handle(), 0, ZMQ_POLLIN, 0});
-      zmq::poll(items, std::chrono::milliseconds(20));
+      RetryOnSignal([&] { return zmq::poll(items, std::chrono::milliseconds(20)); });
     }
     for (int p = 0; p < kPeers; ++p) {
       for (;;) {
         zmq::message_t message;
-        if (!peers_[p].recv(message, zmq::recv_flags::dontwait)) break;
+        if (!RetryOnSignal([&] { return peers_[p].recv(message, zmq::recv_flags::dontwait); })) break;
         StatusOr<wire::Envelope> e = DecodeFrame(message.to_string_view());
         if (!e.ok()) Fail("the broker sent an undecodable frame: " + e.status().message());
         if (e->body_case() != wire::Envelope::kJob) continue;

@@ -5,6 +5,8 @@
 #include "master/broker.h"
 
 #include <arpa/inet.h>
+#include <signal.h>
+#include <sys/time.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -440,24 +442,89 @@ TEST(BrokerCommit, FailedCommitStopsTheBrokerWithAnError) {
   EXPECT_EQ(failed.message(), "job board failed: disk full");
 }
 
-// Counts batches; with `fail_leases`, a batch that leased a job fails to commit.
+// Counts batches and batches begun while one was open (the SQLite ledger
+// refuses those); with `fail_leases`, a batch that leased a job fails to commit.
 class BatchBoard : public FakeBoard {
  public:
   explicit BatchBoard(bool fail_leases) : fail_leases_(fail_leases) {}
   void BeginBatch() override {
     ++begun;
+    if (open_) ++nested;
+    open_ = true;
     leases_at_begin_ = leases.size();
   }
   void CommitBatch() override {
+    open_ = false;
     if (fail_leases_ && leases.size() > leases_at_begin_) throw std::runtime_error("disk full");
     ++committed;
   }
-  int begun = 0, committed = 0;
+  int begun = 0, committed = 0, nested = 0;
 
  private:
   bool fail_leases_;
+  bool open_ = false;
   size_t leases_at_begin_ = 0;
 };
+
+// SIGALRM every `interval_us`, with no SA_RESTART, while the object lives.
+// libzmq's own threads block signals, so they land in the test thread.
+class SignalStorm {
+ public:
+  explicit SignalStorm(int interval_us) {
+    struct sigaction sa {};
+    sa.sa_handler = [](int) { count.fetch_add(1, std::memory_order_relaxed); };
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGALRM, &sa, &old_);
+    const itimerval timer{{0, interval_us}, {0, interval_us}};
+    setitimer(ITIMER_REAL, &timer, nullptr);
+  }
+  ~SignalStorm() {
+    const itimerval off{};
+    setitimer(ITIMER_REAL, &off, nullptr);
+    sigaction(SIGALRM, &old_, nullptr);
+  }
+  static inline std::atomic<int> count{0};
+
+ private:
+  struct sigaction old_ {};
+};
+
+TEST(BrokerSignals, SignalsNeverLeaveABatchOpenOrLoseAMessage) {
+  constexpr int kJobs = 300;
+  zmq::context_t context;
+  ManualClock clock;
+  BatchBoard board(/*fail_leases=*/false);
+  for (int i = 1; i <= kJobs; ++i) board.Add(MakeJob(i));
+  BrokerOptions options;
+  options.bind = "tcp://127.0.0.1:*";
+  options.zmtp_heartbeats = false;
+  Broker broker(options, board, clock);
+  ASSERT_TRUE(broker.Bind().ok());
+  FakeWorker w(context, broker.endpoint());
+  w.Hello(4);
+  w.Ready(4);
+  const int signals_before = SignalStorm::count.load();
+  {
+    SignalStorm storm(/*interval_us=*/30);
+    size_t answered = 0;
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (!board.Done() && std::chrono::steady_clock::now() < give_up) {
+      const Status s = broker.PollOnce(1);
+      ASSERT_TRUE(s.ok()) << s.message();
+      w.Drain();
+      for (; answered < w.jobs.size(); ++answered) {
+        w.Result(w.jobs[answered].job_id(), w.jobs[answered].attempt(), 0.5);
+        w.Ready(1);
+      }
+    }
+  }
+  EXPECT_GT(SignalStorm::count.load() - signals_before, 100) << "the storm was too weak to test anything";
+  EXPECT_EQ(board.nested, 0) << "a signal left a batch open";
+  EXPECT_EQ(board.begun, board.committed);
+  EXPECT_EQ(board.Accepted(), kJobs);
+  EXPECT_EQ(broker.stats().bad_messages, 0);
+  EXPECT_EQ(w.jobs.size(), static_cast<size_t>(kJobs)) << "every job leased once, none lost";
+}
 
 TEST(BrokerCommit, EveryLoopIterationIsOneBatchAndJobsLeaveOnlyAfterItCommits) {
   zmq::context_t context;

@@ -14,6 +14,7 @@
 
 #include "master/broker.h"
 #include "master/wire_codec.h"
+#include "master/zmq_retry.h"
 #include "proto/ercs.pb.h"
 
 namespace ercs::testing {
@@ -29,7 +30,7 @@ class FakeWorker {
   void SendFrames(const std::vector<std::string>& frames) {
     for (size_t i = 0; i < frames.size(); ++i) {
       const auto flags = i + 1 < frames.size() ? zmq::send_flags::sndmore : zmq::send_flags::none;
-      ASSERT_TRUE(socket_.send(zmq::buffer(frames[i]), flags).has_value());
+      ASSERT_TRUE(RetryOnSignal([&] { return socket_.send(zmq::buffer(frames[i]), flags); }).has_value());
     }
   }
   void Send(const wire::Envelope& e) { SendFrames({EncodeEnvelope(e)}); }
@@ -57,7 +58,7 @@ class FakeWorker {
   void Drain() {
     for (;;) {
       zmq::message_t m;
-      if (!socket_.recv(m, zmq::recv_flags::dontwait)) return;
+      if (!RetryOnSignal([&] { return socket_.recv(m, zmq::recv_flags::dontwait); })) return;
       StatusOr<wire::Envelope> e = DecodeFrame(m.to_string_view());
       ASSERT_TRUE(e.ok()) << e.status().message();
       switch (e->body_case()) {
