@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <deque>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <mutex>
@@ -30,6 +31,7 @@
 #include "common/task.h"
 #include "master/curve.h"
 #include "master/wire_codec.h"
+#include "master/zmq_retry.h"
 #include "worker/evaluate.h"
 
 namespace ercs {
@@ -107,12 +109,17 @@ struct Outcome {
   StatusOr<wire::Result> result = Status::Error("not run");
 };
 
-// Evaluation threads: jobs in, outcomes out; `wake_fd` is written after each
-// outcome so the loop's poll returns at once.
+// Evaluation threads: jobs in, outcomes out. A thread hands its outcome to
+// the socket itself through `deliver` (true: queued on the socket), so that a
+// queued job starts at once, without waiting for the loop to wake. Outcomes
+// `deliver` refuses (no connection) wait for the loop. `wake_fd` is written
+// after each outcome so the loop's poll returns at once.
 class Evaluators {
  public:
-  Evaluators(int threads, int wake_fd, std::string host, bool null_evaluator)
-      : wake_fd_(wake_fd), host_(std::move(host)), null_evaluator_(null_evaluator) {
+  using Deliver = std::function<bool(const Outcome&)>;
+
+  Evaluators(int threads, int wake_fd, std::string host, bool null_evaluator, Deliver deliver)
+      : wake_fd_(wake_fd), host_(std::move(host)), null_evaluator_(null_evaluator), deliver_(std::move(deliver)) {
     for (int i = 0; i < threads; ++i) threads_.emplace_back([this] { Loop(); });
   }
   ~Evaluators() {
@@ -135,12 +142,13 @@ class Evaluators {
     cv_.notify_one();
   }
 
+  // Outcomes `deliver` refused, for the loop to send.
   std::vector<Outcome> TakeOutcomes() {
     std::lock_guard lock(mu_);
     std::vector<Outcome> out(std::make_move_iterator(outcomes_.begin()),
                              std::make_move_iterator(outcomes_.end()));
     outcomes_.clear();
-    taken_ = produced_;
+    taken_ = queued_;
     return out;
   }
 
@@ -183,18 +191,21 @@ class Evaluators {
       wire::Job job;
       {
         std::unique_lock lock(mu_);
-        cv_.wait(lock, [&] { return closing_ || (!jobs_.empty() && sent_ == produced_); });
+        cv_.wait(lock, [&] { return closing_ || (!jobs_.empty() && sent_ == queued_); });
         if (closing_) return;
         job = std::move(jobs_.front());
         jobs_.pop_front();
         ++running_;
       }
       Outcome outcome{job.job_id(), job.attempt(), null_evaluator_ ? RunNullJob(job, host_) : RunJob(job, host_)};
+      const bool delivered = deliver_(outcome);  // before running_ drops: a Bye cannot overtake it
       {
         std::lock_guard lock(mu_);
         --running_;
-        outcomes_.push_back(std::move(outcome));
-        ++produced_;
+        if (!delivered) {
+          outcomes_.push_back(std::move(outcome));
+          ++queued_;
+        }
       }
       const uint64_t one = 1;
       (void)!write(wake_fd_, &one, sizeof(one));
@@ -204,12 +215,14 @@ class Evaluators {
   const int wake_fd_;
   const std::string host_;
   const bool null_evaluator_;
+  const Deliver deliver_;
   mutable std::mutex mu_;
   std::condition_variable cv_;
   std::deque<wire::Job> jobs_;
   std::deque<Outcome> outcomes_;
   int running_ = 0;
-  uint64_t produced_ = 0, taken_ = 0, sent_ = 0;  // outcomes made / taken / handed to the socket
+  // outcomes left for the loop / taken by it / handed by it to the socket
+  uint64_t queued_ = 0, taken_ = 0, sent_ = 0;
   bool closing_ = false;
   std::vector<std::thread> threads_;
 };
@@ -220,7 +233,9 @@ struct HandshakeLog {
   int64_t unlogged = 0;
 };
 
-// The DEALER and when we last heard from / sent to the master.
+// The DEALER and when we last heard from / sent to the master. Not thread
+// safe: Serve's `io_mu` serializes every call (the loop receives, evaluation
+// threads send), which is why the loop polls fd() rather than the socket.
 class Connection {
  public:
   // `curve_public_key`: this worker's, derived from options.curve_secret_key.
@@ -260,7 +275,7 @@ class Connection {
   bool Send(const std::string& payload) {
     std::string failure;
     try {
-      if (!socket_.send(zmq::buffer(payload), zmq::send_flags::dontwait)) {
+      if (!RetryOnSignal([&] { return socket_.send(zmq::buffer(payload), zmq::send_flags::dontwait); })) {
         failure = "send queue to the master is full";
       }
     } catch (const zmq::error_t& e) {
@@ -280,19 +295,14 @@ class Connection {
   // Next whole message, if one is waiting: its frames.
   std::optional<std::vector<zmq::message_t>> Receive() {
     zmq::message_t first;
-    try {
-      if (!socket_.recv(first, zmq::recv_flags::dontwait)) return std::nullopt;
-    } catch (const zmq::error_t& e) {
-      if (e.num() == EINTR) return std::nullopt;  // a signal: the loop checks its flag
-      throw;
-    }
+    if (!RetryOnSignal([&] { return socket_.recv(first, zmq::recv_flags::dontwait); })) return std::nullopt;
     last_heard_ = Now();
     std::vector<zmq::message_t> frames;
     bool more = first.more();
     frames.push_back(std::move(first));
     while (more) {
       zmq::message_t part;
-      (void)socket_.recv(part, zmq::recv_flags::none);
+      (void)RetryOnSignal([&] { return socket_.recv(part, zmq::recv_flags::none); });
       more = part.more();
       if (frames.size() < 16) frames.push_back(std::move(part));
     }
@@ -303,15 +313,10 @@ class Connection {
   void ReadMonitor(HandshakeLog& log) {
     for (;;) {
       zmq::message_t event;
-      try {
-        if (!monitor_.recv(event, zmq::recv_flags::dontwait)) return;
-      } catch (const zmq::error_t& e) {
-        if (e.num() == EINTR) return;
-        throw;
-      }
+      if (!RetryOnSignal([&] { return monitor_.recv(event, zmq::recv_flags::dontwait); })) return;
       while (event.more()) {  // the endpoint frame
         zmq::message_t part;
-        (void)monitor_.recv(part, zmq::recv_flags::none);
+        (void)RetryOnSignal([&] { return monitor_.recv(part, zmq::recv_flags::none); });
         if (!part.more()) break;
       }
       if (event.size() < 6) continue;
@@ -349,7 +354,13 @@ class Connection {
   }
 
   void SetLinger(int ms) { socket_.set(zmq::sockopt::linger, ms); }
-  void* handle() { return socket_.handle(); }
+  // The socket's ZMQ_FD: readable when its state may have changed. It is
+  // edge-like (any send or receive may consume the edge), so check
+  // InputWaiting() before sleeping on it.
+  int fd() { return socket_.get(zmq::sockopt::fd); }
+  bool InputWaiting() {
+    return (RetryOnSignal([&] { return socket_.get(zmq::sockopt::events); }) & ZMQ_POLLIN) != 0;
+  }
   void* monitor_handle() { return monitor_.handle(); }
   double last_heard() const { return last_heard_; }
   double last_sent() const { return last_sent_; }
@@ -477,14 +488,31 @@ int Serve(const ServeOptions& options, const std::atomic<bool>& stop) {
   bool abandon = false;
   {
     zmq::context_t context(1);
-    Evaluators evaluators(options.capacity, wake_fd, host, options.null_evaluator);
+    // Every use of the connection's socket holds io_mu: the loop receives and
+    // beats, evaluation threads send their own results (Evaluators).
+    std::mutex io_mu;
+    Connection* live = nullptr;  // guarded by io_mu; null between connections
+    Evaluators evaluators(options.capacity, wake_fd, host, options.null_evaluator, [&](const Outcome& o) {
+      if (!o.result.ok()) {
+        Log()->warn("job {} attempt {} is bad: {}", o.job_id, o.attempt, o.result.status().message());
+      }
+      const std::string payload = EncodeOutcome(o);
+      const std::string ready = EncodeReady(1);
+      std::lock_guard lock(io_mu);
+      if (live == nullptr) return false;
+      live->Send(payload);
+      live->Send(ready);
+      return true;
+    });
     int backoff_ms = options.initial_backoff_ms;
     bool master_left = false;
 
     while (!stop.load() && !master_left) {
       std::unique_ptr<Connection> conn;
+      int conn_fd = -1;
       try {
         conn = std::make_unique<Connection>(context, options, curve_public_key);
+        conn_fd = conn->fd();
       } catch (const zmq::error_t& e) {
         Log()->error("cannot connect to {}: {}", options.connect, e.what());
         exit_code = 1;
@@ -494,26 +522,43 @@ int Serve(const ServeOptions& options, const std::atomic<bool>& stop) {
       // the master sees capacity + prefetch: that many jobs may be here at
       // once, `prefetch` of them queued behind the running ones
       const int credits = options.capacity + options.prefetch;
-      conn->Send(EncodeHello(host, credits, options.capacity));
-      conn->Send(EncodeReady(static_cast<uint32_t>(std::max(0, credits - evaluators.InFlight()))));
+      {
+        std::lock_guard lock(io_mu);
+        conn->Send(EncodeHello(host, credits, options.capacity));
+        conn->Send(EncodeReady(static_cast<uint32_t>(std::max(0, credits - evaluators.InFlight()))));
+        live = conn.get();
+      }
       Log()->info("worker {}:{} connecting to {} ({} evaluation thread(s), prefetch {}{}{})", host, getpid(),
                   options.connect, options.capacity, options.prefetch, curve_public_key.empty() ? "" : ", CURVE key ",
                   curve_public_key);
 
       bool reconnect = false;
       while (!reconnect) {
-        zmq::pollitem_t items[3] = {{conn->handle(), 0, ZMQ_POLLIN, 0},
+        int timeout_ms = 0;
+        {
+          std::lock_guard lock(io_mu);
+          if (!conn->InputWaiting()) {
+            const double next_beat = conn->last_sent() + interval_s - Now();
+            timeout_ms = std::clamp(static_cast<int>(next_beat * 1000), 0, 50);
+          }
+        }
+        // an evaluation thread that sends between the check and the poll
+        // also writes wake_fd, so the poll returns and the check runs again
+        zmq::pollitem_t items[3] = {{nullptr, conn_fd, ZMQ_POLLIN, 0},
                                     {nullptr, wake_fd, ZMQ_POLLIN, 0},
                                     {conn->monitor_handle(), 0, ZMQ_POLLIN, 0}};
-        const double next_beat = conn->last_sent() + interval_s - Now();
-        const int timeout_ms = std::clamp(static_cast<int>(next_beat * 1000), 0, 50);
         Poll(items, 3, timeout_ms);
         if (items[1].revents & ZMQ_POLLIN) DrainEventFd(wake_fd);
         if (items[2].revents & ZMQ_POLLIN) conn->ReadMonitor(handshake_log);
 
-        while (auto frames = conn->Receive()) {
+        std::vector<std::vector<zmq::message_t>> received;
+        {
+          std::lock_guard lock(io_mu);
+          while (auto frames = conn->Receive()) received.push_back(std::move(*frames));
+        }
+        for (const std::vector<zmq::message_t>& frames : received) {
           std::vector<std::string_view> views;
-          for (const zmq::message_t& f : *frames) views.push_back(f.to_string_view());
+          for (const zmq::message_t& f : frames) views.push_back(f.to_string_view());
           StatusOr<wire::Envelope> envelope = DecodeMessage(views);
           if (!envelope.ok()) {
             Log()->warn("bad message from the master: {}", envelope.status().message());
@@ -538,18 +583,21 @@ int Serve(const ServeOptions& options, const std::atomic<bool>& stop) {
               break;
           }
         }
-        for (const Outcome& o : evaluators.TakeOutcomes()) {
-          if (!o.result.ok()) {
-            Log()->warn("job {} attempt {} is bad: {}", o.job_id, o.attempt, o.result.status().message());
+        // outcomes finished while there was no connection
+        const std::vector<Outcome> left = evaluators.TakeOutcomes();
+        if (!left.empty()) {
+          std::lock_guard lock(io_mu);
+          for (const Outcome& o : left) {
+            conn->Send(EncodeOutcome(o));
+            conn->Send(EncodeReady(1));
           }
-          conn->Send(EncodeOutcome(o));
-          conn->Send(EncodeReady(1));
         }
         evaluators.Sent();
         if (master_left) break;
 
         if (stop.load()) {
-          // finish what is running (up to the grace period), then say bye
+          // finish what is running (up to the grace period), then say bye;
+          // the threads send their own results, the loop keeps beating
           const int dropped = evaluators.DropQueued();
           const double give_up = Now() + options.stop_grace_s;
           Log()->info("stopping: {} job(s) running, {} queued dropped", evaluators.Running(), dropped);
@@ -557,17 +605,19 @@ int Serve(const ServeOptions& options, const std::atomic<bool>& stop) {
             zmq::pollitem_t wake{nullptr, wake_fd, ZMQ_POLLIN, 0};
             Poll(&wake, 1, 50);
             DrainEventFd(wake_fd);
-            for (const Outcome& o : evaluators.TakeOutcomes()) conn->Send(EncodeOutcome(o));
+            std::lock_guard lock(io_mu);
             if (Now() - conn->last_sent() >= interval_s) conn->Send(EncodeHeartbeat());
           }
-          for (const Outcome& o : evaluators.TakeOutcomes()) conn->Send(EncodeOutcome(o));
+          std::lock_guard lock(io_mu);
           abandon = evaluators.Running() > 0;
           if (abandon) Log()->warn("abandoning a job still running after {} s", options.stop_grace_s);
           conn->Send(EncodeBye());
           conn->SetLinger(500);
+          live = nullptr;  // a result that ends after the Bye is not sent
           break;
         }
 
+        std::lock_guard lock(io_mu);
         const double now = Now();
         if (now - conn->last_heard() > silence_limit_s) {
           // Paranoid Pirate: a silent master gets a fresh socket, after a backoff
@@ -578,7 +628,11 @@ int Serve(const ServeOptions& options, const std::atomic<bool>& stop) {
           conn->Send(EncodeHeartbeat());
         }
       }
-      conn.reset();
+      {
+        std::lock_guard lock(io_mu);
+        live = nullptr;
+        conn.reset();
+      }
       if (!reconnect) break;
       const double wake_at = Now() + backoff_ms / 1000.0;
       while (!stop.load() && Now() < wake_at) {

@@ -3,10 +3,12 @@
 // evaluates every Job it is sent, answering with a Result (or an Error for a
 // job it cannot run) followed by Ready(1). See proto/PROTOCOL.md.
 //
-// Threads: the socket belongs to the main loop thread only; `capacity`
-// evaluation threads run the simulations and hand results back through a
-// mutex-guarded queue plus an eventfd the main loop polls, so heartbeats
-// continue during long evaluations. If the master is silent for
+// Threads: `capacity` evaluation threads run the simulations while the main
+// loop receives jobs and beats, so heartbeats continue during long
+// evaluations. A thread sends its own Result and Ready(1) and goes straight
+// on to the next queued job; one mutex serializes every use of the socket,
+// and the loop polls the socket's ZMQ_FD (plus an eventfd the threads write
+// after each send) instead of the socket itself. If the master is silent for
 // liveness * heartbeat the socket is recreated (Paranoid Pirate) with a
 // backoff doubling from 1 s to 32 s. SIGTERM/SIGINT: running jobs get a few
 // seconds to finish, then the worker says Bye and exits 0. A Bye from the

@@ -71,11 +71,12 @@ done
 python3 - "${files[@]}" <<'EOF'
 import json, sys
 print(f"\n{'prefetch':>8}{'evals':>8}{'wall s':>8}{'evals/s':>9}{'mean eval ms':>13}{'idle':>8}{'cpu idle':>9}"
-      f"{'startup s':>10}{'tail s':>8}{'load':>7}")
+      f"{'steady idle':>12}{'startup s':>10}{'tail s':>8}{'load':>7}")
 for path in sys.argv[1:]:
     r = json.load(open(path))
     print(f"{r['prefetch']:>8}{r['evaluations']:>8}{r['wall_s']:>8.2f}{r['evals_per_s']:>9.1f}"
           f"{r['mean_eval_s'] * 1000:>13.2f}{r['idle_share']:>8.1%}{r['cpu_idle_share']:>9.1%}"
+          f"{r['steady_idle_share']:>12.1%}"
           f"{r['startup_s']:>10.2f}{r['tail_s']:>8.2f}{r['loadavg_start']:>7.2f}")
 print("target: idle < 2%")
 EOF

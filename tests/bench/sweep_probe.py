@@ -24,6 +24,9 @@ samples /proc every --interval seconds until it exits, then reads the ledger
                     the same from the workers' CPU time, valid for any capacity
   total_cpu_s       CPU time of the master and its workers (wait4); cpu_s_per_eval
                     = total_cpu_s / evaluations: the load-independent cost
+  steady_idle_share the idle share between the first and the last commit
+                    (results after the first one): what is left once the
+                    fixed start-up and shutdown are taken out
   startup_s         master spawn to the first committed result (spawn,
                     connect, first evaluation); tail_s: last commit to exit
   master_peak_rss_mb, worker_peak_rss_mb  VmHWM of the master and the largest
@@ -107,6 +110,11 @@ def ledger_facts(db):
         n, wall, first, last = con.execute(
             "SELECT count(*), coalesce(sum(e.wall_s), 0), min(e.committed_at), max(e.committed_at) "
             "FROM evaluations e JOIN jobs j ON j.id = e.job_id WHERE j.sweep_id = ?", (sweep_id,)).fetchone()
+        # Evaluate() time of the results after the first one: their work lies
+        # (nearly) within first..last commit, the steady part of the sweep
+        steady_wall = con.execute(
+            "SELECT coalesce(sum(e.wall_s), 0) FROM evaluations e JOIN jobs j ON j.id = e.job_id "
+            "WHERE j.sweep_id = ? AND e.committed_at > ?", (sweep_id, first)).fetchone()[0] if first else 0
         individuals, distinct = con.execute(
             "SELECT count(*), count(DISTINCT job_id) FROM individuals WHERE sweep_id = ?", (sweep_id,)).fetchone()
         experiments = con.execute("SELECT count(*) FROM experiments WHERE sweep_id = ?", (sweep_id,)).fetchone()[0]
@@ -118,7 +126,7 @@ def ledger_facts(db):
     return {
         "sweep": name, "finished": bool(finished), "experiments": experiments,
         "evaluations": n, "individuals": individuals, "results_reused": individuals - distinct,
-        "eval_wall_s": wall, "first_commit": iso_to_epoch(first) if first else None,
+        "eval_wall_s": wall, "steady_eval_wall_s": steady_wall, "first_commit": iso_to_epoch(first) if first else None,
         "last_commit": iso_to_epoch(last) if last else None, "events": events,
     }
 
@@ -182,6 +190,9 @@ def run(args):
         "mean_eval_s": facts["eval_wall_s"] / n if n else 0,
         "idle_share": 1 - facts["eval_wall_s"] / (args.workers * wall) if args.workers else None,
         "cpu_idle_share": 1 - workers_cpu / (slots * wall) if slots else None,
+        "steady_idle_share": (1 - facts["steady_eval_wall_s"] /
+                              (args.workers * (facts["last_commit"] - facts["first_commit"])))
+        if args.workers and facts["first_commit"] and facts["last_commit"] > facts["first_commit"] else None,
         "startup_s": facts["first_commit"] - t0_epoch if facts["first_commit"] else None,
         "tail_s": t_end_epoch - facts["last_commit"] if facts["last_commit"] else None,
         "master_cpu_s": master_cpu, "workers_cpu_s": workers_cpu, "total_cpu_s": total_cpu,

@@ -31,7 +31,9 @@ for kind in "${plan[@]}"; do
     in_commit=$((in_commit + 1))
   else
     wait_until 60 "progress after restart" evaluations_at_least "$db" $((before + 1))
-    sleep "0.$((RANDOM % 10))"
+    # at most 0.29 s: evaluations take about 30 ms here, so a longer wait can
+    # use up the sweep before the last kill (seen: 96 of 104 after 4 kills)
+    sleep "0.$((RANDOM % 3))$((RANDOM % 10))"
     kill -9 "$MASTER" 2>/dev/null || fail "the master ended before its random kill: the sweep is too short"
     what="a random moment"
   fi
