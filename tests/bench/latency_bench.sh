@@ -15,7 +15,9 @@
 # idle = 1 - sum(evaluation wall_s) / (N * master lifetime): the share of the
 # workers' time, over the whole run including spawn, connect and the last
 # generation's tail, not spent in Evaluate(). cpu idle = the same from the
-# workers' CPU time. With prefetch 0 a worker holds one job: every result
+# workers' CPU time. steady idle = the idle share between the first and the
+# last commit (the run's fixed start-up and shutdown taken out). With
+# prefetch 0 a worker holds one job: every result
 # waits a round trip (result, batch commit, next job) before the next
 # evaluation starts; with prefetch >= 1 the next job is already queued.
 set -euo pipefail
