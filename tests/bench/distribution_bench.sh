@@ -3,11 +3,13 @@
 # worker and with 2, and by a single in-process loop over exactly the
 # evaluations the 1-worker run stored; all in one run, side by side.
 #
-#   tests/bench/distribution_bench.sh [--rounds N] [SWEEP.toml] [OUT_DIR]
+#   tests/bench/distribution_bench.sh [--rounds N] [--prefetch P] [SWEEP.toml] [OUT_DIR]
 #
 # --rounds N (default 1) repeats the three runs N times, rotating their order
 # each round so that a drifting machine does not favour one of them, keeps
 # each round in OUT_DIR/round-K and ends with the median of each ratio.
+# --prefetch P (default 0, the master's default) queues P jobs per worker
+# behind its running one (ercs-master --worker-prefetch).
 #
 # SWEEP defaults to tests/bench/distribution.toml (a few minutes in all on 2
 # cores); OUT_DIR (default: a new /tmp/ercs-bench-dist.XXXXXX) keeps the
@@ -24,20 +26,29 @@ HERE=$(cd "$(dirname "$0")" && pwd)
 ROOT=$(cd "$HERE/../.." && pwd)
 BIN=${ERCS_BIN_DIR:-$ROOT/build/bin}
 ROUNDS=1
-if [ "${1:-}" = "--rounds" ]; then
-  ROUNDS=${2:?--rounds needs a number}
-  [[ "$ROUNDS" =~ ^[1-9][0-9]*$ ]] || { echo "--rounds: '$ROUNDS' is not a positive integer" >&2; exit 2; }
-  shift 2
-fi
+PREFETCH=0
+while [ $# -gt 0 ]; do
+  case $1 in
+    --rounds)
+      ROUNDS=${2:?--rounds needs a number}
+      [[ "$ROUNDS" =~ ^[1-9][0-9]*$ ]] || { echo "--rounds: '$ROUNDS' is not a positive integer" >&2; exit 2; }
+      shift 2 ;;
+    --prefetch)
+      PREFETCH=${2:?--prefetch needs a number}
+      [[ "$PREFETCH" =~ ^[0-9]+$ ]] || { echo "--prefetch: '$PREFETCH' is not a non-negative integer" >&2; exit 2; }
+      shift 2 ;;
+    *) break ;;
+  esac
+done
 SWEEP=${1:-$HERE/distribution.toml}
 OUT=${2:-$(mktemp -d /tmp/ercs-bench-dist.XXXXXX)}
 mkdir -p "$OUT"
 for b in ercs-master ercs-worker ercs-bench-inprocess; do
   [ -x "$BIN/$b" ] || { echo "missing $BIN/$b (build it: ninja -C build $b)" >&2; exit 2; }
 done
-probe() { python3 "$HERE/sweep_probe.py" run --bin "$BIN" --sweep "$SWEEP" "$@" >/dev/null; }
+probe() { python3 "$HERE/sweep_probe.py" run --bin "$BIN" --sweep "$SWEEP" --prefetch "$PREFETCH" "$@" >/dev/null; }
 
-echo "distribution benchmark: $SWEEP -> $OUT, $ROUNDS round(s) (load average $(cut -d' ' -f1-3 /proc/loadavg))"
+echo "distribution benchmark: $SWEEP -> $OUT, $ROUNDS round(s), prefetch $PREFETCH (load average $(cut -d' ' -f1-3 /proc/loadavg))"
 run_w1() {
   probe --db "$R/w1.db" --workers 1 --log "$R/w1.log" --out "$R/w1.json"
   echo "  1 worker done: $(python3 -c "import json; r=json.load(open('$R/w1.json')); print(f\"{r['evaluations']} evaluations in {r['wall_s']:.1f} s\")")"

@@ -4,8 +4,9 @@
 #
 #   tests/bench/run-all.sh [--quick] [--out DIR] [--skip paper,...]
 #
-# Full size takes about 40 minutes on a quiet 2-core machine, most of it the
-# paper sweep (~19 min) and the 3 distribution rounds (~6 min). --quick shrinks every benchmark to validate the
+# Full size takes about 50 minutes on a quiet 2-core machine, most of it the
+# paper sweep (~19 min) and 2 x 3 distribution rounds (~8 min, prefetch 0 and
+# 1). --quick shrinks every benchmark to validate the
 # tools in a few minutes; its numbers are not measurements. ERCS_BIN_DIR picks
 # the binaries (default: build/bin); build them first:
 #   ninja -C build ercs-master ercs-worker ercs-bench-inprocess ercs-bench-growth ercs-bench-physics
@@ -19,7 +20,7 @@ while [ $# -gt 0 ]; do
     --quick) QUICK=1; shift ;;
     --out) OUT=$2; shift 2 ;;
     --skip) SKIP=$2; shift 2 ;;
-    *) echo "usage: $0 [--quick] [--out DIR] [--skip physics,distribution,latency,load,paper,growth]" >&2; exit 2 ;;
+    *) echo "usage: $0 [--quick] [--out DIR] [--skip physics,distribution,distribution-prefetch,latency,latency-1-worker,load,paper,growth]" >&2; exit 2 ;;
   esac
 done
 OUT=${OUT:-$(mktemp -d /tmp/ercs-bench-all.XXXXXX)}
@@ -47,7 +48,10 @@ if [ $QUICK = 1 ]; then
 else
   step physics "$BIN/ercs-bench-physics" --reps 3
   step distribution "$HERE/distribution_bench.sh" --rounds 3 "$HERE/distribution.toml" "$OUT/distribution"
+  step distribution-prefetch "$HERE/distribution_bench.sh" --rounds 3 --prefetch 1 "$HERE/distribution.toml" \
+    "$OUT/distribution-prefetch"
   step latency "$HERE/latency_bench.sh" --out "$OUT/latency"
+  step latency-1-worker "$HERE/latency_bench.sh" --workers 1 --out "$OUT/latency-1-worker"
   step load "$HERE/load_bench.sh" --bin "${ERCS_BIN_DIR:-$HERE/../../build/bin}"
   step paper "$HERE/paper_bench.sh" --out "$OUT/paper"
   step growth "$HERE/growth_bench.sh" --out "$OUT/growth"
