@@ -32,12 +32,8 @@
 namespace ercs {
 namespace {
 
-// The report's 12 instances, in the report's order.
-const std::vector<std::string>& Builtins() {
-  static const std::vector<std::string> names = BuiltinMorphologyNames();
-  return names;
-}
-constexpr int kNumBuiltins = 12;  // a constant: benchmark registration runs at static initialisation
+using testing::Builtins;
+using testing::kNumBuiltins;
 
 double CpuSeconds() {
   timespec t;

@@ -19,6 +19,15 @@
 
 namespace ercs::testing {
 
+// The report's 12 built-in instances, in the report's order. kNumBuiltins is
+// a constant because benchmark registration runs at static initialisation,
+// before BuiltinMorphologyNames() may be called safely.
+inline const std::vector<std::string>& Builtins() {
+  static const std::vector<std::string> names = BuiltinMorphologyNames();
+  return names;
+}
+constexpr int kNumBuiltins = 12;
+
 // The body plan of a built-in morphology; aborts if it does not build (the
 // built-ins are part of the program, not user input).
 inline BodyPlan BuiltinPlan(const std::string& name) {
