@@ -357,7 +357,7 @@ class Broker::Impl {
 
   void OnHello(const std::string& peer, const wire::Hello& hello) {
     const bool again = table_.Known(peer);
-    for (const Lease& lease : table_.Hello(peer, hello.host(), hello.pid(), hello.capacity(), hello.threads())) {
+    for (const Lease& lease : table_.Hello(peer, hello.host(), hello.pid(), hello.capacity())) {
       SafeRelease(lease, "worker said hello again", false);
     }
     Log()->info("worker {} {} (capacity {}, version {}{}{})", table_.WorkerName(peer),
@@ -395,8 +395,10 @@ class Broker::Impl {
     const ResultDisposition d = board_.CommitResult(result, name);
     switch (d) {
       case ResultDisposition::kAccepted:
+        table_.DropSuspect(result.job_id());
         break;
       case ResultDisposition::kDuplicate:
+        table_.DropSuspect(result.job_id());
         Log()->info("result for job {} attempt {} from {} is a duplicate", result.job_id(),
                     result.attempt(), name);
         break;
@@ -428,6 +430,7 @@ class Broker::Impl {
     }
     Log()->warn("worker {} cannot run job {} attempt {}: {}", name, error.job_id(), error.attempt(),
                 error.message());
+    table_.DropSuspect(error.job_id());
     board_.FailJob(error.job_id(), error.attempt(), error.message());
   }
 
@@ -450,7 +453,7 @@ class Broker::Impl {
       ++stats_.workers_lost;
       Log()->warn("worker {} silent for {:.1f} s: dead, releasing {} lease(s)", dead.worker,
                   dead.silent_s, dead.leases.size());
-      for (const Lease& lease : dead.leases) ReleaseOfDead(lease, "worker silent (dead)");
+      ReleaseOfDead(dead.leases, "worker silent (dead)");
     }
     if (now - last_tick_ >= 1.0) {
       last_tick_ = now;
@@ -466,13 +469,28 @@ class Broker::Impl {
   };
 
   // Leases jobs to every worker with credit (recorded in the current batch);
-  // nothing is sent yet.
+  // nothing is sent yet. A worker holding nothing takes a waiting suspect
+  // first, and then nothing more. While a suspect waits, busy workers get
+  // nothing (prefetch pauses) so that one empties for it soon; other jobs
+  // go around the suspects.
   std::vector<Outgoing> LeaseJobs() {
     std::vector<Outgoing> outgoing;
     for (const std::string& peer : table_.WorkersWithCredit()) {
-      while (table_.Known(peer) && table_.Credits(peer) > 0) {
-        std::optional<wire::Job> job = board_.LeaseJob(table_.WorkerName(peer), table_.NextDeadline());
-        if (!job) return outgoing;  // nothing pending for anyone
+      while (table_.Known(peer) && table_.Credits(peer) > 0 && !table_.HoldsSolo(peer)) {
+        const bool empty = table_.LeaseCount(peer) == 0;
+        std::optional<wire::Job> job;
+        if (empty) job = LeaseSuspect(peer);
+        if (!job) {
+          if (!empty && table_.SuspectWaiting()) break;
+          JobChoice choice;
+          if (!table_.suspects().empty()) choice.skip = &table_.suspects();
+          job = board_.LeaseJob(table_.WorkerName(peer), table_.NextDeadline(), choice);
+        }
+        if (!job) {
+          // nothing pending for anyone, unless a suspect waits for an empty worker
+          if (!table_.SuspectWaiting()) return outgoing;
+          break;
+        }
         if (table_.Find(job->job_id())) {
           Log()->error("board leased job {} which is still leased; not sent", job->job_id());
           return outgoing;
@@ -484,6 +502,20 @@ class Broker::Impl {
       }
     }
     return outgoing;
+  }
+
+  // A waiting suspect leased to `peer`, which holds nothing. Suspects the
+  // board no longer has pending (done, quarantined) are dropped.
+  std::optional<wire::Job> LeaseSuspect(const std::string& peer) {
+    for (uint64_t id : table_.WaitingSuspects()) {
+      std::optional<wire::Job> job = board_.LeaseJob(table_.WorkerName(peer), table_.NextDeadline(), JobChoice{id});
+      if (job) {
+        Log()->info("suspect job {} attempt {} runs alone on {}", id, job->attempt(), table_.WorkerName(peer));
+        return job;
+      }
+      table_.DropSuspect(id);
+    }
+    return std::nullopt;
   }
 
   // Sends the jobs leased by LeaseJobs, once their leases are durable. A job
@@ -515,7 +547,7 @@ class Broker::Impl {
     const std::string name = table_.WorkerName(peer);
     std::vector<Lease> leases = table_.RemoveWorker(peer);
     Log()->warn("worker {} {}: gone, releasing {} lease(s)", name, why, leases.size());
-    for (const Lease& lease : leases) ReleaseOfDead(lease, "worker disconnected");
+    ReleaseOfDead(leases, "worker disconnected");
   }
 
   SendOutcome Send(const std::string& peer, const std::string& payload) {
@@ -535,13 +567,20 @@ class Broker::Impl {
     return SendOutcome::kSent;
   }
 
-  // A lease of a worker that died: a strike only if its job may have been
-  // running; a job merely queued there (prefetch) did not kill it.
-  void ReleaseOfDead(const Lease& lease, std::string_view why) {
-    if (lease.maybe_running) {
-      board_.ReleaseJob(lease.job_id, lease.attempt, why, true);
-    } else {
-      board_.ReleaseJob(lease.job_id, lease.attempt, std::string(why) + "; job was queued, not running", false);
+  // The leases of a worker that died. With one, that job killed it (or
+  // something outside did): a strike. With several, which one did is unknown
+  // (a result handed to libzmq just before the crash may never have left),
+  // so none is struck: each becomes a suspect and runs alone next.
+  void ReleaseOfDead(const std::vector<Lease>& leases, std::string_view why) {
+    if (leases.size() == 1) {
+      board_.ReleaseJob(leases[0].job_id, leases[0].attempt, why, true);
+      return;
+    }
+    const std::string reason =
+        std::string(why) + "; it held " + std::to_string(leases.size()) + " jobs: no strike, each runs alone next";
+    for (const Lease& lease : leases) {
+      table_.AddSuspect(lease.job_id);
+      board_.ReleaseJob(lease.job_id, lease.attempt, reason, false);
     }
   }
 

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <set>
 #include <string>
 #include <string_view>
 
@@ -21,14 +22,27 @@ enum class ResultDisposition {
   kRejected,   // malformed (e.g. NaN fitness); logged, job stays leased/requeued
 };
 
+// Which pending job LeaseJob may choose. The broker uses it to run the
+// suspects of an ambiguous worker death alone (PROTOCOL.md, "Crash
+// attribution"): the board keeps its own order, the broker only filters.
+struct JobChoice {
+  // Set: exactly this job, and only if it is pending.
+  std::optional<uint64_t> only;
+  // Otherwise the first pending job in the board's order not in `skip`
+  // (null: any); skipped jobs stay pending, in place.
+  const std::set<uint64_t>* skip = nullptr;
+};
+
 class JobBoard {
  public:
   virtual ~JobBoard() = default;
 
   // A pending job to lease to `worker` (host:pid identity for the record),
-  // with its attempt number filled in, or nullopt if none is ready. The board
-  // marks it leased until `lease_deadline` (seconds on the broker's clock).
-  virtual std::optional<wire::Job> LeaseJob(std::string_view worker, double lease_deadline) = 0;
+  // picked as `choice` says, with its attempt number filled in, or nullopt
+  // if none is ready. The board marks it leased until `lease_deadline`
+  // (seconds on the broker's clock).
+  virtual std::optional<wire::Job> LeaseJob(std::string_view worker, double lease_deadline,
+                                            const JobChoice& choice) = 0;
 
   // Commits `result` durably before returning (the broker acknowledges and
   // acts only afterwards). A Status-like failure to commit (disk full) is

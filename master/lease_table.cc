@@ -25,16 +25,16 @@ LeaseTable::LeaseTable(const LeaseTableOptions& options, const Clock& clock)
     : options_(options), clock_(clock) {}
 
 std::vector<Lease> LeaseTable::Hello(std::string_view peer, std::string_view host, uint32_t pid,
-                                     uint32_t capacity, uint32_t threads) {
+                                     uint32_t capacity) {
   // a second Hello on the same connection means the worker lost its state
   std::vector<Lease> old = TakeLeasesOf(peer);
   const double now = clock_.Now();
   Worker& w = workers_[std::string(peer)];
   w.name = std::string(host.empty() ? "unknown" : host) + ":" + std::to_string(pid);
   w.capacity = std::clamp<uint32_t>(capacity, 1, options_.max_capacity);
-  w.threads = threads == 0 ? w.capacity : std::min(threads, w.capacity);
   w.credits = 0;
   w.leases = 0;
+  w.solo = false;
   w.last_heard = now;
   w.last_sent = now;
   w.last_leased = 0;
@@ -85,7 +85,7 @@ int LeaseTable::LeaseCount(std::string_view peer) const {
 std::vector<std::string> LeaseTable::WorkersWithCredit() const {
   std::vector<std::pair<std::tuple<double, uint64_t>, std::string>> ready;
   for (const auto& [peer, w] : workers_) {
-    if (w.credits > 0) ready.push_back({{w.last_leased, w.order}, peer});
+    if (w.credits > 0 && !w.solo) ready.push_back({{w.last_leased, w.order}, peer});
   }
   std::sort(ready.begin(), ready.end());
   std::vector<std::string> out;
@@ -94,25 +94,48 @@ std::vector<std::string> LeaseTable::WorkersWithCredit() const {
   return out;
 }
 
+bool LeaseTable::HoldsSolo(std::string_view peer) const {
+  auto it = workers_.find(peer);
+  return it != workers_.end() && it->second.solo;
+}
+
 const Lease& LeaseTable::AddLease(std::string_view peer, uint64_t job_id, uint32_t attempt) {
   auto it = workers_.find(peer);
-  if (it == workers_.end() || it->second.credits == 0 || leases_.count(job_id) != 0) std::abort();
+  if (it == workers_.end() || it->second.credits == 0 || it->second.solo || leases_.count(job_id) != 0) {
+    std::abort();
+  }
   Worker& w = it->second;
+  const bool solo = IsSuspect(job_id);
+  if (solo && w.leases != 0) std::abort();
   --w.credits;
   ++w.leases;
+  w.solo = solo;
   w.last_leased = clock_.Now();
   ++stats_.leases_granted;
-  Lease lease{job_id, attempt, std::string(peer), w.name, NextDeadline(), next_seq_++};
+  Lease lease{job_id, attempt, std::string(peer), w.name, NextDeadline(), next_seq_++, solo};
   return leases_.emplace(job_id, std::move(lease)).first->second;
+}
+
+bool LeaseTable::SuspectWaiting() const {
+  for (uint64_t job : suspects_) {
+    if (leases_.count(job) == 0) return true;
+  }
+  return false;
+}
+
+std::vector<uint64_t> LeaseTable::WaitingSuspects() const {
+  std::vector<uint64_t> waiting;
+  for (uint64_t job : suspects_) {
+    if (leases_.count(job) == 0) waiting.push_back(job);
+  }
+  return waiting;
 }
 
 LeaseMatch LeaseTable::Complete(std::string_view peer, uint64_t job_id, uint32_t attempt) {
   auto it = leases_.find(job_id);
   if (it == leases_.end()) return LeaseMatch::kNotLeased;
   if (it->second.peer != peer || it->second.attempt != attempt) return LeaseMatch::kHeldByOther;
-  auto w = workers_.find(peer);
-  if (w != workers_.end()) --w->second.leases;
-  leases_.erase(it);
+  Drop(it);
   return LeaseMatch::kHeld;
 }
 
@@ -127,10 +150,8 @@ std::vector<Lease> LeaseTable::ExpireLeases() {
   std::vector<Lease> expired;
   for (auto it = leases_.begin(); it != leases_.end();) {
     if (it->second.deadline <= now) {
-      auto w = workers_.find(it->second.peer);
-      if (w != workers_.end()) --w->second.leases;
-      expired.push_back(std::move(it->second));
-      it = leases_.erase(it);
+      expired.push_back(it->second);
+      it = Drop(it);
     } else {
       ++it;
     }
@@ -160,12 +181,7 @@ std::vector<LeaseTable::DeadWorker> LeaseTable::ReapDeadWorkers() {
 std::vector<Lease> LeaseTable::RemoveWorker(std::string_view peer) {
   std::vector<Lease> leases = TakeLeasesOf(peer);
   std::sort(leases.begin(), leases.end(), [](const Lease& a, const Lease& b) { return a.seq < b.seq; });
-  auto it = workers_.find(peer);
-  if (it != workers_.end()) {
-    // a worker runs its jobs in the order they were sent
-    for (size_t i = 0; i < leases.size(); ++i) leases[i].maybe_running = i < it->second.threads;
-    workers_.erase(it);
-  }
+  if (auto it = workers_.find(peer); it != workers_.end()) workers_.erase(it);
   return leases;
 }
 
@@ -195,8 +211,20 @@ std::vector<Lease> LeaseTable::TakeLeasesOf(std::string_view peer) {
     }
   }
   auto w = workers_.find(peer);
-  if (w != workers_.end()) w->second.leases = 0;
+  if (w != workers_.end()) {
+    w->second.leases = 0;
+    w->second.solo = false;
+  }
   return taken;
+}
+
+std::map<uint64_t, Lease>::iterator LeaseTable::Drop(std::map<uint64_t, Lease>::iterator it) {
+  auto w = workers_.find(it->second.peer);
+  if (w != workers_.end()) {
+    --w->second.leases;
+    if (it->second.solo) w->second.solo = false;
+  }
+  return leases_.erase(it);
 }
 
 }  // namespace ercs

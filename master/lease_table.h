@@ -8,6 +8,13 @@
 // Credits are granted by Ready and spent by AddLease; a worker never holds
 // more than `capacity` jobs (credits + leases <= capacity).
 //
+// Suspects (PROTOCOL.md, "Crash attribution"): when a worker dies holding
+// several jobs, which one killed it is unknown, so none is struck; they
+// become suspects, and a suspect is leased only to a worker holding nothing
+// else, which is then given nothing more until it is back. A death during
+// such a solo lease is that job's doing, so strikes are exact whatever the
+// workers' prefetch and threads.
+//
 // Every method that drops leases returns them: the caller tells the JobBoard.
 // Not thread-safe: owned by the broker's single thread.
 #pragma once
@@ -15,6 +22,7 @@
 #include <cstdint>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -37,10 +45,7 @@ struct Lease {
   std::string worker;  // "host:pid", the name given to the JobBoard
   double deadline = 0;
   uint64_t seq = 0;    // grant order across the table
-  // Set by RemoveWorker: one of the worker's `threads` oldest leases, so
-  // possibly running when the worker went; the younger ones were queued
-  // behind them (prefetch) and cannot be what killed it.
-  bool maybe_running = true;
+  bool solo = false;   // a suspect's lease: the worker holds nothing else
 };
 
 // How a Result or Error relates to the leases the table holds.
@@ -63,9 +68,9 @@ class LeaseTable {
 
   // Registers `peer` (or re-registers it: its old leases are returned and its
   // credits reset to 0). `host`/`pid` name it for the board. It holds up to
-  // `capacity` jobs and runs `threads` of them at once (0: all of them).
+  // `capacity` jobs.
   [[nodiscard]] std::vector<Lease> Hello(std::string_view peer, std::string_view host, uint32_t pid,
-                                         uint32_t capacity, uint32_t threads = 0);
+                                         uint32_t capacity);
 
   bool Known(std::string_view peer) const;
   // "host:pid" of a known peer, or "unknown:<hex routing id>" (first 8 bytes).
@@ -82,15 +87,28 @@ class LeaseTable {
   uint32_t Credits(std::string_view peer) const;
   int LeaseCount(std::string_view peer) const;
 
-  // Known workers with at least one credit, least recently leased first so
-  // that work spreads over the workers.
+  // Known workers that may be leased a job now (a credit, and no solo lease),
+  // least recently leased first so that work spreads over the workers.
   std::vector<std::string> WorkersWithCredit() const;
+  // The peer holds a suspect's solo lease: it gets nothing more until then.
+  bool HoldsSolo(std::string_view peer) const;
 
   // Records that `peer` was sent (job_id, attempt); spends one credit. The
-  // deadline is now + job_deadline_s (also what to tell the board).
-  // Requires Credits(peer) > 0 and no live lease of job_id (aborts otherwise:
-  // a broken invariant of the broker, not bad input).
+  // deadline is now + job_deadline_s (also what to tell the board). A
+  // suspect's lease is solo. Requires Credits(peer) > 0, no solo lease held
+  // by the peer, no live lease of job_id, and for a suspect no other lease
+  // held by the peer (aborts otherwise: a broken invariant of the broker, not
+  // bad input).
   const Lease& AddLease(std::string_view peer, uint64_t job_id, uint32_t attempt);
+
+  void AddSuspect(uint64_t job_id) { suspects_.insert(job_id); }
+  // The job is done, failed or no longer pending: no longer suspect.
+  void DropSuspect(uint64_t job_id) { suspects_.erase(job_id); }
+  bool IsSuspect(uint64_t job_id) const { return suspects_.count(job_id) != 0; }
+  const std::set<uint64_t>& suspects() const { return suspects_; }
+  // Suspects not leased now, in id order.
+  std::vector<uint64_t> WaitingSuspects() const;
+  bool SuspectWaiting() const;
   double NextDeadline() const { return clock_.Now() + options_.job_deadline_s; }
 
   // A Result or Error for (job_id, attempt) arrived from `peer`.
@@ -111,7 +129,7 @@ class LeaseTable {
   [[nodiscard]] std::vector<DeadWorker> ReapDeadWorkers();
 
   // Forgets `peer` (Bye, or a send to it failed) and returns its leases,
-  // oldest first, with maybe_running set on the worker's `threads` oldest.
+  // oldest first.
   [[nodiscard]] std::vector<Lease> RemoveWorker(std::string_view peer);
 
   // Known workers nothing was sent to for heartbeat_interval_s.
@@ -126,9 +144,9 @@ class LeaseTable {
   struct Worker {
     std::string name;
     uint32_t capacity = 1;
-    uint32_t threads = 1;  // jobs it runs at once; the rest of capacity is prefetch
     uint32_t credits = 0;
     int leases = 0;
+    bool solo = false;  // holds a suspect's solo lease
     double last_heard = 0;
     double last_sent = 0;
     double last_leased = 0;
@@ -136,11 +154,14 @@ class LeaseTable {
   };
 
   std::vector<Lease> TakeLeasesOf(std::string_view peer);
+  // Removes one lease, keeping its worker's counts.
+  std::map<uint64_t, Lease>::iterator Drop(std::map<uint64_t, Lease>::iterator it);
 
   LeaseTableOptions options_;
   const Clock& clock_;
   std::map<std::string, Worker, std::less<>> workers_;
   std::map<uint64_t, Lease> leases_;  // by job id: at most one live lease per job
+  std::set<uint64_t> suspects_;
   uint64_t next_order_ = 0;
   uint64_t next_seq_ = 0;
   LeaseTableStats stats_;

@@ -295,18 +295,36 @@ wire::Job SweepBoard::MakeJob(int64_t job_id, const JobInfo& info) const {
   return job;
 }
 
-std::optional<wire::Job> SweepBoard::LeaseJob(std::string_view worker, double lease_deadline) {
-  while (!pending_.empty()) {
-    const int64_t id = pending_.front();
-    pending_.pop_front();
-    JobInfo& info = jobs_.at(id);
-    if (info.state != JobState::kPending) continue;  // stale queue entry
+std::optional<wire::Job> SweepBoard::LeaseJob(std::string_view worker, double lease_deadline,
+                                              const JobChoice& choice) {
+  auto lease = [&](int64_t id, JobInfo& info) {
     const int attempt = info.attempts + 1;
     Status s = ledger_.RecordLease(id, attempt, worker, lease_deadline);
     if (!s.ok()) Fatal(s);
     info.attempts = attempt;
     info.state = JobState::kLeased;
     return MakeJob(id, info);
+  };
+  if (choice.only) {
+    const int64_t id = static_cast<int64_t>(*choice.only);
+    auto it = jobs_.find(id);
+    if (it == jobs_.end() || it->second.state != JobState::kPending) return std::nullopt;
+    std::erase(pending_, id);
+    return lease(id, it->second);
+  }
+  for (auto it = pending_.begin(); it != pending_.end();) {
+    const int64_t id = *it;
+    JobInfo& info = jobs_.at(id);
+    if (info.state != JobState::kPending) {  // stale queue entry
+      it = pending_.erase(it);
+      continue;
+    }
+    if (choice.skip != nullptr && choice.skip->count(static_cast<uint64_t>(id)) != 0) {
+      ++it;
+      continue;
+    }
+    pending_.erase(it);
+    return lease(id, info);
   }
   return std::nullopt;
 }

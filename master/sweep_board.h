@@ -56,7 +56,8 @@ class SweepBoard final : public JobBoard {
   // other settings. Leased jobs of a previous run are requeued.
   static StatusOr<std::unique_ptr<SweepBoard>> Open(Ledger& ledger, const ResolvedSweep& sweep);
 
-  std::optional<wire::Job> LeaseJob(std::string_view worker, double lease_deadline) override;
+  std::optional<wire::Job> LeaseJob(std::string_view worker, double lease_deadline,
+                                    const JobChoice& choice) override;
   ResultDisposition CommitResult(const wire::Result& result, std::string_view worker) override;
   void ReleaseJob(uint64_t job_id, uint32_t attempt, std::string_view reason, bool worker_died) override;
   void FailJob(uint64_t job_id, uint32_t attempt, std::string_view message) override;

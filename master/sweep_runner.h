@@ -18,7 +18,7 @@ struct RunOptions {
   int local_workers = 0;        // ercs-worker serve processes to keep running here
   std::string worker_binary;    // empty: beside ercs-master
   int worker_capacity = 1;      // evaluation threads per local worker
-  int worker_prefetch = 0;      // jobs queued per local worker beyond its threads
+  int worker_prefetch = 1;      // jobs queued per local worker beyond its threads
   // CURVE (docs/security.md): the master's secret key file and the allowed
   // worker public keys (a file, or a folder of *.pub). Both or neither;
   // required when `broker.bind` is not loopback. Local workers then get an

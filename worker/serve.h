@@ -31,10 +31,10 @@ struct ServeOptions {
   std::string connect;                  // master endpoint, e.g. tcp://host:5555
   int capacity = 1;                     // evaluation threads (jobs running at once)
   // More jobs queued behind the running ones (credits = capacity + prefetch):
-  // hides the round trip to the master when evaluations are short. Off by
-  // default: a worker killed by one job also loses the queued ones (they are
-  // requeued without a strike, see PROTOCOL.md).
-  int prefetch = 0;
+  // hides the round trip to the master. A worker killed by one job also
+  // loses the queued ones; the master requeues them all without a strike and
+  // runs each alone (PROTOCOL.md, "Crash attribution").
+  int prefetch = 1;
   int heartbeat_ms = 1000;              // heartbeat period both ways
   int liveness = 3;                     // master silent for liveness * heartbeat: reconnect
   int64_t max_message_bytes = 1 << 20;  // ZMQ_MAXMSGSIZE

@@ -2,7 +2,10 @@
 # Poison chromosome: with the test-only hook `--fault crash --fault-genes G`
 # every job with genes G aborts the worker that runs it. After three worker
 # deaths the job is quarantined (deaths 3, the failure recorded, counted as
-# invalid) and the rest of the sweep completes; no other job is struck.
+# invalid) and the rest of the sweep completes; no other job is struck. The
+# workers prefetch (the default, 1), so a death may be ambiguous (the worker
+# held two jobs): it strikes neither, and both then run alone (PROTOCOL.md,
+# "Crash attribution"); the 3 strikes come from solo deaths.
 #
 # The right assertion on the export: a quarantined job has no evaluation, so
 # the individuals carrying it are missing from the export, and the GA ranks
@@ -45,11 +48,16 @@ read -r state deaths failure <<<"$(sql "$db" "SELECT state, deaths, failure FROM
 [ -n "$failure" ] || fail "poisoned job $job has no failure recorded"
 grep -qF "job $job quarantined after its workers died" "$TMP/master.log" || fail "no quarantine line in the log"
 aborts=$(grep -c "killed by signal 6" "$TMP/master.log" || true)
-[ "$aborts" -eq 3 ] || fail "$aborts workers aborted, expected 3 (one per attempt)"
-# nothing else was lost. A dying worker also costs a strike to the other
-# leases it held (a job prefetched behind the poisoned one), so a healthy
-# job may show deaths here, but it must never be quarantined.
+# deaths with more than one lease held: no strike, the jobs run alone next
+ambiguous=$(grep -cE "releasing ([2-9]|[0-9]{2,}) lease" "$TMP/master.log" || true)
+[ "$aborts" -eq $((3 + ambiguous)) ] ||
+  fail "$aborts workers aborted, expected 3 solo deaths + $ambiguous ambiguous one(s)"
+if [ "$ambiguous" -gt 0 ]; then
+  grep -qF "suspect job $job attempt" "$TMP/master.log" || fail "the poisoned job never ran alone as a suspect"
+fi
+# nothing else was lost, and no healthy job was struck by the poisoned one
 struck=$(sql "$db" "SELECT count(*) FROM jobs WHERE id != $job AND deaths > 0")
+[ "$struck" -eq 0 ] || fail "$struck healthy job(s) struck: $(sql "$db" "SELECT id, deaths FROM jobs WHERE id != $job AND deaths > 0")"
 [ "$(stat "$db" quarantined)" -eq 1 ] ||
   fail "$(stat "$db" quarantined) jobs quarantined, expected 1: $(sql "$db" "SELECT id, deaths, failure FROM jobs WHERE state = 3")"
 [ "$(stat "$db" evaluations)" -eq $((total - 1)) ] ||
@@ -66,4 +74,4 @@ cmp "$TMP/expected.csv" "$TMP/poison.csv" || {
   diff "$TMP/expected.csv" "$TMP/poison.csv" | head -20
   fail "export differs from the fault-free one minus the poisoned individuals"
 }
-echo "ok: job $job (generation $last) quarantined after 3 worker deaths ($struck healthy job(s) struck beside it), $removed row(s) missing, the rest identical"
+echo "ok: job $job (generation $last) quarantined after 3 solo worker deaths ($ambiguous ambiguous death(s) struck nobody), no healthy job struck, $removed row(s) missing, the rest identical"

@@ -21,6 +21,7 @@
 //
 // The broker cannot be reached over inproc:// (it owns its ZeroMQ context),
 // hence loopback TCP. ERCS_FUZZ_LOG=1 keeps the broker's log on stderr.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstddef>
@@ -85,10 +86,14 @@ class FuzzBoard : public JobBoard {
     }
   }
 
-  std::optional<wire::Job> LeaseJob(std::string_view worker, double) override {
-    if (pending_.empty()) return std::nullopt;
-    const uint64_t id = pending_.front();
-    pending_.pop_front();
+  std::optional<wire::Job> LeaseJob(std::string_view worker, double, const JobChoice& choice) override {
+    auto it = std::find_if(pending_.begin(), pending_.end(), [&](uint64_t id) {
+      if (choice.only) return id == *choice.only;
+      return choice.skip == nullptr || choice.skip->count(id) == 0;
+    });
+    if (it == pending_.end()) return std::nullopt;
+    const uint64_t id = *it;
+    pending_.erase(it);
     State& s = jobs_.at(id);
     wire::Job job = s.job;
     job.set_attempt(++s.attempts);

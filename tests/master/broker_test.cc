@@ -11,6 +11,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <limits>
@@ -245,6 +246,93 @@ TEST_F(BrokerTest, DisconnectedWorkersJobIsReleasedAsDeathAndReLeased) {
   EXPECT_EQ(board_.releases[0].reason, "worker disconnected");
   EXPECT_TRUE(board_.releases[0].worker_died);
   EXPECT_EQ(b.jobs[0].attempt(), 2u);
+}
+
+// Crash attribution (PROTOCOL.md): a worker that dies holding several jobs
+// strikes none of them; each becomes a suspect and runs alone.
+TEST_F(BrokerTest, WorkerThatDiesHoldingSeveralJobsStrikesNoneAndEachThenRunsAlone) {
+  BrokerOptions options;
+  options.job_deadline_s = 1e6;
+  StartBroker(options);
+  AddJobs(5);
+  FakeWorker a(context_, endpoint_);
+  a.Hello(2, 1);
+  a.Ready(2);
+  ASSERT_TRUE(Pump([&] { return a.jobs.size() == 2; }, [&] { a.Drain(); }));  // 1, 2
+  FakeWorker b(context_, endpoint_);
+  b.Hello(2, 2);
+  b.Ready(2);
+  ASSERT_TRUE(Pump([&] { return b.jobs.size() == 2; }, [&] { b.Drain(); }));  // 3, 4
+  const int64_t heard = broker_->stats().messages_received;
+  clock_.Advance(3.5);
+  b.Heartbeat();  // b stays alive, a is silent for 3.5 s: dead
+  ASSERT_TRUE(Received(heard + 1));
+  ASSERT_TRUE(Pump([&] { return board_.releases.size() == 2; }));
+  for (const auto& r : board_.releases) {
+    EXPECT_FALSE(r.worker_died) << "job " << r.job_id << ": " << r.reason;
+    EXPECT_NE(r.reason.find("no strike, each runs alone next"), std::string::npos) << r.reason;
+  }
+  // b is busy: while suspects wait it gets nothing, not even job 5
+  b.Result(3, 1, 1.0);
+  b.Ready(1);
+  Pump([] { return false; }, [&] { b.Drain(); }, 0.1);
+  ASSERT_EQ(b.jobs.size(), 2u);
+  // empty, b takes suspect 1 alone, although it has two credits
+  b.Result(4, 1, 1.0);
+  b.Ready(1);
+  ASSERT_TRUE(Pump([&] { return b.jobs.size() == 3; }, [&] { b.Drain(); }));
+  EXPECT_EQ(b.jobs[2].job_id(), 1u);
+  EXPECT_EQ(b.jobs[2].attempt(), 2u);
+  Pump([] { return false; }, [&] { b.Drain(); }, 0.1);
+  ASSERT_EQ(b.jobs.size(), 3u);
+  // then suspect 2 alone, then job 5 and prefetch again
+  b.Result(1, 2, 1.0);
+  b.Ready(1);
+  ASSERT_TRUE(Pump([&] { return b.jobs.size() == 4; }, [&] { b.Drain(); }));
+  EXPECT_EQ(b.jobs[3].job_id(), 2u);
+  b.Result(2, 2, 1.0);
+  b.Ready(1);
+  ASSERT_TRUE(Pump([&] { return b.jobs.size() == 5; }, [&] { b.Drain(); }));
+  EXPECT_EQ(b.jobs[4].job_id(), 5u);
+  b.Result(5, 1, 1.0);
+  ASSERT_TRUE(Pump([&] { return board_.Done(); }));
+  EXPECT_EQ(board_.releases.size(), 2u);
+}
+
+TEST_F(BrokerTest, SuspectWhoseSoloWorkerDiesIsStruckAndRunsAloneAgain) {
+  BrokerOptions options;
+  options.job_deadline_s = 1e6;
+  StartBroker(options);
+  AddJobs(2);
+  FakeWorker a(context_, endpoint_);
+  a.Hello(2, 1);
+  a.Ready(2);
+  ASSERT_TRUE(Pump([&] { return a.jobs.size() == 2; }, [&] { a.Drain(); }));
+  clock_.Advance(3.5);
+  ASSERT_TRUE(Pump([&] { return board_.releases.size() == 2; }));  // no strikes
+  FakeWorker c(context_, endpoint_);
+  c.Hello(2, 3);
+  c.Ready(2);
+  ASSERT_TRUE(Pump([&] { return c.jobs.size() == 1; }, [&] { c.Drain(); }));
+  EXPECT_EQ(c.jobs[0].job_id(), 1u);
+  clock_.Advance(3.5);  // c dies running suspect 1 alone: 1's doing
+  ASSERT_TRUE(Pump([&] { return board_.releases.size() == 3; }));
+  EXPECT_EQ(board_.releases[2].job_id, 1u);
+  EXPECT_TRUE(board_.releases[2].worker_died);
+  EXPECT_EQ(board_.releases[2].reason, "worker silent (dead)");
+  FakeWorker d(context_, endpoint_);
+  d.Hello(2, 4);
+  d.Ready(2);
+  ASSERT_TRUE(Pump([&] { return d.jobs.size() == 1; }, [&] { d.Drain(); }));
+  EXPECT_EQ(d.jobs[0].job_id(), 1u);  // still a suspect: alone again
+  EXPECT_EQ(d.jobs[0].attempt(), 3u);
+  d.Result(1, 3, 1.0);
+  d.Ready(1);
+  ASSERT_TRUE(Pump([&] { return d.jobs.size() == 2; }, [&] { d.Drain(); }));
+  EXPECT_EQ(d.jobs[1].job_id(), 2u);
+  d.Result(2, 2, 1.0);
+  ASSERT_TRUE(Pump([&] { return board_.Done(); }));
+  EXPECT_EQ(std::count_if(board_.releases.begin(), board_.releases.end(), [](const auto& r) { return r.worker_died; }), 1);
 }
 
 TEST_F(BrokerTest, ByeReleasesLeasesWithoutAStrike) {

@@ -120,7 +120,7 @@ class BrokerWorkerTest : public ::testing::Test {
 TEST_F(BrokerWorkerTest, JobsAreEvaluatedAndAKilledWorkersJobIsReLeased) {
   board_.Add(QuickJob(1), 1, "hang");  // attempt 1 never finishes...
   for (int i = 2; i <= 6; ++i) board_.Add(QuickJob(i));
-  StartWorkers(2);
+  StartWorkers(2, {"--prefetch", "0"});  // the victim holds job 1 alone: its death is a strike
 
   ASSERT_TRUE(Pump([&] { return !board_.leases.empty() && board_.leases[0].job_id == 1; }));
   const pid_t victim = PidOf(board_.leases[0].worker);
@@ -148,19 +148,33 @@ TEST_F(BrokerWorkerTest, CrashingJobIsQuarantinedAfterThreeWorkerDeaths) {
   board_.Add(QuickJob(1), 1000, "crash");
   board_.Add(QuickJob(2));
   board_.Add(QuickJob(3));
-  StartWorkers(2);
+  StartWorkers(2, {"--prefetch", "0"});
   ASSERT_TRUE(Pump([&] { return board_.Done(); }));
   ExpectOnlyJob1QuarantinedAfterThreeDeaths();
 }
 
-TEST_F(BrokerWorkerTest, WithPrefetchOnlyTheCrashingJobIsQuarantinedNotTheOnesQueuedBehindIt) {
+// A worker holding several jobs dies: none is struck, each runs alone next
+// (PROTOCOL.md, "Crash attribution"), so only the crashing job collects
+// strikes, however the jobs were spread over queues and threads.
+TEST_F(BrokerWorkerTest, WithPrefetchOnlyTheCrashingJobIsStruckAndQuarantined) {
   board_.Add(QuickJob(1), 1000, "crash");
-  board_.Add(QuickJob(2));
-  board_.Add(QuickJob(3));
-  StartWorkers(2, {"--prefetch", "1"});
+  for (int i = 2; i <= 6; ++i) board_.Add(QuickJob(i));
+  StartWorkers(2, {"--prefetch", "2"});
   ASSERT_TRUE(Pump([&] { return board_.Done(); }));
   ExpectOnlyJob1QuarantinedAfterThreeDeaths();
-  // the queued jobs that died with their worker were released without a strike
+  for (int i = 4; i <= 6; ++i) EXPECT_TRUE(board_.IsDone(i));
+  EXPECT_EQ(std::count_if(board_.releases.begin(), board_.releases.end(),
+                          [](const auto& r) { return r.job_id != 1 && r.worker_died; }),
+            0);
+}
+
+TEST_F(BrokerWorkerTest, WithTwoThreadsOnlyTheCrashingJobIsStruckAndQuarantined) {
+  board_.Add(QuickJob(1), 1000, "crash");
+  for (int i = 2; i <= 6; ++i) board_.Add(QuickJob(i));
+  StartWorkers(1, {"--capacity", "2", "--prefetch", "0"});
+  ASSERT_TRUE(Pump([&] { return board_.Done(); }));
+  ExpectOnlyJob1QuarantinedAfterThreeDeaths();
+  for (int i = 4; i <= 6; ++i) EXPECT_TRUE(board_.IsDone(i));
   EXPECT_EQ(std::count_if(board_.releases.begin(), board_.releases.end(),
                           [](const auto& r) { return r.job_id != 1 && r.worker_died; }),
             0);
@@ -307,12 +321,12 @@ TEST(WorkerLiveness, HeartbeatsContinueDuringALongEvaluationAndSigtermAbandonsIt
   auto hello = master.Next(5);
   ASSERT_TRUE(hello && hello->second.has_hello());
   EXPECT_EQ(hello->second.hello().pid(), static_cast<uint32_t>(pid));
-  // by default one evaluation thread and no prefetch
-  EXPECT_EQ(hello->second.hello().capacity(), 1u);
+  // by default one evaluation thread and one job prefetched
+  EXPECT_EQ(hello->second.hello().capacity(), 2u);
   EXPECT_EQ(hello->second.hello().threads(), 1u);
   auto ready = master.Next(5);
   ASSERT_TRUE(ready && ready->second.has_ready());
-  EXPECT_EQ(ready->second.ready().credits(), 1u);
+  EXPECT_EQ(ready->second.ready().credits(), 2u);
 
   wire::Envelope job;
   *job.mutable_job() = QuickJob(1);

@@ -42,10 +42,13 @@ class FakeBoard : public JobBoard {
     pending_.push_back(id);
   }
 
-  std::optional<wire::Job> LeaseJob(std::string_view worker, double lease_deadline) override {
-    if (pending_.empty()) return std::nullopt;
-    const uint64_t id = pending_.front();
-    pending_.pop_front();
+  std::optional<wire::Job> LeaseJob(std::string_view worker, double lease_deadline,
+                                    const JobChoice& choice) override {
+    auto it = pending_.begin();
+    while (it != pending_.end() && !Eligible(*it, choice)) ++it;
+    if (it == pending_.end()) return std::nullopt;
+    const uint64_t id = *it;
+    pending_.erase(it);
     State& s = jobs_.at(id);
     wire::Job job = s.job;
     job.set_attempt(++s.attempts);
@@ -123,6 +126,10 @@ class FakeBoard : public JobBoard {
     uint32_t fault_until_attempt;
     std::string fault;
   };
+  static bool Eligible(uint64_t id, const JobChoice& choice) {
+    if (choice.only) return id == *choice.only;
+    return choice.skip == nullptr || choice.skip->count(id) == 0;
+  }
   void RemovePending(uint64_t id) {
     for (auto it = pending_.begin(); it != pending_.end();) {
       it = *it == id ? pending_.erase(it) : std::next(it);

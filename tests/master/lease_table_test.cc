@@ -138,26 +138,59 @@ TEST_F(LeaseTableTest, RemoveWorkerReturnsItsLeases) {
   EXPECT_TRUE(table_.RemoveWorker("A").empty());
 }
 
-TEST_F(LeaseTableTest, OnlyTheOldestLeasesOfADeadWorkerMayHaveBeenRunning) {
-  // 2 threads + 2 prefetched; jobs sent 9, 3, 7, 5 (not in id order)
-  EXPECT_TRUE(table_.Hello("A", "host", 42, 4, 2).empty());
-  table_.Grant("A", 4);
-  for (uint64_t job : {9, 3, 7, 5}) table_.AddLease("A", job, 1);
-  (void)table_.Complete("A", 9, 1);  // the first finished: 3 and 7 run, 5 waits
+TEST_F(LeaseTableTest, RemovedWorkerReturnsItsLeasesOldestFirst) {
+  Join("A", 4, 4);
+  for (uint64_t job : {9, 3, 7, 5}) table_.AddLease("A", job, 1);  // not in id order
+  (void)table_.Complete("A", 9, 1);
   std::vector<Lease> leases = table_.RemoveWorker("A");
   ASSERT_EQ(leases.size(), 3u);
   EXPECT_EQ(leases[0].job_id, 3u);
-  EXPECT_TRUE(leases[0].maybe_running);
   EXPECT_EQ(leases[1].job_id, 7u);
-  EXPECT_TRUE(leases[1].maybe_running);
   EXPECT_EQ(leases[2].job_id, 5u);
-  EXPECT_FALSE(leases[2].maybe_running);
 }
 
-TEST_F(LeaseTableTest, WorkerThatSaysNothingOfThreadsRunsAllItHolds) {
+TEST_F(LeaseTableTest, SuspectIsLeasedSoloAndItsWorkerGetsNothingMoreUntilItIsBack) {
   Join("A", 3, 3);
-  for (uint64_t job : {1, 2, 3}) table_.AddLease("A", job, 1);
-  for (const Lease& lease : table_.RemoveWorker("A")) EXPECT_TRUE(lease.maybe_running);
+  table_.AddSuspect(7);
+  EXPECT_TRUE(table_.SuspectWaiting());
+  EXPECT_EQ(table_.WaitingSuspects(), std::vector<uint64_t>{7});
+  const Lease& lease = table_.AddLease("A", 7, 2);
+  EXPECT_TRUE(lease.solo);
+  EXPECT_TRUE(table_.HoldsSolo("A"));
+  EXPECT_FALSE(table_.SuspectWaiting());  // leased, no longer waiting
+  EXPECT_EQ(table_.Credits("A"), 2u);
+  EXPECT_TRUE(table_.WorkersWithCredit().empty());  // credits, but solo
+  EXPECT_EQ(table_.Complete("A", 7, 2), LeaseMatch::kHeld);
+  EXPECT_FALSE(table_.HoldsSolo("A"));
+  EXPECT_EQ(table_.WorkersWithCredit(), std::vector<std::string>{"A"});
+  EXPECT_TRUE(table_.IsSuspect(7));  // until the broker hears it is done
+  table_.DropSuspect(7);
+  EXPECT_FALSE(table_.IsSuspect(7));
+  EXPECT_FALSE(table_.AddLease("A", 8, 1).solo);
+}
+
+TEST_F(LeaseTableTest, SoloEndsWhenTheSuspectsLeaseExpires) {
+  Join("A", 2, 2);
+  table_.AddSuspect(4);
+  table_.AddLease("A", 4, 1);
+  clock_.Advance(11);
+  ASSERT_EQ(table_.ExpireLeases().size(), 1u);
+  EXPECT_FALSE(table_.HoldsSolo("A"));
+  EXPECT_TRUE(table_.SuspectWaiting());
+}
+
+TEST_F(LeaseTableTest, SuspectLeasedToABusyWorkerIsABrokerBug) {
+  Join("A", 2, 2);
+  table_.AddLease("A", 1, 1);
+  table_.AddSuspect(2);
+  EXPECT_DEATH(table_.AddLease("A", 2, 1), "");
+}
+
+TEST_F(LeaseTableTest, NothingIsLeasedBesideASoloLease) {
+  Join("A", 2, 2);
+  table_.AddSuspect(2);
+  table_.AddLease("A", 2, 1);
+  EXPECT_DEATH(table_.AddLease("A", 3, 1), "");
 }
 
 TEST_F(LeaseTableTest, SecondHelloReturnsOldLeasesAndResetsCredits) {
