@@ -844,8 +844,15 @@ StatusOr<std::vector<BestRecord>> Ledger::BestPerExperiment(int64_t sweep_id) {
   std::vector<BestRecord> out;
   Status s = impl_->Read("read best individuals of sweep " + std::to_string(sweep_id), [&] {
     return impl_->Query(
-        "SELECT b.experiment, b.best_fitness, b.valid, j.genes, b.generation, b.\"index\" "
-        "FROM v_best b JOIN jobs j ON j.id = b.job_id WHERE b.sweep_id = ? ORDER BY b.experiment",
+        // v_best's order (fitness DESC, generation, index), one LIMIT 1 per
+        // experiment instead of ranking every individual of the sweep
+        "SELECT e.idx, v.fitness, v.valid, j.genes, i.generation, i.idx "
+        "FROM experiments e "
+        "JOIN individuals i ON i.rowid = (SELECT i2.rowid FROM individuals i2 "
+        "  JOIN evaluations v2 ON v2.job_id = i2.job_id WHERE i2.sweep_id = e.sweep_id AND i2.experiment = e.idx "
+        "  ORDER BY v2.fitness DESC, i2.generation, i2.idx LIMIT 1) "
+        "JOIN jobs j ON j.id = i.job_id JOIN evaluations v ON v.job_id = i.job_id "
+        "WHERE e.sweep_id = ? ORDER BY e.idx",
         [&](Binder& b) { b.Bind(1, sweep_id); },
         [&](const Binder& r) -> Status {
           BestRecord rec;

@@ -181,7 +181,7 @@ void LocalWorkerPool::Stop() {
     }
     if (!any) return;
     if (std::chrono::steady_clock::now() >= deadline) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));  // workers exit within ~10 ms of SIGTERM
   }
   for (Child& child : children_) {
     if (child.pid <= 0) continue;

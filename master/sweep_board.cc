@@ -174,6 +174,22 @@ Status SweepBoard::Load() {
   auto experiments = ledger_.Experiments(sweep_id_);
   if (!experiments.ok()) return experiments.status();
   for (const ExperimentRecord& rec : *experiments) experiments_.push_back(ExperimentState{rec, {}, 0, rec.finished});
+  // Every generation created or bred here is stored in one transaction (one
+  // fsync, not one per experiment); a crash before it commits leaves none,
+  // and the next start creates them again, identically.
+  if (Status s = ledger_.BeginBatch(); !s.ok()) return s;
+  Status s = LoadExperiments();
+  if (s.ok()) {
+    s = ledger_.CommitBatch();
+  } else {
+    ledger_.RollbackBatch();
+  }
+  if (!s.ok()) return s;
+  std::sort(pending_.begin(), pending_.end());
+  return OkStatus();
+}
+
+Status SweepBoard::LoadExperiments() {
   for (ExperimentState& e : experiments_) {
     if (e.finished) {
       ++experiments_done_;
@@ -200,7 +216,6 @@ Status SweepBoard::Load() {
       if (!s.ok()) return s;
     }
   }
-  std::sort(pending_.begin(), pending_.end());
   return OkStatus();
 }
 

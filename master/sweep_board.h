@@ -92,6 +92,7 @@ class SweepBoard final : public JobBoard {
 
   SweepBoard(Ledger& ledger, const ResolvedSweep& sweep) : ledger_(ledger), sweep_(sweep) {}
   Status Load();
+  Status LoadExperiments();  // inside Load's batch
   Status StartGeneration(int experiment, int generation, std::vector<IndividualRecord> individuals);
   Status AdvanceIfComplete(int experiment);
   void Resolved(int64_t job_id);

@@ -543,6 +543,36 @@ TEST_F(LedgerJobsTest, GenerationStatsAndBestFollowResults) {
   EXPECT_EQ((*best)[0].genes, (std::vector<double>{0.5, 0.6, 0.7, 0.8}));
 }
 
+// Ties in fitness go to the earliest generation, then the lowest index (the
+// order of v_best); an experiment with nothing evaluated has no best.
+TEST_F(LedgerJobsTest, BestPerExperimentBreaksTiesByGenerationThenIndex) {
+  std::vector<IndividualRecord> more = {Individual(2, {0.9, 0.1, 0.1, 0.1}), Individual(3, {0.2, 0.9, 0.1, 0.1})};
+  std::vector<IndividualRecord> gen1 = {Individual(0, {0.3, 0.3, 0.9, 0.1}), Individual(1, {0.4, 0.4, 0.4, 0.9})};
+  ASSERT_TRUE(ledger_->InsertGeneration(sweep_, 0, 1, gen1).ok());
+  ASSERT_EQ(*ledger_->CommitResult(Result(gen0_[0].job_id, 2.0)), CommitOutcome::kAccepted);
+  ASSERT_EQ(*ledger_->CommitResult(Result(gen0_[1].job_id, 7.0)), CommitOutcome::kAccepted);
+  ASSERT_EQ(*ledger_->CommitResult(Result(gen1[0].job_id, 7.0)), CommitOutcome::kAccepted);  // tie, later
+  ASSERT_EQ(*ledger_->CommitResult(Result(gen1[1].job_id, 7.0)), CommitOutcome::kAccepted);
+  auto best = ledger_->BestPerExperiment(sweep_);
+  ASSERT_TRUE(best.ok()) << best.status().message();
+  ASSERT_EQ(best->size(), 1u);  // experiment 1 has no individuals
+  EXPECT_EQ((*best)[0].fitness, 7.0);
+  EXPECT_EQ((*best)[0].generation, 0);
+  EXPECT_EQ((*best)[0].index, 1);
+  // the same as the view
+  EXPECT_EQ(RawInt("SELECT generation * 100 + \"index\" FROM v_best WHERE experiment = 0"), 1);
+
+  // an invalid best still counts by fitness, as in the view
+  ASSERT_TRUE(ledger_->InsertGeneration(sweep_, 1, 0, more).ok());
+  ASSERT_EQ(*ledger_->CommitResult(Result(more[1].job_id, 3.0, false)), CommitOutcome::kAccepted);
+  best = ledger_->BestPerExperiment(sweep_);
+  ASSERT_EQ(best->size(), 2u);
+  EXPECT_EQ((*best)[1].experiment, 1);
+  EXPECT_EQ((*best)[1].index, 3);
+  EXPECT_FALSE((*best)[1].valid);
+  EXPECT_EQ(RawInt("SELECT \"index\" FROM v_best WHERE experiment = 1"), 3);
+}
+
 // --- failures ---
 
 // A full disk, simulated by capping the file's size on the ledger's own
