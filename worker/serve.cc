@@ -114,6 +114,16 @@ struct Outcome {
 // queued job starts at once, without waiting for the loop to wake. Outcomes
 // `deliver` refuses (no connection) wait for the loop. `wake_fd` is written
 // after each outcome so the loop's poll returns at once.
+// Where the evaluation threads' time went, summed over threads (seconds).
+// Logged when the worker stops, for the benchmarks (tests/bench/sweep_probe.py).
+struct ThreadTimes {
+  int64_t jobs = 0;
+  double running = 0;       // in RunJob: parse, build, simulate, encode
+  double delivering = 0;    // sending Result and Ready
+  double before_first = 0;  // thread start to its first job
+  double between = 0;       // waiting for a job between two (starved)
+};
+
 class Evaluators {
  public:
   using Deliver = std::function<bool(const Outcome&)>;
@@ -154,8 +164,8 @@ class Evaluators {
 
   // The loop has handed every outcome taken so far to the socket. Until then
   // no thread starts a queued job: if that job kills the process, the result
-  // before it has left, and the master blames the right job (it counts only
-  // a dead worker's oldest leases as running).
+  // before it has most likely left, and the job need not run again (the
+  // master strikes nobody for a worker that died holding several jobs).
   void Sent() {
     {
       std::lock_guard lock(mu_);
@@ -185,10 +195,20 @@ class Evaluators {
     for (std::thread& t : threads_) t.detach();
   }
 
+  ThreadTimes Times() const {
+    std::lock_guard lock(mu_);
+    return times_;
+  }
+
  private:
   void Loop() {
+    using Clock = std::chrono::steady_clock;
+    auto seconds = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); };
+    Clock::time_point free_since = Clock::now();
+    bool first = true;
     for (;;) {
       wire::Job job;
+      Clock::time_point started;
       {
         std::unique_lock lock(mu_);
         cv_.wait(lock, [&] { return closing_ || (!jobs_.empty() && sent_ == queued_); });
@@ -196,12 +216,20 @@ class Evaluators {
         job = std::move(jobs_.front());
         jobs_.pop_front();
         ++running_;
+        started = Clock::now();
+        (first ? times_.before_first : times_.between) += seconds(free_since, started);
+        first = false;
       }
       Outcome outcome{job.job_id(), job.attempt(), null_evaluator_ ? RunNullJob(job, host_) : RunJob(job, host_)};
+      const Clock::time_point ran = Clock::now();
       const bool delivered = deliver_(outcome);  // before running_ drops: a Bye cannot overtake it
+      free_since = Clock::now();
       {
         std::lock_guard lock(mu_);
         --running_;
+        ++times_.jobs;
+        times_.running += seconds(started, ran);
+        times_.delivering += seconds(ran, free_since);
         if (!delivered) {
           outcomes_.push_back(std::move(outcome));
           ++queued_;
@@ -223,6 +251,7 @@ class Evaluators {
   int running_ = 0;
   // outcomes left for the loop / taken by it / handed by it to the socket
   uint64_t queued_ = 0, taken_ = 0, sent_ = 0;
+  ThreadTimes times_;
   bool closing_ = false;
   std::vector<std::thread> threads_;
 };
@@ -642,7 +671,12 @@ int Serve(const ServeOptions& options, const std::atomic<bool>& stop) {
       }
       backoff_ms = std::min(2 * backoff_ms, options.max_backoff_ms);
     }
-    if (stop.load() || master_left) Log()->info("worker {}:{} stopped", host, getpid());
+    if (stop.load() || master_left) {
+      const ThreadTimes t = evaluators.Times();
+      Log()->info("worker {}:{} stopped: {} job(s); evaluation threads ran jobs {:.3f} s, sent results {:.3f} s, "
+                  "waited {:.3f} s for a job between jobs and {:.3f} s before the first",
+                  host, getpid(), t.jobs, t.running, t.delivering, t.between, t.before_first);
+    }
     if (abandon || evaluators.Running() > 0) {
       // a hung or long simulation cannot be interrupted: leave without it,
       // after the context has flushed our Bye (closing it honours the linger)

@@ -8,7 +8,7 @@
 # --rounds N (default 1) repeats the three runs N times, rotating their order
 # each round so that a drifting machine does not favour one of them, keeps
 # each round in OUT_DIR/round-K and ends with the median of each ratio.
-# --prefetch P (default 0, the master's default) queues P jobs per worker
+# --prefetch P (default 1, the master's default) queues P jobs per worker
 # behind its running one (ercs-master --worker-prefetch).
 #
 # SWEEP defaults to tests/bench/distribution.toml (a few minutes in all on 2
@@ -26,7 +26,7 @@ HERE=$(cd "$(dirname "$0")" && pwd)
 ROOT=$(cd "$HERE/../.." && pwd)
 BIN=${ERCS_BIN_DIR:-$ROOT/build/bin}
 ROUNDS=1
-PREFETCH=0
+PREFETCH=1
 while [ $# -gt 0 ]; do
   case $1 in
     --rounds)

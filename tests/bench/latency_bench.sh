@@ -16,8 +16,10 @@
 # workers' time, over the whole run including spawn, connect and the last
 # generation's tail, not spent in Evaluate(). cpu idle = the same from the
 # workers' CPU time. steady idle = the idle share between the first and the
-# last commit (the run's fixed start-up and shutdown taken out). With
-# prefetch 0 a worker holds one job: every result
+# last commit (the run's fixed start-up and shutdown taken out). starved =
+# the time the workers' evaluation threads waited for a job between two jobs
+# (from each worker's account, logged when it stops), the part of idle that
+# is starvation proper. With prefetch 0 a worker holds one job: every result
 # waits a round trip (result, batch commit, next job) before the next
 # evaluation starts; with prefetch >= 1 the next job is already queued.
 set -euo pipefail
@@ -73,12 +75,17 @@ done
 python3 - "${files[@]}" <<'EOF'
 import json, sys
 print(f"\n{'prefetch':>8}{'evals':>8}{'wall s':>8}{'evals/s':>9}{'mean eval ms':>13}{'idle':>8}{'cpu idle':>9}"
-      f"{'steady idle':>12}{'startup s':>10}{'tail s':>8}{'load':>7}")
+      f"{'steady idle':>12}{'starved':>9}{'send us':>8}{'startup s':>10}{'tail s':>8}{'load':>7}")
 for path in sys.argv[1:]:
     r = json.load(open(path))
+    starved = r.get("starved_share")
+    sent = (r.get("thread_times") or {}).get("sent_us_per_job")
     print(f"{r['prefetch']:>8}{r['evaluations']:>8}{r['wall_s']:>8.2f}{r['evals_per_s']:>9.1f}"
           f"{r['mean_eval_s'] * 1000:>13.2f}{r['idle_share']:>8.1%}{r['cpu_idle_share']:>9.1%}"
           f"{r['steady_idle_share']:>12.1%}"
-          f"{r['startup_s']:>10.2f}{r['tail_s']:>8.2f}{r['loadavg_start']:>7.2f}")
-print("target: idle < 2%")
+          + (f"{starved:>9.1%}" if starved is not None else f"{'-':>9}")
+          + (f"{sent:>8.0f}" if sent is not None else f"{'-':>8}")
+          + f"{r['startup_s']:>10.2f}{r['tail_s']:>8.2f}{r['loadavg_start']:>7.2f}")
+print("idle: outside Evaluate() over the run; starved: evaluation threads waiting for a job between jobs;")
+print("send us: per job, sending its Result and Ready (worker thread account). target: idle < 2%")
 EOF

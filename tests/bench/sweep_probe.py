@@ -27,6 +27,13 @@ samples /proc every --interval seconds until it exits, then reads the ledger
   steady_idle_share the idle share between the first and the last commit
                     (results after the first one): what is left once the
                     fixed start-up and shutdown are taken out
+  starved_share     time the workers' evaluation threads waited for a job
+                    between two jobs (their queue was empty), over
+                    workers * capacity * wall_s: starvation proper, apart from
+                    the per-job costs and the CPU contention that idle_share
+                    also counts; thread_times has the threads' whole account
+                    (ran jobs, sent results, waited between jobs and before
+                    the first), from each worker's "stopped:" log line
   startup_s         master spawn to the first committed result (spawn,
                     connect, first evaluation); tail_s: last commit to exit
   master_peak_rss_mb, worker_peak_rss_mb  VmHWM of the master and the largest
@@ -43,6 +50,7 @@ local workers. Workers are the master's children whose command line has
 import argparse
 import json
 import os
+import re
 import sqlite3
 import subprocess
 import sys
@@ -131,6 +139,26 @@ def ledger_facts(db):
     }
 
 
+STOPPED = re.compile(r"stopped: (\d+) job\(s\); evaluation threads ran jobs ([\d.]+) s, sent results ([\d.]+) s, "
+                     r"waited ([\d.]+) s for a job between jobs and ([\d.]+) s before the first")
+
+
+def thread_times(log_path):
+    """Sums the evaluation threads' account over the workers' "stopped:" lines."""
+    t = {"workers": 0, "jobs": 0, "ran_s": 0.0, "sent_s": 0.0, "between_s": 0.0, "before_first_s": 0.0}
+    with open(log_path, errors="replace") as f:
+        for line in f:
+            m = STOPPED.search(line)
+            if not m:
+                continue
+            t["workers"] += 1
+            t["jobs"] += int(m.group(1))
+            for key, g in (("ran_s", 2), ("sent_s", 3), ("between_s", 4), ("before_first_s", 5)):
+                t[key] += float(m.group(g))
+    t["sent_us_per_job"] = 1e6 * t["sent_s"] / t["jobs"] if t["jobs"] else None
+    return t
+
+
 def run(args):
     if os.path.exists(args.db):
         sys.exit(f"sweep_probe: {args.db} exists; each measured run needs a fresh database")
@@ -138,7 +166,8 @@ def run(args):
     cmd = [master, "run", "--sweep", args.sweep, "--db", args.db, "--local-workers", str(args.workers),
            "--worker-capacity", str(args.capacity), "--worker-prefetch", str(args.prefetch),
            "--bind", args.bind] + args.master_args
-    log = open(args.log or os.devnull, "w")
+    log_path = args.log or args.db + ".log"  # worker "stopped:" lines are read back from it
+    log = open(log_path, "w")
     load_start = loadavg()
     t0_epoch = time.time()
     t0 = time.monotonic()
@@ -172,8 +201,10 @@ def run(args):
     total_cpu = rusage.ru_utime + rusage.ru_stime  # the master and its reaped workers
     if proc.returncode != 0 and not os.path.exists(args.db):
         sys.exit(f"sweep_probe: ercs-master exited with status {proc.returncode} before creating {args.db}"
-                 f" (log: {args.log})")
+                 f" (log: {log_path})")
+    log.close()
     facts = ledger_facts(args.db)
+    times = thread_times(log_path)
     db_bytes = sum(os.path.getsize(p) for p in (args.db, args.db + "-wal") if os.path.exists(p))
     ncores = os.cpu_count() or 1
     slots = min(args.workers * args.capacity, ncores)
@@ -193,6 +224,9 @@ def run(args):
         "steady_idle_share": (1 - facts["steady_eval_wall_s"] /
                               (args.workers * (facts["last_commit"] - facts["first_commit"])))
         if args.workers and facts["first_commit"] and facts["last_commit"] > facts["first_commit"] else None,
+        "starved_share": times["between_s"] / (args.workers * args.capacity * wall)
+        if times["workers"] and args.workers else None,
+        "thread_times": times,
         "startup_s": facts["first_commit"] - t0_epoch if facts["first_commit"] else None,
         "tail_s": t_end_epoch - facts["last_commit"] if facts["last_commit"] else None,
         "master_cpu_s": master_cpu, "workers_cpu_s": workers_cpu, "total_cpu_s": total_cpu,
@@ -209,7 +243,7 @@ def run(args):
             f.write(text + "\n")
     print(text)
     if proc.returncode != 0:
-        sys.exit(f"sweep_probe: ercs-master exited with status {proc.returncode} (log: {args.log})")
+        sys.exit(f"sweep_probe: ercs-master exited with status {proc.returncode} (log: {log_path})")
 
 
 def show(args):
@@ -234,7 +268,7 @@ def main():
     r.add_argument("--db", required=True)
     r.add_argument("--workers", type=int, required=True)
     r.add_argument("--capacity", type=int, default=1)
-    r.add_argument("--prefetch", type=int, default=0)
+    r.add_argument("--prefetch", type=int, default=1)  # the master's default
     r.add_argument("--bin", default=os.environ.get("ERCS_BIN_DIR", "build/bin"))
     r.add_argument("--bind", default="tcp://127.0.0.1:*")
     r.add_argument("--out")
