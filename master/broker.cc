@@ -357,7 +357,7 @@ class Broker::Impl {
 
   void OnHello(const std::string& peer, const wire::Hello& hello) {
     const bool again = table_.Known(peer);
-    for (const Lease& lease : table_.Hello(peer, hello.host(), hello.pid(), hello.capacity())) {
+    for (const Lease& lease : table_.Hello(peer, hello.host(), hello.pid(), hello.capacity(), hello.threads())) {
       SafeRelease(lease, "worker said hello again", false);
     }
     Log()->info("worker {} {} (capacity {}, version {}{}{})", table_.WorkerName(peer),
@@ -469,14 +469,25 @@ class Broker::Impl {
   };
 
   // Leases jobs to every worker with credit (recorded in the current batch);
-  // nothing is sent yet. A worker holding nothing takes a waiting suspect
-  // first, and then nothing more. While a suspect waits, busy workers get
-  // nothing (prefetch pauses) so that one empties for it soon; other jobs
-  // go around the suspects.
+  // nothing is sent yet. The first pass fills the workers' evaluation
+  // threads, the second their queues (prefetch), so that when jobs run short
+  // an idle worker gets one before a busy worker queues it. A worker holding
+  // nothing takes a waiting suspect first, and then nothing more. While a
+  // suspect waits, busy workers get nothing (prefetch pauses) so that one
+  // empties for it soon; other jobs go around the suspects.
   std::vector<Outgoing> LeaseJobs() {
     std::vector<Outgoing> outgoing;
+    for (const bool queues : {false, true}) {
+      if (!LeaseJobs(queues, outgoing)) break;
+    }
+    return outgoing;
+  }
+
+  // One pass of LeaseJobs; false once nothing is left to lease to anyone.
+  bool LeaseJobs(bool queues, std::vector<Outgoing>& outgoing) {
     for (const std::string& peer : table_.WorkersWithCredit()) {
       while (table_.Known(peer) && table_.Credits(peer) > 0 && !table_.HoldsSolo(peer)) {
+        if (!queues && table_.LeaseCount(peer) >= static_cast<int>(table_.Threads(peer))) break;
         const bool empty = table_.LeaseCount(peer) == 0;
         std::optional<wire::Job> job;
         if (empty) job = LeaseSuspect(peer);
@@ -488,12 +499,12 @@ class Broker::Impl {
         }
         if (!job) {
           // nothing pending for anyone, unless a suspect waits for an empty worker
-          if (!table_.SuspectWaiting()) return outgoing;
+          if (!table_.SuspectWaiting()) return false;
           break;
         }
         if (table_.Find(job->job_id())) {
           Log()->error("board leased job {} which is still leased; not sent", job->job_id());
-          return outgoing;
+          return false;
         }
         const Lease lease = table_.AddLease(peer, job->job_id(), job->attempt());
         wire::Envelope envelope;
@@ -501,7 +512,7 @@ class Broker::Impl {
         outgoing.push_back(Outgoing{peer, lease, EncodeEnvelope(std::move(envelope))});
       }
     }
-    return outgoing;
+    return true;
   }
 
   // A waiting suspect leased to `peer`, which holds nothing. Suspects the

@@ -25,13 +25,14 @@ LeaseTable::LeaseTable(const LeaseTableOptions& options, const Clock& clock)
     : options_(options), clock_(clock) {}
 
 std::vector<Lease> LeaseTable::Hello(std::string_view peer, std::string_view host, uint32_t pid,
-                                     uint32_t capacity) {
+                                     uint32_t capacity, uint32_t threads) {
   // a second Hello on the same connection means the worker lost its state
   std::vector<Lease> old = TakeLeasesOf(peer);
   const double now = clock_.Now();
   Worker& w = workers_[std::string(peer)];
   w.name = std::string(host.empty() ? "unknown" : host) + ":" + std::to_string(pid);
   w.capacity = std::clamp<uint32_t>(capacity, 1, options_.max_capacity);
+  w.threads = threads == 0 ? w.capacity : std::min(threads, w.capacity);
   w.credits = 0;
   w.leases = 0;
   w.solo = false;
@@ -80,6 +81,11 @@ uint32_t LeaseTable::Credits(std::string_view peer) const {
 int LeaseTable::LeaseCount(std::string_view peer) const {
   auto it = workers_.find(peer);
   return it == workers_.end() ? 0 : it->second.leases;
+}
+
+uint32_t LeaseTable::Threads(std::string_view peer) const {
+  auto it = workers_.find(peer);
+  return it == workers_.end() ? 0 : it->second.threads;
 }
 
 std::vector<std::string> LeaseTable::WorkersWithCredit() const {

@@ -68,9 +68,10 @@ class LeaseTable {
 
   // Registers `peer` (or re-registers it: its old leases are returned and its
   // credits reset to 0). `host`/`pid` name it for the board. It holds up to
-  // `capacity` jobs.
+  // `capacity` jobs and runs `threads` of them at once (0: all of them); the
+  // rest wait in its queue (prefetch).
   [[nodiscard]] std::vector<Lease> Hello(std::string_view peer, std::string_view host, uint32_t pid,
-                                         uint32_t capacity);
+                                         uint32_t capacity, uint32_t threads = 0);
 
   bool Known(std::string_view peer) const;
   // "host:pid" of a known peer, or "unknown:<hex routing id>" (first 8 bytes).
@@ -86,6 +87,8 @@ class LeaseTable {
   uint32_t Grant(std::string_view peer, uint32_t credits);
   uint32_t Credits(std::string_view peer) const;
   int LeaseCount(std::string_view peer) const;
+  // Jobs the peer runs at once; leases beyond them are queued there.
+  uint32_t Threads(std::string_view peer) const;
 
   // Known workers that may be leased a job now (a credit, and no solo lease),
   // least recently leased first so that work spreads over the workers.
@@ -144,6 +147,7 @@ class LeaseTable {
   struct Worker {
     std::string name;
     uint32_t capacity = 1;
+    uint32_t threads = 1;
     uint32_t credits = 0;
     int leases = 0;
     bool solo = false;  // holds a suspect's solo lease

@@ -116,8 +116,19 @@ print(f"CPU s per evaluation:   in-process {cpu_a:.4f}, 1 worker {w1['cpu_s_per_
       f"({cpu_a / w2['cpu_s_per_eval']:.3f}); master CPU {w1['master_cpu_s']:.2f} s / {w2['master_cpu_s']:.2f} s")
 print(f"mean Evaluate() wall time: in-process {a['mean_eval_s']:.4f} s, 1 worker {w1['mean_eval_s']:.4f} s, "
       f"2 workers {w2['mean_eval_s']:.4f} s")
+# The same evaluations take 10-25% more or less time from one minute to the
+# next on a shared VM. Each run's evaluations/s times its own mean
+# Evaluate() time is its busy share, which the machine's speed does not
+# move: the ratios at equal Evaluate() speed. (For 2 workers it leaves out
+# what CPU contention adds inside Evaluate(); the raw ratio keeps it.)
+busy_a = a["evals_per_s"] * a["mean_eval_s"]
+busy_1 = w1["evals_per_s"] * w1["mean_eval_s"]
+busy_2 = w2["evals_per_s"] * w2["mean_eval_s"]
+eff_eq, scale_eq = busy_1 / busy_a, busy_2 / busy_1
+print(f"at equal Evaluate() speed: 1 worker / in-process {eff_eq:.3f}, 2 workers / 1 worker {scale_eq:.3f}")
 summary = {"inprocess_evals_per_s": a["evals_per_s"], "w1_evals_per_s": w1["evals_per_s"],
            "w2_evals_per_s": w2["evals_per_s"], "w1_over_inprocess": eff, "w2_over_w1": scale,
+           "w1_over_inprocess_equal_speed": eff_eq, "w2_over_w1_equal_speed": scale_eq,
            "w1_idle_share": w1["idle_share"], "w2_idle_share": w2["idle_share"],
            "inprocess_cpu_s_per_eval": cpu_a, "w1_cpu_s_per_eval": w1["cpu_s_per_eval"],
            "w2_cpu_s_per_eval": w2["cpu_s_per_eval"]}
@@ -133,11 +144,12 @@ out, n = sys.argv[1], int(sys.argv[2])
 rs = [json.load(open(f"{out}/round-{k}/summary.json")) for k in range(1, n + 1)]
 def med(key): return statistics.median(r[key] for r in rs)
 print(f"\nover {n} rounds (median; each round's value):")
-for key, target in (("w1_over_inprocess", 0.97), ("w2_over_w1", 1.9)):
+for key, target in (("w1_over_inprocess", 0.97), ("w2_over_w1", 1.9),
+                    ("w1_over_inprocess_equal_speed", 0.97), ("w2_over_w1_equal_speed", 1.9)):
     m = med(key)
-    print(f"  {key:<18} {m:6.3f}  ({' '.join(f'{r[key]:.3f}' for r in rs)})  target >= {target}: {'met' if m >= target else 'MISSED'}")
+    print(f"  {key:<30} {m:6.3f}  ({' '.join(f'{r[key]:.3f}' for r in rs)})  target >= {target}: {'met' if m >= target else 'MISSED'}")
 for key in ("w1_idle_share", "w2_idle_share"):
-    print(f"  {key:<18} {med(key):6.1%}  ({' '.join(f'{r[key]:.1%}' for r in rs)})")
+    print(f"  {key:<30} {med(key):6.1%}  ({' '.join(f'{r[key]:.1%}' for r in rs)})")
 json.dump({k: med(k) for k in rs[0]}, open(f"{out}/median.json", "w"), indent=1)
 EOF
 fi

@@ -248,6 +248,37 @@ TEST_F(BrokerTest, DisconnectedWorkersJobIsReleasedAsDeathAndReLeased) {
   EXPECT_EQ(b.jobs[0].attempt(), 2u);
 }
 
+// Jobs fill the workers' evaluation threads before their queues: the last
+// job goes to the idle worker, not into the queue of a busy one.
+TEST_F(BrokerTest, IdleWorkerGetsTheLastJobBeforeABusyWorkerQueuesIt) {
+  StartBroker();
+  AddJobs(5);
+  FakeWorker a(context_, endpoint_);
+  a.Hello(2, 1, 1);  // one thread, one job prefetched
+  a.Ready(2);
+  ASSERT_TRUE(Pump([&] { return a.jobs.size() == 2; }, [&] { a.Drain(); }));  // 1, 2
+  FakeWorker b(context_, endpoint_);
+  b.Hello(2, 2, 1);
+  b.Ready(2);
+  ASSERT_TRUE(Pump([&] { return b.jobs.size() == 2; }, [&] { b.Drain(); }));  // 3, 4
+  const int64_t heard = broker_->stats().messages_received;
+  // in one loop turn: b is empty with 2 credits; a runs job 2 with 1 credit
+  // and comes first (leased at the same time, registered first)
+  b.Result(3, 1, 1.0);
+  b.Ready(1);
+  b.Result(4, 1, 1.0);
+  b.Ready(1);
+  a.Result(1, 1, 1.0);
+  a.Ready(1);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ASSERT_TRUE(broker_->PollOnce(0).ok());
+  ASSERT_EQ(broker_->stats().messages_received, heard + 6) << "the messages did not arrive in one turn";
+  Pump([] { return false; }, [&] { a.Drain(); b.Drain(); }, 0.1);
+  ASSERT_EQ(b.jobs.size(), 3u);
+  EXPECT_EQ(b.jobs[2].job_id(), 5u);
+  EXPECT_EQ(a.jobs.size(), 2u);
+}
+
 // Crash attribution (PROTOCOL.md): a worker that dies holding several jobs
 // strikes none of them; each becomes a suspect and runs alone.
 TEST_F(BrokerTest, WorkerThatDiesHoldingSeveralJobsStrikesNoneAndEachThenRunsAlone) {

@@ -34,11 +34,12 @@ class FakeWorker {
     }
   }
   void Send(const wire::Envelope& e) { SendFrames({EncodeEnvelope(e)}); }
-  void Hello(uint32_t capacity, uint32_t pid = 1234) {
+  void Hello(uint32_t capacity, uint32_t pid = 1234, uint32_t threads = 0) {
     wire::Envelope e;
     e.mutable_hello()->set_host("testhost");
     e.mutable_hello()->set_pid(pid);
     e.mutable_hello()->set_capacity(capacity);
+    e.mutable_hello()->set_threads(threads);
     Send(e);
   }
   void Ready(uint32_t credits) { SendFrames({EncodeReady(credits)}); }

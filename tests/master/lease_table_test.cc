@@ -138,6 +138,16 @@ TEST_F(LeaseTableTest, RemoveWorkerReturnsItsLeases) {
   EXPECT_TRUE(table_.RemoveWorker("A").empty());
 }
 
+TEST_F(LeaseTableTest, ThreadsDefaultToCapacityAndNeverExceedIt) {
+  EXPECT_TRUE(table_.Hello("A", "host", 1, 4, 2).empty());
+  EXPECT_TRUE(table_.Hello("B", "host", 2, 3).empty());
+  EXPECT_TRUE(table_.Hello("C", "host", 3, 2, 5).empty());
+  EXPECT_EQ(table_.Threads("A"), 2u);
+  EXPECT_EQ(table_.Threads("B"), 3u);
+  EXPECT_EQ(table_.Threads("C"), 2u);
+  EXPECT_EQ(table_.Threads("nobody"), 0u);
+}
+
 TEST_F(LeaseTableTest, RemovedWorkerReturnsItsLeasesOldestFirst) {
   Join("A", 4, 4);
   for (uint64_t job : {9, 3, 7, 5}) table_.AddLease("A", job, 1);  // not in id order
