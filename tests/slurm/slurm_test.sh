@@ -404,6 +404,14 @@ say "4. job $job runs again; job $adder adds a worker"
 timeout 60 srun --jobid="$job" --overlap -N1 -n1 "$BIN/ercs-query" --db "$DB" experiments >"$TMP/out/query.txt" 2>&1 ||
   fail "ercs-query in a step of the running job failed: $(cat "$TMP/out/query.txt")"
 grep -q "starfish-0" "$TMP/out/query.txt" || fail "ercs-query experiments printed: $(cat "$TMP/out/query.txt")"
+# the added worker must have joined before the time-limit signal below, or
+# the master may be gone before it connects (it then never hears a Bye)
+adder_joined() {
+  local pid
+  pid=$(sed -n 's/.*worker [^ ]*:\([0-9]*\) connecting to.*/\1/p' "$TMP/out/job-$adder.out" 2>/dev/null | tail -n1)
+  [ -n "$pid" ] && grep -q "worker [^ ]*:$pid joined" "$TMP/out/job-$job.out"
+}
+wait_until 120 "job $adder's worker to join the master of job $job" adder_joined
 second=$((first + (total - first) / 3))
 wait_until 120 "$second evaluations in $DB" at_least "$DB" "$second"
 scancel --batch --signal=USR1 "$job" || fail "could not signal job $job"
