@@ -478,13 +478,14 @@ class Broker::Impl {
   std::vector<Outgoing> LeaseJobs() {
     std::vector<Outgoing> outgoing;
     for (const bool queues : {false, true}) {
-      if (!LeaseJobs(queues, outgoing)) break;
+      if (!LeasePass(queues, outgoing)) break;
     }
     return outgoing;
   }
 
-  // One pass of LeaseJobs; false once nothing is left to lease to anyone.
-  bool LeaseJobs(bool queues, std::vector<Outgoing>& outgoing) {
+  // One pass of LeaseJobs (threads, or with `queues` also the queues);
+  // false once nothing is left to lease to anyone.
+  bool LeasePass(bool queues, std::vector<Outgoing>& outgoing) {
     for (const std::string& peer : table_.WorkersWithCredit()) {
       while (table_.Known(peer) && table_.Credits(peer) > 0 && !table_.HoldsSolo(peer)) {
         if (!queues && table_.LeaseCount(peer) >= static_cast<int>(table_.Threads(peer))) break;
