@@ -56,6 +56,17 @@ class BrokerTest : public ::testing::Test {
             double timeout_s = 5) {
     return PumpUntil(*broker_, done, step, timeout_s);
   }
+  // `w` says Hello with all its capacity as credit; true once it has `jobs` jobs.
+  bool JoinAndTake(FakeWorker& w, uint32_t capacity, uint32_t pid, size_t jobs, uint32_t threads = 0) {
+    w.Hello(capacity, pid, threads);
+    w.Ready(capacity);
+    return Pump([&] { return w.jobs.size() == jobs; }, [&] { w.Drain(); });
+  }
+  // `w` answers (job, attempt) and takes one more.
+  static void Answer(FakeWorker& w, uint64_t job, uint32_t attempt) {
+    w.Result(job, attempt, 1.0);
+    w.Ready(1);
+  }
   // Waits until the broker has received `n` messages in all.
   bool Received(int64_t n) {
     return Pump([&] { return broker_->stats().messages_received >= n; });
@@ -254,22 +265,15 @@ TEST_F(BrokerTest, IdleWorkerGetsTheLastJobBeforeABusyWorkerQueuesIt) {
   StartBroker();
   AddJobs(5);
   FakeWorker a(context_, endpoint_);
-  a.Hello(2, 1, 1);  // one thread, one job prefetched
-  a.Ready(2);
-  ASSERT_TRUE(Pump([&] { return a.jobs.size() == 2; }, [&] { a.Drain(); }));  // 1, 2
+  ASSERT_TRUE(JoinAndTake(a, 2, 1, 2, 1));  // one thread, one job prefetched: 1, 2
   FakeWorker b(context_, endpoint_);
-  b.Hello(2, 2, 1);
-  b.Ready(2);
-  ASSERT_TRUE(Pump([&] { return b.jobs.size() == 2; }, [&] { b.Drain(); }));  // 3, 4
+  ASSERT_TRUE(JoinAndTake(b, 2, 2, 2, 1));  // 3, 4
   const int64_t heard = broker_->stats().messages_received;
   // in one loop turn: b is empty with 2 credits; a runs job 2 with 1 credit
   // and comes first (leased at the same time, registered first)
-  b.Result(3, 1, 1.0);
-  b.Ready(1);
-  b.Result(4, 1, 1.0);
-  b.Ready(1);
-  a.Result(1, 1, 1.0);
-  a.Ready(1);
+  Answer(b, 3, 1);
+  Answer(b, 4, 1);
+  Answer(a, 1, 1);
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
   ASSERT_TRUE(broker_->PollOnce(0).ok());
   ASSERT_EQ(broker_->stats().messages_received, heard + 6) << "the messages did not arrive in one turn";
@@ -287,13 +291,9 @@ TEST_F(BrokerTest, WorkerThatDiesHoldingSeveralJobsStrikesNoneAndEachThenRunsAlo
   StartBroker(options);
   AddJobs(5);
   FakeWorker a(context_, endpoint_);
-  a.Hello(2, 1);
-  a.Ready(2);
-  ASSERT_TRUE(Pump([&] { return a.jobs.size() == 2; }, [&] { a.Drain(); }));  // 1, 2
+  ASSERT_TRUE(JoinAndTake(a, 2, 1, 2));  // 1, 2
   FakeWorker b(context_, endpoint_);
-  b.Hello(2, 2);
-  b.Ready(2);
-  ASSERT_TRUE(Pump([&] { return b.jobs.size() == 2; }, [&] { b.Drain(); }));  // 3, 4
+  ASSERT_TRUE(JoinAndTake(b, 2, 2, 2));  // 3, 4
   const int64_t heard = broker_->stats().messages_received;
   clock_.Advance(3.5);
   b.Heartbeat();  // b stays alive, a is silent for 3.5 s: dead
@@ -304,25 +304,21 @@ TEST_F(BrokerTest, WorkerThatDiesHoldingSeveralJobsStrikesNoneAndEachThenRunsAlo
     EXPECT_NE(r.reason.find("no strike, each runs alone next"), std::string::npos) << r.reason;
   }
   // b is busy: while suspects wait it gets nothing, not even job 5
-  b.Result(3, 1, 1.0);
-  b.Ready(1);
+  Answer(b, 3, 1);
   Pump([] { return false; }, [&] { b.Drain(); }, 0.1);
   ASSERT_EQ(b.jobs.size(), 2u);
   // empty, b takes suspect 1 alone, although it has two credits
-  b.Result(4, 1, 1.0);
-  b.Ready(1);
+  Answer(b, 4, 1);
   ASSERT_TRUE(Pump([&] { return b.jobs.size() == 3; }, [&] { b.Drain(); }));
   EXPECT_EQ(b.jobs[2].job_id(), 1u);
   EXPECT_EQ(b.jobs[2].attempt(), 2u);
   Pump([] { return false; }, [&] { b.Drain(); }, 0.1);
   ASSERT_EQ(b.jobs.size(), 3u);
   // then suspect 2 alone, then job 5 and prefetch again
-  b.Result(1, 2, 1.0);
-  b.Ready(1);
+  Answer(b, 1, 2);
   ASSERT_TRUE(Pump([&] { return b.jobs.size() == 4; }, [&] { b.Drain(); }));
   EXPECT_EQ(b.jobs[3].job_id(), 2u);
-  b.Result(2, 2, 1.0);
-  b.Ready(1);
+  Answer(b, 2, 2);
   ASSERT_TRUE(Pump([&] { return b.jobs.size() == 5; }, [&] { b.Drain(); }));
   EXPECT_EQ(b.jobs[4].job_id(), 5u);
   b.Result(5, 1, 1.0);
@@ -336,15 +332,11 @@ TEST_F(BrokerTest, SuspectWhoseSoloWorkerDiesIsStruckAndRunsAloneAgain) {
   StartBroker(options);
   AddJobs(2);
   FakeWorker a(context_, endpoint_);
-  a.Hello(2, 1);
-  a.Ready(2);
-  ASSERT_TRUE(Pump([&] { return a.jobs.size() == 2; }, [&] { a.Drain(); }));
+  ASSERT_TRUE(JoinAndTake(a, 2, 1, 2));
   clock_.Advance(3.5);
   ASSERT_TRUE(Pump([&] { return board_.releases.size() == 2; }));  // no strikes
   FakeWorker c(context_, endpoint_);
-  c.Hello(2, 3);
-  c.Ready(2);
-  ASSERT_TRUE(Pump([&] { return c.jobs.size() == 1; }, [&] { c.Drain(); }));
+  ASSERT_TRUE(JoinAndTake(c, 2, 3, 1));
   EXPECT_EQ(c.jobs[0].job_id(), 1u);
   clock_.Advance(3.5);  // c dies running suspect 1 alone: 1's doing
   ASSERT_TRUE(Pump([&] { return board_.releases.size() == 3; }));
@@ -352,13 +344,10 @@ TEST_F(BrokerTest, SuspectWhoseSoloWorkerDiesIsStruckAndRunsAloneAgain) {
   EXPECT_TRUE(board_.releases[2].worker_died);
   EXPECT_EQ(board_.releases[2].reason, "worker silent (dead)");
   FakeWorker d(context_, endpoint_);
-  d.Hello(2, 4);
-  d.Ready(2);
-  ASSERT_TRUE(Pump([&] { return d.jobs.size() == 1; }, [&] { d.Drain(); }));
+  ASSERT_TRUE(JoinAndTake(d, 2, 4, 1));
   EXPECT_EQ(d.jobs[0].job_id(), 1u);  // still a suspect: alone again
   EXPECT_EQ(d.jobs[0].attempt(), 3u);
-  d.Result(1, 3, 1.0);
-  d.Ready(1);
+  Answer(d, 1, 3);
   ASSERT_TRUE(Pump([&] { return d.jobs.size() == 2; }, [&] { d.Drain(); }));
   EXPECT_EQ(d.jobs[1].job_id(), 2u);
   d.Result(2, 2, 1.0);

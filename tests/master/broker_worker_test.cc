@@ -88,6 +88,19 @@ class BrokerWorkerTest : public ::testing::Test {
                             [](const auto& r) { return r.job_id == 1 && r.worker_died; }),
               3);
   }
+  // Job 1 crashes every worker that runs it, jobs 2-6 are healthy: job 1
+  // alone is struck, three times, and quarantined; the rest are done.
+  void RunCrashingJobAmongHealthyOnes(int workers, std::vector<std::string> worker_args) {
+    board_.Add(QuickJob(1), 1000, "crash");
+    for (int i = 2; i <= 6; ++i) board_.Add(QuickJob(i));
+    StartWorkers(workers, std::move(worker_args));
+    ASSERT_TRUE(Pump([&] { return board_.Done(); }));
+    ExpectOnlyJob1QuarantinedAfterThreeDeaths();
+    for (int i = 4; i <= 6; ++i) EXPECT_TRUE(board_.IsDone(i));
+    EXPECT_EQ(std::count_if(board_.releases.begin(), board_.releases.end(),
+                            [](const auto& r) { return r.job_id != 1 && r.worker_died; }),
+              0);
+  }
   void StartWorkers(int n, std::vector<std::string> extra_args = {}) {
     LocalWorkerPoolOptions o;
     o.count = n;
@@ -157,27 +170,11 @@ TEST_F(BrokerWorkerTest, CrashingJobIsQuarantinedAfterThreeWorkerDeaths) {
 // (PROTOCOL.md, "Crash attribution"), so only the crashing job collects
 // strikes, however the jobs were spread over queues and threads.
 TEST_F(BrokerWorkerTest, WithPrefetchOnlyTheCrashingJobIsStruckAndQuarantined) {
-  board_.Add(QuickJob(1), 1000, "crash");
-  for (int i = 2; i <= 6; ++i) board_.Add(QuickJob(i));
-  StartWorkers(2, {"--prefetch", "2"});
-  ASSERT_TRUE(Pump([&] { return board_.Done(); }));
-  ExpectOnlyJob1QuarantinedAfterThreeDeaths();
-  for (int i = 4; i <= 6; ++i) EXPECT_TRUE(board_.IsDone(i));
-  EXPECT_EQ(std::count_if(board_.releases.begin(), board_.releases.end(),
-                          [](const auto& r) { return r.job_id != 1 && r.worker_died; }),
-            0);
+  RunCrashingJobAmongHealthyOnes(2, {"--prefetch", "2"});
 }
 
 TEST_F(BrokerWorkerTest, WithTwoThreadsOnlyTheCrashingJobIsStruckAndQuarantined) {
-  board_.Add(QuickJob(1), 1000, "crash");
-  for (int i = 2; i <= 6; ++i) board_.Add(QuickJob(i));
-  StartWorkers(1, {"--capacity", "2", "--prefetch", "0"});
-  ASSERT_TRUE(Pump([&] { return board_.Done(); }));
-  ExpectOnlyJob1QuarantinedAfterThreeDeaths();
-  for (int i = 4; i <= 6; ++i) EXPECT_TRUE(board_.IsDone(i));
-  EXPECT_EQ(std::count_if(board_.releases.begin(), board_.releases.end(),
-                          [](const auto& r) { return r.job_id != 1 && r.worker_died; }),
-            0);
+  RunCrashingJobAmongHealthyOnes(1, {"--capacity", "2", "--prefetch", "0"});
 }
 
 TEST_F(BrokerWorkerTest, BadJobIsReportedAndTheWorkerCarriesOn) {
