@@ -14,6 +14,7 @@ add_custom_command(
 
 add_library(ercs_common
   body_plan.cc
+  check.cc
   findings.cc
   fitness.cc
   ga.cc

@@ -140,9 +140,9 @@ void ExtractSpines(BodyPlan& plan) {
 
 StatusOr<BodyPlan> BuildBodyPlan(const MorphologyGraph& graph, const BodyPlanOptions& options) {
   if (graph.root < 0 || graph.root >= static_cast<int>(graph.nodes.size()))
-    return Status::Error("morphology '" + graph.name + "' has no valid root");
+    return Status::InvalidArgument("morphology '" + graph.name + "' has no valid root");
   if (CountParts(graph) > kMaxParts)
-    return Status::Error("morphology '" + graph.name + "' would instantiate more than " +
+    return Status::InvalidArgument("morphology '" + graph.name + "' would instantiate more than " +
                          std::to_string(kMaxParts) + " parts");
   BodyPlan plan = Builder(graph, options).Build();
   ExtractSpines(plan);

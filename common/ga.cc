@@ -1,6 +1,7 @@
 // ga: the operators of report §2.3.2. Every random draw comes from the Rng
 // passed in, in a fixed order, so a generation is a pure function of the
 // previous one and the seed (see docs/ga.md for the order and the readings).
+#include "common/check.h"
 #include "common/ga.h"
 
 #include <algorithm>
@@ -94,7 +95,7 @@ std::vector<double> SelectionWeights(std::span<const Individual> population, dou
 }
 
 int SpinRoulette(std::span<const double> weights, Rng& rng) {
-  if (weights.empty()) std::abort();
+  ERCS_CHECK(!weights.empty());
   double total = 0;
   for (double x : weights) total += x > 0 ? x : 0.0;
   // an empty wheel (not produced by SelectionWeights) is uniform
@@ -123,7 +124,7 @@ void Mutate(std::vector<double>& genes, double rate, double scale, Rng& rng) {
 
 std::pair<std::vector<double>, std::vector<double>> Crossover(const std::vector<double>& a,
                                                               const std::vector<double>& b, Rng& rng) {
-  if (a.size() != b.size()) std::abort();
+  ERCS_CHECK_MSG(a.size() == b.size(), "crossover of parents of different lengths");
   const size_t n = a.size();
   if (n < 2) return {a, b};
   const size_t cut = 1 + static_cast<size_t>(rng.UniformInt(static_cast<int>(n - 1)));
@@ -140,7 +141,7 @@ std::vector<Offspring> NextGeneration(std::span<const Individual> previous, cons
   std::vector<Offspring> next;
   next.reserve(population);
   if (population == 0) return next;
-  if (previous.empty()) std::abort();
+  ERCS_CHECK_MSG(!previous.empty(), "breeding from an empty generation");
 
   // elites: exact, unmutated copies of the fittest (none if nothing is valid)
   const int best = Fittest(previous);

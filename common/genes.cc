@@ -1,6 +1,7 @@
 // genes: the chromosome layout of report §2.3.1 (four genes per spine, in
 // the order of Spine::tick's arguments, Appendix D) and strict checks of gene
 // vectors that come from users or the network.
+#include "common/check.h"
 #include "common/genes.h"
 
 #include <charconv>
@@ -29,7 +30,7 @@ bool IsBlank(char c) { return c == ' ' || c == '\t'; }
 GeneDomain DomainOfGene(int index_in_spine) {
   // every gene is a fraction: frequency of max_frequency, phase shift of
   // 2*pi, raise share, and delay of pi/2 per rank (Spine::tick)
-  if (index_in_spine < 0 || index_in_spine >= kGenesPerSpine) std::abort();
+  ERCS_CHECK(index_in_spine >= 0 && index_in_spine < kGenesPerSpine);
   return GeneDomain{0.0, 1.0};
 }
 
@@ -44,16 +45,17 @@ const char* NameOfGene(int index_in_spine) {
     case 3:
       return "propagation_delay";
   }
-  std::abort();
+  ERCS_CHECK_MSG(false, "gene index outside a spine's four genes");
+  return "";
 }
 
 Status ValidateGenes(std::span<const double> genes, int num_spines) {
   if (num_spines < 0) {
-    return Status::Error("invalid number of spines " + std::to_string(num_spines));
+    return Status::InvalidArgument("invalid number of spines " + std::to_string(num_spines));
   }
   const size_t expected = static_cast<size_t>(num_spines) * kGenesPerSpine;
   if (genes.size() != expected) {
-    return Status::Error("expected " + std::to_string(expected) + " genes (" +
+    return Status::InvalidArgument("expected " + std::to_string(expected) + " genes (" +
                          std::to_string(kGenesPerSpine) + " per spine x " + std::to_string(num_spines) +
                          (num_spines == 1 ? " spine" : " spines") + "), got " + std::to_string(genes.size()));
   }
@@ -61,10 +63,10 @@ Status ValidateGenes(std::span<const double> genes, int num_spines) {
     const int within = static_cast<int>(i % kGenesPerSpine);
     const std::string what = "gene " + std::to_string(i) + " (" + NameOfGene(within) + " of spine " +
                              std::to_string(i / kGenesPerSpine) + ") is " + FormatDouble(genes[i]);
-    if (!std::isfinite(genes[i])) return Status::Error(what);
+    if (!std::isfinite(genes[i])) return Status::InvalidArgument(what);
     const GeneDomain d = DomainOfGene(within);
     if (genes[i] < d.lo || genes[i] > d.hi) {
-      return Status::Error(what + ", outside [" + FormatDouble(d.lo) + ", " + FormatDouble(d.hi) + "]");
+      return Status::InvalidArgument(what + ", outside [" + FormatDouble(d.lo) + ", " + FormatDouble(d.hi) + "]");
     }
   }
   return OkStatus();
@@ -72,7 +74,7 @@ Status ValidateGenes(std::span<const double> genes, int num_spines) {
 
 SpineGenes GenesOfSpine(std::span<const double> genes, int spine) {
   const size_t first = static_cast<size_t>(spine) * kGenesPerSpine;
-  if (spine < 0 || first + kGenesPerSpine > genes.size()) std::abort();
+  ERCS_CHECK(spine >= 0 && first + kGenesPerSpine <= genes.size());
   return SpineGenes{genes[first], genes[first + 1], genes[first + 2], genes[first + 3]};
 }
 
@@ -87,17 +89,17 @@ StatusOr<std::vector<double>> ParseGeneList(std::string_view text) {
     while (!f.empty() && IsBlank(f.front())) f.remove_prefix(1);
     while (!f.empty() && IsBlank(f.back())) f.remove_suffix(1);
     const std::string where = "gene list field " + std::to_string(field);
-    if (f.empty()) return Status::Error(where + " is empty");
+    if (f.empty()) return Status::InvalidArgument(where + " is empty");
     double value = 0;
     const auto [end, ec] = std::from_chars(f.data(), f.data() + f.size(), value);
     if (ec == std::errc::result_out_of_range) {
-      return Status::Error(where + " '" + std::string(f) + "' is out of range");
+      return Status::InvalidArgument(where + " '" + std::string(f) + "' is out of range");
     }
     if (ec != std::errc() || end != f.data() + f.size()) {
-      return Status::Error(where + " '" + std::string(f) + "' is not a number");
+      return Status::InvalidArgument(where + " '" + std::string(f) + "' is not a number");
     }
     if (!std::isfinite(value)) {
-      return Status::Error(where + " '" + std::string(f) + "' is not a finite number");
+      return Status::InvalidArgument(where + " '" + std::string(f) + "' is not a finite number");
     }
     genes.push_back(value);
     if (comma == std::string_view::npos) break;

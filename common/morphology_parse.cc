@@ -71,7 +71,7 @@ int CountParts(const MorphologyGraph& graph) {
 StatusOr<MorphologyGraph> ParseMorphology(std::string_view text, std::string_view source) {
   const std::string src(source);
   auto error = [&](int line, const std::string& what) {
-    return Status::Error(src + ":" + std::to_string(line) + ": " + what);
+    return Status::InvalidArgument(src + ":" + std::to_string(line) + ": " + what);
   };
 
   MorphologyGraph graph;
@@ -166,7 +166,7 @@ StatusOr<MorphologyGraph> ParseMorphology(std::string_view text, std::string_vie
     if (eol == text.size()) break;
   }
 
-  if (graph.nodes.empty()) return Status::Error(src + ": no nodes declared");
+  if (graph.nodes.empty()) return Status::InvalidArgument(src + ": no nodes declared");
   // Edges may name nodes declared further down: resolve them now.
   for (size_t n = 0; n < graph.nodes.size(); ++n) {
     for (const PendingEdge& e : pending[n]) {
@@ -176,11 +176,11 @@ StatusOr<MorphologyGraph> ParseMorphology(std::string_view text, std::string_vie
       graph.nodes[n].edges.insert(graph.nodes[n].edges.end(), e.repeat, it->second);
     }
   }
-  if (!root_line) return Status::Error(src + ": missing 'root' line");
+  if (!root_line) return Status::InvalidArgument(src + ": missing 'root' line");
   auto root = index_of.find(root_name);
   if (root == index_of.end()) return error(root_line, "root '" + root_name + "' is not a declared node");
   graph.root = root->second;
-  if (!depth_line) return Status::Error(src + ": missing 'depth' line");
+  if (!depth_line) return Status::InvalidArgument(src + ": missing 'depth' line");
   if (graph.name.empty()) graph.name = "unnamed";
   if (CountParts(graph) > kMaxParts)
     return error(depth_line, "depth " + std::to_string(graph.depth_limit) + " would instantiate more than " +
@@ -207,7 +207,7 @@ StatusOr<std::string> BuiltinMorphologyText(std::string_view name) {
   }
   std::string known;
   for (const std::string& n : BuiltinMorphologyNames()) known += (known.empty() ? "" : ", ") + n;
-  return Status::Error("unknown morphology '" + std::string(name) + "' (built-in: " + known + ")");
+  return Status::InvalidArgument("unknown morphology '" + std::string(name) + "' (built-in: " + known + ")");
 }
 
 std::vector<std::string> BuiltinMorphologyNames() {

@@ -1,6 +1,7 @@
 // rng: splitmix64 seeding and xoshiro256** (Blackman and Vigna), written out
 // with fixed-width unsigned arithmetic only, so every platform gives the same
 // bits.
+#include "common/check.h"
 #include "common/rng.h"
 
 #include <cmath>
@@ -62,7 +63,7 @@ double Rng::Uniform(double lo, double hi) {
 }
 
 int Rng::UniformInt(int n) {
-  if (n <= 0) std::abort();  // caller bug, not user input
+  ERCS_CHECK_MSG(n > 0, "UniformInt needs a positive bound");
   // reject the lowest 2^64 mod n values so every residue is equally likely
   const uint64_t range = static_cast<uint64_t>(n);
   const uint64_t reject_below = (0 - range) % range;

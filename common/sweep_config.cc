@@ -59,7 +59,7 @@ class Parser {
   explicit Parser(std::string_view source) : source_(source) {}
 
   Status At(const toml::node& node, const std::string& message) const {
-    return Status::Error(std::string(source_) + ":" + std::to_string(node.source().begin.line) + ": " +
+    return Status::InvalidArgument(std::string(source_) + ":" + std::to_string(node.source().begin.line) + ": " +
                          message);
   }
 
@@ -194,7 +194,7 @@ StatusOr<SweepConfig> ParseSweepConfig(std::string_view text, std::string_view s
   try {
     root = toml::parse(text, source);
   } catch (const toml::parse_error& e) {
-    return Status::Error(std::string(source) + ":" + std::to_string(e.source().begin.line) + ":" +
+    return Status::InvalidArgument(std::string(source) + ":" + std::to_string(e.source().begin.line) + ":" +
                          std::to_string(e.source().begin.column) + ": " + std::string(e.description()));
   }
 
@@ -287,7 +287,7 @@ StatusOr<SweepConfig> ParseSweepConfig(std::string_view text, std::string_view s
   const std::pair<const char*, const toml::node*> required[] = {
       {"name", name}, {"seed", seed}, {"morphologies", morphologies}, {"tasks", tasks}};
   for (const auto& [field, node] : required) {
-    if (node == nullptr) return Status::Error(std::string(source) + ": missing field '" + field + "'");
+    if (node == nullptr) return Status::InvalidArgument(std::string(source) + ": missing field '" + field + "'");
   }
 
   // cross-field checks point at whichever of the two fields was written

@@ -26,7 +26,7 @@ StatusOr<Task> ParseTask(std::string_view text) {
   auto [p, ec] = std::from_chars(text.data(), text.data() + text.size(), index);
   if (ec == std::errc() && p == text.data() + text.size() && index >= 0 && index < kNumTasks)
     return static_cast<Task>(index);
-  return Status::Error("unknown task '" + std::string(text) +
+  return Status::InvalidArgument("unknown task '" + std::string(text) +
                        "' (expected 0..5 or level, rotation, slippery, weighted, unlevel, rough)");
 }
 

@@ -18,7 +18,7 @@ std::vector<unsigned char> EncodeGeneBlob(std::span<const double> genes) {
 
 StatusOr<std::vector<double>> DecodeGeneBlob(std::span<const unsigned char> blob) {
   if (blob.size() % 8 != 0) {
-    return Status::Error("gene blob of " + std::to_string(blob.size()) +
+    return Status::InvalidArgument("gene blob of " + std::to_string(blob.size()) +
                          " bytes is not a whole number of doubles");
   }
   std::vector<double> genes(blob.size() / 8);

@@ -64,19 +64,19 @@ std::string Errno(const std::string& what) { return what + ": " + std::strerror(
 StatusOr<UniqueFd> TakeMasterLock(const std::string& path) {
   const std::string lock_path = path + ".lock";
   UniqueFd fd(::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0600));
-  if (fd.get() < 0) return Status::Error(Errno("open lock file " + lock_path));
+  if (fd.get() < 0) return Status::IOError(Errno("open lock file " + lock_path));
   if (::flock(fd.get(), LOCK_EX | LOCK_NB) != 0) {
-    if (errno != EWOULDBLOCK) return Status::Error(Errno("lock " + lock_path));
+    if (errno != EWOULDBLOCK) return Status::IOError(Errno("lock " + lock_path));
     char buf[32] = {};
     ssize_t n = ::pread(fd.get(), buf, sizeof buf - 1, 0);
     std::string pid = n > 0 ? std::string(buf, static_cast<size_t>(n)) : "unknown";
     while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
-    return Status::Error("database " + path + " is in use by another master (pid " + pid + ")");
+    return Status::Busy("database " + path + " is in use by another master (pid " + pid + ")");
   }
   std::string pid = std::to_string(::getpid()) + "\n";
   if (::ftruncate(fd.get(), 0) != 0 ||
       ::pwrite(fd.get(), pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size())) {
-    return Status::Error(Errno("write pid to " + lock_path));
+    return Status::IOError(Errno("write pid to " + lock_path));
   }
   return fd;
 }
@@ -85,7 +85,7 @@ StatusOr<UniqueFd> TakeMasterLock(const std::string& path) {
 // is 0600 (SQLite gives its -wal and -shm files the same mode).
 Status CreateDatabaseFile(const std::string& path) {
   UniqueFd fd(::open(path.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0600));
-  if (fd.get() < 0 && errno != EEXIST) return Status::Error(Errno("create database " + path));
+  if (fd.get() < 0 && errno != EEXIST) return Status::IOError(Errno("create database " + path));
   if (fd.get() >= 0) spdlog::info("created ledger {}", path);
   return OkStatus();
 }
@@ -136,10 +136,12 @@ struct Ledger::Impl {
   std::map<std::string, sqlite::StatementPtr, std::less<>> statements;
   // BeginBatch..CommitBatch: one open transaction; the first failure in it
   bool batch_open = false;
-  std::string batch_error;
+  Status batch_error;
 
   // The plain SQLite error, to be prefixed with the operation by Transaction().
-  Status LastError() const { return Status::Error(sqlite3_errmsg(db.get())); }
+  Status LastError() const {
+    return Status::FromCode(sqlite::CodeOf(sqlite3_extended_errcode(db.get())), sqlite3_errmsg(db.get()));
+  }
 
   // A cached prepared statement, bound through the returned Binder.
   StatusOr<sqlite3_stmt*> Prepare(std::string_view sql) {
@@ -204,17 +206,19 @@ struct Ledger::Impl {
   // Every mutating call runs here: BEGIN IMMEDIATE, body, COMMIT; on any
   // failure the transaction is rolled back and the error names `op`.
   Status Transaction(const std::string& op, const std::function<Status()>& body) {
-    if (mode != OpenMode::kMaster) return Status::Error(op + ": ledger " + path + " is open read-only");
+    if (mode != OpenMode::kMaster) return Status::Internal(op + ": ledger " + path + " is open read-only");
     if (batch_open) {
       // inside a batch: part of its one transaction; a failure dooms the batch
-      if (!batch_error.empty()) return Status::Error(op + ": an earlier write of this batch failed");
+      if (!batch_error.ok()) {
+        return Status::FromCode(batch_error.code(), op + ": an earlier write of this batch failed");
+      }
       Status s = body();
       if (s.ok()) return OkStatus();
-      batch_error = op + ": " + s.message();
-      return Status::Error(batch_error);
+      batch_error = s.WithContext(op);
+      return batch_error;
     }
     if (sqlite3_exec(db.get(), "BEGIN IMMEDIATE", nullptr, nullptr, nullptr) != SQLITE_OK) {
-      return Status::Error(op + ": " + sqlite3_errmsg(db.get()));
+      return sqlite::Error(db.get(), op);
     }
     Status s = body();
     if (s.ok()) {
@@ -224,7 +228,7 @@ struct Ledger::Impl {
     // SQLite may already have rolled back (e.g. after SQLITE_FULL); ROLLBACK
     // only if a transaction is still open.
     if (!sqlite3_get_autocommit(db.get())) sqlite3_exec(db.get(), "ROLLBACK", nullptr, nullptr, nullptr);
-    return Status::Error(op + ": " + s.message());
+    return s.WithContext(op);
   }
 
   // Reads run in one read transaction so that multi-query reports see a
@@ -233,16 +237,14 @@ struct Ledger::Impl {
     if (batch_open) {
       // the batch's transaction already gives one snapshot (and its own writes)
       Status s = body();
-      if (!s.ok()) return Status::Error(op + ": " + s.message());
-      return OkStatus();
+      return s.WithContext(op);
     }
     if (sqlite3_exec(db.get(), "BEGIN", nullptr, nullptr, nullptr) != SQLITE_OK) {
-      return Status::Error(op + ": " + sqlite3_errmsg(db.get()));
+      return sqlite::Error(db.get(), op);
     }
     Status s = body();
     if (!sqlite3_get_autocommit(db.get())) sqlite3_exec(db.get(), "COMMIT", nullptr, nullptr, nullptr);
-    if (!s.ok()) return Status::Error(op + ": " + s.message());
-    return OkStatus();
+    return s.WithContext(op);
   }
 
   Status AddEvent(int64_t sweep_id, std::optional<int64_t> job_id, const char* kind, std::string_view detail) {
@@ -273,7 +275,7 @@ struct Ledger::Impl {
   StatusOr<JobRow> RequireJob(int64_t job_id) {
     StatusOr<std::optional<JobRow>> job = FindJob(job_id);
     if (!job.ok()) return job.status();
-    if (!job->has_value()) return Status::Error("no job " + std::to_string(job_id));
+    if (!job->has_value()) return Status::NotFound("no job " + std::to_string(job_id));
     return **job;
   }
 };
@@ -295,7 +297,7 @@ StatusOr<std::unique_ptr<Ledger>> Ledger::Open(const std::string& path, OpenMode
     if (Status s = CreateDatabaseFile(path); !s.ok()) return s;
     flags |= SQLITE_OPEN_READWRITE;
   } else {
-    if (!FileExists(path)) return Status::Error("database " + path + " does not exist");
+    if (!FileExists(path)) return Status::NotFound("database " + path + " does not exist");
     flags |= SQLITE_OPEN_READONLY;
   }
 
@@ -303,8 +305,8 @@ StatusOr<std::unique_ptr<Ledger>> Ledger::Open(const std::string& path, OpenMode
   int rc = sqlite3_open_v2(path.c_str(), &raw, flags, nullptr);
   impl->db.reset(raw);
   if (rc != SQLITE_OK) {
-    return Status::Error("open database " + path + ": " +
-                         (raw ? sqlite3_errmsg(raw) : sqlite3_errstr(rc)));
+    return Status::FromCode(sqlite::CodeOf(rc), "open database " + path + ": " +
+                                               (raw ? sqlite3_errmsg(raw) : sqlite3_errstr(rc)));
   }
   sqlite3* db = impl->db.get();
   sqlite3_extended_result_codes(db, 1);
@@ -317,19 +319,19 @@ StatusOr<std::unique_ptr<Ledger>> Ledger::Open(const std::string& path, OpenMode
     std::string journal;
     Status s = impl->Query("PRAGMA journal_mode = WAL", [](Binder&) {},
                            [&](const Binder& r) { journal = r.Text(0); });
-    if (!s.ok()) return Status::Error(what + ": " + s.message());
-    if (journal != "wal") return Status::Error(what + ": cannot enable WAL (journal_mode is " + journal + ")");
+    if (!s.ok()) return s.WithContext(what);
+    if (journal != "wal") return Status::IOError(what + ": cannot enable WAL (journal_mode is " + journal + ")");
     if (Status e = sqlite::Exec(db, "PRAGMA synchronous = FULL; PRAGMA foreign_keys = ON", what); !e.ok()) {
       return e;
     }
     if (Status m = MigrateSchema(db); !m.ok()) {
       if (m.message().starts_with("database schema version")) return m;
-      return Status::Error(what + ": " + m.message());
+      return m.WithContext(what);
     }
   } else {
     if (Status c = CheckSchemaVersion(db, path); !c.ok()) {
       if (c.message().starts_with("database")) return c;
-      return Status::Error(what + ": " + c.message());
+      return c.WithContext(what);
     }
   }
   return std::unique_ptr<Ledger>(new Ledger(std::move(impl)));
@@ -354,7 +356,7 @@ StatusOr<int64_t> Ledger::CreateSweep(const SweepRecord& sweep, const std::vecto
     StatusOr<std::optional<int64_t>> existing =
         impl_->QueryInt("SELECT id FROM sweeps WHERE name = ?", [&](Binder& b) { b.Bind(1, sweep.name); });
     if (!existing.ok()) return existing.status();
-    if (existing->has_value()) return Status::Error("a sweep with this name already exists (id " +
+    if (existing->has_value()) return Status::InvalidArgument("a sweep with this name already exists (id " +
                                                     std::to_string(**existing) + ")");
     Status ins = impl_->Run(
         "INSERT INTO sweeps (name, seed, config_text, config_hash, ercs_version, git_revision, "
@@ -386,7 +388,7 @@ StatusOr<int64_t> Ledger::CreateSweep(const SweepRecord& sweep, const std::vecto
                 .Bind(7, e.gene_count)
                 .Bind(8, e.finished ? 1 : 0);
           });
-      if (!ex.ok()) return Status::Error("experiment " + std::to_string(e.index) + ": " + ex.message());
+      if (!ex.ok()) return Status::InvalidArgument("experiment " + std::to_string(e.index) + ": " + ex.message());
     }
     return OkStatus();
   });
@@ -398,7 +400,7 @@ Status Ledger::MarkSweepFinished(int64_t sweep_id) {
   return impl_->Transaction("mark sweep " + std::to_string(sweep_id) + " finished", [&]() -> Status {
     Status s = impl_->Run("UPDATE sweeps SET finished = 1 WHERE id = ?", [&](Binder& b) { b.Bind(1, sweep_id); });
     if (!s.ok()) return s;
-    if (sqlite3_changes(impl_->db.get()) == 0) return Status::Error("no such sweep");
+    if (sqlite3_changes(impl_->db.get()) == 0) return Status::NotFound("no such sweep");
     return OkStatus();
   });
 }
@@ -410,7 +412,7 @@ Status Ledger::MarkExperimentFinished(int64_t sweep_id, int experiment) {
         Status s = impl_->Run("UPDATE experiments SET finished = 1 WHERE sweep_id = ? AND idx = ?",
                               [&](Binder& b) { b.Bind(1, sweep_id).Bind(2, experiment); });
         if (!s.ok()) return s;
-        if (sqlite3_changes(impl_->db.get()) == 0) return Status::Error("no such experiment");
+        if (sqlite3_changes(impl_->db.get()) == 0) return Status::NotFound("no such experiment");
         return OkStatus();
       });
 }
@@ -426,7 +428,7 @@ Status Ledger::InsertGeneration(int64_t sweep_id, int experiment, int generation
             [&](Binder& b) { b.Bind(1, sweep_id).Bind(2, experiment); });
         if (!gene_count.ok()) return gene_count.status();
         if (!gene_count->has_value()) {
-          return Status::Error("sweep " + std::to_string(sweep_id) + " has no experiment " +
+          return Status::InvalidArgument("sweep " + std::to_string(sweep_id) + " has no experiment " +
                                std::to_string(experiment));
         }
         StatusOr<std::optional<int64_t>> exists = impl_->QueryInt(
@@ -452,7 +454,7 @@ Status Ledger::InsertGeneration(int64_t sweep_id, int experiment, int generation
             same = stored[k].first == individuals[k].index &&
                    stored[k].second == EncodeGeneBlob(individuals[k].genes);
           }
-          if (!same) return Status::Error("already stored with a different population");
+          if (!same) return Status::InvalidArgument("already stored with a different population");
           return OkStatus();
         }
 
@@ -464,7 +466,7 @@ Status Ledger::InsertGeneration(int64_t sweep_id, int experiment, int generation
         if (!g.ok()) return g;
         for (const IndividualRecord& ind : individuals) {
           if (static_cast<int64_t>(ind.genes.size()) != **gene_count) {
-            return Status::Error("individual " + std::to_string(ind.index) + " has " +
+            return Status::InvalidArgument("individual " + std::to_string(ind.index) + " has " +
                                  std::to_string(ind.genes.size()) + " genes, the experiment expects " +
                                  std::to_string(**gene_count));
           }
@@ -503,7 +505,7 @@ Status Ledger::InsertGeneration(int64_t sweep_id, int experiment, int generation
                     .Bind(7, ind.parent_b)
                     .Bind(8, job_id);
               });
-          if (!i.ok()) return Status::Error("individual " + std::to_string(ind.index) + ": " + i.message());
+          if (!i.ok()) return Status::InvalidArgument("individual " + std::to_string(ind.index) + ": " + i.message());
           job_ids.push_back(job_id);
         }
         return impl_->Run(
@@ -523,7 +525,7 @@ Status Ledger::RecordLease(int64_t job_id, int attempt, std::string_view worker,
     StatusOr<Impl::JobRow> job = impl_->RequireJob(job_id);
     if (!job.ok()) return job.status();
     if (job->state != JobState::kPending && job->state != JobState::kLeased) {
-      return Status::Error(std::string("job is ") + StateName(job->state));
+      return Status::InvalidArgument(std::string("job is ") + StateName(job->state));
     }
     return impl_->Run(
         "UPDATE jobs SET state = 1, attempts = MAX(attempts, ?), lease_worker = ?, lease_expiry = ? WHERE id = ?",
@@ -577,7 +579,7 @@ Status Ledger::QuarantineJob(int64_t job_id, std::string_view reason) {
 
 StatusOr<CommitOutcome> Ledger::CommitResult(const EvaluationRecord& result) {
   if (!std::isfinite(result.fitness)) {
-    return Status::Error("commit result for job " + std::to_string(result.job_id) + ": fitness " +
+    return Status::InvalidArgument("commit result for job " + std::to_string(result.job_id) + ": fitness " +
                          std::to_string(result.fitness) + " is not finite (count it with CountRejected)");
   }
   CommitOutcome outcome = CommitOutcome::kAccepted;
@@ -700,7 +702,7 @@ StatusOr<std::vector<IndividualRecord>> Ledger::Individuals(int64_t sweep_id, in
               ind.generation = static_cast<int>(r.Int(0));
               ind.index = static_cast<int>(r.Int(1));
               StatusOr<std::vector<double>> genes = DecodeGeneBlob(r.Blob(2));
-              if (!genes.ok()) return Status::Error("job " + std::to_string(r.Int(6)) + ": " + genes.status().message());
+              if (!genes.ok()) return Status::InvalidArgument("job " + std::to_string(r.Int(6)) + ": " + genes.status().message());
               ind.genes = std::move(*genes);
               ind.origin = static_cast<int>(r.Int(3));
               ind.parent_a = static_cast<int>(r.Int(4));
@@ -735,7 +737,7 @@ StatusOr<std::vector<JobRecord>> Ledger::Jobs(int64_t sweep_id, std::optional<Jo
           j.experiment = static_cast<int>(r.Int(2));
           j.generation = static_cast<int>(r.Int(3));
           StatusOr<std::vector<double>> genes = DecodeGeneBlob(r.Blob(4));
-          if (!genes.ok()) return Status::Error("job " + std::to_string(j.id) + ": " + genes.status().message());
+          if (!genes.ok()) return Status::InvalidArgument("job " + std::to_string(j.id) + ": " + genes.status().message());
           j.genes = std::move(*genes);
           j.state = static_cast<JobState>(r.Int(5));
           j.attempts = static_cast<int>(r.Int(6));
@@ -907,27 +909,27 @@ Status Ledger::ForEachEvaluatedIndividual(int64_t sweep_id,
 }
 
 Status Ledger::BeginBatch() {
-  if (impl_->mode != OpenMode::kMaster) return Status::Error("begin batch: ledger " + impl_->path + " is open read-only");
-  if (impl_->batch_open) return Status::Error("begin batch: a batch is already open");
+  if (impl_->mode != OpenMode::kMaster) return Status::Internal("begin batch: ledger " + impl_->path + " is open read-only");
+  if (impl_->batch_open) return Status::Internal("begin batch: a batch is already open");
   if (sqlite3_exec(impl_->db.get(), "BEGIN IMMEDIATE", nullptr, nullptr, nullptr) != SQLITE_OK) {
-    return Status::Error(std::string("begin batch: ") + sqlite3_errmsg(impl_->db.get()));
+    return sqlite::Error(impl_->db.get(), "begin batch");
   }
   impl_->batch_open = true;
-  impl_->batch_error.clear();
+  impl_->batch_error = OkStatus();
   return OkStatus();
 }
 
 Status Ledger::CommitBatch() {
-  if (!impl_->batch_open) return Status::Error("commit batch: no batch is open");
+  if (!impl_->batch_open) return Status::Internal("commit batch: no batch is open");
   impl_->batch_open = false;
   sqlite3* db = impl_->db.get();
   Status s;
-  if (!impl_->batch_error.empty()) {
-    s = Status::Error("batch rolled back: " + impl_->batch_error);
+  if (!impl_->batch_error.ok()) {
+    s = impl_->batch_error.WithContext("batch rolled back");
   } else if (sqlite3_exec(db, "COMMIT", nullptr, nullptr, nullptr) == SQLITE_OK) {
     return OkStatus();
   } else {
-    s = Status::Error(std::string("commit batch: ") + sqlite3_errmsg(db));
+    s = sqlite::Error(db, "commit batch");
   }
   if (!sqlite3_get_autocommit(db)) sqlite3_exec(db, "ROLLBACK", nullptr, nullptr, nullptr);
   return s;

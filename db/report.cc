@@ -551,7 +551,7 @@ Status WriteFile(const fs::path& path, const std::string& content) {
   std::ofstream f(path, std::ios::binary | std::ios::trunc);
   if (f) f << content;
   if (f) f.close();
-  if (!f) return Status::Error("cannot write report: cannot write " + path.string() + ": " + std::strerror(errno));
+  if (!f) return Status::InvalidArgument("cannot write report: cannot write " + path.string() + ": " + std::strerror(errno));
   return OkStatus();
 }
 
@@ -1133,13 +1133,13 @@ std::string BuildPage(const Model& m, const Analysis& a, const std::vector<Plot>
 }  // namespace
 
 StatusOr<ReportSummary> WriteReport(Ledger& ledger, const SweepRecord& sweep, const ReportOptions& options) {
-  if (options.out_dir.empty()) return Status::Error("cannot write report: no output directory given");
+  if (options.out_dir.empty()) return Status::InvalidArgument("cannot write report: no output directory given");
   const fs::path out = options.out_dir;
   const fs::path plot_dir = out / kPlotDir;
   std::error_code ec;
   fs::create_directories(plot_dir, ec);
   if (ec || !fs::is_directory(plot_dir)) {
-    return Status::Error("cannot write report: cannot create directory " + plot_dir.string() + ": " +
+    return Status::InvalidArgument("cannot write report: cannot create directory " + plot_dir.string() + ": " +
                          (ec ? ec.message() : "not a directory"));
   }
 

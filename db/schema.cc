@@ -167,7 +167,7 @@ StatusOr<int> SchemaVersion(sqlite3* db) {
 }
 
 static Status NewerSchemaError(int version) {
-  return Status::Error("database schema version " + std::to_string(version) +
+  return Status::InvalidArgument("database schema version " + std::to_string(version) +
                        " is newer than this ercs (supports up to " +
                        std::to_string(kSchemaVersion) + ")");
 }
@@ -175,7 +175,7 @@ static Status NewerSchemaError(int version) {
 Status MigrateSchema(sqlite3* db) {
   static_assert(kSchemaVersion >= 1);
   if (static_cast<int>(Migrations().size()) != kSchemaVersion) {
-    return Status::Error("internal: migration list does not reach schema version " +
+    return Status::Internal("internal: migration list does not reach schema version " +
                          std::to_string(kSchemaVersion));
   }
   // Read the version under the write lock so two openers cannot both migrate.
@@ -188,7 +188,7 @@ Status MigrateSchema(sqlite3* db) {
   if (!version.ok()) return fail(version.status());
   if (*version > kSchemaVersion) return fail(NewerSchemaError(*version));
   if (*version == kSchemaVersion) return sqlite::Exec(db, "COMMIT", "migrate schema");
-  if (*version < 0) return fail(Status::Error("database schema version " + std::to_string(*version) + " is invalid"));
+  if (*version < 0) return fail(Status::Corruption("database schema version " + std::to_string(*version) + " is invalid"));
 
   for (int v = *version; v < kSchemaVersion; ++v) {
     if (Status s = sqlite::Exec(db, Migrations()[v], "migrate schema to version " + std::to_string(v + 1));
@@ -210,9 +210,9 @@ Status CheckSchemaVersion(sqlite3* db, const std::string& path) {
   StatusOr<int> version = SchemaVersion(db);
   if (!version.ok()) return version.status();
   if (*version > kSchemaVersion) return NewerSchemaError(*version);
-  if (*version == 0) return Status::Error("database " + path + " is not an ercs ledger (schema version 0)");
+  if (*version == 0) return Status::InvalidArgument("database " + path + " is not an ercs ledger (schema version 0)");
   if (*version < kSchemaVersion) {
-    return Status::Error("database " + path + " has schema version " + std::to_string(*version) +
+    return Status::InvalidArgument("database " + path + " has schema version " + std::to_string(*version) +
                          "; open it with the master once to migrate it to version " +
                          std::to_string(kSchemaVersion));
   }

@@ -28,9 +28,28 @@ struct StatementFinalizer {
 };
 using StatementPtr = std::unique_ptr<sqlite3_stmt, StatementFinalizer>;
 
+// The Status code for an SQLite result code: a full disk or a failed read is
+// an I/O error, a locked database busy, a damaged file corruption; anything
+// else (a constraint, misuse) is a bug of ours.
+inline StatusCode CodeOf(int rc) {
+  switch (rc & 0xff) {
+    case SQLITE_BUSY:
+    case SQLITE_LOCKED: return StatusCode::kBusy;
+    case SQLITE_CORRUPT:
+    case SQLITE_NOTADB: return StatusCode::kCorruption;
+    case SQLITE_FULL:
+    case SQLITE_IOERR:
+    case SQLITE_CANTOPEN:
+    case SQLITE_READONLY:
+    case SQLITE_PERM:
+    case SQLITE_NOLFS: return StatusCode::kIOError;
+    default: return StatusCode::kInternal;
+  }
+}
+
 // "<what>: <sqlite3_errmsg>", the one shape of every SQLite error we report.
 inline Status Error(sqlite3* db, std::string_view what) {
-  return Status::Error(std::string(what) + ": " + sqlite3_errmsg(db));
+  return Status::FromCode(CodeOf(sqlite3_extended_errcode(db)), std::string(what) + ": " + sqlite3_errmsg(db));
 }
 
 // Runs one or more SQL statements that return no rows.
@@ -40,7 +59,7 @@ inline Status Exec(sqlite3* db, const std::string& sql, std::string_view what) {
   if (rc != SQLITE_OK) {
     std::string text = message ? message : sqlite3_errstr(rc);
     sqlite3_free(message);
-    return Status::Error(std::string(what) + ": " + text);
+    return Status::FromCode(CodeOf(rc), std::string(what) + ": " + text);
   }
   return OkStatus();
 }

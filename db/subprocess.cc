@@ -18,7 +18,7 @@ int ExitStatus(int status) { return WIFEXITED(status) ? WEXITSTATUS(status) : 12
 }  // namespace
 
 StatusOr<pid_t> StartChild(const ChildOptions& options) {
-  if (options.argv.empty()) return Status::Error("no program to start");
+  if (options.argv.empty()) return Status::InvalidArgument("no program to start");
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   const int log_flags = O_WRONLY | O_CREAT | (options.append_log ? O_APPEND : O_TRUNC);
@@ -34,7 +34,7 @@ StatusOr<pid_t> StartChild(const ChildOptions& options) {
   const int rc = options.search_path ? posix_spawnp(&pid, args[0], &actions, nullptr, args.data(), environ)
                                      : posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) return Status::Error(std::strerror(rc));
+  if (rc != 0) return Status::IOError(std::strerror(rc));
   return pid;
 }
 

@@ -14,10 +14,10 @@
 #include <spdlog/spdlog.h>
 #include <zmq.hpp>
 
-#include "master/curve.h"
+#include "proto/curve.h"
 #include "master/lease_table.h"
-#include "master/wire_codec.h"
-#include "master/zmq_retry.h"
+#include "proto/wire_codec.h"
+#include "proto/zmq_retry.h"
 
 namespace ercs {
 
@@ -110,10 +110,10 @@ class Broker::Impl {
     // access rules first (docs/security.md): no plain socket off this host
     const bool curve = !options_.curve_secret_key.empty();
     if (!curve && BindNeedsCurve(options_.bind)) {
-      return Status::Error(CurveRequiredMessage(options_.bind));
+      return Status::InvalidArgument(CurveRequiredMessage(options_.bind));
     }
     if (curve && !IsZ85Key(options_.curve_secret_key)) {
-      return Status::Error("the CURVE secret key is not a 40-character Z85 key");
+      return Status::InvalidArgument("the CURVE secret key is not a 40-character Z85 key");
     }
     // the authenticator runs before the socket binds, so no key slips in
     if (curve && !zap_) {
@@ -141,7 +141,7 @@ class Broker::Impl {
     } catch (const zmq::error_t& e) {
       monitor_.close();
       socket_.close();
-      return Status::Error("cannot bind " + options_.bind + ": " + e.what());
+      return Status::IOError("cannot bind " + options_.bind + ": " + e.what());
     }
     bound_ = true;
     last_tick_ = clock_.Now();
@@ -155,7 +155,7 @@ class Broker::Impl {
   }
 
   Status PollOnce(int timeout_ms) {
-    if (!bound_) return Status::Error("broker is not bound");
+    if (!bound_) return Status::Internal("broker is not bound");
     try {
       zmq::pollitem_t items[2] = {{socket_.handle(), 0, ZMQ_POLLIN, 0},
                                   {monitor_.handle(), 0, ZMQ_POLLIN, 0}};
@@ -185,9 +185,9 @@ class Broker::Impl {
     } catch (const std::runtime_error& e) {
       // zmq::error_t derives from std::exception, not runtime_error: this is
       // the board failing to commit, which must stop the master
-      return Status::Error(std::string("job board failed: ") + e.what());
+      return Status::InvalidArgument(std::string("job board failed: ") + e.what());
     } catch (const zmq::error_t& e) {
-      return Status::Error(std::string("broker socket error: ") + e.what());
+      return Status::IOError(std::string("broker socket error: ") + e.what());
     }
     return OkStatus();
   }

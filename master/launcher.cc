@@ -50,11 +50,11 @@ std::string LocalWorkerPool::DefaultWorkerBinary() {
 
 StatusOr<std::unique_ptr<LocalWorkerPool>> LocalWorkerPool::Start(
     const LocalWorkerPoolOptions& options, const Clock& clock) {
-  if (options.count < 0) return Status::Error("worker count is negative");
-  if (options.endpoint.empty()) return Status::Error("no endpoint for the local workers");
+  if (options.count < 0) return Status::InvalidArgument("worker count is negative");
+  if (options.endpoint.empty()) return Status::InvalidArgument("no endpoint for the local workers");
   std::string binary = options.worker_binary.empty() ? DefaultWorkerBinary() : options.worker_binary;
   if (access(binary.c_str(), X_OK) != 0) {
-    return Status::Error("worker binary " + binary + " is not executable: " + std::strerror(errno));
+    return Status::InvalidArgument("worker binary " + binary + " is not executable: " + std::strerror(errno));
   }
   std::unique_ptr<LocalWorkerPool> pool(new LocalWorkerPool(options, clock, std::move(binary)));
   for (Child& child : pool->children_) {
@@ -81,14 +81,14 @@ Status LocalWorkerPool::Spawn(Child& child) {
 
   // exec failures come back through a close-on-exec pipe
   int pipe_fds[2];
-  if (pipe2(pipe_fds, O_CLOEXEC) != 0) return Status::Error(std::string("pipe: ") + strerror(errno));
+  if (pipe2(pipe_fds, O_CLOEXEC) != 0) return Status::IOError(std::string("pipe: ") + strerror(errno));
   const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) {
     const int err = errno;
     close(pipe_fds[0]);
     close(pipe_fds[1]);
-    return Status::Error(std::string("fork: ") + strerror(err));
+    return Status::IOError(std::string("fork: ") + strerror(err));
   }
   if (pid == 0) {
     close(pipe_fds[0]);
@@ -115,7 +115,7 @@ Status LocalWorkerPool::Spawn(Child& child) {
   close(pipe_fds[0]);
   if (n == static_cast<ssize_t>(sizeof(child_errno))) {
     waitpid(pid, nullptr, 0);
-    return Status::Error("cannot exec " + binary_ + ": " + strerror(child_errno));
+    return Status::IOError("cannot exec " + binary_ + ": " + strerror(child_errno));
   }
   child.pid = pid;
   child.started = clock_.Now();

@@ -1,3 +1,4 @@
+#include "common/check.h"
 #include "master/lease_table.h"
 
 #include <algorithm>
@@ -107,12 +108,13 @@ bool LeaseTable::HoldsSolo(std::string_view peer) const {
 
 const Lease& LeaseTable::AddLease(std::string_view peer, uint64_t job_id, uint32_t attempt) {
   auto it = workers_.find(peer);
-  if (it == workers_.end() || it->second.credits == 0 || it->second.solo || leases_.count(job_id) != 0) {
-    std::abort();
-  }
+  ERCS_CHECK_MSG(it != workers_.end(), "lease to an unknown worker");
+  ERCS_CHECK_MSG(it->second.credits > 0, "lease to a worker without credit");
+  ERCS_CHECK_MSG(!it->second.solo, "lease to a worker running a suspect alone");
+  ERCS_CHECK_MSG(leases_.count(job_id) == 0, "job leased twice");
   Worker& w = it->second;
   const bool solo = IsSuspect(job_id);
-  if (solo && w.leases != 0) std::abort();
+  ERCS_CHECK_MSG(!solo || w.leases == 0, "suspect leased to a worker holding other jobs");
   --w.credits;
   ++w.leases;
   w.solo = solo;

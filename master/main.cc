@@ -6,7 +6,7 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
-#include "master/curve.h"
+#include "proto/curve.h"
 #include "master/sweep_runner.h"
 
 namespace {

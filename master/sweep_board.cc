@@ -16,7 +16,7 @@
 #include "common/job_seed.h"
 #include "common/morphology.h"
 #include "common/rng.h"
-#include "master/wire_codec.h"
+#include "proto/wire_codec.h"
 
 namespace ercs {
 namespace {
@@ -80,7 +80,7 @@ StatusOr<ResolvedSweep> ResolveSweep(const std::string& config_text, const std::
     if (!text.ok()) {
       auto file = read_file(m);
       if (!file.ok())
-        return Status::Error(source + ": morphology '" + m + "' is neither built in nor a readable file: " +
+        return Status::InvalidArgument(source + ": morphology '" + m + "' is neither built in nor a readable file: " +
                              file.status().message());
       text = std::move(file);
     } else {
@@ -91,7 +91,7 @@ StatusOr<ResolvedSweep> ResolveSweep(const std::string& config_text, const std::
     auto plan = BuildBodyPlan(*graph);
     if (!plan.ok()) return plan.status();
     if (plan->spines.empty())
-      return Status::Error(source + ": morphology '" + m + "' has no joints, so nothing to control");
+      return Status::InvalidArgument(source + ": morphology '" + m + "' has no joints, so nothing to control");
     r.morphology_texts.push_back(FormatMorphology(*graph));
     r.gene_counts.push_back(plan->GeneCount());
   }
@@ -119,7 +119,7 @@ Status SweepBoard::Load() {
   if (found->has_value()) {
     const SweepRecord& rec = **found;
     if (rec.config_hash != sweep_.settings_hash)
-      return Status::Error("database already holds a sweep named '" + c.name +
+      return Status::InvalidArgument("database already holds a sweep named '" + c.name +
                            "' with other settings (settings hash " + rec.config_hash + ", this file " +
                            sweep_.settings_hash + "); rename the sweep or use another database");
     sweep_id_ = rec.id;
@@ -162,7 +162,7 @@ Status SweepBoard::Load() {
     if (j.state == JobState::kDone) {
       auto ev = ledger_.Evaluation(j.id);
       if (!ev.ok()) return ev.status();
-      if (!ev->has_value()) return Status::Error("ledger: job " + std::to_string(j.id) + " is done but has no evaluation");
+      if (!ev->has_value()) return Status::Corruption("ledger: job " + std::to_string(j.id) + " is done but has no evaluation");
       info.fitness = (*ev)->fitness;
       info.valid = (*ev)->valid;
     }

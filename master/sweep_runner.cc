@@ -12,7 +12,7 @@
 
 #include "common/genes.h"
 #include "db/ledger.h"
-#include "master/curve.h"
+#include "proto/curve.h"
 #include "master/launcher.h"
 #include "master/sweep_board.h"
 
@@ -21,10 +21,10 @@ namespace {
 
 StatusOr<std::string> ReadFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::Error("cannot read '" + path + "': " + std::strerror(errno));
+  if (!in) return Status::FromCode(errno == ENOENT ? StatusCode::kNotFound : StatusCode::kIOError, "cannot read '" + path + "': " + std::strerror(errno));
   std::ostringstream s;
   s << in.rdbuf();
-  if (in.bad()) return Status::Error("error reading '" + path + "'");
+  if (in.bad()) return Status::IOError("error reading '" + path + "'");
   return s.str();
 }
 

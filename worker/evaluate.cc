@@ -129,25 +129,25 @@ EvaluationResult Run(const EvaluationInput& input, const FrameObserver& observer
 
 Status ValidateSimulationSettings(const SimulationSettings& s) {
   if (!(std::isfinite(s.physics_hz) && s.physics_hz > 0 && s.physics_hz <= kMaxPhysicsHz))
-    return Status::Error("physics_hz is " + Num(s.physics_hz) + ", outside (0, " +
+    return Status::InvalidArgument("physics_hz is " + Num(s.physics_hz) + ", outside (0, " +
                          Num(kMaxPhysicsHz) + "]");
   if (!(std::isfinite(s.control_hz) && s.control_hz > 0 && s.control_hz <= s.physics_hz))
-    return Status::Error("control_hz is " + Num(s.control_hz) + ", outside (0, physics_hz]");
+    return Status::InvalidArgument("control_hz is " + Num(s.control_hz) + ", outside (0, physics_hz]");
   const double ratio = s.physics_hz / s.control_hz;
   if (std::abs(ratio - std::round(ratio)) > 1e-9 * ratio)
-    return Status::Error("physics_hz (" + Num(s.physics_hz) + ") is not a multiple of control_hz (" +
+    return Status::InvalidArgument("physics_hz (" + Num(s.physics_hz) + ") is not a multiple of control_hz (" +
                          Num(s.control_hz) + ")");
   if (s.solver_iterations < 1 || s.solver_iterations > 1000)
-    return Status::Error("solver_iterations is " + std::to_string(s.solver_iterations) +
+    return Status::InvalidArgument("solver_iterations is " + std::to_string(s.solver_iterations) +
                          ", outside [1, 1000]");
   for (auto [name, value] : {std::pair{"locomotion_seconds", s.locomotion_seconds},
                              std::pair{"rotation_seconds", s.rotation_seconds}}) {
     if (!(std::isfinite(value) && value > 0 && value <= kMaxDurationS))
-      return Status::Error(std::string(name) + " is " + Num(value) + ", outside (0, " +
+      return Status::InvalidArgument(std::string(name) + " is " + Num(value) + ", outside (0, " +
                            Num(kMaxDurationS) + "]");
   }
   if (!(std::isfinite(s.spawn_jitter) && s.spawn_jitter >= 0))
-    return Status::Error("spawn_jitter is " + Num(s.spawn_jitter) + ", must be >= 0");
+    return Status::InvalidArgument("spawn_jitter is " + Num(s.spawn_jitter) + ", must be >= 0");
   return OkStatus();
 }
 

@@ -179,24 +179,24 @@ void AppendRotation(std::vector<float>& out, const Eigen::Quaterniond& q_in, Eig
 }
 
 Status CheckReplay(const GltfReplay& r) {
-  if (r.plan == nullptr || r.scene == nullptr) return Status::Error("glTF export: no body plan or scene");
-  if (r.plan->parts.empty()) return Status::Error("glTF export: the body plan has no parts");
-  if (r.frames.empty()) return Status::Error("glTF export: no frames");
+  if (r.plan == nullptr || r.scene == nullptr) return Status::InvalidArgument("glTF export: no body plan or scene");
+  if (r.plan->parts.empty()) return Status::InvalidArgument("glTF export: the body plan has no parts");
+  if (r.frames.empty()) return Status::InvalidArgument("glTF export: no frames");
   const size_t parts = r.plan->parts.size();
   for (size_t f = 0; f < r.frames.size(); ++f) {
     const Frame& frame = r.frames[f];
     if (frame.positions.size() != parts || frame.rotations.size() != parts)
-      return Status::Error("glTF export: frame " + std::to_string(f) + " has " +
+      return Status::InvalidArgument("glTF export: frame " + std::to_string(f) + " has " +
                            std::to_string(frame.positions.size()) + " poses, the plan " +
                            std::to_string(parts) + " parts");
     if (r.scene->weighted && !frame.weight_position)
-      return Status::Error("glTF export: frame " + std::to_string(f) + " has no weight pose");
+      return Status::InvalidArgument("glTF export: frame " + std::to_string(f) + " has no weight pose");
     if (!std::isfinite(frame.t) || (f > 0 && !(frame.t > r.frames[f - 1].t)))
-      return Status::Error("glTF export: frame times are not strictly increasing at frame " +
+      return Status::InvalidArgument("glTF export: frame times are not strictly increasing at frame " +
                            std::to_string(f));
     for (size_t p = 0; p < parts; ++p) {
       if (!frame.positions[p].allFinite() || !frame.rotations[p].coeffs().allFinite())
-        return Status::Error("glTF export: frame " + std::to_string(f) + " part " + std::to_string(p) +
+        return Status::InvalidArgument("glTF export: frame " + std::to_string(f) + " part " + std::to_string(p) +
                              " has a non-finite pose");
     }
   }
@@ -342,7 +342,7 @@ StatusOr<std::string> ExportGltf(const GltfReplay& replay, GltfFormat format) {
   for (const Frame& f : frames) times.push_back(static_cast<float>(f.t - t0));
   for (size_t i = 1; i < times.size(); ++i) {
     if (!(times[i] > times[i - 1]))
-      return Status::Error("glTF export: frame times collapse in single precision at frame " +
+      return Status::InvalidArgument("glTF export: frame times collapse in single precision at frame " +
                            std::to_string(i));
   }
   const int input = AddFloats(model, times, 1, TINYGLTF_TYPE_SCALAR, 0, true);
@@ -385,7 +385,7 @@ StatusOr<std::string> ExportGltf(const GltfReplay& replay, GltfFormat format) {
   tinygltf::TinyGLTF writer;
   const bool binary = format == GltfFormat::kGlb;
   if (!writer.WriteGltfSceneToStream(&model, out, /*prettyPrint=*/false, binary))
-    return Status::Error("glTF export: tinygltf could not serialise the model");
+    return Status::InvalidArgument("glTF export: tinygltf could not serialise the model");
   return out.str();
 }
 

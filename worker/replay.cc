@@ -102,7 +102,7 @@ Status WriteFile(const std::filesystem::path& path, std::string_view bytes) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   if (out) out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   if (out) out.close();
-  if (!out) return Status::Error("cannot write " + Quoted(path) + ": " + std::strerror(errno));
+  if (!out) return Status::IOError("cannot write " + Quoted(path) + ": " + std::strerror(errno));
   return OkStatus();
 }
 
@@ -302,7 +302,7 @@ Status WriteSharedScript(const std::filesystem::path& path, std::string_view scr
   std::filesystem::rename(tmp, path, ec);
   if (ec) {
     std::filesystem::remove(tmp, ec);
-    return Status::Error("cannot write " + Quoted(path) + ": " + ec.message());
+    return Status::IOError("cannot write " + Quoted(path) + ": " + ec.message());
   }
   return OkStatus();
 }

@@ -29,9 +29,9 @@
 #include "common/genes.h"
 #include "common/morphology.h"
 #include "common/task.h"
-#include "master/curve.h"
-#include "master/wire_codec.h"
-#include "master/zmq_retry.h"
+#include "proto/curve.h"
+#include "proto/wire_codec.h"
+#include "proto/zmq_retry.h"
 #include "worker/evaluate.h"
 
 namespace ercs {
@@ -72,7 +72,7 @@ void OnSignal(int) {
 
 Status CheckRange(const char* field, double v, double lo, double hi) {
   if (std::isfinite(v) && v >= lo && v <= hi) return OkStatus();
-  return Status::Error(std::string(field) + " is " + std::to_string(v) + ", outside [" +
+  return Status::InvalidArgument(std::string(field) + " is " + std::to_string(v) + ", outside [" +
                        std::to_string(lo) + ", " + std::to_string(hi) + "]");
 }
 
@@ -106,7 +106,7 @@ Status CheckSettings(const SimulationSettings& s, const ControllerSettings& c) {
 struct Outcome {
   uint64_t job_id = 0;
   uint32_t attempt = 0;
-  StatusOr<wire::Result> result = Status::Error("not run");
+  StatusOr<wire::Result> result = Status::InvalidArgument("not run");
 };
 
 // Evaluation threads: jobs in, outcomes out. A thread hands its outcome to
@@ -445,7 +445,7 @@ StatusOr<wire::Result> RunJob(const wire::Job& job, std::string_view host) {
   StatusOr<BodyPlan> plan = BuildBodyPlan(*graph);
   if (!plan.ok()) return plan.status();
   if (job.task() >= static_cast<uint32_t>(kNumTasks)) {
-    return Status::Error("task " + std::to_string(job.task()) + " is not one of 0.." +
+    return Status::InvalidArgument("task " + std::to_string(job.task()) + " is not one of 0.." +
                          std::to_string(kNumTasks - 1));
   }
   EvaluationInput input;
@@ -463,7 +463,7 @@ StatusOr<wire::Result> RunJob(const wire::Job& job, std::string_view host) {
   if (job.fault() == "hang") {
     for (;;) std::this_thread::sleep_for(std::chrono::hours(1));
   }
-  if (!job.fault().empty()) return Status::Error("unknown fault hook '" + job.fault() + "'");
+  if (!job.fault().empty()) return Status::InvalidArgument("unknown fault hook '" + job.fault() + "'");
 
   const EvaluationResult r = Evaluate(input);
   wire::Result result;

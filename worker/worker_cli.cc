@@ -32,13 +32,13 @@ std::string JoinedBuiltins() {
 StatusOr<std::string> ReadFile(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) {
-    return Status::Error("--morphology '" + path + "' is neither a built-in morphology (" +
+    return Status::InvalidArgument("--morphology '" + path + "' is neither a built-in morphology (" +
                          JoinedBuiltins() + ") nor a readable file");
   }
   std::ifstream in(path, std::ios::binary);
   std::ostringstream text;
   text << in.rdbuf();
-  if (!in && !in.eof()) return Status::Error("cannot read morphology file '" + path + "'");
+  if (!in && !in.eof()) return Status::IOError("cannot read morphology file '" + path + "'");
   return text.str();
 }
 

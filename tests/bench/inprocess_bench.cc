@@ -33,7 +33,7 @@
 #include "common/job_seed.h"
 #include "common/sweep_config.h"
 #include "db/ledger.h"
-#include "master/wire_codec.h"
+#include "proto/wire_codec.h"
 #include "proto/ercs.pb.h"
 #include "worker/serve.h"
 

@@ -45,8 +45,8 @@
 #include "common/clock.h"
 #include "master/broker.h"
 #include "master/job_board.h"
-#include "master/wire_codec.h"
-#include "master/zmq_retry.h"
+#include "proto/wire_codec.h"
+#include "proto/zmq_retry.h"
 #include "proto/ercs.pb.h"
 #include "tests/fuzz/broker_fuzz_input.h"
 

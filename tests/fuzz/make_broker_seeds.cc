@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "master/wire_codec.h"
+#include "proto/wire_codec.h"
 #include "tests/fuzz/broker_fuzz_input.h"
 
 namespace {

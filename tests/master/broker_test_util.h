@@ -13,8 +13,8 @@
 #include <zmq.hpp>
 
 #include "master/broker.h"
-#include "master/wire_codec.h"
-#include "master/zmq_retry.h"
+#include "proto/wire_codec.h"
+#include "proto/zmq_retry.h"
 #include "proto/ercs.pb.h"
 
 namespace ercs::testing {

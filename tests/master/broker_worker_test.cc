@@ -22,7 +22,7 @@
 #include "common/morphology.h"
 #include "master/broker.h"
 #include "master/launcher.h"
-#include "master/wire_codec.h"
+#include "proto/wire_codec.h"
 #include "tests/master/broker_test_util.h"
 #include "tests/master/fake_board.h"
 

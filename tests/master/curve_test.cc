@@ -1,7 +1,7 @@
 // CURVE access control: key files, the bind rules, the broker's ZAP handler
 // over real loopback sockets (allowed, unknown, plain and mis-keyed workers),
 // and the real binaries' refusals (ercs-master, ercs-worker serve).
-#include "master/curve.h"
+#include "proto/curve.h"
 
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -24,7 +24,7 @@
 
 #include "common/clock.h"
 #include "master/broker.h"
-#include "master/wire_codec.h"
+#include "proto/wire_codec.h"
 #include "tests/master/broker_test_util.h"
 #include "tests/master/fake_board.h"
 

@@ -34,7 +34,7 @@ class SweepBoardTest : public ::testing::Test {
     ASSERT_NE(mkdtemp(pattern.data()), nullptr);
     dir_ = pattern;
     auto sweep = ResolveSweep(kSweep, "choice.toml", [](const std::string& path) -> StatusOr<std::string> {
-      return Status::Error("no files here: " + path);
+      return Status::InvalidArgument("no files here: " + path);
     });
     ASSERT_TRUE(sweep.ok()) << sweep.status().message();
     sweep_ = std::move(sweep).value();

@@ -1,4 +1,4 @@
-#include "master/wire_codec.h"
+#include "proto/wire_codec.h"
 
 #include <cmath>
 #include <limits>

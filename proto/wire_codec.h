@@ -40,25 +40,25 @@ inline std::string_view BodyName(const wire::Envelope& envelope) {
 // Decodes one frame. Errors: empty frame, bytes that are not an Envelope,
 // missing or unsupported protocol version, no body.
 [[nodiscard]] inline StatusOr<wire::Envelope> DecodeFrame(std::string_view frame) {
-  if (frame.empty()) return Status::Error("empty frame (expected one serialized Envelope)");
+  if (frame.empty()) return Status::InvalidArgument("empty frame (expected one serialized Envelope)");
   if (frame.size() > static_cast<size_t>(INT_MAX)) {
-    return Status::Error("frame of " + std::to_string(frame.size()) + " bytes is too large");
+    return Status::InvalidArgument("frame of " + std::to_string(frame.size()) + " bytes is too large");
   }
   wire::Envelope envelope;
   if (!envelope.ParseFromArray(frame.data(), static_cast<int>(frame.size()))) {
-    return Status::Error("frame of " + std::to_string(frame.size()) +
+    return Status::InvalidArgument("frame of " + std::to_string(frame.size()) +
                          " bytes is not a valid Envelope protobuf");
   }
   if (envelope.protocol_version() == wire::VERSION_UNSPECIFIED) {
-    return Status::Error("protocol_version missing (expected " +
+    return Status::InvalidArgument("protocol_version missing (expected " +
                          std::to_string(wire::VERSION_CURRENT) + ")");
   }
   if (envelope.protocol_version() != wire::VERSION_CURRENT) {
-    return Status::Error("protocol_version " + std::to_string(envelope.protocol_version()) +
+    return Status::InvalidArgument("protocol_version " + std::to_string(envelope.protocol_version()) +
                          " not supported (expected " + std::to_string(wire::VERSION_CURRENT) + ")");
   }
   if (envelope.body_case() == wire::Envelope::BODY_NOT_SET) {
-    return Status::Error("Envelope has no body");
+    return Status::InvalidArgument("Envelope has no body");
   }
   return envelope;
 }
@@ -67,7 +67,7 @@ inline std::string_view BodyName(const wire::Envelope& envelope) {
 // anything but exactly one frame is an error.
 [[nodiscard]] inline StatusOr<wire::Envelope> DecodeMessage(std::span<const std::string_view> frames) {
   if (frames.size() != 1) {
-    return Status::Error("message has " + std::to_string(frames.size()) +
+    return Status::InvalidArgument("message has " + std::to_string(frames.size()) +
                          " frames; expected exactly 1");
   }
   return DecodeFrame(frames[0]);
@@ -111,7 +111,7 @@ inline std::string EncodeError(uint64_t job_id, uint32_t attempt, std::string_vi
 [[nodiscard]] inline Status ValidateResult(const wire::Result& result) {
   const auto check = [&](const char* field, double v) -> Status {
     if (std::isfinite(v)) return OkStatus();
-    return Status::Error("result for job " + std::to_string(result.job_id()) + " attempt " +
+    return Status::InvalidArgument("result for job " + std::to_string(result.job_id()) + " attempt " +
                          std::to_string(result.attempt()) + " has non-finite " + field + " (" +
                          std::to_string(v) + ")");
   };

@@ -48,7 +48,7 @@
 #include <zmq.hpp>
 
 #include "common/status.h"
-#include "master/zmq_retry.h"
+#include "proto/zmq_retry.h"
 
 namespace ercs {
 
@@ -65,10 +65,10 @@ inline bool IsZ85Key(std::string_view text) {
 // The public key (Z85) of a Z85 secret key. Error if `secret` is not a key or
 // this libzmq has no CURVE.
 inline StatusOr<std::string> CurvePublicKey(const std::string& secret_z85) {
-  if (!IsZ85Key(secret_z85)) return Status::Error("not a 40-character Z85 CURVE key");
+  if (!IsZ85Key(secret_z85)) return Status::InvalidArgument("not a 40-character Z85 CURVE key");
   char public_z85[kZ85KeyLength + 1] = {};
   if (zmq_curve_public(public_z85, secret_z85.c_str()) != 0) {
-    return Status::Error(std::string("cannot derive a CURVE public key: ") + zmq_strerror(zmq_errno()));
+    return Status::InvalidArgument(std::string("cannot derive a CURVE public key: ") + zmq_strerror(zmq_errno()));
   }
   return std::string(public_z85);
 }
@@ -78,11 +78,11 @@ namespace curve_detail {
 inline StatusOr<std::string> ReadText(const std::string& path, std::string_view what) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    return Status::Error("cannot read " + std::string(what) + " '" + path + "': " + std::strerror(errno));
+    return Status::InvalidArgument("cannot read " + std::string(what) + " '" + path + "': " + std::strerror(errno));
   }
   std::ostringstream s;
   s << in.rdbuf();
-  if (in.bad()) return Status::Error("error reading " + std::string(what) + " '" + path + "'");
+  if (in.bad()) return Status::InvalidArgument("error reading " + std::string(what) + " '" + path + "'");
   return s.str();
 }
 
@@ -103,7 +103,7 @@ inline StatusOr<std::vector<std::string>> ParseKeyLines(const std::string& text,
     if (IsZ85Key(token) && rest_ok) {
       keys.push_back(token);
     } else if (line[begin] != '#') {
-      return Status::Error(std::string(what) + " '" + path + "' line " + std::to_string(number) +
+      return Status::InvalidArgument(std::string(what) + " '" + path + "' line " + std::to_string(number) +
                            " is not a 40-character Z85 key");
     }
   }
@@ -119,13 +119,13 @@ inline StatusOr<std::string> ReadKeyFile(const std::string& path, bool secret) {
   const std::string what = secret ? "CURVE secret key file" : "CURVE public key file";
   struct stat st {};
   if (stat(path.c_str(), &st) != 0) {
-    return Status::Error("cannot read " + what + " '" + path + "': " + std::strerror(errno));
+    return Status::InvalidArgument("cannot read " + what + " '" + path + "': " + std::strerror(errno));
   }
-  if (!S_ISREG(st.st_mode)) return Status::Error(what + " '" + path + "' is not a regular file");
+  if (!S_ISREG(st.st_mode)) return Status::InvalidArgument(what + " '" + path + "' is not a regular file");
   if (secret && (st.st_mode & 077) != 0) {
     char mode[8];
     std::snprintf(mode, sizeof(mode), "%04o", static_cast<unsigned>(st.st_mode & 07777));
-    return Status::Error(what + " '" + path + "' is accessible by group or others (mode " + mode +
+    return Status::InvalidArgument(what + " '" + path + "' is accessible by group or others (mode " + mode +
                          "); run chmod 600 on it");
   }
   StatusOr<std::string> text = curve_detail::ReadText(path, what);
@@ -133,7 +133,7 @@ inline StatusOr<std::string> ReadKeyFile(const std::string& path, bool secret) {
   StatusOr<std::vector<std::string>> keys = curve_detail::ParseKeyLines(*text, path, what);
   if (!keys.ok()) return keys.status();
   if (keys->size() != 1) {
-    return Status::Error(what + " '" + path + "' holds " + std::to_string(keys->size()) +
+    return Status::InvalidArgument(what + " '" + path + "' holds " + std::to_string(keys->size()) +
                          " keys; expected exactly one");
   }
   return keys->front();
@@ -260,8 +260,8 @@ inline std::string Errno() { return std::strerror(errno); }
 inline Status WriteNewFile(const std::string& path, const std::string& text, mode_t mode) {
   const int fd = open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, mode);
   if (fd < 0) {
-    if (errno == EEXIST) return Status::Error("refusing to overwrite '" + path + "'");
-    return Status::Error("cannot create '" + path + "': " + Errno());
+    if (errno == EEXIST) return Status::InvalidArgument("refusing to overwrite '" + path + "'");
+    return Status::InvalidArgument("cannot create '" + path + "': " + Errno());
   }
   bool ok = fchmod(fd, mode) == 0;
   size_t done = 0;
@@ -276,7 +276,7 @@ inline Status WriteNewFile(const std::string& path, const std::string& text, mod
   ok = close(fd) == 0 && ok;
   if (!ok) {
     unlink(path.c_str());
-    return Status::Error("cannot write '" + path + "': " + error);
+    return Status::InvalidArgument("cannot write '" + path + "': " + error);
   }
   return OkStatus();
 }
@@ -359,7 +359,7 @@ inline StatusOr<CurveKeyPair> GenerateCurveKeyPair() {
   char public_key[kZ85KeyLength + 1] = {};
   char secret_key[kZ85KeyLength + 1] = {};
   if (zmq_curve_keypair(public_key, secret_key) != 0) {
-    return Status::Error(std::string("cannot make a CURVE key pair (is libzmq built with CURVE?): ") +
+    return Status::InvalidArgument(std::string("cannot make a CURVE key pair (is libzmq built with CURVE?): ") +
                          zmq_strerror(zmq_errno()));
   }
   CurveKeyPair pair{public_key, secret_key};
@@ -369,12 +369,12 @@ inline StatusOr<CurveKeyPair> GenerateCurveKeyPair() {
 }
 
 inline StatusOr<std::string> WriteKeyPairFiles(const std::string& prefix) {
-  if (prefix.empty()) return Status::Error("--out needs a path prefix");
+  if (prefix.empty()) return Status::InvalidArgument("--out needs a path prefix");
   const std::string key_path = prefix + ".key";
   const std::string pub_path = prefix + ".pub";
   for (const std::string& path : {key_path, pub_path}) {
     struct stat st {};
-    if (lstat(path.c_str(), &st) == 0) return Status::Error("refusing to overwrite '" + path + "'");
+    if (lstat(path.c_str(), &st) == 0) return Status::InvalidArgument("refusing to overwrite '" + path + "'");
   }
   StatusOr<CurveKeyPair> pair = GenerateCurveKeyPair();
   if (!pair.ok()) return pair.status();
@@ -401,14 +401,14 @@ inline StatusOr<std::vector<std::string>> ReadAllowList(const std::string& path)
     if (!text.ok()) return text.status();
     StatusOr<std::vector<std::string>> keys = curve_detail::ParseKeyLines(*text, path, "CURVE allow-list");
     if (!keys.ok()) return keys.status();
-    if (keys->empty()) return Status::Error("CURVE allow-list '" + path + "' lists no keys");
+    if (keys->empty()) return Status::InvalidArgument("CURVE allow-list '" + path + "' lists no keys");
     return keys;
   }
   std::vector<std::string> files;
   for (const auto& entry : std::filesystem::directory_iterator(path, ec)) {
     if (entry.path().extension() == ".pub" && entry.is_regular_file(ec)) files.push_back(entry.path().string());
   }
-  if (ec) return Status::Error("cannot list CURVE allow-list folder '" + path + "': " + ec.message());
+  if (ec) return Status::InvalidArgument("cannot list CURVE allow-list folder '" + path + "': " + ec.message());
   std::sort(files.begin(), files.end());
   std::vector<std::string> keys;
   for (const std::string& file : files) {
@@ -418,7 +418,7 @@ inline StatusOr<std::vector<std::string>> ReadAllowList(const std::string& path)
     if (!more.ok()) return more.status();
     keys.insert(keys.end(), more->begin(), more->end());
   }
-  if (keys.empty()) return Status::Error("CURVE allow-list folder '" + path + "' has no *.pub file with a key");
+  if (keys.empty()) return Status::InvalidArgument("CURVE allow-list folder '" + path + "' has no *.pub file with a key");
   return keys;
 }
 
@@ -459,14 +459,14 @@ inline StatusOr<MasterAccess> ResolveMasterAccess(const std::string& bind, const
                                                   const std::string& allow_path) {
   MasterAccess access;
   if (secret_key_file.empty() && allow_path.empty()) {
-    if (BindNeedsCurve(bind)) return Status::Error(CurveRequiredMessage(bind));
+    if (BindNeedsCurve(bind)) return Status::InvalidArgument(CurveRequiredMessage(bind));
     return access;
   }
   if (allow_path.empty()) {
-    return Status::Error("--curve-secret-key needs --curve-allow (the worker public keys to admit)");
+    return Status::InvalidArgument("--curve-secret-key needs --curve-allow (the worker public keys to admit)");
   }
   if (secret_key_file.empty()) {
-    return Status::Error("--curve-allow needs --curve-secret-key (the master's secret key)");
+    return Status::InvalidArgument("--curve-allow needs --curve-secret-key (the master's secret key)");
   }
   StatusOr<std::string> secret = ReadKeyFile(secret_key_file, true);
   if (!secret.ok()) return secret.status();
@@ -488,7 +488,7 @@ inline StatusOr<std::unique_ptr<ZapHandler>> ZapHandler::Start(zmq::context_t& c
   std::set<std::string> allowed;
   for (const std::string& key : allowed_z85) {
     std::string raw = IsZ85Key(key) ? curve_detail::Z85Decode(key) : std::string();
-    if (raw.empty()) return Status::Error("allowed CURVE key is not a 40-character Z85 key");
+    if (raw.empty()) return Status::InvalidArgument("allowed CURVE key is not a 40-character Z85 key");
     allowed.insert(std::move(raw));
   }
   (void)curve_detail::Log();  // made here, on the owner's thread, before the ZAP thread logs
@@ -498,7 +498,7 @@ inline StatusOr<std::unique_ptr<ZapHandler>> ZapHandler::Start(zmq::context_t& c
     socket.set(zmq::sockopt::linger, 0);
     socket.bind("inproc://zeromq.zap.01");
   } catch (const zmq::error_t& e) {
-    return Status::Error(std::string("cannot start the CURVE authenticator (ZAP): ") + e.what());
+    return Status::InvalidArgument(std::string("cannot start the CURVE authenticator (ZAP): ") + e.what());
   }
   return std::unique_ptr<ZapHandler>(new ZapHandler(std::move(socket), std::move(allowed)));
 }
@@ -570,7 +570,7 @@ inline StatusOr<std::unique_ptr<LocalWorkerKeys>> LocalWorkerKeys::Create(const 
   const char* tmp = std::getenv("TMPDIR");
   std::string pattern = std::string(tmp && *tmp ? tmp : "/tmp") + "/ercs-curve.XXXXXX";
   if (!mkdtemp(pattern.data())) {
-    return Status::Error("cannot create a private folder for local worker keys: " + curve_detail::Errno());
+    return Status::InvalidArgument("cannot create a private folder for local worker keys: " + curve_detail::Errno());
   }
   std::unique_ptr<LocalWorkerKeys> keys(new LocalWorkerKeys());
   keys->dir_ = pattern;  // mkdtemp makes it 0700
