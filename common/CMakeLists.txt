@@ -16,16 +16,21 @@ add_library(ercs_common
   body_plan.cc
   check.cc
   findings.cc
+  format.cc
   fitness.cc
   ga.cc
+  log.cc
   genes.cc
   morphology_parse.cc
+  rate_limiter.cc
   rng.cc
   spine_controller.cc
   sweep_config.cc
   task.cc
   ${ERCS_BUILTINS_CC})
 target_include_directories(ercs_common PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(ercs_common PUBLIC Eigen3::Eigen PRIVATE PkgConfig::TOMLPP)
+target_link_libraries(ercs_common PUBLIC Eigen3::Eigen spdlog::spdlog PRIVATE PkgConfig::TOMLPP)
 target_compile_definitions(ercs_common PUBLIC
   ERCS_VERSION="${PROJECT_VERSION}" ERCS_GIT_REVISION="${ERCS_GIT_REVISION}")
+
+add_subdirectory(os)

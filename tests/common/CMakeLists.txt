@@ -5,3 +5,6 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/h3_tests.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/h3_tests.cmake)
 endif()
 include(${CMAKE_CURRENT_SOURCE_DIR}/findings_tests.cmake)
+ercs_add_test(ercs_base_test
+  SOURCES rate_limiter_test.cc
+  LIBS ercs_os LABELS unit)

@@ -1,0 +1,4 @@
+# ercs_os: the operating-system edge shared by the processes (file reads,
+# descriptor ownership). Kept out of ercs_common so that the core stays pure.
+add_library(ercs_os file.cc)
+target_link_libraries(ercs_os PUBLIC ercs_common)
