@@ -133,6 +133,8 @@ int RunSweep(const RunOptions& options, const std::atomic<bool>& stop, std::ostr
       if (local_keys) {
         for (std::string& arg : local_keys->WorkerArgs()) po.extra_args.push_back(std::move(arg));
       }
+      // a test's --fault reaches only workers started to honour it
+      if (!options.fault.empty()) po.extra_args.push_back("--enable-test-faults");
       auto started = LocalWorkerPool::Start(po, clock);
       if (!started.ok()) {
         spdlog::error("local workers: {}", started.status().message());

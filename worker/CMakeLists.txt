@@ -1,22 +1,38 @@
-# ercs_worker: Bullet simulation of one job, and the ercs-worker binary.
-add_library(ercs_worker
+# The worker, in layers (ARCHITECTURE.md):
+#   ercs_sim         the Bullet simulation of one evaluation; no sockets
+#   ercs_worker_cli  `describe` and `eval` (read morphology files)
+#   ercs_serve       `serve`: jobs off the wire, evaluation threads, the socket
+#   ercs_replay      `replay` (reads the ledger, writes glTF + the HTML viewer)
+# and the ercs-worker binary, which links them all.
+
+add_library(ercs_sim
   animat_world.cc
-  evaluate.cc
-  worker_cli.cc)
-target_link_libraries(ercs_worker
-  PUBLIC ercs_common PkgConfig::BULLET spdlog::spdlog
-  PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json)
+  evaluate.cc)
+target_link_libraries(ercs_sim PUBLIC ercs_common PkgConfig::BULLET)
 
-# The serve command (another owner) joins the library once its file exists.
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/serve.cc)
-  target_sources(ercs_worker PRIVATE serve.cc)
-  target_link_libraries(ercs_worker PUBLIC cppzmq ercs_proto)
-  target_compile_definitions(ercs_worker PUBLIC ERCS_HAVE_SERVE)
-endif()
+add_library(ercs_worker_cli worker_cli.cc)
+target_link_libraries(ercs_worker_cli
+  PUBLIC ercs_sim
+  PRIVATE ercs_os CLI11::CLI11 nlohmann_json::nlohmann_json)
 
-# ercs_replay: `ercs-worker replay` (reads the ledger, writes glTF + the HTML
-# viewer). Its own library so that ercs_worker, the evaluation library, never
-# links SQLite; only the ercs-worker binary does.
+add_library(ercs_serve
+  evaluator_pool.cc
+  job_runner.cc
+  master_connection.cc
+  serve.cc
+  serve_cli.cc
+  serve_loop.cc)
+target_link_libraries(ercs_serve
+  PUBLIC ercs_sim ercs_proto cppzmq ercs_os
+  PRIVATE CLI11::CLI11)
+
+# The whole worker as one name, for code that links "the worker" (kept so
+# that older CMake files keep building; new code links the layer it uses).
+add_library(ercs_worker INTERFACE)
+target_link_libraries(ercs_worker INTERFACE ercs_sim ercs_worker_cli ercs_serve)
+
+# ercs_replay: its own library so that the simulation never links SQLite;
+# only the ercs-worker binary does.
 find_path(ERCS_TINYGLTF_INCLUDE_DIR tiny_gltf.h)
 if(ERCS_TINYGLTF_INCLUDE_DIR)
   include(${CMAKE_SOURCE_DIR}/viewer/viewer.cmake)
@@ -29,7 +45,7 @@ if(ERCS_TINYGLTF_INCLUDE_DIR)
   target_compile_definitions(ercs_replay PUBLIC
     TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_STB_IMAGE_WRITE TINYGLTF_NO_EXTERNAL_IMAGE)
   target_link_libraries(ercs_replay
-    PUBLIC ercs_worker nlohmann_json::nlohmann_json
+    PUBLIC ercs_sim nlohmann_json::nlohmann_json
     PRIVATE ercs_db CLI11::CLI11)
 else()
   message(WARNING "tiny_gltf.h not found (Debian: libtinygltf-dev, see deploy/install-deps.sh); "
@@ -37,7 +53,7 @@ else()
 endif()
 
 add_executable(ercs-worker main.cc)
-target_link_libraries(ercs-worker PRIVATE ercs_worker)
+target_link_libraries(ercs-worker PRIVATE ercs_worker_cli ercs_serve)
 if(TARGET ercs_replay)
   target_link_libraries(ercs-worker PRIVATE ercs_replay)
   target_compile_definitions(ercs-worker PRIVATE ERCS_HAVE_REPLAY)

@@ -1,14 +1,19 @@
 // ercs-worker: `describe` and `eval` run one command and exit; `serve`
 // connects to a master and evaluates jobs until told to stop; `replay`
 // re-simulates a stored result and writes a glTF and an HTML viewer.
+//
+// The only place the worker's outcomes become exit codes, and the only
+// place the process is ended early.
+#include <cstdlib>
 #include <iostream>
 #include <string>
 #include <vector>
 
-#include "worker/worker_cli.h"
-#ifdef ERCS_HAVE_SERVE
+#include "common/clock.h"
+#include "common/log.h"
 #include "worker/serve.h"
-#endif
+#include "worker/serve_cli.h"
+#include "worker/worker_cli.h"
 #ifdef ERCS_HAVE_REPLAY
 #include "worker/replay.h"
 #endif
@@ -20,6 +25,26 @@ constexpr const char* kUsage =
     "       ercs-worker eval --morphology NAME|PATH --task 0..5|NAME --genes g1,g2,... [--seed N]\n"
     "       ercs-worker serve ...   (see ercs-worker serve --help)\n"
     "       ercs-worker replay --db FILE --experiment ID [--generation G [--index I]] --out PATH\n";
+
+constexpr int kExitFailed = 1;  // serve: the socket or the CURVE keys could not be set up
+
+int RunServe(int argc, char** argv) {
+  const ercs::ServeCommand command = ercs::ParseServeCommand(argc, argv);
+  if (!command.options) return command.exit_code;
+  const std::atomic<bool>& stop = ercs::InstallStopSignalHandlers();
+  const ercs::SteadyClock clock;
+  const ercs::ServeOutcome outcome = ercs::Serve(*command.options, stop, clock);
+  const auto log = ercs::Logger("ercs.worker");
+  if (!outcome.status.ok()) log->error("{}", outcome.status.message());
+  const int code = outcome.status.ok() ? ercs::kExitOk : kExitFailed;
+  if (outcome.abandoned_threads) {
+    // evaluation threads still run: end without the static destructors
+    spdlog::default_logger()->flush();
+    log->flush();
+    std::_Exit(code);
+  }
+  return code;
+}
 
 }  // namespace
 
@@ -33,14 +58,7 @@ int main(int argc, char** argv) {
     std::cout << kUsage;
     return ercs::kExitOk;
   }
-  if (command == "serve") {
-#ifdef ERCS_HAVE_SERVE
-    return ercs::ServeMain(argc - 1, argv + 1);
-#else
-    std::cerr << "ercs-worker: this build has no serve command (worker/serve.cc was absent)\n";
-    return ercs::kExitBadInput;
-#endif
-  }
+  if (command == "serve") return RunServe(argc - 1, argv + 1);
   if (command == "replay") {
 #ifdef ERCS_HAVE_REPLAY
     return ercs::RunReplayCommand(std::vector<std::string>(argv + 1, argv + argc), std::cout, std::cerr);

@@ -1,29 +1,28 @@
 // `ercs-worker serve`: a stateless evaluation worker. A ZeroMQ DEALER connects
-// to the master's ROUTER, says Hello, grants `capacity` credits (Ready) and
-// evaluates every Job it is sent, answering with a Result (or an Error for a
-// job it cannot run) followed by Ready(1). See proto/PROTOCOL.md.
+// to the master's ROUTER, says Hello, grants `capacity + prefetch` credits
+// (Ready) and evaluates every Job it is sent, answering with a Result (or an
+// Error for a job it cannot run) followed by Ready(1). See proto/PROTOCOL.md.
 //
-// Threads: `capacity` evaluation threads run the simulations while the main
-// loop receives jobs and beats, so heartbeats continue during long
-// evaluations. A thread sends its own Result and Ready(1) and goes straight
-// on to the next queued job; one mutex serializes every use of the socket,
-// and the loop polls the socket's ZMQ_FD (plus an eventfd the threads write
-// after each send) instead of the socket itself. If the master is silent for
-// liveness * heartbeat the socket is recreated (Paranoid Pirate) with a
-// backoff doubling from 1 s to 32 s. SIGTERM/SIGINT: running jobs get a few
-// seconds to finish, then the worker says Bye and exits 0. A Bye from the
-// master also ends the worker (exit 0). With CURVE keys the connection is
+// The parts, each in its own file: job_runner.h checks and runs one job;
+// evaluator_pool.h holds the evaluation threads, so heartbeats continue
+// during long evaluations; master_connection.h is the socket (its monitor,
+// CURVE, backoff); serve_loop.h is the loop, one method per state. If the
+// master is silent for liveness * heartbeat the socket is recreated
+// (Paranoid Pirate) with a backoff doubling from 1 s to 32 s. On `stop`
+// running jobs get a few seconds to finish, then the worker says Bye. A Bye
+// from the master also ends the worker. With CURVE keys the connection is
 // encrypted and authenticated; a refused handshake (unknown key, wrong master
-// key, CURVE on one side only) is logged, rate limited, from a socket monitor.
+// key, CURVE on one side only) is logged, rate limited.
+//
+// Nothing here ends the process: Serve returns, and main() decides.
 #pragma once
 
 #include <atomic>
 #include <cstdint>
 #include <string>
-#include <string_view>
 
+#include "common/clock.h"
 #include "common/status.h"
-#include "proto/ercs.pb.h"
 
 namespace ercs {
 
@@ -48,29 +47,30 @@ struct ServeOptions {
   std::string curve_secret_key;
   // Test only: answer every job at once with RunNullJob (load benchmarks).
   bool null_evaluator = false;
+  // Test only (--enable-test-faults): honour Job.fault ("crash" aborts the
+  // process, "hang" never returns). Without it such a job is refused.
+  bool enable_test_faults = false;
 };
 
-// Runs one job: builds the plan (ParseMorphology, BuildBodyPlan,
-// ValidateGenes, settings checks), applies the test-only fault hook
-// ("crash": abort(); "hang": sleep forever), evaluates and fills a Result
-// (job id and attempt echoed, `host`). Error: the job is bad (its text names
-// what is wrong); the caller sends it as an Error message.
-[[nodiscard]] StatusOr<wire::Result> RunJob(const wire::Job& job, std::string_view host);
+struct ServeOutcome {
+  // Error: the socket or the CURVE keys could not be set up (InvalidArgument
+  // for bad keys, IOError for the socket). OK on a stop or a master's Bye.
+  Status status;
+  // Evaluation threads were still running (a hung or long job) and were let
+  // go: the process must end at once (std::_Exit) rather than return from
+  // main(), whose static destructors those threads might still use.
+  bool abandoned_threads = false;
+};
 
-// Test-only null evaluator: a valid Result at once, without simulating; the
-// fitness, -sum((g - 0.5)^2), is a deterministic function of the genes so a
-// GA still makes progress. Steps and wall time are 0.
-wire::Result RunNullJob(const wire::Job& job, std::string_view host);
+// The serve loop. Returns when `stop` becomes true, the master says Bye, or
+// the socket cannot be made. `stop` is checked at least every 50 ms, and at
+// once when the handlers of InstallStopSignalHandlers set it. `clock` paces
+// heartbeats, silence, backoff and the stop grace; it is read from the
+// evaluation threads too, so it must be safe from any thread.
+[[nodiscard]] ServeOutcome Serve(const ServeOptions& options, const std::atomic<bool>& stop, const Clock& clock);
 
-// The serve loop; returns the process exit code (0 on a clean stop, 1 if the
-// socket or the CURVE keys could not be set up). Stops when `stop` becomes true or the master
-// says Bye. `stop` is checked at least every 50 ms, and at once when it is set
-// by ServeMain's signal handler.
-int Serve(const ServeOptions& options, const std::atomic<bool>& stop);
-
-// Entry point of `ercs-worker serve ...` (argv[0] == "serve"). Installs
-// SIGTERM/SIGINT handlers. Exit code 0 on clean stop, 2 on bad flags or
-// bad or missing key files (--curve-server-key, --curve-secret-key).
-int ServeMain(int argc, char** argv);
+// Makes SIGTERM and SIGINT set the returned flag (and wake a running Serve at
+// once); ignores SIGPIPE. For main(): pass the flag to Serve as `stop`.
+const std::atomic<bool>& InstallStopSignalHandlers();
 
 }  // namespace ercs

@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <charconv>
-#include <filesystem>
-#include <fstream>
 #include <optional>
 #include <sstream>
 
@@ -12,6 +10,7 @@
 
 #include "common/body_plan.h"
 #include "common/genes.h"
+#include "common/os/file.h"
 #include "common/task.h"
 #include "worker/evaluate.h"
 
@@ -29,17 +28,17 @@ std::string JoinedBuiltins() {
   return names;
 }
 
-StatusOr<std::string> ReadFile(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
+// A morphology file's text. The messages are the command's own (tests and
+// users match them): a path that is missing or not a regular file is
+// neither a built-in nor a file; any other failure is a read error.
+StatusOr<std::string> ReadMorphologyFile(const std::string& path) {
+  StatusOr<std::string> text = ReadFile(path);
+  if (text.ok()) return text;
+  if (text.status().IsNotFound() || text.status().IsInvalidArgument()) {
     return Status::InvalidArgument("--morphology '" + path + "' is neither a built-in morphology (" +
-                         JoinedBuiltins() + ") nor a readable file");
+                                   JoinedBuiltins() + ") nor a readable file");
   }
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (!in && !in.eof()) return Status::IOError("cannot read morphology file '" + path + "'");
-  return text.str();
+  return Status::IOError("cannot read morphology file '" + path + "'");
 }
 
 StatusOr<BodyPlan> LoadPlan(const std::string& name_or_path, std::string* name) {
@@ -152,7 +151,7 @@ StatusOr<MorphologyGraph> ResolveMorphology(const std::string& name_or_path) {
     if (!text.ok()) return text.status();
     return ParseMorphology(*text, name_or_path + ".ercs");
   }
-  StatusOr<std::string> text = ReadFile(name_or_path);
+  StatusOr<std::string> text = ReadMorphologyFile(name_or_path);
   if (!text.ok()) return text.status();
   return ParseMorphology(*text, name_or_path);
 }

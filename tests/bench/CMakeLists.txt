@@ -2,21 +2,21 @@
 # tests, except one smoke test labelled `bench`). See BENCHMARKS.md.
 find_package(benchmark REQUIRED)
 add_executable(ercs-bench-sim sim_bench.cc)
-target_link_libraries(ercs-bench-sim PRIVATE ercs_worker benchmark::benchmark)
+target_link_libraries(ercs-bench-sim PRIVATE ercs_sim benchmark::benchmark)
 
 # Physics settings compared side by side (interleaved medians).
 add_executable(ercs-bench-physics physics_choice.cc)
-target_link_libraries(ercs-bench-physics PRIVATE ercs_worker)
+target_link_libraries(ercs-bench-physics PRIVATE ercs_sim)
 
 # Cost of one evaluation against the number of parts (generated families).
 add_executable(ercs-bench-growth growth_bench.cc)
-target_link_libraries(ercs-bench-growth PRIVATE ercs_worker benchmark::benchmark)
+target_link_libraries(ercs-bench-growth PRIVATE ercs_sim benchmark::benchmark)
 
 # The in-process loop over a sweep's stored evaluations: needs the worker's
-# RunJob (serve.cc) and the ledger, so it links both ercs_worker and ercs_db.
+# RunJob (job_runner.cc) and the ledger, so it links both ercs_serve and ercs_db.
 if(TARGET ercs_db)
   add_executable(ercs-bench-inprocess inprocess_bench.cc)
-  target_link_libraries(ercs-bench-inprocess PRIVATE ercs_worker ercs_db ercs_proto CLI11::CLI11
+  target_link_libraries(ercs-bench-inprocess PRIVATE ercs_serve ercs_db ercs_proto CLI11::CLI11
                                                      nlohmann_json::nlohmann_json)
   add_test(NAME bench.inprocess_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/inprocess_smoke_test.sh)
   set_tests_properties(bench.inprocess_smoke PROPERTIES

@@ -35,7 +35,7 @@
 #include "db/ledger.h"
 #include "proto/wire_codec.h"
 #include "proto/ercs.pb.h"
-#include "worker/serve.h"
+#include "worker/job_runner.h"
 
 namespace ercs {
 namespace {

@@ -93,6 +93,7 @@ class BrokerWorkerTest : public ::testing::Test {
   void RunCrashingJobAmongHealthyOnes(int workers, std::vector<std::string> worker_args) {
     board_.Add(QuickJob(1), 1000, "crash");
     for (int i = 2; i <= 6; ++i) board_.Add(QuickJob(i));
+    worker_args.push_back("--enable-test-faults");
     StartWorkers(workers, std::move(worker_args));
     ASSERT_TRUE(Pump([&] { return board_.Done(); }));
     ExpectOnlyJob1QuarantinedAfterThreeDeaths();
@@ -133,7 +134,8 @@ class BrokerWorkerTest : public ::testing::Test {
 TEST_F(BrokerWorkerTest, JobsAreEvaluatedAndAKilledWorkersJobIsReLeased) {
   board_.Add(QuickJob(1), 1, "hang");  // attempt 1 never finishes...
   for (int i = 2; i <= 6; ++i) board_.Add(QuickJob(i));
-  StartWorkers(2, {"--prefetch", "0"});  // the victim holds job 1 alone: its death is a strike
+  // the victim holds job 1 alone: its death is a strike
+  StartWorkers(2, {"--prefetch", "0", "--enable-test-faults"});
 
   ASSERT_TRUE(Pump([&] { return !board_.leases.empty() && board_.leases[0].job_id == 1; }));
   const pid_t victim = PidOf(board_.leases[0].worker);
@@ -161,7 +163,7 @@ TEST_F(BrokerWorkerTest, CrashingJobIsQuarantinedAfterThreeWorkerDeaths) {
   board_.Add(QuickJob(1), 1000, "crash");
   board_.Add(QuickJob(2));
   board_.Add(QuickJob(3));
-  StartWorkers(2, {"--prefetch", "0"});
+  StartWorkers(2, {"--prefetch", "0", "--enable-test-faults"});
   ASSERT_TRUE(Pump([&] { return board_.Done(); }));
   ExpectOnlyJob1QuarantinedAfterThreeDeaths();
 }
@@ -189,6 +191,22 @@ TEST_F(BrokerWorkerTest, BadJobIsReportedAndTheWorkerCarriesOn) {
   EXPECT_EQ(board_.fails[0].job_id, 1u);
   EXPECT_FALSE(board_.fails[0].reason.empty());
   EXPECT_TRUE(board_.IsDone(2));
+}
+
+// A production worker (no --enable-test-faults) refuses a job that asks it
+// to crash: the job fails with the reason, the worker stays up.
+TEST_F(BrokerWorkerTest, WorkerWithoutTheTestFlagRefusesAFaultJobAndStaysUp) {
+  board_.Add(QuickJob(1), 1000, "crash");
+  board_.Add(QuickJob(2));
+  StartWorkers(1);
+  ASSERT_TRUE(Pump([&] { return board_.Done(); }));
+  ASSERT_EQ(board_.fails.size(), 1u);
+  EXPECT_EQ(board_.fails[0].job_id, 1u);
+  EXPECT_NE(board_.fails[0].reason.find("--enable-test-faults"), std::string::npos) << board_.fails[0].reason;
+  EXPECT_TRUE(board_.IsDone(2));
+  EXPECT_EQ(pool_->restarts(), 0);
+  EXPECT_EQ(std::count_if(board_.releases.begin(), board_.releases.end(), [](const auto& r) { return r.worker_died; }),
+            0);
 }
 
 // Runs the worker binary directly; returns its pid.
@@ -314,7 +332,7 @@ TEST(WorkerLiveness, HeartbeatsContinueDuringALongEvaluationAndSigtermAbandonsIt
   if (access(WorkerBinary().c_str(), X_OK) != 0) GTEST_SKIP() << WorkerBinary() << " not built";
   RawMaster master;
   const pid_t pid = Spawn({"serve", "--connect", master.endpoint(), "--heartbeat-ms", "100",
-                           "--stop-grace-s", "0.3"});
+                           "--stop-grace-s", "0.3", "--enable-test-faults"});
   auto hello = master.Next(5);
   ASSERT_TRUE(hello && hello->second.has_hello());
   EXPECT_EQ(hello->second.hello().pid(), static_cast<uint32_t>(pid));

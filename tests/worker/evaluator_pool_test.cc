@@ -1,0 +1,151 @@
+// EvaluatorPool: jobs in, outcomes out (delivered by the threads or left for
+// the loop), the crash-attribution hold, dropping, and abandoned threads.
+#include "worker/evaluator_pool.h"
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+namespace ercs {
+namespace {
+
+using namespace std::chrono_literals;
+
+wire::Job Job(uint64_t id) {
+  wire::Job job;
+  job.set_job_id(id);
+  job.set_attempt(1);
+  return job;
+}
+
+StatusOr<wire::Result> Echo(const wire::Job& job) {
+  wire::Result r;
+  r.set_job_id(job.job_id());
+  r.set_fitness(static_cast<double>(job.job_id()));
+  return r;
+}
+
+// Polls `done` for up to 5 s of real time.
+bool Eventually(const std::function<bool()>& done) {
+  for (int i = 0; i < 500; ++i) {
+    if (done()) return true;
+    std::this_thread::sleep_for(10ms);
+  }
+  return done();
+}
+
+// A gate the run function waits at until the test opens it.
+struct Gate {
+  std::mutex mu;
+  std::condition_variable cv;
+  bool open = false;
+  void Wait() {
+    std::unique_lock lock(mu);
+    cv.wait(lock, [&] { return open; });
+  }
+  void Open() {
+    {
+      std::lock_guard lock(mu);
+      open = true;
+    }
+    cv.notify_all();
+  }
+};
+
+TEST(EvaluatorPool, DeliversEveryOutcomeAndNotifiesAfterEach) {
+  std::mutex mu;
+  std::set<uint64_t> delivered;
+  std::atomic<int> notified{0};
+  EvaluatorPool pool(
+      2, Echo,
+      [&](const Outcome& o) {
+        std::lock_guard lock(mu);
+        delivered.insert(o.result->job_id());
+        return true;
+      },
+      [&] { ++notified; });
+  for (uint64_t id = 1; id <= 5; ++id) pool.Submit(Job(id));
+  ASSERT_TRUE(Eventually([&] { return notified.load() == 5; }));
+  std::lock_guard lock(mu);
+  EXPECT_EQ(delivered, (std::set<uint64_t>{1, 2, 3, 4, 5}));
+  EXPECT_EQ(pool.InFlight(), 0);
+  EXPECT_TRUE(pool.TakeOutcomes().empty());
+  EXPECT_EQ(pool.Times().jobs, 5);
+}
+
+TEST(EvaluatorPool, OutcomesTheSocketRefusedWaitForTheLoop) {
+  std::atomic<int> notified{0};
+  EvaluatorPool pool(1, Echo, [](const Outcome&) { return false; }, [&] { ++notified; });
+  pool.Submit(Job(4));
+  ASSERT_TRUE(Eventually([&] { return notified.load() == 1; }));
+  const std::vector<Outcome> left = pool.TakeOutcomes();
+  ASSERT_EQ(left.size(), 1u);
+  EXPECT_EQ(left[0].job_id, 4u);
+  EXPECT_EQ(left[0].attempt, 1u);
+  ASSERT_TRUE(left[0].result.ok());
+  EXPECT_EQ(left[0].result->fitness(), 4.0);
+}
+
+// Crash attribution: once the loop has taken outcomes, the next queued job
+// waits until the loop says they are on the socket.
+TEST(EvaluatorPool, AQueuedJobWaitsUntilTakenOutcomesAreSent) {
+  std::atomic<int> ran{0};
+  std::atomic<int> notified{0};
+  EvaluatorPool pool(
+      1, [&](const wire::Job& job) { ++ran; return Echo(job); }, [](const Outcome&) { return false; },
+      [&] { ++notified; });
+  pool.Submit(Job(1));
+  ASSERT_TRUE(Eventually([&] { return notified.load() == 1; }));
+  pool.Submit(Job(2));  // held: job 1's outcome is not taken and sent yet
+  std::this_thread::sleep_for(100ms);
+  EXPECT_EQ(ran.load(), 1);
+  ASSERT_EQ(pool.TakeOutcomes().size(), 1u);
+  std::this_thread::sleep_for(100ms);
+  EXPECT_EQ(ran.load(), 1);  // taken, not yet sent
+  pool.Sent();
+  ASSERT_TRUE(Eventually([&] { return ran.load() == 2; }));
+}
+
+TEST(EvaluatorPool, DropQueuedLeavesTheRunningJob) {
+  Gate gate;
+  EvaluatorPool pool(
+      1, [&](const wire::Job& job) { gate.Wait(); return Echo(job); }, [](const Outcome&) { return true; },
+      [] {});
+  pool.Submit(Job(1));
+  ASSERT_TRUE(Eventually([&] { return pool.Running() == 1; }));
+  pool.Submit(Job(2));
+  pool.Submit(Job(3));
+  EXPECT_EQ(pool.InFlight(), 3);
+  EXPECT_EQ(pool.DropQueued(), 2);
+  EXPECT_EQ(pool.InFlight(), 1);
+  gate.Open();
+  ASSERT_TRUE(Eventually([&] { return pool.InFlight() == 0; }));
+}
+
+// An abandoned thread outlives the pool and finishes later without touching
+// freed memory (the sanitizer builds check the "without").
+TEST(EvaluatorPool, AnAbandonedThreadMayFinishAfterThePoolIsGone) {
+  auto gate = std::make_shared<Gate>();
+  auto delivered = std::make_shared<std::atomic<int>>(0);
+  {
+    EvaluatorPool pool(
+        1, [gate](const wire::Job& job) { gate->Wait(); return Echo(job); },
+        [delivered](const Outcome&) { ++*delivered; return false; }, [] {});
+    pool.Submit(Job(1));
+    ASSERT_TRUE(Eventually([&] { return pool.Running() == 1; }));
+    pool.Abandon();
+  }  // does not wait for the running job
+  gate->Open();
+  EXPECT_TRUE(Eventually([&] { return delivered->load() == 1; }));
+  std::this_thread::sleep_for(50ms);  // let the thread leave its loop
+}
+
+}  // namespace
+}  // namespace ercs

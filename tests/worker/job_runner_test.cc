@@ -1,0 +1,156 @@
+// RunJob: a wire Job checked, built, evaluated and answered; bad jobs and
+// fault hooks refused with a message, test faults only when enabled.
+#include "worker/job_runner.h"
+
+#include <cstring>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "common/body_plan.h"
+#include "common/morphology.h"
+#include "common/spine_controller.h"
+#include "common/task.h"
+#include "proto/wire_codec.h"
+#include "worker/evaluate.h"
+
+namespace ercs {
+namespace {
+
+// snake-0 for a fifth of a simulated second: milliseconds of work.
+wire::Job QuickJob(uint64_t id) {
+  const std::string text = BuiltinMorphologyText("snake-0").value();
+  const BodyPlan plan = BuildBodyPlan(ParseMorphology(text, "snake-0").value()).value();
+  SimulationSettings sim;
+  sim.locomotion_seconds = 0.2;
+  wire::Job job;
+  job.set_job_id(id);
+  job.set_attempt(3);
+  job.set_morphology_text(text);
+  job.set_task(0);
+  for (int i = 0; i < plan.GeneCount(); ++i) job.add_genes(0.5);
+  job.set_seed(id);
+  *job.mutable_simulation() = ToWire(sim);
+  *job.mutable_controller() = ToWire(ControllerSettings{});
+  return job;
+}
+
+bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+TEST(RunJob, EvaluatesAndEchoesJobAttemptAndHost) {
+  const StatusOr<wire::Result> r = RunJob(QuickJob(7), "host-a");
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->job_id(), 7u);
+  EXPECT_EQ(r->attempt(), 3u);
+  EXPECT_EQ(r->host(), "host-a");
+  EXPECT_TRUE(r->valid());
+  EXPECT_EQ(r->steps(), 24u);  // 0.2 s at the default 120 Hz
+  EXPECT_TRUE(r->invalid_reason().empty());
+}
+
+TEST(RunJob, GivesTheSameBitsAsEvaluate) {
+  const wire::Job job = QuickJob(1);
+  const BodyPlan plan = BuildBodyPlan(ParseMorphology(job.morphology_text(), "snake-0").value()).value();
+  EvaluationInput input;
+  input.plan = &plan;
+  input.task = Task::kLevel;
+  input.genes.assign(job.genes().begin(), job.genes().end());
+  input.seed = job.seed();
+  input.simulation = FromWire(job.simulation());
+  input.controller = FromWire(job.controller());
+  const EvaluationResult direct = Evaluate(input);
+  const StatusOr<wire::Result> r = RunJob(job, "h");
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_TRUE(SameBits(r->fitness(), direct.fitness));
+  EXPECT_TRUE(SameBits(r->energy(), direct.energy));
+  EXPECT_EQ(r->steps(), static_cast<uint64_t>(direct.steps));
+}
+
+TEST(RunJob, RefusesATaskOutOfRange) {
+  wire::Job job = QuickJob(1);
+  job.set_task(6);
+  const StatusOr<wire::Result> r = RunJob(job, "h");
+  ASSERT_FALSE(r.ok());
+  EXPECT_TRUE(r.status().IsInvalidArgument());
+  EXPECT_EQ(r.status().message(), "task 6 is not one of 0..5");
+}
+
+TEST(RunJob, RefusesTheWrongGeneCount) {
+  wire::Job job = QuickJob(1);
+  job.clear_genes();
+  job.add_genes(0.5);
+  const StatusOr<wire::Result> r = RunJob(job, "h");
+  ASSERT_FALSE(r.ok());
+  EXPECT_TRUE(r.status().IsInvalidArgument());
+  EXPECT_NE(r.status().message().find("genes"), std::string::npos) << r.status().message();
+}
+
+TEST(RunJob, RefusesSettingsOutOfRange) {
+  wire::Job job = QuickJob(1);
+  job.mutable_simulation()->set_box_distance(-1);
+  const StatusOr<wire::Result> r = RunJob(job, "h");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().message(), "simulation.box_distance is -1.000000, outside [0.000000, 1000000.000000]");
+}
+
+TEST(RunJob, RefusesAnUnparsableMorphology) {
+  wire::Job job = QuickJob(12);
+  job.set_morphology_text("not a morphology");
+  const StatusOr<wire::Result> r = RunJob(job, "h");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("job 12"), std::string::npos) << r.status().message();
+}
+
+// A production worker (no --enable-test-faults) must never abort or hang on
+// request: if it did, this test binary would die or time out.
+TEST(RunJob, WithoutTheTestFlagRefusesCrashAndHangFaults) {
+  for (const char* fault : {"crash", "hang"}) {
+    wire::Job job = QuickJob(1);
+    job.set_fault(fault);
+    const StatusOr<wire::Result> r = RunJob(job, "h");
+    ASSERT_FALSE(r.ok()) << fault;
+    EXPECT_TRUE(r.status().IsInvalidArgument());
+    EXPECT_EQ(r.status().message(), std::string("job asks for the test-only fault hook '") + fault +
+                                        "', and this worker was not started with --enable-test-faults");
+  }
+}
+
+TEST(RunJob, WithTheTestFlagRefusesAnUnknownFault) {
+  wire::Job job = QuickJob(1);
+  job.set_fault("explode");
+  const StatusOr<wire::Result> r = RunJob(job, "h", {.enable_test_faults = true});
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().message(), "unknown fault hook 'explode'");
+}
+
+TEST(RunJobDeathTest, WithTheTestFlagTheCrashFaultAborts) {
+  wire::Job job = QuickJob(1);
+  job.set_fault("crash");
+  EXPECT_DEATH((void)RunJob(job, "h", {.enable_test_faults = true}), "");
+}
+
+TEST(RunJob, ABadJobIsRefusedBeforeItsFaultHookRuns) {
+  wire::Job job = QuickJob(1);
+  job.set_task(9);
+  job.set_fault("crash");
+  const StatusOr<wire::Result> r = RunJob(job, "h", {.enable_test_faults = true});
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().message(), "task 9 is not one of 0..5");
+}
+
+TEST(RunNullJob, ScoresTheGenesWithoutSimulating) {
+  wire::Job job = QuickJob(5);
+  job.clear_genes();
+  job.add_genes(0.5);
+  job.add_genes(1.5);
+  job.add_genes(0.0);
+  const wire::Result r = RunNullJob(job, "h");
+  EXPECT_EQ(r.job_id(), 5u);
+  EXPECT_EQ(r.attempt(), 3u);
+  EXPECT_DOUBLE_EQ(r.fitness(), -1.25);
+  EXPECT_TRUE(r.valid());
+  EXPECT_EQ(r.steps(), 0u);
+}
+
+}  // namespace
+}  // namespace ercs

@@ -1,0 +1,138 @@
+#include "worker/evaluator_pool.h"
+
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <iterator>
+#include <mutex>
+#include <utility>
+
+namespace ercs {
+
+struct EvaluatorPool::Core {
+  Core(RunFn r, DeliverFn d, NotifyFn n) : run(std::move(r)), deliver(std::move(d)), notify(std::move(n)) {}
+
+  const RunFn run;
+  const DeliverFn deliver;
+  const NotifyFn notify;
+  mutable std::mutex mu;
+  std::condition_variable cv;
+  std::deque<wire::Job> jobs;
+  std::deque<Outcome> outcomes;
+  int running = 0;
+  // outcomes left for the loop / taken by it / handed by it to the socket
+  uint64_t queued = 0, taken = 0, sent = 0;
+  ThreadTimes times;
+  bool closing = false;
+};
+
+EvaluatorPool::EvaluatorPool(int threads, RunFn run, DeliverFn deliver, NotifyFn notify)
+    : core_(std::make_shared<Core>(std::move(run), std::move(deliver), std::move(notify))) {
+  for (int i = 0; i < threads; ++i) threads_.emplace_back(Loop, core_);
+}
+
+EvaluatorPool::~EvaluatorPool() {
+  {
+    std::lock_guard lock(core_->mu);
+    core_->closing = true;
+    core_->jobs.clear();
+  }
+  core_->cv.notify_all();
+  for (std::thread& t : threads_) {
+    if (t.joinable()) t.join();
+  }
+}
+
+void EvaluatorPool::Submit(wire::Job job) {
+  {
+    std::lock_guard lock(core_->mu);
+    core_->jobs.push_back(std::move(job));
+  }
+  core_->cv.notify_one();
+}
+
+std::vector<Outcome> EvaluatorPool::TakeOutcomes() {
+  std::lock_guard lock(core_->mu);
+  std::vector<Outcome> out(std::make_move_iterator(core_->outcomes.begin()),
+                           std::make_move_iterator(core_->outcomes.end()));
+  core_->outcomes.clear();
+  core_->taken = core_->queued;
+  return out;
+}
+
+void EvaluatorPool::Sent() {
+  {
+    std::lock_guard lock(core_->mu);
+    core_->sent = core_->taken;
+  }
+  core_->cv.notify_all();
+}
+
+int EvaluatorPool::InFlight() const {
+  std::lock_guard lock(core_->mu);
+  return static_cast<int>(core_->jobs.size()) + core_->running;
+}
+
+int EvaluatorPool::Running() const {
+  std::lock_guard lock(core_->mu);
+  return core_->running;
+}
+
+int EvaluatorPool::DropQueued() {
+  std::lock_guard lock(core_->mu);
+  const int n = static_cast<int>(core_->jobs.size());
+  core_->jobs.clear();
+  return n;
+}
+
+void EvaluatorPool::Abandon() {
+  for (std::thread& t : threads_) {
+    if (t.joinable()) t.detach();
+  }
+}
+
+ThreadTimes EvaluatorPool::Times() const {
+  std::lock_guard lock(core_->mu);
+  return core_->times;
+}
+
+void EvaluatorPool::Loop(std::shared_ptr<Core> core) {
+  // real time, not the loop's clock: this is accounting, not logic
+  using Steady = std::chrono::steady_clock;
+  auto seconds = [](Steady::time_point a, Steady::time_point b) { return std::chrono::duration<double>(b - a).count(); };
+  Steady::time_point free_since = Steady::now();
+  bool first = true;
+  for (;;) {
+    wire::Job job;
+    Steady::time_point started;
+    {
+      std::unique_lock lock(core->mu);
+      core->cv.wait(lock, [&] { return core->closing || (!core->jobs.empty() && core->sent == core->queued); });
+      if (core->closing) return;
+      job = std::move(core->jobs.front());
+      core->jobs.pop_front();
+      ++core->running;
+      started = Steady::now();
+      (first ? core->times.before_first : core->times.between) += seconds(free_since, started);
+      first = false;
+    }
+    Outcome outcome{job.job_id(), job.attempt(), core->run(job)};
+    const Steady::time_point ran = Steady::now();
+    const bool delivered = core->deliver(outcome);  // before running drops: a Bye cannot overtake it
+    free_since = Steady::now();
+    {
+      std::lock_guard lock(core->mu);
+      --core->running;
+      ++core->times.jobs;
+      core->times.running += seconds(started, ran);
+      core->times.delivering += seconds(ran, free_since);
+      if (!delivered) {
+        core->outcomes.push_back(std::move(outcome));
+        ++core->queued;
+      }
+    }
+    core->notify();
+  }
+}
+
+}  // namespace ercs

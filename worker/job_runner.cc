@@ -1,0 +1,119 @@
+#include "worker/job_runner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <string>
+#include <thread>
+#include <tuple>
+#include <utility>
+
+#include "common/body_plan.h"
+#include "common/genes.h"
+#include "common/morphology.h"
+#include "common/task.h"
+#include "proto/wire_codec.h"
+#include "worker/evaluate.h"
+
+namespace ercs {
+namespace {
+
+Status CheckRange(const char* field, double v, double lo, double hi) {
+  if (std::isfinite(v) && v >= lo && v <= hi) return OkStatus();
+  return Status::InvalidArgument(std::string(field) + " is " + std::to_string(v) + ", outside [" +
+                                 std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
+
+// Settings that would make the simulation meaningless or endless.
+Status CheckSettings(const SimulationSettings& s, const ControllerSettings& c) {
+  const std::pair<const char*, std::tuple<double, double, double>> checks[] = {
+      {"simulation.physics_hz", {s.physics_hz, 1, 100000}},
+      {"simulation.solver_iterations", {static_cast<double>(s.solver_iterations), 1, 10000}},
+      {"simulation.control_hz", {s.control_hz, 1e-3, 100000}},
+      {"simulation.locomotion_seconds", {s.locomotion_seconds, 1e-3, 3600}},
+      {"simulation.rotation_seconds", {s.rotation_seconds, 1e-3, 3600}},
+      {"simulation.box_distance", {s.box_distance, 0, 1e6}},
+      {"simulation.alpha", {s.alpha, -1e9, 1e9}},
+      {"simulation.beta", {s.beta, -1e9, 1e9}},
+      {"simulation.ground_friction", {s.ground_friction, 0, 1e3}},
+      {"simulation.slippery_friction", {s.slippery_friction, 0, 1e3}},
+      {"simulation.spawn_jitter", {s.spawn_jitter, 0, 1e3}},
+      {"controller.raise_amount", {c.raise_amount, -1e6, 1e6}},
+      {"controller.swing_amount", {c.swing_amount, -1e6, 1e6}},
+      {"controller.spring", {c.spring, 0, 1e9}},
+      {"controller.max_frequency", {c.max_frequency, 0, 1e6}},
+  };
+  for (const auto& [field, range] : checks) {
+    const auto& [v, lo, hi] = range;
+    if (Status st = CheckRange(field, v, lo, hi); !st.ok()) return st;
+  }
+  return OkStatus();
+}
+
+// The test-only hooks of the quarantine and deadline tests. Returns only if
+// the job may be evaluated.
+Status ApplyFaultHook(const std::string& fault, const JobRunOptions& options) {
+  if (fault.empty()) return OkStatus();
+  if (!options.enable_test_faults) {
+    return Status::InvalidArgument("job asks for the test-only fault hook '" + fault +
+                                   "', and this worker was not started with --enable-test-faults");
+  }
+  if (fault == "crash") std::abort();
+  if (fault == "hang") {
+    for (;;) std::this_thread::sleep_for(std::chrono::hours(1));
+  }
+  return Status::InvalidArgument("unknown fault hook '" + fault + "'");
+}
+
+wire::Result ToWireResult(const wire::Job& job, const EvaluationResult& r, std::string_view host) {
+  wire::Result result;
+  result.set_job_id(job.job_id());
+  result.set_attempt(job.attempt());
+  result.set_fitness(r.fitness);
+  result.set_valid(r.valid);
+  result.set_energy(r.energy);
+  result.set_steps(static_cast<uint64_t>(std::max<int64_t>(0, r.steps)));
+  result.set_wall_s(r.wall_s);
+  result.set_host(std::string(host));
+  result.set_invalid_reason(r.invalid_reason);
+  return result;
+}
+
+}  // namespace
+
+StatusOr<wire::Result> RunJob(const wire::Job& job, std::string_view host, const JobRunOptions& options) {
+  StatusOr<MorphologyGraph> graph = ParseMorphology(job.morphology_text(), "job " + std::to_string(job.job_id()));
+  if (!graph.ok()) return graph.status();
+  StatusOr<BodyPlan> plan = BuildBodyPlan(*graph);
+  if (!plan.ok()) return plan.status();
+  if (job.task() >= static_cast<uint32_t>(kNumTasks)) {
+    return Status::InvalidArgument("task " + std::to_string(job.task()) + " is not one of 0.." +
+                                   std::to_string(kNumTasks - 1));
+  }
+  EvaluationInput input;
+  input.plan = &*plan;
+  input.task = static_cast<Task>(job.task());
+  input.genes.assign(job.genes().begin(), job.genes().end());
+  input.seed = job.seed();
+  input.simulation = FromWire(job.simulation());
+  input.controller = FromWire(job.controller());
+  if (Status s = ValidateGenes(input.genes, static_cast<int>(plan->spines.size())); !s.ok()) return s;
+  if (Status s = CheckSettings(input.simulation, input.controller); !s.ok()) return s;
+  if (Status s = ApplyFaultHook(job.fault(), options); !s.ok()) return s;
+  return ToWireResult(job, Evaluate(input), host);
+}
+
+wire::Result RunNullJob(const wire::Job& job, std::string_view host) {
+  double fitness = 0;
+  for (double g : job.genes()) fitness -= (g - 0.5) * (g - 0.5);
+  wire::Result result;
+  result.set_job_id(job.job_id());
+  result.set_attempt(job.attempt());
+  result.set_fitness(fitness);
+  result.set_valid(true);
+  result.set_host(std::string(host));
+  return result;
+}
+
+}  // namespace ercs

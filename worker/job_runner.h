@@ -1,0 +1,37 @@
+// Running one wire Job: check it, build its body plan, simulate it and fill
+// the Result the master expects (proto/PROTOCOL.md, "Job" and "Result").
+//
+// A bad job (unparsable morphology, wrong gene count, settings that would
+// make the simulation meaningless or endless, a fault hook the worker was not
+// started to honour) is an error whose text names what is wrong; the serve
+// loop sends it to the master as an Error message. Nothing here touches a
+// socket. Thread-compatible: each call owns all its state, so evaluation
+// threads call it concurrently.
+#pragma once
+
+#include <string_view>
+
+#include "common/status.h"
+#include "proto/ercs.pb.h"
+
+namespace ercs {
+
+struct JobRunOptions {
+  // Honour Job.fault ("crash": abort the process; "hang": sleep forever), for
+  // the quarantine and deadline tests. Off in production: a job asking for a
+  // fault is then refused like any other bad job.
+  bool enable_test_faults = false;
+};
+
+// Builds the plan (ParseMorphology, BuildBodyPlan, ValidateGenes, settings
+// checks), applies the fault hook if allowed, evaluates and fills a Result
+// (job id and attempt echoed, `host`). Error (InvalidArgument): the job is bad.
+[[nodiscard]] StatusOr<wire::Result> RunJob(const wire::Job& job, std::string_view host,
+                                            const JobRunOptions& options = {});
+
+// Test-only null evaluator: a valid Result at once, without simulating; the
+// fitness, -sum((g - 0.5)^2), is a deterministic function of the genes so a
+// GA still makes progress. Steps and wall time are 0.
+[[nodiscard]] wire::Result RunNullJob(const wire::Job& job, std::string_view host);
+
+}  // namespace ercs
