@@ -76,17 +76,73 @@ int TailPart(const BodyPlan& plan) {
 
 }  // namespace
 
+// Where the animat starts: the plan turned by the spawn heading, then lifted
+// so that its lowest corner clears the ground and any scene box under it.
+struct AnimatWorld::SpawnPose {
+  Eigen::Matrix3d heading;               // rotation about the vertical
+  std::vector<Eigen::Matrix3d> frames;   // per part: X along the part's axis
+  std::vector<Eigen::Vector3d> centers;  // per part, before the lift
+  Eigen::Vector3d lift;                  // added to every position
+};
+
+namespace {
+
+// Each part's axis-aligned bounding box at spawn, before the lift.
+std::vector<Eigen::AlignedBox3d> PartBoxes(const BodyPlan& plan, const std::vector<Eigen::Matrix3d>& frames,
+                                           const std::vector<Eigen::Vector3d>& centers) {
+  std::vector<Eigen::AlignedBox3d> boxes(plan.parts.size());
+  for (size_t i = 0; i < plan.parts.size(); ++i) {
+    const Part& part = plan.parts[i];
+    const Eigen::Vector3d half(0.5 * (part.end - part.start).norm(), 0.5 * part.thickness, 0.5 * part.thickness);
+    const Eigen::Vector3d reach = frames[i].cwiseAbs() * half;
+    boxes[i] = Eigen::AlignedBox3d(centers[i] - reach, centers[i] + reach);
+  }
+  return boxes;
+}
+
+// The lift that puts the lowest corner at spawn_clearance above the ground,
+// or above any scene box under a part (bounding boxes, so conservative: the
+// animat may drop a bit).
+double LiftAboveScene(const std::vector<Eigen::AlignedBox3d>& part_boxes, const TaskScene& scene,
+                      double spawn_clearance) {
+  double lift_z = -INFINITY;
+  for (const Eigen::AlignedBox3d& part : part_boxes) {
+    lift_z = std::max(lift_z, spawn_clearance - part.min().z());
+    for (const SceneBox& box : scene.boxes) {
+      const Eigen::Vector3d reach = box.rotation.normalized().toRotationMatrix().cwiseAbs() * box.half_extents;
+      const Eigen::AlignedBox3d aabb(box.center - reach, box.center + reach);
+      const bool under = part.min().x() < aabb.max().x() && aabb.min().x() < part.max().x() &&
+                         part.min().y() < aabb.max().y() && aabb.min().y() < part.max().y();
+      if (under) lift_z = std::max(lift_z, aabb.max().z() + spawn_clearance - part.min().z());
+    }
+  }
+  return lift_z;
+}
+
+}  // namespace
+
+// The build steps run in this order; each adds its Bullet objects in a fixed
+// order, which the results depend on bit for bit.
 AnimatWorld::AnimatWorld(const BodyPlan& plan, const TaskScene& scene,
                          const SimulationSettings& settings, double spawn_heading_rad,
                          const WorldOptions& options)
     : options_(options), dt_(1.0 / settings.physics_hz) {
+  CreateDynamicsWorld(settings);
+  AddScene(scene);
+  const SpawnPose spawn = PlanSpawn(plan, scene, spawn_heading_rad);
+  AddParts(plan, spawn);
+  AddJoints(plan, spawn);
+  if (scene.weighted && !plan.parts.empty()) AddWeight(plan, scene, spawn);
+}
+
+void AnimatWorld::CreateDynamicsWorld(const SimulationSettings& settings) {
   // Bullet's default pools hold 4096 manifolds and 4096 collision algorithms
   // (about 4 MB, zeroed on construction): most of the cost of building a
   // world. An animat needs a few hundred at most; beyond the pool Bullet
   // allocates from the heap, which changes nothing but where they live.
   btDefaultCollisionConstructionInfo pools;
-  pools.m_defaultMaxPersistentManifoldPoolSize = options.collision_pool_size;
-  pools.m_defaultMaxCollisionAlgorithmPoolSize = options.collision_pool_size;
+  pools.m_defaultMaxPersistentManifoldPoolSize = options_.collision_pool_size;
+  pools.m_defaultMaxCollisionAlgorithmPoolSize = options_.collision_pool_size;
   config_ = std::make_unique<btDefaultCollisionConfiguration>(pools);
   dispatcher_ = std::make_unique<btCollisionDispatcher>(config_.get());
   broadphase_ = std::make_unique<btDbvtBroadphase>();
@@ -95,63 +151,50 @@ AnimatWorld::AnimatWorld(const BodyPlan& plan, const TaskScene& scene,
                                                      solver_.get(), config_.get());
   world_->setGravity(btVector3(0, 0, btScalar(-9.81)));
   world_->getSolverInfo().m_numIterations = settings.solver_iterations;
-  world_->getSolverInfo().m_leastSquaresResidualThreshold = btScalar(options.solver_residual);
+  world_->getSolverInfo().m_leastSquaresResidualThreshold = btScalar(options_.solver_residual);
+}
 
-  auto add_static = [&](std::unique_ptr<btCollisionShape> shape, const btTransform& pose,
-                        double friction) {
-    btRigidBody::btRigidBodyConstructionInfo info(0, nullptr, shape.get());
-    info.m_startWorldTransform = pose;
-    info.m_friction = btScalar(friction);
-    auto body = std::make_unique<btRigidBody>(info);
-    world_->addRigidBody(body.get(), kGroupStatic, kMaskStatic);
-    shapes_.push_back(std::move(shape));
-    statics_.push_back(std::move(body));
-  };
+void AnimatWorld::AddStatic(std::unique_ptr<btCollisionShape> shape, const btTransform& pose, double friction) {
+  btRigidBody::btRigidBodyConstructionInfo info(0, nullptr, shape.get());
+  info.m_startWorldTransform = pose;
+  info.m_friction = btScalar(friction);
+  auto body = std::make_unique<btRigidBody>(info);
+  world_->addRigidBody(body.get(), kGroupStatic, kMaskStatic);
+  shapes_.push_back(std::move(shape));
+  statics_.push_back(std::move(body));
+}
 
-  // ground plane z = 0 and the scene's static boxes
+// The ground plane z = 0 and the scene's static boxes.
+void AnimatWorld::AddScene(const TaskScene& scene) {
   btTransform identity;
   identity.setIdentity();
-  add_static(std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), 0), identity,
-             scene.ground_friction);
+  AddStatic(std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), 0), identity, scene.ground_friction);
   for (const SceneBox& box : scene.boxes) {
     const Eigen::Matrix3d r = box.rotation.normalized().toRotationMatrix();
-    add_static(std::make_unique<btBoxShape>(ToBt(box.half_extents)), ToBtTransform(r, box.center),
-               box.friction);
+    AddStatic(std::make_unique<btBoxShape>(ToBt(box.half_extents)), ToBtTransform(r, box.center), box.friction);
   }
+}
 
-  // spawn pose: the plan turned by the heading, then lifted onto the ground
-  const Eigen::Matrix3d heading =
-      Eigen::AngleAxisd(spawn_heading_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+AnimatWorld::SpawnPose AnimatWorld::PlanSpawn(const BodyPlan& plan, const TaskScene& scene,
+                                              double spawn_heading_rad) const {
+  SpawnPose spawn;
+  spawn.heading = Eigen::AngleAxisd(spawn_heading_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const int n = static_cast<int>(plan.parts.size());
-  std::vector<Eigen::Matrix3d> frames(n);
-  std::vector<Eigen::Vector3d> centers(n);
-  std::vector<Eigen::AlignedBox3d> part_boxes(n);
+  spawn.frames.resize(n);
+  spawn.centers.resize(n);
   for (int i = 0; i < n; ++i) {
     const Part& part = plan.parts[i];
-    frames[i] = FrameAlong(heading * part.Axis());
-    centers[i] = heading * part.Center();
-    const Eigen::Vector3d half(0.5 * (part.end - part.start).norm(), 0.5 * part.thickness,
-                               0.5 * part.thickness);
-    const Eigen::Vector3d reach = frames[i].cwiseAbs() * half;
-    part_boxes[i] = Eigen::AlignedBox3d(centers[i] - reach, centers[i] + reach);
+    spawn.frames[i] = FrameAlong(spawn.heading * part.Axis());
+    spawn.centers[i] = spawn.heading * part.Center();
   }
-  // lowest corner at spawn_clearance above the ground, or above any scene box
-  // under a part (bounding boxes, so conservative: the animat may drop a bit)
-  double lift_z = -INFINITY;
-  for (const Eigen::AlignedBox3d& part : part_boxes) {
-    lift_z = std::max(lift_z, options.spawn_clearance - part.min().z());
-    for (const SceneBox& box : scene.boxes) {
-      const Eigen::Vector3d reach =
-          box.rotation.normalized().toRotationMatrix().cwiseAbs() * box.half_extents;
-      const Eigen::AlignedBox3d aabb(box.center - reach, box.center + reach);
-      const bool under = part.min().x() < aabb.max().x() && aabb.min().x() < part.max().x() &&
-                         part.min().y() < aabb.max().y() && aabb.min().y() < part.max().y();
-      if (under) lift_z = std::max(lift_z, aabb.max().z() + options.spawn_clearance - part.min().z());
-    }
-  }
-  const Eigen::Vector3d lift(0, 0, n > 0 ? lift_z : 0);
+  const double lift_z = LiftAboveScene(PartBoxes(plan, spawn.frames, spawn.centers), scene, options_.spawn_clearance);
+  spawn.lift = Eigen::Vector3d(0, 0, n > 0 ? lift_z : 0);
+  return spawn;
+}
 
-  // parts: boxes along their axis, mass from volume
+// Parts: boxes along their axis, mass from volume.
+void AnimatWorld::AddParts(const BodyPlan& plan, const SpawnPose& spawn) {
+  const int n = static_cast<int>(plan.parts.size());
   part_half_length_.resize(n);
   for (int i = 0; i < n; ++i) {
     const Part& part = plan.parts[i];
@@ -161,24 +204,26 @@ AnimatWorld::AnimatWorld(const BodyPlan& plan, const TaskScene& scene,
         btVector3(btScalar(0.5 * length), btScalar(0.5 * part.thickness),
                   btScalar(0.5 * part.thickness)));
     const double min_half = 0.5 * std::min(length, part.thickness);
-    shape->setMargin(btScalar(std::min(options.collision_margin, 0.25 * min_half)));
-    const btScalar mass = btScalar(options.density * length * part.thickness * part.thickness);
+    shape->setMargin(btScalar(std::min(options_.collision_margin, 0.25 * min_half)));
+    const btScalar mass = btScalar(options_.density * length * part.thickness * part.thickness);
     btVector3 inertia(0, 0, 0);
     shape->calculateLocalInertia(mass, inertia);
     btRigidBody::btRigidBodyConstructionInfo info(mass, nullptr, shape.get(), inertia);
-    info.m_startWorldTransform = ToBtTransform(frames[i], centers[i] + lift);
-    info.m_friction = btScalar(options.part_friction);
+    info.m_startWorldTransform = ToBtTransform(spawn.frames[i], spawn.centers[i] + spawn.lift);
+    info.m_friction = btScalar(options_.part_friction);
     auto body = std::make_unique<btRigidBody>(info);
     body->setActivationState(DISABLE_DEACTIVATION);
     world_->addRigidBody(body.get(), kGroupAnimat, kMaskAnimat);
     shapes_.push_back(std::move(shape));
     parts_.push_back(std::move(body));
   }
+}
 
-  // joints: X along the child (twist), Y raise, Z swing; linear DOFs locked
+// Joints: X along the child (twist), Y raise, Z swing; linear DOFs locked.
+void AnimatWorld::AddJoints(const BodyPlan& plan, const SpawnPose& spawn) {
   for (const Joint& joint : plan.joints) {
-    const Eigen::Matrix3d frame = FrameAlong(heading * joint.axis);
-    const btTransform pose = ToBtTransform(frame, heading * joint.anchor + lift);
+    const Eigen::Matrix3d frame = FrameAlong(spawn.heading * joint.axis);
+    const btTransform pose = ToBtTransform(frame, spawn.heading * joint.anchor + spawn.lift);
     btRigidBody& a = *parts_[joint.parent];
     btRigidBody& b = *parts_[joint.child];
     auto c = std::make_unique<btGeneric6DofSpring2Constraint>(
@@ -186,52 +231,56 @@ AnimatWorld::AnimatWorld(const BodyPlan& plan, const TaskScene& scene,
         RO_YXZ);
     c->setLinearLowerLimit(btVector3(0, 0, 0));
     c->setLinearUpperLimit(btVector3(0, 0, 0));
-    const btVector3 limit(btScalar(Radians(options.twist_limit_deg)),
-                          btScalar(Radians(options.raise_limit_deg)),
-                          btScalar(Radians(options.swing_limit_deg)));
+    const btVector3 limit(btScalar(Radians(options_.twist_limit_deg)),
+                          btScalar(Radians(options_.raise_limit_deg)),
+                          btScalar(Radians(options_.swing_limit_deg)));
     c->setAngularLowerLimit(-limit);
     c->setAngularUpperLimit(limit);
-    for (int axis = kTwistAxis; axis <= kSwingAxis; ++axis) {
-      c->setServo(axis, true);
-      c->setServoTarget(axis, 0);
-      c->setTargetVelocity(axis, btScalar(options.servo_speed));
-      c->setMaxMotorForce(axis, 0);
-      c->enableMotor(axis, false);
-      c->setParam(BT_CONSTRAINT_ERP, btScalar(std::min(1.0, options.servo_gain * dt_)), axis);
-      c->setParam(BT_CONSTRAINT_STOP_ERP, btScalar(options.limit_erp), axis);
-    }
+    ConfigureMotors(*c);
     world_->addConstraint(c.get(), /*disableCollisionsBetweenLinkedBodies=*/true);
     joints_.push_back(std::move(c));
   }
   limit_armed_.assign(3 * joints_.size(), 1);  // as built: every limit set
+}
 
-  // task 3: a cube behind the tail, tied to the tail's end by a damped spring
-  if (scene.weighted && n > 0) {
-    tail_part_ = TailPart(plan);
-    tether_rest_ = scene.weight_tether;
-    const btTransform& tail = parts_[tail_part_]->getWorldTransform();
-    const Eigen::Vector3d tail_end =
-        FromBt(tail * btVector3(btScalar(part_half_length_[tail_part_]), 0, 0));
-    Eigen::Vector3d out = frames[tail_part_].col(0);
-    out.z() = 0;
-    if (out.norm() < 1e-9) out = -Eigen::Vector3d::UnitX();
-    out.normalize();
-    Eigen::Vector3d at = tail_end + scene.weight_tether * out;
-    at.z() = 0.5 * scene.weight_edge + options.spawn_clearance;
-    const double half = 0.5 * scene.weight_edge;
-    auto shape = std::make_unique<btBoxShape>(btVector3(btScalar(half), btScalar(half), btScalar(half)));
-    shape->setMargin(btScalar(std::min(options.collision_margin, 0.25 * half)));
-    const btScalar mass = btScalar(scene.weight_mass);
-    btVector3 inertia(0, 0, 0);
-    shape->calculateLocalInertia(mass, inertia);
-    btRigidBody::btRigidBodyConstructionInfo info(mass, nullptr, shape.get(), inertia);
-    info.m_startWorldTransform = ToBtTransform(Eigen::Matrix3d::Identity(), at);
-    info.m_friction = btScalar(options.part_friction);
-    weight_ = std::make_unique<btRigidBody>(info);
-    weight_->setActivationState(DISABLE_DEACTIVATION);
-    world_->addRigidBody(weight_.get(), kGroupWeight, kMaskWeight);
-    shapes_.push_back(std::move(shape));
+// Motors: a servo per angular axis, off (no torque) until the first target.
+void AnimatWorld::ConfigureMotors(btGeneric6DofSpring2Constraint& c) const {
+  for (int axis = kTwistAxis; axis <= kSwingAxis; ++axis) {
+    c.setServo(axis, true);
+    c.setServoTarget(axis, 0);
+    c.setTargetVelocity(axis, btScalar(options_.servo_speed));
+    c.setMaxMotorForce(axis, 0);
+    c.enableMotor(axis, false);
+    c.setParam(BT_CONSTRAINT_ERP, btScalar(std::min(1.0, options_.servo_gain * dt_)), axis);
+    c.setParam(BT_CONSTRAINT_STOP_ERP, btScalar(options_.limit_erp), axis);
   }
+}
+
+// Task 3: a cube behind the tail, tied to the tail's end by a damped spring.
+void AnimatWorld::AddWeight(const BodyPlan& plan, const TaskScene& scene, const SpawnPose& spawn) {
+  tail_part_ = TailPart(plan);
+  tether_rest_ = scene.weight_tether;
+  const btTransform& tail = parts_[tail_part_]->getWorldTransform();
+  const Eigen::Vector3d tail_end = FromBt(tail * btVector3(btScalar(part_half_length_[tail_part_]), 0, 0));
+  Eigen::Vector3d out = spawn.frames[tail_part_].col(0);
+  out.z() = 0;
+  if (out.norm() < 1e-9) out = -Eigen::Vector3d::UnitX();
+  out.normalize();
+  Eigen::Vector3d at = tail_end + scene.weight_tether * out;
+  at.z() = 0.5 * scene.weight_edge + options_.spawn_clearance;
+  const double half = 0.5 * scene.weight_edge;
+  auto shape = std::make_unique<btBoxShape>(btVector3(btScalar(half), btScalar(half), btScalar(half)));
+  shape->setMargin(btScalar(std::min(options_.collision_margin, 0.25 * half)));
+  const btScalar mass = btScalar(scene.weight_mass);
+  btVector3 inertia(0, 0, 0);
+  shape->calculateLocalInertia(mass, inertia);
+  btRigidBody::btRigidBodyConstructionInfo info(mass, nullptr, shape.get(), inertia);
+  info.m_startWorldTransform = ToBtTransform(Eigen::Matrix3d::Identity(), at);
+  info.m_friction = btScalar(options_.part_friction);
+  weight_ = std::make_unique<btRigidBody>(info);
+  weight_->setActivationState(DISABLE_DEACTIVATION);
+  world_->addRigidBody(weight_.get(), kGroupWeight, kMaskWeight);
+  shapes_.push_back(std::move(shape));
 }
 
 AnimatWorld::~AnimatWorld() {

@@ -31,6 +31,7 @@ class btDiscreteDynamicsWorld;
 class btGeneric6DofSpring2Constraint;
 class btRigidBody;
 class btSequentialImpulseConstraintSolver;
+class btTransform;
 class btTypedConstraint;
 
 namespace ercs {
@@ -117,6 +118,18 @@ class AnimatWorld {
   int armed_limit_axes() const;
 
  private:
+  struct SpawnPose;  // where each part starts (animat_world.cc)
+
+  // The constructor's build steps, in the order they run.
+  void CreateDynamicsWorld(const SimulationSettings& settings);
+  void AddScene(const TaskScene& scene);
+  void AddStatic(std::unique_ptr<btCollisionShape> shape, const btTransform& pose, double friction);
+  SpawnPose PlanSpawn(const BodyPlan& plan, const TaskScene& scene, double spawn_heading_rad) const;
+  void AddParts(const BodyPlan& plan, const SpawnPose& spawn);
+  void AddJoints(const BodyPlan& plan, const SpawnPose& spawn);
+  void ConfigureMotors(btGeneric6DofSpring2Constraint& c) const;
+  void AddWeight(const BodyPlan& plan, const TaskScene& scene, const SpawnPose& spawn);
+
   void ApplyTetherForce();
   void ArmLimitRows();
 

@@ -1,7 +1,6 @@
 #include "worker/evaluate.h"
 
 #include <chrono>
-#include <cstdio>
 #include <cmath>
 #include <exception>
 #include <string>
@@ -9,6 +8,7 @@
 #include <btBulletDynamicsCommon.h>
 
 #include "common/fitness.h"
+#include "common/format.h"
 #include "common/genes.h"
 #include "common/rng.h"
 #include "worker/animat_world.h"
@@ -18,12 +18,6 @@ namespace {
 
 constexpr double kMaxPhysicsHz = 100000;
 constexpr double kMaxDurationS = 3600;
-
-std::string Num(double value) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%g", value);
-  return text;
-}
 
 // Physics steps per control tick; settings already validated.
 int64_t StepsPerTick(const SimulationSettings& s) {
@@ -113,7 +107,7 @@ EvaluationResult Run(const EvaluationInput& input, const FrameObserver& observer
 
     result.steps = world.steps();
     if (auto bad = world.CheckHealth()) {
-      return Invalid(std::move(result), *bad + " at t=" + Num(world.steps() * dt) + " s");
+      return Invalid(std::move(result), *bad + " at t=" + FormatShort(world.steps() * dt) + " s");
     }
     tracker.Sample(world.CenterOfMass(), world.HeadDirection());
     if (observer) observer(Snapshot(world, weight, world.steps() * dt));
@@ -129,25 +123,25 @@ EvaluationResult Run(const EvaluationInput& input, const FrameObserver& observer
 
 Status ValidateSimulationSettings(const SimulationSettings& s) {
   if (!(std::isfinite(s.physics_hz) && s.physics_hz > 0 && s.physics_hz <= kMaxPhysicsHz))
-    return Status::InvalidArgument("physics_hz is " + Num(s.physics_hz) + ", outside (0, " +
-                         Num(kMaxPhysicsHz) + "]");
+    return Status::InvalidArgument("physics_hz is " + FormatShort(s.physics_hz) + ", outside (0, " +
+                         FormatShort(kMaxPhysicsHz) + "]");
   if (!(std::isfinite(s.control_hz) && s.control_hz > 0 && s.control_hz <= s.physics_hz))
-    return Status::InvalidArgument("control_hz is " + Num(s.control_hz) + ", outside (0, physics_hz]");
+    return Status::InvalidArgument("control_hz is " + FormatShort(s.control_hz) + ", outside (0, physics_hz]");
   const double ratio = s.physics_hz / s.control_hz;
   if (std::abs(ratio - std::round(ratio)) > 1e-9 * ratio)
-    return Status::InvalidArgument("physics_hz (" + Num(s.physics_hz) + ") is not a multiple of control_hz (" +
-                         Num(s.control_hz) + ")");
+    return Status::InvalidArgument("physics_hz (" + FormatShort(s.physics_hz) + ") is not a multiple of control_hz (" +
+                         FormatShort(s.control_hz) + ")");
   if (s.solver_iterations < 1 || s.solver_iterations > 1000)
     return Status::InvalidArgument("solver_iterations is " + std::to_string(s.solver_iterations) +
                          ", outside [1, 1000]");
   for (auto [name, value] : {std::pair{"locomotion_seconds", s.locomotion_seconds},
                              std::pair{"rotation_seconds", s.rotation_seconds}}) {
     if (!(std::isfinite(value) && value > 0 && value <= kMaxDurationS))
-      return Status::InvalidArgument(std::string(name) + " is " + Num(value) + ", outside (0, " +
-                           Num(kMaxDurationS) + "]");
+      return Status::InvalidArgument(std::string(name) + " is " + FormatShort(value) + ", outside (0, " +
+                           FormatShort(kMaxDurationS) + "]");
   }
   if (!(std::isfinite(s.spawn_jitter) && s.spawn_jitter >= 0))
-    return Status::InvalidArgument("spawn_jitter is " + Num(s.spawn_jitter) + ", must be >= 0");
+    return Status::InvalidArgument("spawn_jitter is " + FormatShort(s.spawn_jitter) + ", must be >= 0");
   return OkStatus();
 }
 

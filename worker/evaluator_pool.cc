@@ -99,7 +99,9 @@ ThreadTimes EvaluatorPool::Times() const {
 void EvaluatorPool::Loop(std::shared_ptr<Core> core) {
   // real time, not the loop's clock: this is accounting, not logic
   using Steady = std::chrono::steady_clock;
-  auto seconds = [](Steady::time_point a, Steady::time_point b) { return std::chrono::duration<double>(b - a).count(); };
+  auto seconds = [](Steady::time_point a, Steady::time_point b) {
+    return std::chrono::duration<double>(b - a).count();
+  };
   Steady::time_point free_since = Steady::now();
   bool first = true;
   for (;;) {
