@@ -57,10 +57,13 @@ class RawMaster {
     EXPECT_TRUE(e.ok()) << e.status().message();
     return std::make_pair(id.to_string(), e.ok() ? *e : wire::Envelope());
   }
-  // Next message that is not a heartbeat.
+  // Next message that is not a heartbeat, within `timeout_s` in all.
   std::optional<std::pair<std::string, wire::Envelope>> NextSkippingHeartbeats(double timeout_s) {
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
     for (;;) {
-      auto m = Next(timeout_s);
+      const double left = std::chrono::duration<double>(give_up - std::chrono::steady_clock::now()).count();
+      if (left <= 0) return std::nullopt;
+      auto m = Next(left);
       if (!m || !m->second.has_heartbeat()) return m;
     }
   }
@@ -121,8 +124,8 @@ class ServeTest : public ::testing::Test {
     if (thread_.joinable()) thread_.join();
   }
   // The worker's Hello and Ready; returns its routing id.
-  std::string ExpectHello(uint32_t credits = 2) {
-    auto hello = master_.Next(5);
+  std::string ExpectHello(uint32_t credits = 2, double timeout_s = 5) {
+    auto hello = master_.Next(timeout_s);
     EXPECT_TRUE(hello && hello->second.has_hello());
     if (!hello) return "";
     auto ready = master_.Next(5);
@@ -199,10 +202,12 @@ TEST_F(ServeTest, WithoutTheTestFlagAFaultJobIsRefusedAndTheWorkerCarriesOn) {
 TEST_F(ServeTest, HeartbeatsFollowTheClock) {
   Start();  // heartbeat 1 s
   ExpectHello();
+  // the waits are shorter than the heartbeat in real time: only the clock
+  // can make the beat come
   clock_.Advance(0.5);
-  EXPECT_FALSE(master_.Next(0.3)) << "a heartbeat before the interval";
+  EXPECT_FALSE(master_.Next(0.2)) << "a heartbeat before the interval";
   clock_.Advance(0.6);
-  auto beat = master_.Next(5);
+  auto beat = master_.Next(0.6);
   ASSERT_TRUE(beat);
   EXPECT_TRUE(beat->second.has_heartbeat());
 }
@@ -213,7 +218,8 @@ TEST_F(ServeTest, ASilentMasterGetsAFreshSocketAfterABackoffThatDoubles) {
   clock_.Advance(3.5);  // silent for longer than 3 s: reconnect after 1 s
   EXPECT_FALSE(master_.Next(0.3)) << "reconnected before the backoff";
   clock_.Advance(1.0);
-  const std::string second = ExpectHello();
+  // within less real time than liveness * heartbeat: only the clock can do it
+  const std::string second = ExpectHello(2, 2);
   EXPECT_NE(second, first);  // a fresh socket has a fresh routing id
 
   clock_.Advance(3.5);  // silent again: now 2 s
@@ -221,7 +227,7 @@ TEST_F(ServeTest, ASilentMasterGetsAFreshSocketAfterABackoffThatDoubles) {
   clock_.Advance(1.0);
   EXPECT_FALSE(master_.Next(0.3)) << "the backoff did not double";
   clock_.Advance(1.0);
-  const std::string third = ExpectHello();
+  const std::string third = ExpectHello(2, 2);
   EXPECT_NE(third, second);
 }
 
@@ -263,7 +269,7 @@ TEST_F(ServeTest, AHungJobIsAbandonedWhenTheGraceEndsOnTheClock) {
   stop_ = true;
   EXPECT_FALSE(master_.Next(0.3)) << "Bye before the grace period ended";
   clock_.Advance(5.5);
-  auto bye = master_.NextSkippingHeartbeats(5);
+  auto bye = master_.NextSkippingHeartbeats(2);  // less real time than the grace
   ASSERT_TRUE(bye);
   EXPECT_TRUE(bye->second.has_bye());
   const ServeOutcome outcome = Join();
