@@ -11,7 +11,7 @@ foreach(lead_file sweep_board.cc sweep_runner.cc)
 endforeach()
 
 add_library(ercs_master ${ERCS_MASTER_SOURCES})
-target_link_libraries(ercs_master PUBLIC ercs_common ercs_proto cppzmq spdlog::spdlog Threads::Threads)
+target_link_libraries(ercs_master PUBLIC ercs_common ercs_os ercs_proto cppzmq spdlog::spdlog Threads::Threads)
 target_compile_definitions(ercs_master PRIVATE ERCS_BULLET_VERSION="${BULLET_VERSION}")
 if(TARGET ercs_db)
   target_link_libraries(ercs_master PUBLIC ercs_db)

@@ -141,7 +141,8 @@ class Broker::Impl {
     } catch (const zmq::error_t& e) {
       monitor_.close();
       socket_.close();
-      return Status::IOError("cannot bind " + options_.bind + ": " + e.what());
+      // refused like bad input: nothing ran yet (an address in use, a bad endpoint)
+      return Status::InvalidArgument("cannot bind " + options_.bind + ": " + e.what());
     }
     bound_ = true;
     last_tick_ = clock_.Now();

@@ -12,6 +12,26 @@
 namespace {
 std::atomic<bool> g_stop{false};
 void OnSignal(int) { g_stop = true; }
+
+// The exit status of a failed run or check (README "Running a sweep"):
+// 2 refused (bad input, a missing file or sweep, a database in use or
+// damaged, an endpoint that cannot be bound; nothing was written), 1 failed
+// on the way (a full disk, an I/O error; the database is intact and the
+// sweep resumable).
+int ExitCodeOf(const ercs::Status& s) {
+  return s.IsInvalidArgument() || s.IsNotFound() || s.IsBusy() || s.IsCorruption() ? 2 : 1;
+}
+
+int ReportFailure(const ercs::Status& s) {
+  const int code = ExitCodeOf(s);
+  if (code == 2) {
+    spdlog::error("{}", s.message());
+  } else {
+    spdlog::error("master stopped: {}", s.message());
+    spdlog::error("the database is intact; fix the cause and run again to resume");
+  }
+  return code;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -25,6 +45,8 @@ int main(int argc, char** argv) {
   CLI::App* cmd = app.add_subcommand("run", "run or resume a sweep to the end");
   cmd->add_option("--sweep", run.sweep_path, "sweep file (TOML)")->required();
   cmd->add_option("--db", run.db_path, "results database (SQLite), created if missing")->required();
+  cmd->add_flag("--resume", run.resume_only,
+                "only resume: refuse if the database does not exist or holds no such sweep (nothing written)");
   cmd->add_option("--bind", run.broker.bind, "endpoint the master binds")->capture_default_str();
   cmd->add_option("--local-workers", run.local_workers, "worker processes to start on this machine")
       ->check(CLI::Range(0, 1024));
@@ -51,6 +73,12 @@ int main(int argc, char** argv) {
   cmd->add_option("--fault", run.fault, "test only: fault for jobs with --fault-genes")->group("");
   cmd->add_option("--fault-genes", run.fault_genes, "test only")->group("");
 
+  std::string check_sweep, check_db;
+  CLI::App* check = app.add_subcommand(
+      "check", "check a sweep file and the morphologies it names (and, with --db, what run would do); writes nothing");
+  check->add_option("--sweep", check_sweep, "sweep file (TOML)")->required();
+  check->add_option("--db", check_db, "results database to check it against (opened read-only)");
+
   std::string keygen_out;
   CLI::App* keygen = app.add_subcommand("keygen", "write a CURVE key pair: PREFIX.key (secret, 0600) and PREFIX.pub");
   keygen->add_option("--out", keygen_out, "path prefix of the two files")->required();
@@ -72,10 +100,20 @@ int main(int argc, char** argv) {
               << ".pub (public key " << *public_key << ")\n";
     return 0;
   }
+  if (check->parsed()) {
+    ercs::Status s = ercs::CheckSweep(check_sweep, check_db, std::cout);
+    if (!s.ok()) {
+      std::cerr << "ercs-master check: " << s.message() << "\n";
+      return ExitCodeOf(s);
+    }
+    return 0;
+  }
   run.broker.heartbeat_interval_s = heartbeat_ms / 1000.0;
   run.broker.batch_commits = !no_batch;
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
   std::signal(SIGPIPE, SIG_IGN);
-  return ercs::RunSweep(run, g_stop, std::cout);
+  ercs::StatusOr<ercs::RunEnd> end = ercs::RunSweep(run, g_stop, std::cout);
+  if (!end.ok()) return ReportFailure(end.status());
+  return *end == ercs::RunEnd::kInterrupted ? 130 : 0;
 }

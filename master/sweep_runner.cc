@@ -11,6 +11,7 @@
 #include <spdlog/spdlog.h>
 
 #include "common/genes.h"
+#include "common/os/file.h"
 #include "db/ledger.h"
 #include "proto/curve.h"
 #include "master/launcher.h"
@@ -18,15 +19,6 @@
 
 namespace ercs {
 namespace {
-
-StatusOr<std::string> ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::FromCode(errno == ENOENT ? StatusCode::kNotFound : StatusCode::kIOError, "cannot read '" + path + "': " + std::strerror(errno));
-  std::ostringstream s;
-  s << in.rdbuf();
-  if (in.bad()) return Status::IOError("error reading '" + path + "'");
-  return s.str();
-}
 
 // Where local workers connect for a given bind endpoint.
 std::string ConnectEndpoint(const std::string& bound) {
@@ -50,108 +42,122 @@ void PrintBest(Ledger& ledger, int64_t sweep_id, std::ostream& out) {
   }
 }
 
+// The sweep file and the morphologies it names, resolved; nothing written.
+StatusOr<ResolvedSweep> LoadSweep(const std::string& path) {
+  auto text = ReadFile(path);
+  if (!text.ok()) return text.status().WithContext("sweep file");
+  return ResolveSweep(*text, path, ReadFile);
+}
+
+// --resume: the database must exist and hold this sweep. Checked read-only
+// before the master opens it for writing, so a wrong path creates nothing.
+Status CheckResumable(const std::string& db_path, const std::string& sweep_name) {
+  const std::string hint = "; --resume continues an existing sweep only (check the --db path)";
+  auto ledger = Ledger::Open(db_path, OpenMode::kReadOnly);
+  if (!ledger.ok()) {
+    if (ledger.status().IsNotFound()) return Status::NotFound("--resume: database " + db_path + " does not exist" + hint);
+    return ledger.status().WithContext("--resume");
+  }
+  auto found = (*ledger)->FindSweep(sweep_name);
+  if (!found.ok()) return found.status().WithContext("--resume");
+  if (!found->has_value()) {
+    return Status::NotFound("--resume: database " + db_path + " holds no sweep named '" + sweep_name + "'" + hint);
+  }
+  return OkStatus();
+}
+
+struct PoolArgs {
+  const RunOptions& options;
+  const std::string& endpoint;
+  const LocalWorkerKeys* keys;
+};
+
+StatusOr<std::unique_ptr<LocalWorkerPool>> StartPool(const PoolArgs& a, Clock& clock) {
+  LocalWorkerPoolOptions po;
+  po.count = a.options.local_workers;
+  po.endpoint = ConnectEndpoint(a.endpoint);
+  po.worker_binary = a.options.worker_binary;
+  // the liveness settings must be the same on both sides (PROTOCOL.md)
+  po.extra_args = {"--capacity", std::to_string(a.options.worker_capacity),
+                   "--prefetch", std::to_string(a.options.worker_prefetch),
+                   "--heartbeat-ms", std::to_string(std::lround(a.options.broker.heartbeat_interval_s * 1000)),
+                   "--liveness", std::to_string(a.options.broker.liveness)};
+  if (a.keys) {
+    for (std::string& arg : a.keys->WorkerArgs()) po.extra_args.push_back(std::move(arg));
+  }
+  auto started = LocalWorkerPool::Start(po, clock);
+  if (!started.ok()) return started.status().WithContext("local workers");
+  return started;
+}
+
+// Runs the broker (and the local pool) until the board is finished or `stop`.
+Status RunBroker(const RunOptions& options, const MasterAccess& access, SweepBoard& board,
+                 const std::atomic<bool>& stop) {
+  SteadyClock clock;
+  BrokerOptions broker_options = options.broker;
+  std::unique_ptr<LocalWorkerKeys> local_keys;
+  if (access.curve) {
+    broker_options.curve_secret_key = access.secret_key;
+    broker_options.curve_allowed_keys = access.allowed_keys;
+    if (options.local_workers > 0) {
+      // the local pool gets a key pair of its own, valid for this run only
+      auto keys = LocalWorkerKeys::Create(access.public_key);
+      if (!keys.ok()) return keys.status().WithContext("local workers");
+      local_keys = std::move(keys).value();
+      broker_options.curve_allowed_keys.push_back(local_keys->public_key());
+    }
+  }
+  Broker broker(broker_options, board, clock);
+  if (Status s = broker.Bind(); !s.ok()) return s;
+  spdlog::info("master listening on {}", broker.endpoint());
+  std::unique_ptr<LocalWorkerPool> pool;
+  if (options.local_workers > 0) {
+    auto started = StartPool({options, broker.endpoint(), local_keys.get()}, clock);
+    if (!started.ok()) return started.status();
+    pool = std::move(started).value();
+  }
+  Status run = broker.Run(stop, [&] {
+    if (pool) pool->Poll();
+  });
+  if (pool) pool->Stop();
+  // a failure on the way is never "refused": the master had started
+  if (run.IsInvalidArgument() || run.IsNotFound() || run.IsBusy()) run = Status::Internal(run.message());
+  return run;
+}
+
 }  // namespace
 
-int RunSweep(const RunOptions& options, const std::atomic<bool>& stop, std::ostream& out) {
+StatusOr<RunEnd> RunSweep(const RunOptions& options, const std::atomic<bool>& stop, std::ostream& out) {
   // Everything that can be refused is checked before the database is touched.
-  auto text = ReadFile(options.sweep_path);
-  if (!text.ok()) {
-    spdlog::error("sweep file: {}", text.status().message());
-    return 2;
-  }
-  auto sweep = ResolveSweep(*text, options.sweep_path, ReadFile);
-  if (!sweep.ok()) {
-    spdlog::error("{}", sweep.status().message());
-    return 2;
-  }
+  auto sweep = LoadSweep(options.sweep_path);
+  if (!sweep.ok()) return sweep.status();
   // access rules: a bind reachable from other hosts needs CURVE
   auto access = ResolveMasterAccess(options.broker.bind, options.curve_secret_key_file, options.curve_allow);
-  if (!access.ok()) {
-    spdlog::error("{}", access.status().message());
-    return 2;
-  }
+  if (!access.ok()) return access.status();
   std::vector<double> fault_genes;
   if (!options.fault.empty()) {
     auto g = ParseGeneList(options.fault_genes);
-    if (!g.ok()) {
-      spdlog::error("--fault-genes: {}", g.status().message());
-      return 2;
-    }
+    if (!g.ok()) return g.status().WithContext("--fault-genes");
     fault_genes = *g;
   }
+  if (options.resume_only) {
+    if (Status s = CheckResumable(options.db_path, sweep->config.name); !s.ok()) return s;
+  }
   auto ledger = Ledger::Open(options.db_path, OpenMode::kMaster);
-  if (!ledger.ok()) {
-    spdlog::error("{}", ledger.status().message());
-    return 2;
-  }
+  if (!ledger.ok()) return ledger.status();
   auto board = SweepBoard::Open(**ledger, *sweep);
-  if (!board.ok()) {
-    spdlog::error("{}", board.status().message());
-    return 2;
-  }
+  if (!board.ok()) return board.status();
   if (!options.fault.empty()) (*board)->SetFaultForTesting(options.fault, fault_genes);
   const SweepProgress start = (*board)->Progress();
   spdlog::info("sweep '{}': {} experiments, {} ({} of {} jobs done)", sweep->config.name, start.experiments,
                (*board)->resumed() ? "resuming" : "new", start.jobs_done, start.jobs_total);
 
-  int status = 0;
+  RunEnd end = RunEnd::kFinished;
   if (!(*board)->Finished()) {
-    SteadyClock clock;
-    BrokerOptions broker_options = options.broker;
-    std::unique_ptr<LocalWorkerKeys> local_keys;
-    if (access->curve) {
-      broker_options.curve_secret_key = access->secret_key;
-      broker_options.curve_allowed_keys = access->allowed_keys;
-      if (options.local_workers > 0) {
-        // the local pool gets a key pair of its own, valid for this run only
-        auto keys = LocalWorkerKeys::Create(access->public_key);
-        if (!keys.ok()) {
-          spdlog::error("local workers: {}", keys.status().message());
-          return 2;
-        }
-        local_keys = std::move(keys).value();
-        broker_options.curve_allowed_keys.push_back(local_keys->public_key());
-      }
-    }
-    Broker broker(broker_options, **board, clock);
-    if (Status s = broker.Bind(); !s.ok()) {
-      spdlog::error("{}", s.message());
-      return 2;
-    }
-    spdlog::info("master listening on {}", broker.endpoint());
-    std::unique_ptr<LocalWorkerPool> pool;
-    if (options.local_workers > 0) {
-      LocalWorkerPoolOptions po;
-      po.count = options.local_workers;
-      po.endpoint = ConnectEndpoint(broker.endpoint());
-      po.worker_binary = options.worker_binary;
-      // the liveness settings must be the same on both sides (PROTOCOL.md)
-      po.extra_args = {"--capacity", std::to_string(options.worker_capacity),
-                       "--prefetch", std::to_string(options.worker_prefetch),
-                       "--heartbeat-ms", std::to_string(std::lround(options.broker.heartbeat_interval_s * 1000)),
-                       "--liveness", std::to_string(options.broker.liveness)};
-      if (local_keys) {
-        for (std::string& arg : local_keys->WorkerArgs()) po.extra_args.push_back(std::move(arg));
-      }
-      auto started = LocalWorkerPool::Start(po, clock);
-      if (!started.ok()) {
-        spdlog::error("local workers: {}", started.status().message());
-        return 2;
-      }
-      pool = std::move(started).value();
-    }
-    Status run = broker.Run(stop, [&] {
-      if (pool) pool->Poll();
-    });
-    if (pool) pool->Stop();
-    if (!run.ok()) {
-      spdlog::error("master stopped: {}", run.message());
-      spdlog::error("the database is intact; fix the cause and run again to resume");
-      return 1;
-    }
+    if (Status s = RunBroker(options, *access, **board, stop); !s.ok()) return s;
     if (!(*board)->Finished()) {
       spdlog::warn("interrupted; run the same command again to resume");
-      status = 130;
+      end = RunEnd::kInterrupted;
     }
   }
   if ((*board)->Finished()) {
@@ -159,7 +165,40 @@ int RunSweep(const RunOptions& options, const std::atomic<bool>& stop, std::ostr
     spdlog::info("sweep '{}' finished: {} evaluations this run", sweep->config.name, p.evaluations);
     PrintBest(**ledger, (*board)->sweep_id(), out);
   }
-  return status;
+  return end;
+}
+
+Status CheckSweep(const std::string& sweep_path, const std::string& db_path, std::ostream& out) {
+  auto sweep = LoadSweep(sweep_path);
+  if (!sweep.ok()) return sweep.status();
+  const SweepConfig& c = sweep->config;
+  const int experiments = static_cast<int>(c.morphologies.size() * c.tasks.size()) * c.replicates;
+  out << sweep_path << ": sweep '" << c.name << "' is valid: " << c.morphologies.size() << " morphologies x "
+      << c.tasks.size() << " tasks x " << c.replicates << " replicate(s) = " << experiments
+      << " experiments; population " << c.ga.population << ", " << c.ga.generations << " generations ("
+      << static_cast<int64_t>(experiments) * c.ga.population * c.ga.generations << " chromosomes bred at most)\n";
+  for (size_t i = 0; i < c.morphologies.size(); ++i) {
+    out << "  " << c.morphologies[i] << ": " << sweep->gene_counts[i] << " genes\n";
+  }
+  if (db_path.empty()) return OkStatus();
+  auto ledger = Ledger::Open(db_path, OpenMode::kReadOnly);
+  if (!ledger.ok()) {
+    if (!ledger.status().IsNotFound()) return ledger.status();
+    out << db_path << ": does not exist; `run` would create it and start the sweep\n";
+    return OkStatus();
+  }
+  auto found = (*ledger)->FindSweep(c.name);
+  if (!found.ok()) return found.status();
+  if (!found->has_value()) {
+    out << db_path << ": holds no sweep '" << c.name << "'; `run` would start it (`run --resume` would refuse)\n";
+  } else if ((**found).config_hash != sweep->settings_hash) {
+    return Status::InvalidArgument("database " + db_path + " already holds a sweep named '" + c.name +
+                                   "' with other settings (settings hash " + (**found).config_hash +
+                                   ", this file " + sweep->settings_hash + "); `run` would refuse it");
+  } else {
+    out << db_path << ": holds sweep '" << c.name << "' with the same settings; `run` would resume it\n";
+  }
+  return OkStatus();
 }
 
 }  // namespace ercs

@@ -25,13 +25,28 @@ struct RunOptions {
   // ephemeral key pair of their own for this run.
   std::string curve_secret_key_file;
   std::string curve_allow;
+  // Resume only: refuse (NotFound, nothing written) when the database does
+  // not exist or holds no sweep of this name, so that a mistyped path cannot
+  // start a second, empty sweep (the Slurm script sets it on a requeue).
+  bool resume_only = false;
   // Test-only fault hook: jobs with exactly these genes carry `fault`.
   std::string fault;
   std::string fault_genes;
 };
 
-// Exit status: 0 finished, 1 failed (e.g. disk full), 2 refused (bad input),
-// 130 interrupted by `stop` (resumable).
-int RunSweep(const RunOptions& options, const std::atomic<bool>& stop, std::ostream& out);
+enum class RunEnd { kFinished, kInterrupted };
+
+// Runs the sweep until it is finished or `stop` is set (then it stays
+// resumable). Errors: InvalidArgument/NotFound/Busy when the run is refused
+// before anything is written (bad sweep file, missing morphology, a database
+// in use or holding a same-named sweep with other settings); IOError,
+// Corruption or Internal when it fails on the way (a full disk: the database
+// stays intact). main() turns these into exit codes (README).
+StatusOr<RunEnd> RunSweep(const RunOptions& options, const std::atomic<bool>& stop, std::ostream& out);
+
+// `ercs-master check`: parses the sweep file and every morphology it names,
+// and, given a database (opened read-only), says whether `run` would start the
+// sweep, resume it or refuse it. Writes nothing. Prints a summary to `out`.
+Status CheckSweep(const std::string& sweep_path, const std::string& db_path, std::ostream& out);
 
 }  // namespace ercs
