@@ -33,7 +33,7 @@ void PrintBest(Ledger& ledger, int64_t sweep_id, std::ostream& out) {
   auto experiments = ledger.Experiments(sweep_id);
   auto best = ledger.BestPerExperiment(sweep_id);
   if (!experiments.ok() || !best.ok()) return;
-  out << "experiment  morphology    task      rep  best fitness          generation\n";
+  out << "experiment  morphology    task      rep  best fitness          best found in\n";
   for (const BestRecord& b : *best) {
     const ExperimentRecord& e = (*experiments)[b.experiment];
     out << std::left << std::setw(12) << b.experiment << std::setw(14) << e.morphology << std::setw(10)

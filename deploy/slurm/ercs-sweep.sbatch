@@ -8,10 +8,24 @@
 #   sbatch [-N NODES] [-n CPUS | --ntasks-per-node=CPUS] [-t TIME] \
 #       deploy/slurm/ercs-sweep.sbatch SWEEP.toml [DB]
 #
+# Check before you submit, so that a typo does not cost a trip through the
+# queue (exit 0, or 2 with file:line:field; nothing is written):
+#
+#   ercs-master check --sweep SWEEP.toml [--db DB]
+#
+# or submit with deploy/slurm/ercs-submit.sh SWEEP.toml [DB] [-- SBATCH-ARGS],
+# which runs that check and then sbatch.
+#
 # Resuming: a requeued job (preemption, node failure, `scontrol requeue`) runs
 # this script again and the master resumes the sweep from the database, as
 # does resubmitting the same command. Committed results are never evaluated
-# again. Near the time limit (--signal below) the script stops the master and
+# again. Slurm holds a requeued job for about two minutes before it can start
+# again (squeue shows reason BeginTime). A requeued or restarted run
+# (SLURM_RESTART_COUNT > 0) passes --resume to the master, which then refuses
+# a database that does not hold the sweep instead of starting an empty one.
+# A requeue makes Slurm print "srun: error: ...: Terminated" and "slurmstepd:
+# ... CANCELLED" for the worker step: that is the expected stop, and the
+# script says so in its own words. Near the time limit (--signal below) the script stops the master and
 # requeues its own job, so a sweep longer than the partition's limit goes on.
 #
 # The database must live on the MASTER NODE'S LOCAL DISK: SQLite's WAL mode
@@ -192,6 +206,13 @@ workers=${ERCS_WORKERS:-$((cpus > 0 ? cpus : 1))}
 read -ra master_extra <<<"${ERCS_MASTER_ARGS:-}"
 read -ra worker_extra <<<"${ERCS_WORKER_ARGS:-}"
 
+# A requeued or restarted job only ever resumes: --resume refuses a database
+# without this sweep (a wrong path, a lost disk) instead of starting anew.
+resume=()
+if [ "${SLURM_RESTART_COUNT:-0}" -gt 0 ]; then
+  resume=(--resume)
+fi
+
 say "job $SLURM_JOB_ID (restart ${SLURM_RESTART_COUNT:-0}) on $(hostname): sweep $sweep, database $db"
 say "master endpoint: $connect (bound to $bind); $workers worker(s) on $nodes node(s)"
 [ ${#master_curve[@]} -gt 0 ] && say "CURVE keys in $ERCS_CURVE_DIR, allow-list $allow"
@@ -199,7 +220,7 @@ say "master endpoint: $connect (bound to $bind); $workers worker(s) on $nodes no
 
 # --- run -----------------------------------------------------------------------
 
-"$master_bin" run --sweep "$sweep" --db "$db" --bind "$bind" "${master_curve[@]}" "${master_extra[@]}" &
+"$master_bin" run --sweep "$sweep" --db "$db" --bind "$bind" "${resume[@]}" "${master_curve[@]}" "${master_extra[@]}" &
 master=$!
 
 # A worker that crashes is started again (after a pause); one that leaves
@@ -231,7 +252,7 @@ on_usr1() {
 [ "${ERCS_SELF_REQUEUE:-1}" = 1 ] && trap on_usr1 USR1
 # On cancel or requeue Slurm sends SIGTERM to every process of the job; wait
 # for the master to close the database cleanly (within KillWait).
-trap 'say "terminated: waiting for the master"; kill -TERM "$master" 2>/dev/null; requeue=-1' TERM
+trap 'say "terminated (a cancel or a requeue): waiting for the master; on a requeue Slurm reports the worker step as Terminated/CANCELLED below, which is expected, and the sweep resumes when the job starts again"; kill -TERM "$master" 2>/dev/null; requeue=-1' TERM
 
 # `wait` returns early when a trapped signal arrives: wait again until the
 # master has really exited.
@@ -258,7 +279,9 @@ if [ -n "$copier" ]; then
 fi
 
 if [ "$requeue" = 1 ] && [ "$rc" -eq 130 ]; then
-  scontrol requeue "$SLURM_JOB_ID" && say "requeued" && sleep 600
+  scontrol requeue "$SLURM_JOB_ID" &&
+    say "requeued: Slurm now stops this job (its worker step is reported as Terminated/CANCELLED: expected) and starts it again after its hold of about two minutes" &&
+    sleep 600
   say "error: scontrol requeue $SLURM_JOB_ID failed; resubmit to resume"
 fi
 exit "$rc"
