@@ -18,3 +18,6 @@ foreach(binary ercs-master ercs-worker)
     add_dependencies(ercs_curve_test ${binary})
   endif()
 endforeach()
+# SweepBoard alone over a real ledger (elite cache, resume, quarantine, failed
+# batches): no sockets, a few seconds.
+ercs_add_test(ercs_sweep_board_unit_test SOURCES sweep_board_unit_test.cc LIBS ercs_master LABELS unit)

@@ -1,0 +1,495 @@
+// SweepBoard driven directly, with no broker and no sockets, over a real
+// ledger in a temporary folder: the elite cache, resuming from the ledger,
+// quarantine after three strikes, and a batch that fails.
+//
+// Results are made up here: a job's fitness is a fixed function of its genes,
+// so two runs of the same sweep that see the same genes breed the same next
+// generation whatever happened in between (crashes, resumes, retries).
+#include "master/sweep_board.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "common/fitness.h"
+#include "common/status.h"
+#include "db/ledger.h"
+
+namespace ercs {
+namespace {
+
+// --- Calls whose signatures are changing (JobBoard: throw -> Status). -------
+// Every call into the board that can fail goes through one of these, so that
+// only they need adapting when the interface changes.
+
+Status CommitResult(SweepBoard& board, const wire::Result& result, ResultDisposition* disposition) {
+  try {
+    *disposition = board.CommitResult(result, "host:1");
+    return OkStatus();
+  } catch (const std::runtime_error& e) {
+    return Status::IOError(e.what());
+  }
+}
+
+Status ReleaseJob(SweepBoard& board, const wire::Job& job, bool worker_died) {
+  try {
+    board.ReleaseJob(job.job_id(), job.attempt(), "test", worker_died);
+    return OkStatus();
+  } catch (const std::runtime_error& e) {
+    return Status::IOError(e.what());
+  }
+}
+
+Status BeginBatch(SweepBoard& board) {
+  try {
+    board.BeginBatch();
+    return OkStatus();
+  } catch (const std::runtime_error& e) {
+    return Status::IOError(e.what());
+  }
+}
+
+Status CommitBatch(SweepBoard& board) {
+  try {
+    board.CommitBatch();
+    return OkStatus();
+  } catch (const std::runtime_error& e) {
+    return Status::IOError(e.what());
+  }
+}
+
+std::optional<wire::Job> LeaseJob(SweepBoard& board, const JobChoice& choice = {}) {
+  return board.LeaseJob("host:1", 1000, choice);
+}
+
+// --- The sweep and its made-up evaluations. ---------------------------------
+
+// One experiment (snake-0, rotation), `population` chromosomes, two copies
+// of the best kept unmutated each generation.
+std::string SweepText(int generations, int population) {
+  return "name = \"unit\"\nseed = 11\nmorphologies = [\"snake-0\"]\ntasks = [\"rotation\"]\nreplicates = 1\n"
+         "\n[ga]\npopulation = " +
+         std::to_string(population) + "\ngenerations = " + std::to_string(generations) + "\nelitism = 2\n";
+}
+
+std::vector<double> GenesOf(const wire::Job& job) { return {job.genes().begin(), job.genes().end()}; }
+
+// Positive and different for different genes.
+double FitnessOf(const std::vector<double>& genes) {
+  double f = 1;
+  for (size_t i = 0; i < genes.size(); ++i) f += (i + 1) * genes[i] * genes[i];
+  return f;
+}
+
+wire::Result ResultFor(const wire::Job& job, bool valid = true) {
+  wire::Result r;
+  r.set_job_id(job.job_id());
+  r.set_attempt(job.attempt());
+  r.set_fitness(valid ? FitnessOf(GenesOf(job)) : kInvalidFitness);
+  r.set_valid(valid);
+  r.set_energy(1);
+  r.set_steps(10);
+  r.set_wall_s(0.01);
+  return r;
+}
+
+// A ledger file and the board on it; either can be closed and reopened.
+class BoardRun {
+ public:
+  BoardRun(std::filesystem::path db, int generations, int population = 4) : db_(std::move(db)) {
+    auto sweep = ResolveSweep(SweepText(generations, population), "unit.toml", [](const std::string& path) -> StatusOr<std::string> {
+      return Status::NotFound("no files here: " + path);
+    });
+    EXPECT_TRUE(sweep.ok()) << sweep.status().message();
+    if (sweep.ok()) sweep_ = std::move(sweep).value();
+  }
+  ~BoardRun() { Close(); }
+
+  // Opens the ledger and the board (resuming what the file holds).
+  ::testing::AssertionResult Open() {
+    auto ledger = Ledger::Open(db_.string(), OpenMode::kMaster);
+    if (!ledger.ok()) return ::testing::AssertionFailure() << ledger.status().message();
+    ledger_ = std::move(ledger).value();
+    return OpenBoard();
+  }
+  // A new board on the open ledger, as a restarted master would make.
+  ::testing::AssertionResult OpenBoard() {
+    board_.reset();
+    auto board = SweepBoard::Open(*ledger_, sweep_);
+    if (!board.ok()) return ::testing::AssertionFailure() << board.status().message();
+    board_ = std::move(board).value();
+    return ::testing::AssertionSuccess();
+  }
+  void Close() {
+    board_.reset();
+    ledger_.reset();
+  }
+
+  SweepBoard& board() { return *board_; }
+  Ledger& ledger() { return *ledger_; }
+
+  // Leases every job the board has ready now.
+  std::vector<wire::Job> LeaseAll() {
+    std::vector<wire::Job> jobs;
+    while (std::optional<wire::Job> job = LeaseJob(*board_)) jobs.push_back(*job);
+    return jobs;
+  }
+
+  // Commits a made-up result for `job`, expecting it accepted.
+  void Answer(const wire::Job& job, bool valid = true) {
+    ResultDisposition d = ResultDisposition::kUnknown;
+    ASSERT_TRUE(CommitResult(*board_, ResultFor(job, valid), &d).ok());
+    EXPECT_EQ(d, ResultDisposition::kAccepted) << "job " << job.job_id();
+  }
+
+  // Answers every job until the sweep is finished; returns the job ids
+  // leased, in order (a job leased twice appears twice).
+  std::vector<uint64_t> Finish() {
+    std::vector<uint64_t> leased;
+    for (int round = 0; round < 100 && !board_->Finished(); ++round) {
+      const std::vector<wire::Job> jobs = LeaseAll();
+      EXPECT_FALSE(jobs.empty()) << "nothing to lease in an unfinished sweep";
+      if (jobs.empty()) break;
+      for (const wire::Job& job : jobs) {
+        leased.push_back(job.job_id());
+        Answer(job);
+      }
+    }
+    EXPECT_TRUE(board_->Finished());
+    return leased;
+  }
+
+  std::vector<IndividualRecord> Generation(int generation) {
+    auto individuals = ledger_->Individuals(board_->sweep_id(), 0, generation);
+    EXPECT_TRUE(individuals.ok()) << individuals.status().message();
+    return individuals.ok() ? *individuals : std::vector<IndividualRecord>{};
+  }
+  std::vector<std::vector<double>> GenesOfGeneration(int generation) {
+    std::vector<std::vector<double>> genes;
+    for (const IndividualRecord& r : Generation(generation)) genes.push_back(r.genes);
+    return genes;
+  }
+  std::map<int64_t, JobRecord> Jobs() {
+    std::map<int64_t, JobRecord> by_id;
+    auto jobs = ledger_->Jobs(board_->sweep_id());
+    EXPECT_TRUE(jobs.ok()) << jobs.status().message();
+    if (jobs.ok())
+      for (const JobRecord& j : *jobs) by_id[j.id] = j;
+    return by_id;
+  }
+  LedgerStats Stats() {
+    auto stats = ledger_->Stats(board_->sweep_id());
+    EXPECT_TRUE(stats.ok()) << stats.status().message();
+    return stats.ok() ? *stats : LedgerStats{};
+  }
+
+ private:
+  std::filesystem::path db_;
+  ResolvedSweep sweep_;
+  std::unique_ptr<Ledger> ledger_;
+  std::unique_ptr<SweepBoard> board_;
+};
+
+class SweepBoardUnitTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string pattern = (std::filesystem::temp_directory_path() / "ercs-board-unit-XXXXXX").string();
+    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
+    dir_ = pattern;
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  // An undisturbed run of the same sweep in its own file: what every
+  // disturbed run must end up with.
+  std::vector<std::vector<std::vector<double>>> ReferenceGenerations(int generations, int population = 4) {
+    BoardRun reference(dir_ / "reference.db", generations, population);
+    EXPECT_TRUE(reference.Open());
+    reference.Finish();
+    std::vector<std::vector<std::vector<double>>> all;
+    for (int g = 0; g < generations; ++g) all.push_back(reference.GenesOfGeneration(g));
+    return all;
+  }
+
+  std::filesystem::path dir_;
+};
+
+// --- The elite cache. ---------------------------------------------------------
+
+TEST_F(SweepBoardUnitTest, EliteInALaterGenerationReusesItsJobAndIsNotEvaluatedAgain) {
+  BoardRun run(dir_ / "sweep.db", 3);
+  ASSERT_TRUE(run.Open());
+  const std::vector<wire::Job> first = run.LeaseAll();
+  ASSERT_EQ(first.size(), 4u);
+  for (const wire::Job& job : first) run.Answer(job);
+
+  // Generation 1 exists now: its two elites are the best of generation 0 and
+  // point at that chromosome's job, which is done, so only the bred two are
+  // new jobs.
+  uint64_t best = first[0].job_id();
+  for (const wire::Job& job : first)
+    if (FitnessOf(GenesOf(job)) > FitnessOf(GenesOf(first[0]))) best = job.job_id();
+  int elites = 0;
+  for (const IndividualRecord& r : run.Generation(1)) {
+    if (r.origin != static_cast<int>(Origin::kElite)) continue;
+    ++elites;
+    EXPECT_EQ(static_cast<uint64_t>(r.job_id), best);
+  }
+  EXPECT_EQ(elites, 2);
+  const std::vector<wire::Job> second = run.LeaseAll();
+  EXPECT_LE(second.size(), 2u);
+  EXPECT_FALSE(second.empty());
+  for (const wire::Job& job : second) EXPECT_NE(job.job_id(), best);
+
+  for (const wire::Job& job : second) run.Answer(job);
+  std::vector<uint64_t> leased;
+  for (const wire::Job& job : first) leased.push_back(job.job_id());
+  for (const wire::Job& job : second) leased.push_back(job.job_id());
+  for (uint64_t id : run.Finish()) leased.push_back(id);
+
+  // Every job leased once; every accepted result a distinct job; the reuses
+  // counted.
+  const std::set<uint64_t> distinct(leased.begin(), leased.end());
+  EXPECT_EQ(distinct.size(), leased.size());
+  const LedgerStats stats = run.Stats();
+  EXPECT_EQ(stats.evaluations, static_cast<int64_t>(leased.size()));
+  EXPECT_EQ(stats.duplicates, 0);
+  EXPECT_EQ(stats.individuals, 12);
+  EXPECT_GE(stats.results_reused, 4);  // two elites in each of generations 1 and 2
+  EXPECT_EQ(stats.evaluations + stats.results_reused, stats.individuals);
+}
+
+// --- Resuming from the ledger. ---------------------------------------------------
+
+TEST_F(SweepBoardUnitTest, ReopenedMidGenerationContinuesWithTheSamePendingJobsAndNextGeneration) {
+  const auto reference = ReferenceGenerations(3, 6);
+  ASSERT_EQ(reference.size(), 3u);
+
+  BoardRun run(dir_ / "sweep.db", 3, 6);
+  ASSERT_TRUE(run.Open());
+  EXPECT_FALSE(run.board().resumed());
+  for (const wire::Job& job : run.LeaseAll()) run.Answer(job);  // generation 0
+  // Generation 1, half done: one answered, one leased (its worker is gone
+  // with the master), the rest pending.
+  const std::optional<wire::Job> answered = LeaseJob(run.board());
+  const std::optional<wire::Job> in_flight = LeaseJob(run.board());
+  ASSERT_TRUE(answered && in_flight);
+  run.Answer(*answered);
+  std::set<uint64_t> open = {in_flight->job_id()};
+  for (const auto& [id, job] : run.Jobs())
+    if (job.state == JobState::kPending) open.insert(static_cast<uint64_t>(id));
+  ASSERT_GE(open.size(), 2u) << "nothing left pending in generation 1: the test needs a larger population";
+  const SweepProgress before = run.board().Progress();
+  run.Close();
+
+  ASSERT_TRUE(run.Open());
+  EXPECT_TRUE(run.board().resumed());
+  const SweepProgress after = run.board().Progress();
+  EXPECT_EQ(after.jobs_total, before.jobs_total);
+  EXPECT_EQ(after.jobs_done, before.jobs_done);
+  EXPECT_EQ(after.mean_generation, 1);
+  EXPECT_FALSE(run.board().Finished());
+
+  // Exactly the open jobs come back, the interrupted one on its second attempt.
+  const std::vector<wire::Job> resumed = run.LeaseAll();
+  std::set<uint64_t> ids;
+  for (const wire::Job& job : resumed) {
+    EXPECT_TRUE(ids.insert(job.job_id()).second) << "job " << job.job_id() << " leased twice";
+    EXPECT_EQ(job.attempt(), job.job_id() == in_flight->job_id() ? 2u : 1u) << "job " << job.job_id();
+  }
+  EXPECT_EQ(ids, open);
+  for (const wire::Job& job : resumed) run.Answer(job);
+  run.Finish();
+
+  for (int g = 0; g < 3; ++g) EXPECT_EQ(run.GenesOfGeneration(g), reference[g]) << "generation " << g;
+  EXPECT_EQ(run.Stats().duplicates, 0);
+}
+
+TEST_F(SweepBoardUnitTest, ReopenedBetweenGenerationsStoresNothingTwice) {
+  BoardRun run(dir_ / "sweep.db", 2);
+  ASSERT_TRUE(run.Open());
+  for (const wire::Job& job : run.LeaseAll()) run.Answer(job);
+  const LedgerStats before = run.Stats();
+  run.Close();
+  ASSERT_TRUE(run.Open());
+  const LedgerStats after = run.Stats();
+  EXPECT_EQ(after.individuals, before.individuals);
+  EXPECT_EQ(after.pending, before.pending);
+  EXPECT_EQ(after.evaluations, before.evaluations);
+}
+
+// --- Quarantine. --------------------------------------------------------------
+
+TEST_F(SweepBoardUnitTest, JobStruckThreeTimesIsQuarantinedCountsAsInvalidAndTheSweepGoesOn) {
+  // The same sweep where that chromosome was simply evaluated as invalid:
+  // breeding must treat a quarantined job exactly like that.
+  std::vector<std::vector<double>> invalid_next;
+  std::vector<double> poison;
+  {
+    BoardRun invalid(dir_ / "invalid.db", 2);
+    ASSERT_TRUE(invalid.Open());
+    const std::vector<wire::Job> jobs = invalid.LeaseAll();
+    ASSERT_EQ(jobs.size(), 4u);
+    poison = GenesOf(jobs[1]);
+    for (const wire::Job& job : jobs) invalid.Answer(job, /*valid=*/job.job_id() != jobs[1].job_id());
+    invalid_next = invalid.GenesOfGeneration(1);
+    ASSERT_EQ(invalid_next.size(), 4u);
+  }
+
+  BoardRun run(dir_ / "sweep.db", 2);
+  ASSERT_TRUE(run.Open());
+  std::vector<wire::Job> jobs = run.LeaseAll();
+  ASSERT_EQ(jobs.size(), 4u);
+  ASSERT_EQ(GenesOf(jobs[1]), poison);
+  const uint64_t struck = jobs[1].job_id();
+  for (const wire::Job& job : jobs)
+    if (job.job_id() != struck) run.Answer(job);
+
+  // A lost lease that was not a death does not count.
+  ASSERT_TRUE(ReleaseJob(run.board(), jobs[1], /*worker_died=*/false).ok());
+  for (int strike = 1; strike <= 3; ++strike) {
+    const std::optional<wire::Job> again = LeaseJob(run.board(), {struck});
+    ASSERT_TRUE(again) << "strike " << strike << ": job " << struck << " is not pending";
+    EXPECT_EQ(again->attempt(), static_cast<uint32_t>(strike + 1));
+    ASSERT_TRUE(ReleaseJob(run.board(), *again, /*worker_died=*/true).ok());
+  }
+
+  const JobRecord record = run.Jobs().at(static_cast<int64_t>(struck));
+  EXPECT_EQ(record.state, JobState::kQuarantined);
+  EXPECT_EQ(record.deaths, 3);
+  EXPECT_FALSE(LeaseJob(run.board(), {struck}));
+  EXPECT_EQ(run.Stats().quarantined, 1);
+  EXPECT_EQ(run.board().Progress().jobs_done, 4);
+
+  // The generation is complete without it: generation 1 exists, bred as if
+  // the chromosome were invalid, and the sweep runs to its end.
+  EXPECT_EQ(run.GenesOfGeneration(1), invalid_next);
+  const std::vector<uint64_t> rest = run.Finish();
+  EXPECT_FALSE(rest.empty());
+  for (uint64_t id : rest) EXPECT_NE(id, struck);
+}
+
+TEST_F(SweepBoardUnitTest, WorkerReportedFailureQuarantinesAtOnce) {
+  BoardRun run(dir_ / "sweep.db", 1);
+  ASSERT_TRUE(run.Open());
+  const std::vector<wire::Job> jobs = run.LeaseAll();
+  ASSERT_EQ(jobs.size(), 4u);
+  run.board().FailJob(jobs[0].job_id(), jobs[0].attempt(), "cannot build the body");
+  EXPECT_EQ(run.Jobs().at(static_cast<int64_t>(jobs[0].job_id())).state, JobState::kQuarantined);
+  for (size_t i = 1; i < jobs.size(); ++i) run.Answer(jobs[i]);
+  EXPECT_TRUE(run.board().Finished());
+}
+
+// --- A batch that fails. --------------------------------------------------------
+
+// An injected failure (a temporary trigger on the ledger's connection, so the
+// file keeps no trace of it) makes one write of the batch fail.
+void FailEvaluationOf(BoardRun& run, uint64_t job_id) {
+  ASSERT_TRUE(run.ledger()
+                  .ExecuteForTesting("CREATE TEMP TRIGGER fail_commit BEFORE INSERT ON main.evaluations WHEN NEW.job_id = " +
+                                     std::to_string(job_id) + " BEGIN SELECT RAISE(ABORT, 'injected failure'); END")
+                  .ok());
+}
+void HealLedger(BoardRun& run) { ASSERT_TRUE(run.ledger().ExecuteForTesting("DROP TRIGGER temp.fail_commit").ok()); }
+
+TEST_F(SweepBoardUnitTest, FailedBatchLeavesNothingInTheLedgerAndARestartedBoardCarriesOn) {
+  const auto reference = ReferenceGenerations(2);
+  BoardRun run(dir_ / "sweep.db", 2);
+  ASSERT_TRUE(run.Open());
+  std::vector<wire::Job> jobs;
+  for (int i = 0; i < 2; ++i) jobs.push_back(*LeaseJob(run.board()));
+  run.Answer(jobs[0]);  // outside a batch: durable now
+  const std::map<int64_t, JobRecord> before = run.Jobs();
+  const LedgerStats stats_before = run.Stats();
+
+  // One batch: a lease, an accepted result, then a result that cannot be
+  // stored.
+  FailEvaluationOf(run, jobs[1].job_id());
+  ASSERT_TRUE(BeginBatch(run.board()).ok());
+  const std::optional<wire::Job> leased_in_batch = LeaseJob(run.board());
+  ASSERT_TRUE(leased_in_batch);
+  ResultDisposition d = ResultDisposition::kUnknown;
+  ASSERT_TRUE(CommitResult(run.board(), ResultFor(*leased_in_batch), &d).ok());
+  Status failed = CommitResult(run.board(), ResultFor(jobs[1]), &d);
+  if (failed.ok()) failed = CommitBatch(run.board());
+  EXPECT_FALSE(failed.ok());
+  EXPECT_NE(failed.message().find("injected failure"), std::string::npos) << failed.message();
+  EXPECT_FALSE(run.ledger().InBatch());
+
+  // Nothing of the batch is stored: the lease and both results are gone.
+  HealLedger(run);
+  const std::map<int64_t, JobRecord> after = run.Jobs();
+  ASSERT_EQ(after.size(), before.size());
+  for (const auto& [id, job] : before) {
+    EXPECT_EQ(after.at(id).state, job.state) << "job " << id;
+    EXPECT_EQ(after.at(id).attempts, job.attempts) << "job " << id;
+  }
+  const LedgerStats stats_after = run.Stats();
+  EXPECT_EQ(stats_after.evaluations, stats_before.evaluations);
+  EXPECT_EQ(stats_after.leased, stats_before.leased);
+  auto lost = run.ledger().Evaluation(static_cast<int64_t>(leased_in_batch->job_id()));
+  ASSERT_TRUE(lost.ok());
+  EXPECT_FALSE(lost->has_value());
+
+  // The master stops on a failed batch; restarted on the same ledger, the
+  // board finds every job that was not committed before the batch open
+  // again and ends with the undisturbed run's generations.
+  ASSERT_TRUE(run.OpenBoard());
+  EXPECT_EQ(run.board().Progress().jobs_done, 1);
+  const std::vector<wire::Job> again = run.LeaseAll();
+  std::set<uint64_t> open;
+  for (const wire::Job& job : again) open.insert(job.job_id());
+  EXPECT_EQ(open.size(), 3u);
+  EXPECT_EQ(open.count(jobs[0].job_id()), 0u);
+  EXPECT_EQ(open.count(jobs[1].job_id()), 1u);
+  EXPECT_EQ(open.count(leased_in_batch->job_id()), 1u);
+  for (const wire::Job& job : again) run.Answer(job);
+  run.Finish();
+  EXPECT_EQ(run.GenesOfGeneration(1), reference[1]);
+  EXPECT_EQ(run.Stats().duplicates, 0);
+}
+
+TEST_F(SweepBoardUnitTest, FailedBatchThatBredAGenerationStoresNoneOfIt) {
+  const auto reference = ReferenceGenerations(2);
+  BoardRun run(dir_ / "sweep.db", 2);
+  ASSERT_TRUE(run.Open());
+  const std::vector<wire::Job> jobs = run.LeaseAll();
+  ASSERT_EQ(jobs.size(), 4u);
+  for (size_t i = 0; i + 1 < jobs.size(); ++i) run.Answer(jobs[i]);
+
+  // The last result completes generation 0, so the batch also breeds and
+  // stores generation 1; the insert of its first individual fails.
+  ASSERT_TRUE(run.ledger()
+                  .ExecuteForTesting("CREATE TEMP TRIGGER fail_commit BEFORE INSERT ON main.individuals "
+                                     "WHEN NEW.generation = 1 BEGIN SELECT RAISE(ABORT, 'injected failure'); END")
+                  .ok());
+  ASSERT_TRUE(BeginBatch(run.board()).ok());
+  ResultDisposition d = ResultDisposition::kUnknown;
+  Status failed = CommitResult(run.board(), ResultFor(jobs[3]), &d);
+  if (failed.ok()) failed = CommitBatch(run.board());
+  EXPECT_FALSE(failed.ok());
+  HealLedger(run);
+
+  EXPECT_TRUE(run.Generation(1).empty());
+  EXPECT_EQ(run.Stats().evaluations, 3);
+  EXPECT_EQ(run.Jobs().size(), 4u);
+
+  ASSERT_TRUE(run.OpenBoard());
+  const std::vector<wire::Job> again = run.LeaseAll();
+  ASSERT_EQ(again.size(), 1u);
+  EXPECT_EQ(again[0].job_id(), jobs[3].job_id());
+  run.Answer(again[0]);
+  run.Finish();
+  EXPECT_EQ(run.GenesOfGeneration(0), reference[0]);
+  EXPECT_EQ(run.GenesOfGeneration(1), reference[1]);
+}
+
+}  // namespace
+}  // namespace ercs
