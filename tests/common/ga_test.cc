@@ -229,9 +229,17 @@ TEST(NextGeneration, BredChildrenComeFromTheirRecordedParents) {
   s.mutation_rate = 0;
   Rng rng(6);
   const std::vector<Offspring> next = NextGeneration(prev, s, rng);
+  ASSERT_EQ(next.size(), 30u);  // an empty or short generation must not pass
   for (const Offspring& o : next) {
+    EXPECT_EQ(o.origin, Origin::kBred);
+    ASSERT_GE(o.parent_a, 0);
+    ASSERT_LT(o.parent_a, 30);
+    ASSERT_GE(o.parent_b, 0);  // crossover_rate 1: always crossed
+    ASSERT_LT(o.parent_b, 30);
     const std::vector<double>& a = prev[o.parent_a].genes;
     const std::vector<double>& b = prev[o.parent_b].genes;
+    ASSERT_EQ(o.genes.size(), a.size());
+    // one-point crossover, no mutation: a prefix of a, then the rest of b
     size_t cut = 0;
     while (cut < a.size() && o.genes[cut] == a[cut]) ++cut;
     for (size_t i = cut; i < a.size(); ++i) EXPECT_EQ(o.genes[i], b[i]);

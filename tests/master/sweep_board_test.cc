@@ -91,10 +91,11 @@ TEST_F(SweepBoardTest, OnlyLeasesThatJobAndOnlyWhilePending) {
   board_->ReleaseJob(alone->job_id(), alone->attempt(), "late", true);  // done: ignored
   EXPECT_FALSE(Lease({a->job_id()}));                                   // done, not pending
   EXPECT_FALSE(Lease({999999}));                                        // no such job
-  // the rest are still there for an unfiltered lease, each once
+  // the rest are still there for an unfiltered lease, each once: with a and
+  // b, the whole (one-generation) population
   std::set<uint64_t> seen = {a->job_id(), b->job_id()};
   while (std::optional<wire::Job> job = Lease()) EXPECT_TRUE(seen.insert(job->job_id()).second);
-  EXPECT_GE(seen.size(), 2u);
+  EXPECT_EQ(seen.size(), static_cast<size_t>(sweep_.config.ga.population));
 }
 
 }  // namespace
