@@ -214,5 +214,153 @@ TEST_F(LeaseTableTest, SecondHelloReturnsOldLeasesAndResetsCredits) {
   EXPECT_EQ(table_.Grant("A", 9), 3u);
 }
 
+// --- Deadlines, against the manual clock. ---------------------------------------
+
+TEST_F(LeaseTableTest, EachLeaseExpiresJobDeadlineAfterItsOwnGrant) {
+  Join("A", 2, 2);
+  EXPECT_DOUBLE_EQ(table_.NextDeadline(), 110);
+  table_.AddLease("A", 1, 1);
+  clock_.Advance(5);
+  EXPECT_DOUBLE_EQ(table_.NextDeadline(), 115);
+  EXPECT_DOUBLE_EQ(table_.AddLease("A", 2, 1).deadline, 115);
+  clock_.Set(110);
+  std::vector<Lease> expired = table_.ExpireLeases();
+  ASSERT_EQ(expired.size(), 1u);
+  EXPECT_EQ(expired[0].job_id, 1u);
+  EXPECT_TRUE(table_.Find(2).has_value());
+  clock_.Set(115);
+  expired = table_.ExpireLeases();
+  ASSERT_EQ(expired.size(), 1u);
+  EXPECT_EQ(expired[0].job_id, 2u);
+  EXPECT_EQ(table_.stats().leases_expired, 2);
+  EXPECT_EQ(table_.stats().leases_granted, 2);
+}
+
+TEST_F(LeaseTableTest, HearingFromTheWorkerDoesNotExtendItsLeases) {
+  Join("A", 1, 1);
+  table_.AddLease("A", 7, 1);
+  for (int i = 0; i < 9; ++i) {  // heartbeats keep it alive, not its lease
+    clock_.Advance(1);
+    table_.Heard("A");
+    table_.Sent("A");
+  }
+  EXPECT_TRUE(table_.ExpireLeases().empty());
+  clock_.Advance(1);
+  EXPECT_TRUE(table_.ReapDeadWorkers().empty());
+  ASSERT_EQ(table_.ExpireLeases().size(), 1u);
+  EXPECT_TRUE(table_.Known("A"));  // the worker stays; only the lease is lost
+}
+
+TEST_F(LeaseTableTest, CompletedLeaseNeverExpires) {
+  Join("A", 1, 1);
+  table_.AddLease("A", 7, 1);
+  clock_.Advance(9);
+  EXPECT_EQ(table_.Complete("A", 7, 1), LeaseMatch::kHeld);
+  clock_.Advance(100);
+  EXPECT_TRUE(table_.ExpireLeases().empty());
+  EXPECT_EQ(table_.stats().leases_expired, 0);
+}
+
+TEST_F(LeaseTableTest, ExpiredLeaseFreesItsSlotForTheNextReady) {
+  Join("A", 1, 1);
+  table_.AddLease("A", 7, 1);
+  EXPECT_EQ(table_.Grant("A", 1), 0u);  // full: the job is still held
+  clock_.Advance(10);
+  ASSERT_EQ(table_.ExpireLeases().size(), 1u);
+  EXPECT_EQ(table_.LeaseCount("A"), 0);
+  EXPECT_EQ(table_.Grant("A", 1), 1u);
+  EXPECT_EQ(table_.WorkersWithCredit(), std::vector<std::string>{"A"});
+}
+
+// --- Liveness. ----------------------------------------------------------------
+
+TEST_F(LeaseTableTest, MessagesFromUnknownOrReapedPeersChangeNothing) {
+  table_.Heard("ghost");
+  table_.Sent("ghost");
+  EXPECT_FALSE(table_.Known("ghost"));
+  Join("A", 1, 1);
+  clock_.Advance(3.5);
+  ASSERT_EQ(table_.ReapDeadWorkers().size(), 1u);
+  table_.Heard("A");  // too late: it must say Hello again
+  EXPECT_FALSE(table_.Known("A"));
+  EXPECT_EQ(table_.Grant("A", 1), 0u);
+  EXPECT_TRUE(table_.HeartbeatsDue().empty());
+}
+
+// --- Credits. -----------------------------------------------------------------
+
+TEST_F(LeaseTableTest, CreditsAccumulateOverReadysAndCapacityIsClampedToTheMaximum) {
+  LeaseTable table(LeaseTableOptions{1.0, 3, 10.0, /*max_capacity=*/4}, clock_);
+  EXPECT_TRUE(table.Hello("A", "host", 1, 1000).empty());
+  EXPECT_EQ(table.Grant("A", 1), 1u);
+  EXPECT_EQ(table.Grant("A", 2), 3u);
+  EXPECT_EQ(table.Grant("A", 1000), 4u);
+  EXPECT_EQ(table.Threads("A"), 4u);
+  table.AddLease("A", 1, 1);
+  EXPECT_EQ(table.Credits("A"), 3u);
+  EXPECT_EQ(table.LeaseCount("A"), 1);
+}
+
+TEST_F(LeaseTableTest, LeaseWithoutCreditIsABrokerBug) {
+  Join("A", 1, 0);
+  EXPECT_DEATH(table_.AddLease("A", 1, 1), "without credit");
+}
+
+TEST_F(LeaseTableTest, JobLeasedTwiceIsABrokerBug) {
+  Join("A", 1, 1);
+  Join("B", 1, 1);
+  table_.AddLease("A", 1, 1);
+  EXPECT_DEATH(table_.AddLease("B", 1, 2), "leased twice");
+}
+
+// --- Suspects. ----------------------------------------------------------------
+
+TEST_F(LeaseTableTest, SuspectsWaitInIdOrderAndEachRunsAloneOnItsOwnWorker) {
+  Join("A", 2, 2);
+  Join("B", 2, 2);
+  table_.AddSuspect(9);
+  table_.AddSuspect(3);
+  EXPECT_EQ(table_.WaitingSuspects(), (std::vector<uint64_t>{3, 9}));
+  EXPECT_TRUE(table_.AddLease("A", 3, 1).solo);
+  EXPECT_EQ(table_.WaitingSuspects(), std::vector<uint64_t>{9});
+  EXPECT_EQ(table_.WorkersWithCredit(), std::vector<std::string>{"B"});
+  EXPECT_TRUE(table_.AddLease("B", 9, 1).solo);
+  EXPECT_FALSE(table_.SuspectWaiting());
+  EXPECT_TRUE(table_.WorkersWithCredit().empty());
+  EXPECT_TRUE(table_.HoldsSolo("A") && table_.HoldsSolo("B"));
+}
+
+TEST_F(LeaseTableTest, DeathDuringASoloLeaseReturnsOnlyTheSuspect) {
+  Join("A", 3, 3);
+  Join("B", 1, 1);
+  table_.AddSuspect(7);
+  table_.AddLease("A", 7, 2);
+  clock_.Advance(2);
+  table_.Heard("B");
+  clock_.Advance(1.5);
+  std::vector<LeaseTable::DeadWorker> dead = table_.ReapDeadWorkers();
+  ASSERT_EQ(dead.size(), 1u);
+  EXPECT_EQ(dead[0].peer, "A");
+  ASSERT_EQ(dead[0].leases.size(), 1u);  // the death is this job's doing: an exact strike
+  EXPECT_EQ(dead[0].leases[0].job_id, 7u);
+  EXPECT_EQ(dead[0].leases[0].attempt, 2u);
+  EXPECT_TRUE(dead[0].leases[0].solo);
+  EXPECT_TRUE(table_.SuspectWaiting());  // the broker decides whether it stays suspect
+}
+
+TEST_F(LeaseTableTest, SecondHelloEndsASoloLease) {
+  Join("A", 2, 2);
+  table_.AddSuspect(4);
+  table_.AddLease("A", 4, 1);
+  std::vector<Lease> old = table_.Hello("A", "host", 43, 2);
+  ASSERT_EQ(old.size(), 1u);
+  EXPECT_TRUE(old[0].solo);
+  EXPECT_FALSE(table_.HoldsSolo("A"));
+  EXPECT_EQ(table_.LeaseCount("A"), 0);
+  EXPECT_EQ(table_.WaitingSuspects(), std::vector<uint64_t>{4});
+  table_.Grant("A", 2);
+  EXPECT_TRUE(table_.AddLease("A", 4, 2).solo);  // leasable again, alone
+}
+
 }  // namespace
 }  // namespace ercs
