@@ -1,22 +1,41 @@
 #!/usr/bin/env bash
 # Installs ERCS's build and test dependencies from Debian 12's archive.
 # Idempotent: does nothing when everything is already installed.
+#
+#   deploy/install-deps.sh               build, run and every test's tools
+#   deploy/install-deps.sh --build-only  build and run only (the demo, an image)
+#
+# Tests never install packages themselves: a test whose tool is missing fails
+# saying to run this script (the headless-browser test is skipped instead).
 set -euo pipefail
+build_only=0
+case "${1:-}" in
+  "") ;;
+  --build-only) build_only=1 ;;
+  *) echo "usage: $0 [--build-only]" >&2; exit 2 ;;
+esac
 packages=(
   cmake ninja-build g++ pkg-config git
   libbullet-dev libeigen3-dev libzmq3-dev cppzmq-dev libprotobuf-dev protobuf-compiler
   libsqlite3-dev sqlite3 libspdlog-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
-  gnuplot-nox
-  # fuzzing (tests/fuzz/run-fuzzers.sh): clang and its libFuzzer/sanitizer runtimes
-  clang libclang-rt-14-dev
-  iptables  # tests/faults: the network-partition case
-  libtinygltf-dev chromium
+  gnuplot-nox  # ercs-query report's plots
+  libtinygltf-dev
 )
 # The replay viewer is bundled with npm at build time (viewer/, ERCS_BUILD_VIEWER):
 # Debian's nodejs + npm, unless an npm (e.g. NodeSource's) is already on PATH.
 if ! command -v npm >/dev/null 2>&1; then
   packages+=(nodejs npm)
+fi
+if ((!build_only)); then
+  packages+=(
+    python3 python3-yaml  # shell tests' helpers; tests/deploy's manifest checks
+    iproute2              # ss (tests/lib.sh free_port), ip netns (multihost, faults partition)
+    iptables              # tests/faults: the network-partition case
+    slurm-wlm munge       # tests/slurm: a private single-node Slurm cluster
+    chromium              # tests/replay: the viewer in a headless browser
+    clang libclang-rt-14-dev  # fuzzing (tests/fuzz/run-fuzzers.sh): libFuzzer and sanitizer runtimes
+  )
 fi
 missing=()
 for p in "${packages[@]}"; do

@@ -48,7 +48,7 @@ generations = $GENERATIONS
 elitism = $((POPULATION / 10))
 EOF
 
-free_port() { python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])'; }
+source "$(dirname "$0")/../lib.sh"  # free_port
 
 echo "load benchmark: $WORKERS null workers (capacity $CAPACITY, prefetch $PREFETCH), 72 experiments x $POPULATION x $GENERATIONS," \
   "synchronous=FULL; load average $(cut -d' ' -f1-3 /proc/loadavg); $(nproc) cores"

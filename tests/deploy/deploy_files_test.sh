@@ -3,30 +3,18 @@
 # deploy/systemd units and the workers' CURVE drop-in (systemd-analyze verify
 # when available, and a parser for sections and keys), deploy/k8s manifests (PyYAML: kinds, the master's
 # ReadWriteOnce volume claim, restart policies, command lines), and options on
-# their command lines that the binaries accept. Installs python3-yaml with
-# apt-get if it is missing (as root).
-set -euo pipefail
+# their command lines that the binaries accept. Needs python3-yaml
+# (deploy/install-deps.sh installs it).
+source "$(dirname "$0")/../lib.sh"
 SRC=${ERCS_SOURCE_DIR:?ERCS_SOURCE_DIR must point at the source tree}
 BIN=${ERCS_BIN_DIR:-}
-fail() { echo "FAIL: $*" >&2; exit 1; }
 
 # Debian's python3 has python3-yaml; a python3 earlier in PATH may not
 PY=
 for p in /usr/bin/python3 "$(command -v python3 || true)"; do
   [ -x "$p" ] && "$p" -c 'import yaml' 2>/dev/null && { PY=$p; break; }
 done
-if [ -z "$PY" ]; then
-  [ "$(id -u)" -eq 0 ] || fail "python3 cannot import yaml; install python3-yaml"
-  echo "installing python3-yaml with apt-get"
-  DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends \
-    -o DPkg::Lock::Timeout=300 python3-yaml >/dev/null 2>&1 ||
-    { apt-get update -q >/dev/null 2>&1 &&
-      DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends \
-        -o DPkg::Lock::Timeout=300 python3-yaml >/dev/null 2>&1; } ||
-    fail "apt-get install python3-yaml failed"
-  PY=/usr/bin/python3
-  "$PY" -c 'import yaml' || fail "python3-yaml installed but /usr/bin/python3 cannot import yaml"
-fi
+[ -n "$PY" ] || fail "python3 cannot import yaml (Debian package python3-yaml); run deploy/install-deps.sh"
 
 TMP=$(mktemp -d /tmp/ercs-deploy.XXXXXX)
 trap 'rm -rf "$TMP"' EXIT

@@ -1,6 +1,7 @@
 # Helpers for end-to-end tests: real ercs-master and ercs-worker processes on
-# loopback, a fresh temporary folder per test, cleanup even on failure.
-set -euo pipefail
+# loopback, a fresh temporary folder per test, cleanup even on failure. On top
+# of tests/lib.sh (fail, skip, need_root, need_tool, free_port).
+source "$(dirname "${BASH_SOURCE[0]}")/../lib.sh"
 BIN=${ERCS_BIN_DIR:?ERCS_BIN_DIR must point at the build bin folder}
 SRC=${ERCS_SOURCE_DIR:?ERCS_SOURCE_DIR must point at the source tree}
 TMP=$(mktemp -d /tmp/ercs-e2e.XXXXXX)
@@ -8,7 +9,7 @@ PIDS=()
 cleanup() {
   local rc=$?
   for p in "${PIDS[@]}"; do kill -9 "$p" 2>/dev/null || true; done
-  if [ $rc -ne 0 ]; then
+  if [ $rc -ne 0 ] && [ $rc -ne 77 ]; then  # 77: skipped
     echo "--- test failed (rc=$rc); logs in $TMP:"
     for f in "$TMP"/*.log; do [ -f "$f" ] && { echo "== $f"; tail -20 "$f"; }; done
   else
@@ -16,11 +17,6 @@ cleanup() {
   fi
 }
 trap cleanup EXIT
-
-fail() { echo "FAIL: $*" >&2; exit 1; }
-
-# A free TCP port on loopback.
-free_port() { python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])'; }
 
 # run_sweep DB WORKERS [extra master args...]: runs to the end, returns its status.
 run_sweep() {
@@ -45,8 +41,14 @@ worker_pids() { pgrep -P "$MASTER" -f "ercs-worker serve" || true; }
 
 export_csv() { "$BIN/ercs-query" --db "$1" export --csv; }
 
-# stat DB NAME: one counter of `ercs-query stats --json`.
-stat() { "$BIN/ercs-query" --db "$1" --json stats | python3 -c "import json,sys; print(json.load(sys.stdin)['$2'])"; }
+# stat DB NAME: one counter of `ercs-query --json stats` (no python3: loops
+# call it often, and an interpreter start can take seconds on a loaded machine).
+stat() {
+  local v
+  v=$("$BIN/ercs-query" --db "$1" --json stats | grep -o "\"$2\": *-\{0,1\}[0-9]*" | grep -o -- '-\{0,1\}[0-9]*$') || true
+  [ -n "$v" ] || fail "ercs-query stats of $1 has no counter '$2'"
+  echo "$v"
+}
 
 # Waits until at least N evaluations are committed in DB (or fails after 120 s).
 wait_for_evaluations() {
@@ -69,3 +71,4 @@ reference_export() {
 }
 
 SWEEP=${SWEEP:-$SRC/tests/e2e/tiny.toml}
+need_tool sqlite3

@@ -4,7 +4,8 @@
 # by comparing the export with a fault-free run and checking the database's
 # integrity. The fault-free run is made once per ctest run by the
 # faults.reference fixture. Cases that need root (mounts, network
-# namespaces) fail with a clear message without it.
+# namespaces, /proc/PID/syscall) are skipped without it (exit 77, with a
+# message saying why).
 #
 # Timeouts are generous (AddressSanitizer runs are about 3x slower); the
 # cases wait on conditions, not on fixed sleeps, except where the fault is a
@@ -30,7 +31,7 @@ foreach(script ${ERCS_FAULTS_TESTS})
   get_filename_component(name ${script} NAME_WE)
   add_test(NAME faults.${name} COMMAND bash ${script})
   set_tests_properties(faults.${name} PROPERTIES
-    LABELS faults TIMEOUT 400 FIXTURES_REQUIRED faults_reference
+    LABELS faults TIMEOUT 400 FIXTURES_REQUIRED faults_reference SKIP_RETURN_CODE 77
     ENVIRONMENT "${ERCS_FAULTS_ENV}")
 endforeach()
 set_tests_properties(faults.worker_kill_storm_test PROPERTIES FIXTURES_REQUIRED faults_reference_storm)

@@ -6,7 +6,8 @@
 #
 # Every case runs a real master and real workers and ends with
 # finish_against_reference (or its own comparison, with the reason written
-# beside it).
+# beside it). A case that needs root calls need_root (tests/lib.sh): it is
+# skipped (exit 77) without it.
 source "$(dirname "${BASH_SOURCE[0]}")/../e2e/lib.sh"
 # our own temporary folder name, so that kept logs say which suite they are from
 rmdir "$TMP"
@@ -35,33 +36,6 @@ faults_cleanup() {
   cleanup
 }
 trap faults_cleanup EXIT
-
-# lib.sh's stat and free_port start a python3 each, which can take seconds on
-# a loaded machine; these loops call them often, so they do without.
-# stat DB NAME: one counter of `ercs-query --json stats`.
-stat() {
-  local v
-  v=$("$BIN/ercs-query" --db "$1" --json stats | grep -o "\"$2\": *-\{0,1\}[0-9]*" | grep -o -- '-\{0,1\}[0-9]*$') || true
-  [ -n "$v" ] || fail "ercs-query stats of $1 has no counter '$2'"
-  echo "$v"
-}
-# A TCP port nobody listens on (as racy as binding and closing one).
-free_port() {
-  local port
-  command -v ss >/dev/null || {
-    python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])'
-    return
-  }
-  for _ in $(seq 1 100); do
-    port=$((20000 + RANDOM % 40000))
-    ss -Htln "sport = :$port" | grep -q . || { echo "$port"; return; }
-  done
-  fail "no free TCP port found"
-}
-
-need_root() {
-  [ "$(id -u)" -eq 0 ] || fail "this case needs root ($1); run the faults suite as root (CI does)"
-}
 
 # sql DB QUERY: one read-only query, rows as `a|b|c`. The busy timeout covers
 # the moments the master holds the WAL write lock during checkpoints.

@@ -12,17 +12,11 @@
 # number of leases the partition cost (requeue events during the cut). The
 # export equals the fault-free run's and integrity_check is ok.
 #
-# Needs root (ip netns, iptables); installs iptables if missing.
+# Needs root (ip netns, iptables): skipped without it.
 source "$(dirname "$0")/lib.sh"
 need_root "ip netns and iptables"
-for tool in ip iptables; do
-  if ! command -v "$tool" >/dev/null; then
-    pkg=$tool
-    [ "$tool" = ip ] && pkg=iproute2
-    DEBIAN_FRONTEND=noninteractive apt-get install -y -q "$pkg" >/dev/null 2>&1 ||
-      fail "$tool is missing and apt-get install $pkg failed (deploy/install-deps.sh installs it)"
-  fi
-done
+need_tool ip iproute2
+need_tool iptables iptables
 use_reference
 total=$(stat "$REF_DB" evaluations)
 cut_s=30

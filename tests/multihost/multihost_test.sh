@@ -6,19 +6,13 @@
 # completes; no secret reaches a log or the database.
 #
 # Needs root (ip netns). Exit 77 (skipped) when not root.
-set -euo pipefail
+source "$(dirname "$0")/../lib.sh"
 BIN=${ERCS_BIN_DIR:?ERCS_BIN_DIR must point at the build bin folder}
 SRC=${ERCS_SOURCE_DIR:?ERCS_SOURCE_DIR must point at the source tree}
 SWEEP=${SWEEP:-$SRC/tests/e2e/tiny.toml}
 
-if [ "$(id -u)" -ne 0 ]; then
-  echo "SKIP: the multi-host test needs root (network namespaces)"
-  exit 77
-fi
-if ! command -v ip >/dev/null; then
-  DEBIAN_FRONTEND=noninteractive apt-get install -y -q iproute2 >/dev/null ||
-    { echo "FAIL: iproute2 is missing and could not be installed" >&2; exit 1; }
-fi
+need_root "network namespaces"
+need_tool ip iproute2
 
 TMP=$(mktemp -d /tmp/ercs-multihost.XXXXXX)
 SUFFIX=$(od -An -N3 -tx1 /dev/urandom | tr -d ' \n')
@@ -43,7 +37,6 @@ cleanup() {
 }
 trap cleanup EXIT
 
-fail() { echo "FAIL: $*" >&2; exit 1; }
 wait_for_line() {  # FILE TEXT SECONDS
   for _ in $(seq 1 $(($3 * 10))); do grep -qF -- "$2" "$1" 2>/dev/null && return 0; sleep 0.1; done
   fail "no line '$2' in $1 after $3 s"

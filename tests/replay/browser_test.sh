@@ -6,9 +6,9 @@
 # console errors, every file it links or shows exists (relative paths only),
 # and a gait it links (a page sharing gaits/viewer.js) passes the replay
 # page's checks.
-# Installs Debian's chromium when it is missing; exits 77 (ctest: skipped)
-# when it cannot.
-set -euo pipefail
+# Skipped (exit 77) when chromium is missing: the headless browser is an
+# optional part of a test machine (deploy/install-deps.sh installs it).
+source "$(dirname "$0")/../lib.sh"
 BIN=${ERCS_BIN_DIR:?ERCS_BIN_DIR must point at the build bin folder}
 SRC=${ERCS_SOURCE_DIR:?ERCS_SOURCE_DIR must point at the source tree}
 HERE=$SRC/tests/replay
@@ -22,21 +22,9 @@ cleanup() {
   fi
 }
 trap cleanup EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
 
 browser=$(command -v chromium || command -v chromium-browser || true)
-if [ -z "$browser" ]; then
-  SUDO=""
-  [ "$(id -u)" -eq 0 ] || SUDO="sudo -n"
-  echo "installing Debian's chromium"
-  if ! { $SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq \
-         --no-install-recommends chromium; } >"$TMP/apt.log" 2>&1; then
-    tail -5 "$TMP/apt.log"
-    echo "SKIP: chromium is not installed and could not be installed"
-    exit 77
-  fi
-  browser=$(command -v chromium)
-fi
+[ -n "$browser" ] || skip "no chromium on PATH (Debian package chromium; deploy/install-deps.sh installs it)"
 
 DBS=${ERCS_REPLAY_DB_DIR:-}
 if [ -z "$DBS" ] || [ ! -f "$DBS/tiny.db" ] || [ ! -f "$DBS/scenes.db" ]; then

@@ -2,12 +2,12 @@
 # Runs the two small sweeps the replay tests read, with the real ercs-master
 # and one local worker on a free loopback port: DIR/tiny.db (tests/e2e/tiny.toml)
 # and DIR/scenes.db (tests/replay/scenes.toml). Usage: make_dbs.sh DIR
-set -euo pipefail
+source "$(dirname "$0")/../lib.sh"
 BIN=${ERCS_BIN_DIR:?ERCS_BIN_DIR must point at the build bin folder}
 SRC=${ERCS_SOURCE_DIR:?ERCS_SOURCE_DIR must point at the source tree}
 DIR=${1:?usage: make_dbs.sh DIR}
 mkdir -p "$DIR"
-free_port() { python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])'; }
+need_tool sqlite3
 for pair in "tiny:$SRC/tests/e2e/tiny.toml" "scenes:$SRC/tests/replay/scenes.toml"; do
   name=${pair%%:*} sweep=${pair#*:}
   rm -f "$DIR/$name.db" "$DIR/$name.db-wal" "$DIR/$name.db-shm" "$DIR/$name.db.lock"

@@ -18,9 +18,10 @@
 #     with no duplicate, as many evaluations as an undisturbed run and the
 #     same export;
 #  5. ercs-add-workers.sbatch for a sweep job that has ended stops by itself.
-# Needs root (slurmd); installs slurm-wlm and munge with apt-get if missing.
+# Needs root (slurmd): skipped without it. Slurm and munge come from
+# deploy/install-deps.sh; the test fails, saying so, when they are missing.
 # ERCS_SLURM_TEST_KEEP=1 keeps the temporary folder (logs, job output) on success.
-set -euo pipefail
+source "$(dirname "$0")/../lib.sh"
 BIN=${ERCS_BIN_DIR:?ERCS_BIN_DIR must point at the build bin folder}
 SRC=${ERCS_SOURCE_DIR:?ERCS_SOURCE_DIR must point at the source tree}
 SBATCH_SWEEP=$SRC/deploy/slurm/ercs-sweep.sbatch
@@ -28,33 +29,17 @@ SBATCH_ADD=$SRC/deploy/slurm/ercs-add-workers.sbatch
 T0=$(date +%s)
 
 say() { echo "[slurm_test +$(($(date +%s) - T0))s] $*"; }
-fail() { echo "FAIL: $*" >&2; exit 1; }
 
 # Debian's python3 (a pyenv shim in PATH can take a second per start)
 PY=$(command -v /usr/bin/python3 || command -v python3) || fail "python3 is needed"
 
-if [ "$(id -u)" -ne 0 ]; then
-  echo "SKIP: the Slurm test needs root (slurmd runs jobs as their user)"
-  exit 77
-fi
+need_root "slurmd runs jobs as their user"
 
 # --- packages ------------------------------------------------------------------
 
-missing=()
 for c in slurmctld:slurmctld slurmd:slurmd sbatch:slurm-client munged:munge sqlite3:sqlite3; do
-  command -v "${c%%:*}" >/dev/null || missing+=("${c#*:}")
+  need_tool "${c%%:*}" "${c#*:}"
 done
-if [ ${#missing[@]} -gt 0 ]; then
-  say "installing ${missing[*]} with apt-get"
-  apt_install() {
-    DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends \
-      -o DPkg::Lock::Timeout=300 "$@" >/tmp/ercs-slurm-apt.log 2>&1
-  }
-  # policy-rc.d keeps the packages' own daemons from starting (if the host has one)
-  apt_install slurm-wlm munge sqlite3 ||
-    { apt-get update -q >>/tmp/ercs-slurm-apt.log 2>&1 && apt_install slurm-wlm munge sqlite3; } ||
-    { tail -20 /tmp/ercs-slurm-apt.log; fail "apt-get install slurm-wlm munge failed"; }
-fi
 
 # --- the private cluster ---------------------------------------------------------
 
@@ -147,12 +132,8 @@ wait_until() {
   done
 }
 
-# Three free TCP ports (slurmctld, slurmd, a master), chosen by the kernel.
-read -r CTLD_PORT SLURMD_PORT MASTER_PORT < <("$PY" -c '
-import socket
-ss = [socket.socket() for _ in range(3)]
-for s in ss: s.bind(("127.0.0.1", 0))
-print(*[s.getsockname()[1] for s in ss])')
+# Three free TCP ports (slurmctld, slurmd, a master).
+CTLD_PORT=$(free_port) SLURMD_PORT=$(free_port) MASTER_PORT=$(free_port)
 HOST=$(hostname -s)
 CPUS=$(nproc)
 
@@ -254,7 +235,7 @@ expect_finished() {
 # reference SWEEP DB: a plain local run with one worker.
 reference() {
   local port
-  port=$("$PY" -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])')
+  port=$(free_port)
   timeout 300 "$BIN/ercs-master" run --sweep "$1" --db "$2" --local-workers 1 --bind "tcp://127.0.0.1:$port" \
     >>"$TMP/out/reference.log" 2>&1 &
   MASTER_PIDS+=($!)
