@@ -25,7 +25,7 @@ gtest_discover_tests(replay_test DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS replay FIXTURES_REQUIRED ercs_replay_dbs)
 
 # the exporter alone (no processes, no databases)
-ercs_add_test(gltf_export_test SOURCES ${_here}/gltf_export_test.cc LIBS ercs_replay LABELS replay)
+ercs_add_test(gltf_export_test SOURCES ${_here}/gltf_export_test.cc LIBS ercs_replay LABELS replay unit)
 
 # The bundled viewer in headless Chromium (installed from Debian if missing).
 get_property(_have_viewer GLOBAL PROPERTY ERCS_HAVE_VIEWER)
