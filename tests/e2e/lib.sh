@@ -6,8 +6,9 @@ BIN=${ERCS_BIN_DIR:?ERCS_BIN_DIR must point at the build bin folder}
 SRC=${ERCS_SOURCE_DIR:?ERCS_SOURCE_DIR must point at the source tree}
 TMP=$(mktemp -d /tmp/ercs-e2e.XXXXXX)
 PIDS=()
+# cleanup [RC]: the exit trap; RC defaults to the exit status.
 cleanup() {
-  local rc=$?
+  local rc=${1:-$?}
   for p in "${PIDS[@]}"; do kill -9 "$p" 2>/dev/null || true; done
   if [ $rc -ne 0 ] && [ $rc -ne 77 ]; then  # 77: skipped
     echo "--- test failed (rc=$rc); logs in $TMP:"

@@ -32,8 +32,7 @@ faults_cleanup() {
     echo "--- rc=$rc; logs kept in $TMP"
     return
   fi
-  (exit $rc)
-  cleanup
+  cleanup "$rc"  # (not `(exit $rc); cleanup`: under set -e that ends the trap)
 }
 trap faults_cleanup EXIT
 
