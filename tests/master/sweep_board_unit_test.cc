@@ -234,8 +234,13 @@ TEST_F(SweepBoardUnitTest, EliteInALaterGenerationReusesItsJobAndIsNotEvaluatedA
   // point at that chromosome's job, which is done, so only the bred two are
   // new jobs.
   uint64_t best = first[0].job_id();
-  for (const wire::Job& job : first)
-    if (FitnessOf(GenesOf(job)) > FitnessOf(GenesOf(first[0]))) best = job.job_id();
+  double best_fitness = FitnessOf(GenesOf(first[0]));
+  for (const wire::Job& job : first) {
+    if (FitnessOf(GenesOf(job)) > best_fitness) {
+      best = job.job_id();
+      best_fitness = FitnessOf(GenesOf(job));
+    }
+  }
   int elites = 0;
   for (const IndividualRecord& r : run.Generation(1)) {
     if (r.origin != static_cast<int>(Origin::kElite)) continue;
