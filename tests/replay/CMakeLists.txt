@@ -27,7 +27,7 @@ gtest_discover_tests(replay_test DISCOVERY_TIMEOUT 60
 # the exporter alone (no processes, no databases)
 ercs_add_test(gltf_export_test SOURCES ${_here}/gltf_export_test.cc LIBS ercs_replay LABELS replay unit)
 
-# The bundled viewer in headless Chromium (installed from Debian if missing).
+# The bundled viewer in headless Chromium (skipped, exit 77, without chromium).
 get_property(_have_viewer GLOBAL PROPERTY ERCS_HAVE_VIEWER)
 if(_have_viewer)
   add_test(NAME replay.browser COMMAND bash ${_here}/browser_test.sh)
