@@ -9,7 +9,7 @@
 # run-tests.sh uses (-DERCS_BUILD_VIEWER=OFF would stick in its cache).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-deploy/install-deps.sh
+deploy/install-deps.sh --build-only
 deploy/build.sh --targets "ercs-master ercs-worker ercs-query"
 # A fresh demo database each time (a previous one is kept as demo.db.old);
 # set ERCS_DEMO_DB to resume or keep a database of your own.

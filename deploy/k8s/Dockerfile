@@ -3,7 +3,7 @@
 FROM debian:12 AS build
 WORKDIR /src
 COPY . .
-RUN rm -rf build && deploy/install-deps.sh && \
+RUN rm -rf build && deploy/install-deps.sh --build-only && \
     deploy/build.sh -DERCS_BUILD_TESTS=OFF -DERCS_BUILD_BENCHMARKS=OFF
 
 FROM debian:12-slim
