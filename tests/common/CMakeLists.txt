@@ -8,3 +8,7 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/findings_tests.cmake)
 ercs_add_test(ercs_base_test
   SOURCES rate_limiter_test.cc
   LIBS ercs_os LABELS unit)
+# The one process spawner (common/os/subprocess.h): real children of /bin/sh and sleep.
+ercs_add_test(ercs_subprocess_test
+  SOURCES subprocess_test.cc
+  LIBS ercs_os LABELS unit)
