@@ -1,15 +1,34 @@
-# ercs_db: the SQLite ledger, and the ercs-query binary.
-add_library(ercs_db
+# db/: two libraries and the ercs-query binary.
+#
+# ercs_ledger: the SQLite ledger (schema and migrations, the Ledger, gene
+# blobs). The master writes it; replay and the benchmarks read it.
+add_library(ercs_ledger
   gene_blob.cc
   ledger.cc
+  schema.cc)
+target_link_libraries(ercs_ledger
+  PUBLIC ercs_common
+  PRIVATE ercs_os SQLite::SQLite3 spdlog::spdlog)
+
+# ercs_query: read-only reports over a ledger (ercs-query's commands, the
+# report's tables, plots and page, its gaits replayed by ercs-worker child
+# processes). Never linked by the master or the worker.
+add_library(ercs_query
   query.cc
   report.cc
+  report_data.cc
   report_gaits.cc
-  schema.cc
-  subprocess.cc)
-target_link_libraries(ercs_db
-  PUBLIC ercs_common
-  PRIVATE SQLite::SQLite3 spdlog::spdlog CLI11::CLI11 nlohmann_json::nlohmann_json)
+  report_page.cc
+  report_plots.cc
+  report_tables.cc)
+target_link_libraries(ercs_query
+  PUBLIC ercs_ledger
+  PRIVATE ercs_os CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+# Compatibility: the name the ledger's users linked before the split
+# (master/, worker/ replay, tests/replay, tests/bench). Link ercs_ledger
+# instead; remove this once none of them uses it.
+add_library(ercs_db ALIAS ercs_ledger)
 
 add_executable(ercs-query query_main.cc)
-target_link_libraries(ercs-query PRIVATE ercs_db)
+target_link_libraries(ercs-query PRIVATE ercs_query)

@@ -12,7 +12,7 @@
 #include <optional>
 #include <thread>
 
-#include "db/subprocess.h"
+#include "common/os/subprocess.h"
 
 namespace ercs {
 namespace {
@@ -55,12 +55,13 @@ std::string DescribeStatus(int status) {
 std::string ProbeWorker(const std::string& worker, const fs::path& gait_dir) {
   const std::string hint = " (build ercs-worker, pass --worker-binary PATH, or --no-gaits to skip them)";
   if (access(worker.c_str(), X_OK) != 0) return "gaits were skipped: no executable ercs-worker at " + worker + hint;
-  ChildOptions probe;
+  SubprocessOptions probe;
   probe.argv = {worker, "replay", "--help"};
+  probe.null_stdin = true;
   probe.log = (gait_dir / "ercs-worker-probe.log").string();
-  StatusOr<pid_t> pid = StartChild(probe);
-  if (!pid.ok()) return "gaits were skipped: cannot run " + worker + ": " + pid.status().message() + hint;
-  const int status = WaitChild(*pid);
+  StatusOr<Subprocess> child = Subprocess::Start(probe);
+  if (!child.ok()) return "gaits were skipped: cannot run " + worker + ": " + child.status().message() + hint;
+  const int status = child->Wait().ShellCode();
   if (status != 0) {
     const std::vector<std::string> lines = Lines(probe.log);
     return "gaits were skipped: `" + worker + " replay --help` " + DescribeStatus(status) +
@@ -132,7 +133,7 @@ GaitRun RenderGaits(const std::string& report_dir, const std::vector<GaitRequest
 
   run.gaits.resize(requests.size());
   struct Running {
-    pid_t pid;
+    Subprocess child;
     size_t slot;
     Clock::time_point start;
   };
@@ -172,7 +173,7 @@ GaitRun RenderGaits(const std::string& report_dir, const std::vector<GaitRequest
       // files of an earlier report must not pass for this one's
       fs::remove(root / g.page, ec);
       fs::remove(root / g.model, ec);
-      ChildOptions child;
+      SubprocessOptions child;
       child.argv = {run.worker,     "replay",
                     "--db",         options.db_path,
                     "--sweep",      options.sweep,
@@ -181,16 +182,17 @@ GaitRun RenderGaits(const std::string& report_dir, const std::vector<GaitRequest
                     "--index",      std::to_string(r.index),
                     "--out",        (dir / stem).string(),
                     "--viewer-script", (dir / kViewerScript).string()};
+      child.null_stdin = true;
       child.log = (root / g.log).string();
       const Clock::time_point start = Clock::now();
-      StatusOr<pid_t> pid = StartChild(child);
-      if (pid.ok()) {
-        running.push_back({*pid, next, start});
+      StatusOr<Subprocess> started = Subprocess::Start(child);
+      if (started.ok()) {
+        running.push_back({std::move(*started), next, start});
       } else {
         g.check = GaitCheck::kFailed;
         g.page.clear();
         g.model.clear();
-        g.message = "cannot run " + run.worker + ": " + pid.status().message();
+        g.message = "cannot run " + run.worker + ": " + started.status().message();
         report(g, r);
       }
       ++next;
@@ -198,14 +200,14 @@ GaitRun RenderGaits(const std::string& report_dir, const std::vector<GaitRequest
     // reap whichever replays have ended
     bool reaped = false;
     for (size_t i = 0; i < running.size();) {
-      std::optional<int> status = PollChild(running[i].pid);
+      std::optional<ExitStatus> status = running[i].child.Poll();
       if (!status) {
         ++i;
         continue;
       }
       Gait& g = run.gaits[running[i].slot];
       g.seconds = std::chrono::duration<double>(Clock::now() - running[i].start).count();
-      Classify(g, *status, root);
+      Classify(g, status->ShellCode(), root);
       report(g, requests[running[i].slot]);
       running.erase(running.begin() + static_cast<std::ptrdiff_t>(i));
       reaped = true;

@@ -1,0 +1,183 @@
+// Internals of the report (db/report.h), shared by its parts and by nothing
+// else:
+//
+//   report_data.cc    the sweep as read from the ledger (Model) and its
+//                     analyses, each a Table (Analysis)
+//   report_tables.cc  table cells, their CSV and page text; the CSV files
+//   report_plots.cc   gnuplot scripts and data, and running gnuplot
+//   report_page.cc    index.html
+//   report.cc         WriteReport: the order in which they run
+//
+// Everything here is a plain value computed from the ledger once; nothing is
+// shared between threads.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "common/status.h"
+#include "db/ledger.h"
+#include "db/report.h"
+#include "db/report_gaits.h"
+
+namespace ercs::report {
+
+inline constexpr double kConfidenceLevel = 0.95;
+inline constexpr double kSignificance = 0.05;
+inline constexpr const char* kPlotDir = "plots";
+inline constexpr size_t kParallelPlots = 2;  // gnuplot processes at a time
+
+// --- text (report_tables.cc) ---
+
+// printf of `v` with `format`; "" for NaN, "inf" / "-inf".
+std::string Format(const char* format, double v);
+// CSV: enough digits for analysis; the page: short.
+std::string CsvNumber(double v);
+std::string PageNumber(double v);
+// "level", or "task 7" for a task this build does not know.
+std::string TaskLabel(int task);
+// HTML-escaped text.
+std::string Html(const std::string& s);
+// `s` quoted for the shell when it needs to be.
+std::string ShellWord(const std::string& s);
+
+// --- tables: one definition, written as CSV and rendered as HTML ---
+
+struct Value {
+  std::string text;
+  std::optional<double> number;
+  const char* page_format = "%.4g";
+  std::string href = {};       // the page shows a link (to a file in the report)
+  std::string page_text = {};  // the page shows this instead of `text`, if set
+  bool alarm = false;          // the page shows the cell in red
+
+  // `text` in the CSV, a link reading `page_text` on the page
+  static Value Link(std::string text, std::string page_text) {
+    Value v{text, std::nullopt};
+    v.href = std::move(text);
+    v.page_text = std::move(page_text);
+    return v;
+  }
+  static Value Text(std::string t) { return Value{std::move(t), std::nullopt}; }
+  static Value Int(int64_t v) { return Value{std::to_string(v), std::nullopt}; }
+  static Value Num(std::optional<double> v, const char* page_format = "%.4g") {
+    Value x;
+    x.number = v;
+    x.page_format = page_format;
+    return x;
+  }
+  std::string Csv() const;
+  std::string Page() const;
+  // right-aligned in the page
+  bool IsNumeric() const;
+};
+
+struct Table {
+  std::string file;  // CSV name in the output directory
+  std::vector<std::string> header;
+  std::vector<std::vector<Value>> rows;
+
+  std::string Csv() const;
+};
+
+// --- the sweep's results, arranged by morphology and task (report_data.cc) ---
+
+struct Features {
+  int parts = 0, spines = 0, length = 0;
+};
+
+// The features in the order of the tables and plots.
+const std::vector<std::pair<std::string, int Features::*>>& FeatureList();
+
+struct Instance {
+  std::string name;
+  int type = 0;  // index into Model::types
+  std::optional<Features> features;
+  std::string feature_error;
+};
+
+struct Cell {
+  std::vector<double> replicate_scores;  // valid best fitness of each replicate with a result
+  std::vector<int> experiments;
+  int unfinished = 0;  // of the experiments with a score, still running
+  int invalid = 0;     // experiments whose best is invalid (left out)
+  std::optional<double> score, normalised;
+};
+
+struct Model {
+  SweepRecord sweep;
+  std::vector<ExperimentRecord> experiments;
+  std::map<int, BestRecord> best;
+  std::map<int, std::vector<GenerationStatsRecord>> generations;
+
+  std::vector<std::string> types;
+  std::vector<Instance> instances;
+  std::vector<int> tasks;
+  std::vector<std::vector<Cell>> cells;  // [instance][task position]
+  int max_replicates = 0;                // per (morphology, task) in the sweep
+  int finished = 0, running = 0, not_started = 0;
+  bool Unfinished() const { return !sweep.finished || finished < static_cast<int>(experiments.size()); }
+};
+
+// Reads the sweep (one read snapshot per ledger call) and arranges it.
+StatusOr<Model> LoadModel(Ledger& ledger, const SweepRecord& sweep);
+
+// --- the analyses, each as tables (report_data.cc) ---
+
+struct Analysis {
+  Table scores, score_matrix, normalised_matrix, type_means, variance, type_variance, features, correlations, simplex,
+      intervals, type_tests, generations, experiments;
+  std::vector<std::optional<double>> instance_variance;
+  std::vector<std::optional<double>> type_mean_variance;
+  std::vector<std::string> type_role;
+  int significant_correlations = 0, tested_correlations = 0;
+  std::vector<std::array<int, 3>> triples;  // task positions
+  std::string test_unit;                    // "replicates" or "instances"
+};
+
+// `replay_db` is the --db of the replay commands shown; `gaits` the rendered
+// gait of each experiment that has one.
+Analysis Analyse(const Model& m, const std::string& replay_db, const std::map<int, const Gait*>& gaits);
+
+// Every table, in the order of the files list.
+std::vector<const Table*> AllTables(const Analysis& a);
+
+// --- files (report_tables.cc) ---
+
+// Errors: IOError "cannot write report: cannot write PATH: ...".
+Status WriteFile(const std::filesystem::path& path, const std::string& content);
+// Writes every table as out/<file>; their names go to `written`.
+Status WriteTables(const std::filesystem::path& out, const Analysis& a, std::vector<std::string>& written);
+
+// --- plots (report_plots.cc) ---
+
+struct Plot {
+  std::string name;  // file stem in plots/
+  std::string caption;
+  std::string data;    // plots/<name>.dat
+  std::string script;  // plots/<name>.gp
+};
+
+std::vector<Plot> BuildPlots(const Model& m, const Analysis& a);
+
+// Writes every plot's data and script into `plot_dir` and, when `gnuplot`
+// runs, its SVG; names the SVGs in summary.plots and says what failed in
+// summary.plot_note. Returns the names of the plots drawn. Errors: only
+// writing the files (a failing gnuplot is a note).
+StatusOr<std::set<std::string>> DrawPlots(const std::filesystem::path& plot_dir, const std::vector<Plot>& plots,
+                                          const std::string& gnuplot, ReportSummary& summary);
+
+// --- the page (report_page.cc) ---
+
+// index.html; `db_name` is how the page names the ledger.
+std::string BuildPage(const Model& m, const Analysis& a, const std::vector<Plot>& plots,
+                      const std::set<std::string>& drawn, const ReportSummary& summary, const std::string& db_name);
+
+}  // namespace ercs::report
