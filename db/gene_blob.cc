@@ -2,8 +2,9 @@
 
 #include <bit>
 #include <cstdint>
-#include <cstdio>
 #include <cstring>
+
+#include "common/format.h"
 
 namespace ercs {
 
@@ -32,11 +33,9 @@ StatusOr<std::vector<double>> DecodeGeneBlob(std::span<const unsigned char> blob
 
 std::string FormatGenes(std::span<const double> genes) {
   std::string out;
-  char buf[40];
   for (size_t i = 0; i < genes.size(); ++i) {
     if (i) out += ';';
-    std::snprintf(buf, sizeof buf, "%.17g", genes[i]);
-    out += buf;
+    out += FormatExact(genes[i]);
   }
   return out;
 }

@@ -13,8 +13,10 @@
 #include <cstring>
 #include <ctime>
 #include <map>
+#include <type_traits>
 #include <utility>
 
+#include "common/os/unique_fd.h"
 #include "db/gene_blob.h"
 #include "db/schema.h"
 #include "db/sqlite_handle.h"
@@ -23,28 +25,6 @@ namespace ercs {
 namespace {
 
 using sqlite::Binder;
-
-// Owns a POSIX file descriptor.
-class UniqueFd {
- public:
-  UniqueFd() = default;
-  explicit UniqueFd(int fd) : fd_(fd) {}
-  ~UniqueFd() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-  UniqueFd(UniqueFd&& o) noexcept : fd_(std::exchange(o.fd_, -1)) {}
-  UniqueFd& operator=(UniqueFd&& o) noexcept {
-    if (this != &o) {
-      if (fd_ >= 0) ::close(fd_);
-      fd_ = std::exchange(o.fd_, -1);
-    }
-    return *this;
-  }
-  int get() const { return fd_; }
-
- private:
-  int fd_ = -1;
-};
 
 std::string NowUtc() {
   timespec ts{};
@@ -64,7 +44,7 @@ std::string Errno(const std::string& what) { return what + ": " + std::strerror(
 StatusOr<UniqueFd> TakeMasterLock(const std::string& path) {
   const std::string lock_path = path + ".lock";
   UniqueFd fd(::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0600));
-  if (fd.get() < 0) return Status::IOError(Errno("open lock file " + lock_path));
+  if (!fd.valid()) return Status::IOError(Errno("open lock file " + lock_path));
   if (::flock(fd.get(), LOCK_EX | LOCK_NB) != 0) {
     if (errno != EWOULDBLOCK) return Status::IOError(Errno("lock " + lock_path));
     char buf[32] = {};
@@ -85,8 +65,8 @@ StatusOr<UniqueFd> TakeMasterLock(const std::string& path) {
 // is 0600 (SQLite gives its -wal and -shm files the same mode).
 Status CreateDatabaseFile(const std::string& path) {
   UniqueFd fd(::open(path.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0600));
-  if (fd.get() < 0 && errno != EEXIST) return Status::IOError(Errno("create database " + path));
-  if (fd.get() >= 0) spdlog::info("created ledger {}", path);
+  if (!fd.valid() && errno != EEXIST) return Status::IOError(Errno("create database " + path));
+  if (fd.valid()) spdlog::info("created ledger {}", path);
   return OkStatus();
 }
 
@@ -114,14 +94,16 @@ constexpr const char* kSweepColumns =
     "id, name, seed, config_text, config_hash, ercs_version, git_revision, bullet_version, "
     "created_at, finished";
 
-const char* StateName(JobState s) {
-  switch (s) {
-    case JobState::kPending: return "pending";
-    case JobState::kLeased: return "leased";
-    case JobState::kDone: return "done";
-    case JobState::kQuarantined: return "quarantined";
-  }
-  return "?";
+// A failed insert of rows the caller gave: a constraint (a duplicate index, a
+// bad reference) is bad input; a full disk or a lock stays what it is.
+Status AsBadInput(const Status& s, const std::string& context) {
+  if (s.IsIOError() || s.IsBusy() || s.IsCorruption()) return s.WithContext(context);
+  return Status::InvalidArgument(context + ": " + s.message());
+}
+
+// A stored gene blob that does not decode: the row is damaged.
+Status CorruptGenes(const Status& s, const std::string& context = "") {
+  return Status::Corruption(context.empty() ? s.message() : context + ": " + s.message());
 }
 
 }  // namespace
@@ -278,6 +260,122 @@ struct Ledger::Impl {
     if (!job->has_value()) return Status::NotFound("no job " + std::to_string(job_id));
     return **job;
   }
+  // --- the steps of InsertGeneration, inside its transaction ---
+
+  struct GenerationKey {
+    int64_t sweep_id = 0;
+    int experiment = 0;
+    int generation = 0;
+  };
+
+  // The experiment's genes per individual; NotFound without the experiment.
+  StatusOr<int64_t> GeneCount(const GenerationKey& key) {
+    StatusOr<std::optional<int64_t>> count =
+        QueryInt("SELECT gene_count FROM experiments WHERE sweep_id = ? AND idx = ?",
+                 [&](Binder& b) { b.Bind(1, key.sweep_id).Bind(2, key.experiment); });
+    if (!count.ok()) return count.status();
+    if (!count->has_value()) {
+      return Status::NotFound("sweep " + std::to_string(key.sweep_id) + " has no experiment " +
+                              std::to_string(key.experiment));
+    }
+    return **count;
+  }
+
+  StatusOr<bool> GenerationExists(const GenerationKey& key) {
+    StatusOr<std::optional<int64_t>> exists =
+        QueryInt("SELECT 1 FROM generations WHERE sweep_id = ? AND experiment = ? AND generation = ?",
+                 [&](Binder& b) { b.Bind(1, key.sweep_id).Bind(2, key.experiment).Bind(3, key.generation); });
+    if (!exists.ok()) return exists.status();
+    return exists->has_value();
+  }
+
+  // The stored generation's job ids into `job_ids`, if it holds the same
+  // individuals (index and genes, in order) as `individuals`.
+  Status MatchStoredGeneration(const GenerationKey& key, const std::vector<IndividualRecord>& individuals,
+                               std::vector<int64_t>& job_ids) {
+    std::vector<std::pair<int, std::vector<unsigned char>>> stored;
+    Status q = Query(
+        "SELECT i.idx, j.genes, i.job_id FROM individuals i JOIN jobs j ON j.id = i.job_id "
+        "WHERE i.sweep_id = ? AND i.experiment = ? AND i.generation = ? ORDER BY i.idx",
+        [&](Binder& b) { b.Bind(1, key.sweep_id).Bind(2, key.experiment).Bind(3, key.generation); },
+        [&](const Binder& r) {
+          stored.emplace_back(static_cast<int>(r.Int(0)), r.Blob(1));
+          job_ids.push_back(r.Int(2));
+        });
+    if (!q.ok()) return q;
+    bool same = stored.size() == individuals.size();
+    for (size_t k = 0; same && k < stored.size(); ++k) {
+      same = stored[k].first == individuals[k].index && stored[k].second == EncodeGeneBlob(individuals[k].genes);
+    }
+    if (!same) return Status::InvalidArgument("already stored with a different population");
+    return OkStatus();
+  }
+
+  // The job that evaluates `genes` in this experiment: the existing one (the
+  // elite cache: genes this experiment already has share its job) or a new one.
+  StatusOr<int64_t> JobForGenes(const GenerationKey& key, const std::vector<double>& genes) {
+    const std::vector<unsigned char> blob = EncodeGeneBlob(genes);
+    StatusOr<std::optional<int64_t>> job =
+        QueryInt("SELECT id FROM jobs WHERE sweep_id = ? AND experiment = ? AND genes = ?",
+                 [&](Binder& b) { b.Bind(1, key.sweep_id).Bind(2, key.experiment).BindBlob(3, blob); });
+    if (!job.ok()) return job.status();
+    if (job->has_value()) return **job;
+    Status j = Run("INSERT INTO jobs (sweep_id, experiment, generation, genes, genes_text) VALUES (?, ?, ?, ?, ?)",
+                   [&](Binder& b) {
+                     b.Bind(1, key.sweep_id)
+                         .Bind(2, key.experiment)
+                         .Bind(3, key.generation)
+                         .BindBlob(4, blob)
+                         .Bind(5, std::string_view(FormatGenes(genes)));
+                   });
+    if (!j.ok()) return j;
+    return sqlite3_last_insert_rowid(db.get());
+  }
+
+  Status InsertIndividual(const GenerationKey& key, const IndividualRecord& ind, int64_t job_id) {
+    Status i = Run(
+        "INSERT INTO individuals (sweep_id, experiment, generation, idx, origin, parent_a, parent_b, "
+        "job_id) VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
+        [&](Binder& b) {
+          b.Bind(1, key.sweep_id)
+              .Bind(2, key.experiment)
+              .Bind(3, key.generation)
+              .Bind(4, ind.index)
+              .Bind(5, ind.origin)
+              .Bind(6, ind.parent_a)
+              .Bind(7, ind.parent_b)
+              .Bind(8, job_id);
+        });
+    if (!i.ok()) return AsBadInput(i, "individual " + std::to_string(ind.index));
+    return OkStatus();
+  }
+
+  // A new generation: its row, a job per unseen genes, an individual each,
+  // and the experiment's newest generation; job ids into `job_ids`.
+  Status StoreGeneration(const GenerationKey& key, int64_t gene_count,
+                         const std::vector<IndividualRecord>& individuals, std::vector<int64_t>& job_ids) {
+    Status g = Run("INSERT INTO generations (sweep_id, experiment, generation, created_at) VALUES (?, ?, ?, ?)",
+                   [&](Binder& b) {
+                     b.Bind(1, key.sweep_id)
+                         .Bind(2, key.experiment)
+                         .Bind(3, key.generation)
+                         .Bind(4, std::string_view(NowUtc()));
+                   });
+    if (!g.ok()) return g;
+    for (const IndividualRecord& ind : individuals) {
+      if (static_cast<int64_t>(ind.genes.size()) != gene_count) {
+        return Status::InvalidArgument("individual " + std::to_string(ind.index) + " has " +
+                                       std::to_string(ind.genes.size()) + " genes, the experiment expects " +
+                                       std::to_string(gene_count));
+      }
+      StatusOr<int64_t> job_id = JobForGenes(key, ind.genes);
+      if (!job_id.ok()) return job_id.status();
+      if (Status i = InsertIndividual(key, ind, *job_id); !i.ok()) return i;
+      job_ids.push_back(*job_id);
+    }
+    return Run("UPDATE experiments SET generation = MAX(generation, ?) WHERE sweep_id = ? AND idx = ?",
+               [&](Binder& b) { b.Bind(1, key.generation).Bind(2, key.sweep_id).Bind(3, key.experiment); });
+  }
 };
 
 Ledger::Ledger(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -356,8 +454,9 @@ StatusOr<int64_t> Ledger::CreateSweep(const SweepRecord& sweep, const std::vecto
     StatusOr<std::optional<int64_t>> existing =
         impl_->QueryInt("SELECT id FROM sweeps WHERE name = ?", [&](Binder& b) { b.Bind(1, sweep.name); });
     if (!existing.ok()) return existing.status();
-    if (existing->has_value()) return Status::InvalidArgument("a sweep with this name already exists (id " +
-                                                    std::to_string(**existing) + ")");
+    if (existing->has_value()) {
+      return Status::InvalidArgument("a sweep with this name already exists (id " + std::to_string(**existing) + ")");
+    }
     Status ins = impl_->Run(
         "INSERT INTO sweeps (name, seed, config_text, config_hash, ercs_version, git_revision, "
         "bullet_version, created_at, finished) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
@@ -388,7 +487,7 @@ StatusOr<int64_t> Ledger::CreateSweep(const SweepRecord& sweep, const std::vecto
                 .Bind(7, e.gene_count)
                 .Bind(8, e.finished ? 1 : 0);
           });
-      if (!ex.ok()) return Status::InvalidArgument("experiment " + std::to_string(e.index) + ": " + ex.message());
+      if (!ex.ok()) return AsBadInput(ex, "experiment " + std::to_string(e.index));
     }
     return OkStatus();
   });
@@ -419,98 +518,19 @@ Status Ledger::MarkExperimentFinished(int64_t sweep_id, int experiment) {
 
 Status Ledger::InsertGeneration(int64_t sweep_id, int experiment, int generation,
                                 std::vector<IndividualRecord>& individuals) {
+  const Impl::GenerationKey key{sweep_id, experiment, generation};
   std::vector<int64_t> job_ids;
   Status s = impl_->Transaction(
       "insert generation " + std::to_string(generation) + " of experiment " + std::to_string(experiment),
       [&]() -> Status {
-        StatusOr<std::optional<int64_t>> gene_count = impl_->QueryInt(
-            "SELECT gene_count FROM experiments WHERE sweep_id = ? AND idx = ?",
-            [&](Binder& b) { b.Bind(1, sweep_id).Bind(2, experiment); });
+        StatusOr<int64_t> gene_count = impl_->GeneCount(key);
         if (!gene_count.ok()) return gene_count.status();
-        if (!gene_count->has_value()) {
-          return Status::InvalidArgument("sweep " + std::to_string(sweep_id) + " has no experiment " +
-                               std::to_string(experiment));
-        }
-        StatusOr<std::optional<int64_t>> exists = impl_->QueryInt(
-            "SELECT 1 FROM generations WHERE sweep_id = ? AND experiment = ? AND generation = ?",
-            [&](Binder& b) { b.Bind(1, sweep_id).Bind(2, experiment).Bind(3, generation); });
+        StatusOr<bool> exists = impl_->GenerationExists(key);
         if (!exists.ok()) return exists.status();
-
-        if (exists->has_value()) {
-          // Already stored (a resumed master recreating it): hand back the
-          // stored job ids, but only if the population is the same one.
-          std::vector<std::pair<int, std::vector<unsigned char>>> stored;
-          Status q = impl_->Query(
-              "SELECT i.idx, j.genes, i.job_id FROM individuals i JOIN jobs j ON j.id = i.job_id "
-              "WHERE i.sweep_id = ? AND i.experiment = ? AND i.generation = ? ORDER BY i.idx",
-              [&](Binder& b) { b.Bind(1, sweep_id).Bind(2, experiment).Bind(3, generation); },
-              [&](const Binder& r) {
-                stored.emplace_back(static_cast<int>(r.Int(0)), r.Blob(1));
-                job_ids.push_back(r.Int(2));
-              });
-          if (!q.ok()) return q;
-          bool same = stored.size() == individuals.size();
-          for (size_t k = 0; same && k < stored.size(); ++k) {
-            same = stored[k].first == individuals[k].index &&
-                   stored[k].second == EncodeGeneBlob(individuals[k].genes);
-          }
-          if (!same) return Status::InvalidArgument("already stored with a different population");
-          return OkStatus();
-        }
-
-        Status g = impl_->Run(
-            "INSERT INTO generations (sweep_id, experiment, generation, created_at) VALUES (?, ?, ?, ?)",
-            [&](Binder& b) {
-              b.Bind(1, sweep_id).Bind(2, experiment).Bind(3, generation).Bind(4, std::string_view(NowUtc()));
-            });
-        if (!g.ok()) return g;
-        for (const IndividualRecord& ind : individuals) {
-          if (static_cast<int64_t>(ind.genes.size()) != **gene_count) {
-            return Status::InvalidArgument("individual " + std::to_string(ind.index) + " has " +
-                                 std::to_string(ind.genes.size()) + " genes, the experiment expects " +
-                                 std::to_string(**gene_count));
-          }
-          const std::vector<unsigned char> blob = EncodeGeneBlob(ind.genes);
-          // The elite cache: genes this experiment already has share its job.
-          StatusOr<std::optional<int64_t>> job = impl_->QueryInt(
-              "SELECT id FROM jobs WHERE sweep_id = ? AND experiment = ? AND genes = ?",
-              [&](Binder& b) { b.Bind(1, sweep_id).Bind(2, experiment).BindBlob(3, blob); });
-          if (!job.ok()) return job.status();
-          int64_t job_id = 0;
-          if (job->has_value()) {
-            job_id = **job;
-          } else {
-            Status j = impl_->Run(
-                "INSERT INTO jobs (sweep_id, experiment, generation, genes, genes_text) VALUES (?, ?, ?, ?, ?)",
-                [&](Binder& b) {
-                  b.Bind(1, sweep_id)
-                      .Bind(2, experiment)
-                      .Bind(3, generation)
-                      .BindBlob(4, blob)
-                      .Bind(5, std::string_view(FormatGenes(ind.genes)));
-                });
-            if (!j.ok()) return j;
-            job_id = sqlite3_last_insert_rowid(impl_->db.get());
-          }
-          Status i = impl_->Run(
-              "INSERT INTO individuals (sweep_id, experiment, generation, idx, origin, parent_a, parent_b, "
-              "job_id) VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
-              [&](Binder& b) {
-                b.Bind(1, sweep_id)
-                    .Bind(2, experiment)
-                    .Bind(3, generation)
-                    .Bind(4, ind.index)
-                    .Bind(5, ind.origin)
-                    .Bind(6, ind.parent_a)
-                    .Bind(7, ind.parent_b)
-                    .Bind(8, job_id);
-              });
-          if (!i.ok()) return Status::InvalidArgument("individual " + std::to_string(ind.index) + ": " + i.message());
-          job_ids.push_back(job_id);
-        }
-        return impl_->Run(
-            "UPDATE experiments SET generation = MAX(generation, ?) WHERE sweep_id = ? AND idx = ?",
-            [&](Binder& b) { b.Bind(1, generation).Bind(2, sweep_id).Bind(3, experiment); });
+        // Already stored (a resumed master recreating it): hand back the
+        // stored job ids, but only if the population is the same one.
+        if (*exists) return impl_->MatchStoredGeneration(key, individuals, job_ids);
+        return impl_->StoreGeneration(key, *gene_count, individuals, job_ids);
       });
   if (!s.ok()) return s;
   // Only a committed generation hands out job ids.
@@ -525,7 +545,7 @@ Status Ledger::RecordLease(int64_t job_id, int attempt, std::string_view worker,
     StatusOr<Impl::JobRow> job = impl_->RequireJob(job_id);
     if (!job.ok()) return job.status();
     if (job->state != JobState::kPending && job->state != JobState::kLeased) {
-      return Status::InvalidArgument(std::string("job is ") + StateName(job->state));
+      return Status::InvalidArgument(std::string("job is ") + ToString(job->state));
     }
     return impl_->Run(
         "UPDATE jobs SET state = 1, attempts = MAX(attempts, ?), lease_worker = ?, lease_expiry = ? WHERE id = ?",
@@ -596,7 +616,7 @@ StatusOr<CommitOutcome> Ledger::CommitResult(const EvaluationRecord& result) {
       outcome = CommitOutcome::kDuplicate;
       return impl_->AddEvent(row.sweep_id, result.job_id, "duplicate",
                              "attempt " + std::to_string(result.attempt) + " from " + result.worker +
-                                 " for a " + StateName(row.state) + " job");
+                                 " for a " + ToString(row.state) + " job");
     }
     Status ins = impl_->Run(
         "INSERT INTO evaluations (job_id, fitness, valid, energy, steps, wall_s, worker, attempt, "
@@ -702,7 +722,7 @@ StatusOr<std::vector<IndividualRecord>> Ledger::Individuals(int64_t sweep_id, in
               ind.generation = static_cast<int>(r.Int(0));
               ind.index = static_cast<int>(r.Int(1));
               StatusOr<std::vector<double>> genes = DecodeGeneBlob(r.Blob(2));
-              if (!genes.ok()) return Status::InvalidArgument("job " + std::to_string(r.Int(6)) + ": " + genes.status().message());
+              if (!genes.ok()) return CorruptGenes(genes.status(), "job " + std::to_string(r.Int(6)));
               ind.genes = std::move(*genes);
               ind.origin = static_cast<int>(r.Int(3));
               ind.parent_a = static_cast<int>(r.Int(4));
@@ -737,7 +757,7 @@ StatusOr<std::vector<JobRecord>> Ledger::Jobs(int64_t sweep_id, std::optional<Jo
           j.experiment = static_cast<int>(r.Int(2));
           j.generation = static_cast<int>(r.Int(3));
           StatusOr<std::vector<double>> genes = DecodeGeneBlob(r.Blob(4));
-          if (!genes.ok()) return Status::InvalidArgument("job " + std::to_string(j.id) + ": " + genes.status().message());
+          if (!genes.ok()) return CorruptGenes(genes.status(), "job " + std::to_string(j.id));
           j.genes = std::move(*genes);
           j.state = static_cast<JobState>(r.Int(5));
           j.attempts = static_cast<int>(r.Int(6));
@@ -862,7 +882,7 @@ StatusOr<std::vector<BestRecord>> Ledger::BestPerExperiment(int64_t sweep_id) {
           rec.fitness = r.Real(1);
           rec.valid = r.Int(2) != 0;
           StatusOr<std::vector<double>> genes = DecodeGeneBlob(r.Blob(3));
-          if (!genes.ok()) return genes.status();
+          if (!genes.ok()) return CorruptGenes(genes.status());
           rec.genes = std::move(*genes);
           rec.generation = static_cast<int>(r.Int(4));
           rec.index = static_cast<int>(r.Int(5));
@@ -896,7 +916,7 @@ Status Ledger::ForEachEvaluatedIndividual(int64_t sweep_id,
           rec.generation = static_cast<int>(r.Int(4));
           rec.index = static_cast<int>(r.Int(5));
           StatusOr<std::vector<double>> genes = DecodeGeneBlob(r.Blob(6));
-          if (!genes.ok()) return genes.status();
+          if (!genes.ok()) return CorruptGenes(genes.status());
           rec.genes = std::move(*genes);
           rec.fitness = r.Real(7);
           rec.valid = r.Int(8) != 0;
@@ -909,7 +929,9 @@ Status Ledger::ForEachEvaluatedIndividual(int64_t sweep_id,
 }
 
 Status Ledger::BeginBatch() {
-  if (impl_->mode != OpenMode::kMaster) return Status::Internal("begin batch: ledger " + impl_->path + " is open read-only");
+  if (impl_->mode != OpenMode::kMaster) {
+    return Status::Internal("begin batch: ledger " + impl_->path + " is open read-only");
+  }
   if (impl_->batch_open) return Status::Internal("begin batch: a batch is already open");
   if (sqlite3_exec(impl_->db.get(), "BEGIN IMMEDIATE", nullptr, nullptr, nullptr) != SQLITE_OK) {
     return sqlite::Error(impl_->db.get(), "begin batch");
@@ -942,6 +964,16 @@ void Ledger::RollbackBatch() {
 }
 
 bool Ledger::InBatch() const { return impl_->batch_open; }
+
+const char* ToString(JobState state) {
+  switch (state) {
+    case JobState::kPending: return "pending";
+    case JobState::kLeased: return "leased";
+    case JobState::kDone: return "done";
+    case JobState::kQuarantined: return "quarantined";
+  }
+  return "?";
+}
 
 Status Ledger::ExecuteForTesting(const std::string& sql) {
   return sqlite::Exec(impl_->db.get(), sql, "execute for testing");

@@ -27,6 +27,10 @@ enum class OpenMode { kReadOnly, kMaster };
 
 enum class JobState : int { kPending = 0, kLeased = 1, kDone = 2, kQuarantined = 3 };
 
+// "pending", "leased", "done", "quarantined": the one spelling of the states
+// in messages and output.
+const char* ToString(JobState state);
+
 struct SweepRecord {
   int64_t id = 0;
   std::string name;
@@ -143,8 +147,11 @@ struct EvaluatedIndividualRecord {
 class Ledger {
  public:
   // kMaster creates the file (mode 0600) if missing, migrates, takes the
-  // writer lock and fails with a clear message if another master holds it.
-  // kReadOnly never writes and fails if the file is missing.
+  // writer lock and fails with a clear message if another master holds it
+  // (Busy). kReadOnly never writes and fails if the file is missing
+  // (NotFound). A file SQLite cannot read is Corruption; an SQLite file that
+  // is not a ledger, or has another schema version, InvalidArgument; a disk
+  // or permission failure IOError.
   static StatusOr<std::unique_ptr<Ledger>> Open(const std::string& path, OpenMode mode);
   ~Ledger();
   Ledger(const Ledger&) = delete;
@@ -160,6 +167,8 @@ class Ledger {
   // this experiment has never evaluated nor queued; individuals with known
   // genes point at the existing job (the elite cache). Fills job_id in
   // `individuals`. Idempotent: a generation that already exists is left as is.
+  // Errors: NotFound without the experiment; InvalidArgument for a wrong
+  // gene count, a duplicate index, or a population other than the stored one.
   Status InsertGeneration(int64_t sweep_id, int experiment, int generation,
                           std::vector<IndividualRecord>& individuals);
 

@@ -4,14 +4,14 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
-#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <optional>
 
+#include "common/format.h"
 #include "common/task.h"
-#include "db/gene_blob.h"
 #include "db/csv.h"
+#include "db/gene_blob.h"
 #include "db/ledger.h"
 #include "db/report.h"
 
@@ -34,19 +34,6 @@ struct QueryOptions {
   std::string worker_binary;        // report
   int jobs = 0;                     // report
 };
-
-std::string Num(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
-// Short form for tables meant for people; exports use Num().
-std::string Short(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
 
 std::string TaskLabel(int task) {
   if (task >= 0 && task < kNumTasks) return std::string(TaskName(static_cast<Task>(task)));
@@ -80,11 +67,6 @@ void PrintTable(std::ostream& out, const std::vector<std::string>& header,
   for (const auto& row : rows) line(row);
 }
 
-// A failed query: the message goes to `err`, the exit status is 2.
-struct Failure {
-  std::string message;
-};
-
 class QueryRunner {
  public:
   QueryRunner(const QueryOptions& opts, std::ostream& out, std::ostream& err) : opts_(opts), out_(out), err_(err) {}
@@ -93,37 +75,37 @@ class QueryRunner {
   // whose gaits went wrong.
   int status() const { return status_; }
 
-  std::optional<Failure> Open() {
+  Status Open() {
     StatusOr<std::unique_ptr<Ledger>> ledger = Ledger::Open(opts_.db, OpenMode::kReadOnly);
-    if (!ledger.ok()) return Failure{ledger.status().message()};
+    if (!ledger.ok()) return ledger.status();
     ledger_ = std::move(*ledger);
-    return std::nullopt;
+    return OkStatus();
   }
 
   // The sweep named by --sweep, else the newest one.
-  std::optional<Failure> SelectSweep() {
+  Status SelectSweep() {
     if (!opts_.sweep.empty()) {
       StatusOr<std::optional<SweepRecord>> found = ledger_->FindSweep(opts_.sweep);
-      if (!found.ok()) return Failure{found.status().message()};
-      if (!found->has_value()) return Failure{"no sweep named '" + opts_.sweep + "' in " + opts_.db};
+      if (!found.ok()) return found.status();
+      if (!found->has_value()) return Status::NotFound("no sweep named '" + opts_.sweep + "' in " + opts_.db);
       sweep_ = **found;
-      return std::nullopt;
+      return OkStatus();
     }
     StatusOr<std::vector<SweepRecord>> sweeps = ledger_->Sweeps();
-    if (!sweeps.ok()) return Failure{sweeps.status().message()};
-    if (sweeps->empty()) return Failure{"no sweeps in " + opts_.db};
+    if (!sweeps.ok()) return sweeps.status();
+    if (sweeps->empty()) return Status::NotFound("no sweeps in " + opts_.db);
     sweep_ = sweeps->back();
-    return std::nullopt;
+    return OkStatus();
   }
 
-  std::optional<Failure> Sweeps() {
+  Status Sweeps() {
     StatusOr<std::vector<SweepRecord>> sweeps = ledger_->Sweeps();
-    if (!sweeps.ok()) return Failure{sweeps.status().message()};
+    if (!sweeps.ok()) return sweeps.status();
     json j = json::array();
     std::vector<std::vector<std::string>> rows;
     for (const SweepRecord& s : *sweeps) {
       StatusOr<std::vector<ExperimentRecord>> exps = ledger_->Experiments(s.id);
-      if (!exps.ok()) return Failure{exps.status().message()};
+      if (!exps.ok()) return exps.status();
       if (opts_.json) {
         j.push_back({{"id", s.id}, {"name", s.name}, {"seed", s.seed}, {"created_at", s.created_at},
                      {"finished", s.finished}, {"experiments", exps->size()},
@@ -139,14 +121,14 @@ class QueryRunner {
     } else {
       PrintTable(out_, {"id", "name", "created_at", "state", "experiments", "ercs", "git", "bullet"}, rows);
     }
-    return std::nullopt;
+    return OkStatus();
   }
 
-  std::optional<Failure> Experiments() {
+  Status Experiments() {
     StatusOr<std::vector<ExperimentRecord>> exps = ledger_->Experiments(sweep_.id);
-    if (!exps.ok()) return Failure{exps.status().message()};
+    if (!exps.ok()) return exps.status();
     StatusOr<std::vector<BestRecord>> best = ledger_->BestPerExperiment(sweep_.id);
-    if (!best.ok()) return Failure{best.status().message()};
+    if (!best.ok()) return best.status();
     std::map<int, BestRecord> best_of;
     for (const BestRecord& b : *best) best_of[b.experiment] = b;
 
@@ -163,7 +145,7 @@ class QueryRunner {
       } else {
         rows.push_back({std::to_string(e.index), e.morphology, TaskLabel(e.task), std::to_string(e.replicate),
                         state, e.generation < 0 ? "-" : std::to_string(e.generation),
-                        b == best_of.end() ? "-" : Short(b->second.fitness)});
+                        b == best_of.end() ? "-" : FormatShort(b->second.fitness)});
       }
     }
     if (opts_.json) {
@@ -171,14 +153,14 @@ class QueryRunner {
     } else {
       PrintTable(out_, {"experiment", "morphology", "task", "replicate", "state", "generation", "best"}, rows);
     }
-    return std::nullopt;
+    return OkStatus();
   }
 
-  std::optional<Failure> Best() {
+  Status Best() {
     StatusOr<std::vector<ExperimentRecord>> exps = ledger_->Experiments(sweep_.id);
-    if (!exps.ok()) return Failure{exps.status().message()};
+    if (!exps.ok()) return exps.status();
     StatusOr<std::vector<BestRecord>> best = ledger_->BestPerExperiment(sweep_.id);
-    if (!best.ok()) return Failure{best.status().message()};
+    if (!best.ok()) return best.status();
     std::map<int, const ExperimentRecord*> exp_of;
     for (const ExperimentRecord& e : *exps) exp_of[e.index] = &e;
 
@@ -193,7 +175,7 @@ class QueryRunner {
                      {"genes", GenesJson(b.genes)}});
       } else {
         rows.push_back({std::to_string(b.experiment), e.morphology, TaskLabel(e.task), std::to_string(e.replicate),
-                        Num(b.fitness), std::to_string(b.generation), FormatGenes(b.genes)});
+                        FormatExact(b.fitness), std::to_string(b.generation), FormatGenes(b.genes)});
       }
     }
     if (opts_.json) {
@@ -201,12 +183,12 @@ class QueryRunner {
     } else {
       PrintTable(out_, {"experiment", "morphology", "task", "replicate", "fitness", "generation", "genes"}, rows);
     }
-    return std::nullopt;
+    return OkStatus();
   }
 
-  std::optional<Failure> History() {
+  Status History() {
     StatusOr<std::vector<ExperimentRecord>> exps = ledger_->Experiments(sweep_.id);
-    if (!exps.ok()) return Failure{exps.status().message()};
+    if (!exps.ok()) return exps.status();
     const bool known = std::any_of(exps->begin(), exps->end(),
                                    [&](const ExperimentRecord& e) { return e.index == opts_.experiment; });
     if (!known) {
@@ -216,10 +198,10 @@ class QueryRunner {
         message += " (it has experiments " + std::to_string(exps->front().index) + " to " +
                    std::to_string(exps->back().index) + ")";
       }
-      return Failure{message};
+      return Status::NotFound(message);
     }
     StatusOr<std::vector<GenerationStatsRecord>> gens = ledger_->GenerationStats(sweep_.id, opts_.experiment);
-    if (!gens.ok()) return Failure{gens.status().message()};
+    if (!gens.ok()) return gens.status();
 
     auto opt = [](const std::optional<double>& v) { return v ? json(*v) : json(nullptr); };
     json j = json::array();
@@ -229,7 +211,7 @@ class QueryRunner {
         j.push_back({{"generation", g.generation}, {"individuals", g.individuals}, {"evaluated", g.evaluated},
                      {"valid", g.valid}, {"best", opt(g.best)}, {"mean", opt(g.mean)}, {"complete", g.complete}});
       } else {
-        rows.push_back({std::to_string(g.generation), g.best ? Num(*g.best) : "-", g.mean ? Num(*g.mean) : "-",
+        rows.push_back({std::to_string(g.generation), g.best ? FormatExact(*g.best) : "-", g.mean ? FormatExact(*g.mean) : "-",
                         std::to_string(g.evaluated) + "/" + std::to_string(g.individuals),
                         g.complete ? "yes" : "no"});
       }
@@ -239,10 +221,10 @@ class QueryRunner {
     } else {
       PrintTable(out_, {"generation", "best", "mean", "evaluated", "complete"}, rows);
     }
-    return std::nullopt;
+    return OkStatus();
   }
 
-  std::optional<Failure> Export() {
+  Status Export() {
     json j = json::array();
     if (!opts_.json) out_ << "experiment,morphology,task,replicate,generation,index,genes,fitness,valid\n";
     Status s = ledger_->ForEachEvaluatedIndividual(sweep_.id, [&](const EvaluatedIndividualRecord& r) {
@@ -252,19 +234,19 @@ class QueryRunner {
                      {"genes", GenesJson(r.genes)}, {"fitness", r.fitness}, {"valid", r.valid}});
       } else {
         out_ << r.experiment << ',' << CsvField(r.morphology) << ',' << r.task << ',' << r.replicate << ','
-             << r.generation << ',' << r.index << ',' << FormatGenes(r.genes) << ',' << Num(r.fitness) << ','
+             << r.generation << ',' << r.index << ',' << FormatGenes(r.genes) << ',' << FormatExact(r.fitness) << ','
              << (r.valid ? 1 : 0) << '\n';
       }
       return OkStatus();
     });
-    if (!s.ok()) return Failure{s.message()};
+    if (!s.ok()) return s;
     if (opts_.json) out_ << j.dump(2) << '\n';
-    return std::nullopt;
+    return OkStatus();
   }
 
-  std::optional<Failure> Stats() {
+  Status Stats() {
     StatusOr<LedgerStats> st = ledger_->Stats(sweep_.id);
-    if (!st.ok()) return Failure{st.status().message()};
+    if (!st.ok()) return st.status();
     const std::vector<std::pair<std::string, int64_t>> items = {
         {"individuals", st->individuals},   {"evaluations", st->evaluations}, {"results_reused", st->results_reused},
         {"requeued", st->requeues},         {"duplicates", st->duplicates},   {"rejected", st->rejected},
@@ -278,10 +260,10 @@ class QueryRunner {
       out_ << "sweep: " << sweep_.name << '\n';
       for (const auto& [k, v] : items) out_ << k << ": " << v << '\n';
     }
-    return std::nullopt;
+    return OkStatus();
   }
 
-  std::optional<Failure> Report() {
+  Status Report() {
     ReportOptions ro;
     ro.out_dir = opts_.report_dir;
     ro.db_path = opts_.db;
@@ -291,7 +273,7 @@ class QueryRunner {
     ro.jobs = opts_.jobs;
     ro.progress = &err_;  // stdout stays clean for --json
     StatusOr<ReportSummary> r = WriteReport(*ledger_, sweep_, ro);
-    if (!r.ok()) return Failure{r.status().message()};
+    if (!r.ok()) return r.status();
     const std::string index = (std::filesystem::path(opts_.report_dir) / "index.html").string();
     int rendered = 0;
     for (const Gait& g : r->gaits) rendered += g.check != GaitCheck::kFailed;
@@ -334,7 +316,7 @@ class QueryRunner {
            << list(GaitCheck::kFailed) << "); see " << index << '\n';
     }
     if (r->gaits_not_reproduced > 0 || r->gaits_failed > 0) status_ = kExitReportGaitsWrong;
-    return std::nullopt;
+    return OkStatus();
   }
 
  private:
@@ -391,24 +373,20 @@ int RunQuery(const std::vector<std::string>& args, std::ostream& out, std::ostre
   }
 
   QueryRunner runner(opts, out, err);
-  std::optional<Failure> failure = runner.Open();
-  if (!failure) {
-    if (sweeps->parsed()) {
-      failure = runner.Sweeps();
-    } else {
-      failure = runner.SelectSweep();
-      if (!failure) {
-        if (experiments->parsed()) failure = runner.Experiments();
-        if (best->parsed()) failure = runner.Best();
-        if (history->parsed()) failure = runner.History();
-        if (exporter->parsed()) failure = runner.Export();
-        if (stats->parsed()) failure = runner.Stats();
-        if (report->parsed()) failure = runner.Report();
-      }
-    }
+  Status s = runner.Open();
+  if (s.ok() && sweeps->parsed()) {
+    s = runner.Sweeps();
+  } else if (s.ok()) {
+    s = runner.SelectSweep();
+    if (s.ok() && experiments->parsed()) s = runner.Experiments();
+    if (s.ok() && best->parsed()) s = runner.Best();
+    if (s.ok() && history->parsed()) s = runner.History();
+    if (s.ok() && exporter->parsed()) s = runner.Export();
+    if (s.ok() && stats->parsed()) s = runner.Stats();
+    if (s.ok() && report->parsed()) s = runner.Report();
   }
-  if (failure) {
-    err << "ercs-query: " << failure->message << '\n';
+  if (!s.ok()) {
+    err << "ercs-query: " << s.message() << '\n';
     return kExitError;
   }
   return runner.status();

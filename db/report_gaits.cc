@@ -98,6 +98,123 @@ void Classify(Gait& gait, int status, const fs::path& report_dir) {
   gait.message = "ercs-worker replay " + DescribeStatus(status) + (last.empty() ? "" : ": " + last);
 }
 
+// Runs the replays, at most `jobs` at a time, polling for the ones that end.
+class GaitRenderer {
+ public:
+  GaitRenderer(const fs::path& root, const std::vector<GaitRequest>& requests, const GaitOptions& options,
+               GaitRun& run)
+      : root_(root), dir_(root / kGaitDir), requests_(requests), options_(options), run_(run),
+        jobs_(static_cast<size_t>(options.jobs > 0 ? options.jobs : UsableCpus())) {}
+
+  void Run() {
+    if (std::ostream* progress = options_.progress) {
+      *progress << "ercs-query: rendering " << requests_.size() << (requests_.size() == 1 ? " gait" : " gaits")
+                << " into " << dir_.string() << " with " << run_.worker << ", " << std::min(jobs_, requests_.size())
+                << " at a time\n";
+      progress->flush();
+    }
+    run_.gaits.resize(requests_.size());
+    while (next_ < requests_.size() || !running_.empty()) {
+      // start replays while there are free slots
+      while (next_ < requests_.size() && running_.size() < jobs_) Start(next_++);
+      if (!ReapEnded() && !running_.empty()) std::this_thread::sleep_for(kPollInterval);
+    }
+  }
+
+ private:
+  struct Running {
+    Subprocess child;
+    size_t slot;
+    Clock::time_point start;
+  };
+
+  void Start(size_t slot) {
+    const GaitRequest& r = requests_[slot];
+    Gait& g = run_.gaits[slot];
+    const std::string stem = "experiment-" + std::to_string(r.experiment);
+    g.experiment = r.experiment;
+    g.page = std::string(kGaitDir) + "/" + stem + ".html";
+    g.model = std::string(kGaitDir) + "/" + stem + ".gltf";
+    g.log = std::string(kGaitDir) + "/" + stem + ".log";
+    // files of an earlier report must not pass for this one's
+    std::error_code ec;
+    fs::remove(root_ / g.page, ec);
+    fs::remove(root_ / g.model, ec);
+    SubprocessOptions child;
+    child.argv = {run_.worker,    "replay",
+                  "--db",         options_.db_path,
+                  "--sweep",      options_.sweep,
+                  "--experiment", std::to_string(r.experiment),
+                  "--generation", std::to_string(r.generation),
+                  "--index",      std::to_string(r.index),
+                  "--out",        (dir_ / stem).string(),
+                  "--viewer-script", (dir_ / kViewerScript).string()};
+    child.null_stdin = true;
+    child.log = (root_ / g.log).string();
+    const Clock::time_point start = Clock::now();
+    StatusOr<Subprocess> started = Subprocess::Start(child);
+    if (started.ok()) {
+      running_.push_back({std::move(*started), slot, start});
+      return;
+    }
+    g.check = GaitCheck::kFailed;
+    g.page.clear();
+    g.model.clear();
+    g.message = "cannot run " + run_.worker + ": " + started.status().message();
+    Finished(g, r);
+  }
+
+  // Reaps whichever replays have ended; false if none had.
+  bool ReapEnded() {
+    bool reaped = false;
+    for (size_t i = 0; i < running_.size();) {
+      std::optional<ExitStatus> status = running_[i].child.Poll();
+      if (!status) {
+        ++i;
+        continue;
+      }
+      Gait& g = run_.gaits[running_[i].slot];
+      g.seconds = std::chrono::duration<double>(Clock::now() - running_[i].start).count();
+      Classify(g, status->ShellCode(), root_);
+      Finished(g, requests_[running_[i].slot]);
+      running_.erase(running_.begin() + static_cast<std::ptrdiff_t>(i));
+      reaped = true;
+    }
+    return reaped;
+  }
+
+  // Counts a finished gait and prints its progress line.
+  void Finished(const Gait& g, const GaitRequest& r) {
+    if (g.check == GaitCheck::kNotReproduced) ++run_.not_reproduced;
+    if (g.check == GaitCheck::kFailed) ++run_.failed;
+    std::ostream* progress = options_.progress;
+    if (!progress) return;
+    *progress << "gait " << ++finished_ << "/" << requests_.size() << ": experiment " << r.experiment << " ("
+              << r.label << "): ";
+    switch (g.check) {
+      case GaitCheck::kReproduced:
+        *progress << "reproduced bit for bit";
+        break;
+      case GaitCheck::kNotReproduced:
+        *progress << "DETERMINISM FAILURE (see " << (root_ / g.log).string() << ")";
+        break;
+      case GaitCheck::kFailed:
+        *progress << "FAILED: " << g.message;
+        break;
+    }
+    *progress << ", " << Seconds(g.seconds) << "\n";
+    progress->flush();
+  }
+
+  const fs::path root_, dir_;
+  const std::vector<GaitRequest>& requests_;
+  const GaitOptions& options_;
+  GaitRun& run_;
+  const size_t jobs_;
+  std::vector<Running> running_;
+  size_t next_ = 0, finished_ = 0;
+};
+
 }  // namespace
 
 std::string DefaultWorkerBinary() {
@@ -121,99 +238,7 @@ GaitRun RenderGaits(const std::string& report_dir, const std::vector<GaitRequest
   if (requests.empty()) return run;
   run.note = ProbeWorker(run.worker, dir);
   if (!run.note.empty()) return run;
-
-  const size_t jobs = static_cast<size_t>(options.jobs > 0 ? options.jobs : UsableCpus());
-  std::ostream* progress = options.progress;
-  if (progress) {
-    *progress << "ercs-query: rendering " << requests.size() << (requests.size() == 1 ? " gait" : " gaits")
-              << " into " << dir.string() << " with " << run.worker << ", " << std::min(jobs, requests.size())
-              << " at a time\n";
-    progress->flush();
-  }
-
-  run.gaits.resize(requests.size());
-  struct Running {
-    Subprocess child;
-    size_t slot;
-    Clock::time_point start;
-  };
-  std::vector<Running> running;
-  size_t next = 0, finished = 0;
-  auto report = [&](const Gait& g, const GaitRequest& r) {
-    if (g.check == GaitCheck::kNotReproduced) ++run.not_reproduced;
-    if (g.check == GaitCheck::kFailed) ++run.failed;
-    if (!progress) return;
-    *progress << "gait " << ++finished << "/" << requests.size() << ": experiment " << r.experiment << " ("
-              << r.label << "): ";
-    switch (g.check) {
-      case GaitCheck::kReproduced:
-        *progress << "reproduced bit for bit";
-        break;
-      case GaitCheck::kNotReproduced:
-        *progress << "DETERMINISM FAILURE (see " << (root / g.log).string() << ")";
-        break;
-      case GaitCheck::kFailed:
-        *progress << "FAILED: " << g.message;
-        break;
-    }
-    *progress << ", " << Seconds(g.seconds) << "\n";
-    progress->flush();
-  };
-
-  while (next < requests.size() || !running.empty()) {
-    // start replays while there are free slots
-    while (next < requests.size() && running.size() < jobs) {
-      const GaitRequest& r = requests[next];
-      Gait& g = run.gaits[next];
-      const std::string stem = "experiment-" + std::to_string(r.experiment);
-      g.experiment = r.experiment;
-      g.page = std::string(kGaitDir) + "/" + stem + ".html";
-      g.model = std::string(kGaitDir) + "/" + stem + ".gltf";
-      g.log = std::string(kGaitDir) + "/" + stem + ".log";
-      // files of an earlier report must not pass for this one's
-      fs::remove(root / g.page, ec);
-      fs::remove(root / g.model, ec);
-      SubprocessOptions child;
-      child.argv = {run.worker,     "replay",
-                    "--db",         options.db_path,
-                    "--sweep",      options.sweep,
-                    "--experiment", std::to_string(r.experiment),
-                    "--generation", std::to_string(r.generation),
-                    "--index",      std::to_string(r.index),
-                    "--out",        (dir / stem).string(),
-                    "--viewer-script", (dir / kViewerScript).string()};
-      child.null_stdin = true;
-      child.log = (root / g.log).string();
-      const Clock::time_point start = Clock::now();
-      StatusOr<Subprocess> started = Subprocess::Start(child);
-      if (started.ok()) {
-        running.push_back({std::move(*started), next, start});
-      } else {
-        g.check = GaitCheck::kFailed;
-        g.page.clear();
-        g.model.clear();
-        g.message = "cannot run " + run.worker + ": " + started.status().message();
-        report(g, r);
-      }
-      ++next;
-    }
-    // reap whichever replays have ended
-    bool reaped = false;
-    for (size_t i = 0; i < running.size();) {
-      std::optional<ExitStatus> status = running[i].child.Poll();
-      if (!status) {
-        ++i;
-        continue;
-      }
-      Gait& g = run.gaits[running[i].slot];
-      g.seconds = std::chrono::duration<double>(Clock::now() - running[i].start).count();
-      Classify(g, status->ShellCode(), root);
-      report(g, requests[running[i].slot]);
-      running.erase(running.begin() + static_cast<std::ptrdiff_t>(i));
-      reaped = true;
-    }
-    if (!reaped && !running.empty()) std::this_thread::sleep_for(kPollInterval);
-  }
+  GaitRenderer(root, requests, options, run).Run();
   return run;
 }
 
