@@ -59,14 +59,16 @@ StatusOr<ReportSummary> WriteReport(Ledger& ledger, const SweepRecord& sweep, co
   summary.unfinished = m.Unfinished();
   // the gaits first: the experiments table links them
   const std::map<int, const Gait*> gait_of = RenderReportGaits(m, options, summary);
-  const report::Analysis a = report::Analyse(m, options.db_path, gait_of);
+  // the files name the ledger by its file name: no local path in what is published
+  const std::string db_name = fs::path(options.db_path).filename().string();
+  const report::Analysis a = report::Analyse(m, db_name, gait_of);
   if (Status s = report::WriteTables(out, a, summary.tables); !s.ok()) return s;
 
   const std::vector<report::Plot> plots = report::BuildPlots(m, a);
   StatusOr<std::set<std::string>> drawn = report::DrawPlots(plot_dir, plots, options.gnuplot, summary);
   if (!drawn.ok()) return drawn.status();
 
-  const std::string page = report::BuildPage(m, a, plots, *drawn, summary, options.db_path);
+  const std::string page = report::BuildPage(m, a, plots, *drawn, summary, db_name);
   if (Status s = report::WriteFile(out / "index.html", page); !s.ok()) return s;
   return summary;
 }

@@ -44,7 +44,10 @@ namespace ercs {
 
 struct ReportOptions {
   std::string out_dir;              // created if missing (with parents)
-  std::string db_path;              // shown in the page and the replay commands
+  // The ledger, as the replays are given it. The page and the replay
+  // commands in it and in experiments.csv show its file name only, so that
+  // no generated file names a local path (the commands run beside the ledger).
+  std::string db_path;
   std::string gnuplot = "gnuplot";  // executable, looked up in PATH; empty: no plots
   bool gaits = true;                // replay every experiment's best into gaits/
   std::string worker_binary;        // ercs-worker for the gaits; empty: the one beside this executable

@@ -315,8 +315,8 @@ void Experiments(const PageInput& in, Page& pg) {
   } else {
     pg.P(Html(summary.gait_note) + ".");
   }
-  pg.P("The <code>replay</code> column is the command that renders a gait by hand (add <code>--fps 0</code> for "
-       "every control tick).");
+  pg.P("The <code>replay</code> column is the command that renders a gait by hand, run in the ledger's "
+       "directory (add <code>--fps 0</code> for every control tick).");
   pg.Raw(TableHtml(in.a.experiments, "Every experiment: state, best fitness, replay command, gait."));
 }
 

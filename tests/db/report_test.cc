@@ -210,7 +210,8 @@ TEST_F(ReportTest, GenerationsAndExperimentsWithReplayCommands) {
             "4,starfish-0,0,level,0,0,2,2,2,6,5.5,1\n"
             "5,starfish-0,1,rotation,0,0,2,2,2,3,2.5,1\n"
             "5,starfish-0,1,rotation,0,1,1,0,0,,,0\n");
-  const std::string db = path_;
+  // the ledger's file name, not its path: the commands run beside it
+  const std::string db = "sweep.db";
   EXPECT_EQ(Out("experiments.csv"),
             "experiment,morphology,type,task,task_name,replicate,state,generation,best_fitness,valid,replay,gait,gltf,"
             "replay_check\n"
@@ -233,6 +234,21 @@ TEST_F(ReportTest, GenerationsAndExperimentsWithReplayCommands) {
                 db + " --experiment 5 --out gait-5,,,\n");
   EXPECT_NE(Out("index.html").find("ercs-worker replay --db " + db + " --experiment 5 --out gait-5"),
             std::string::npos);
+}
+
+TEST_F(ReportTest, NoGeneratedFileNamesTheLedgerByItsLocalPath) {
+  BuildSmall();
+  ASSERT_EQ(Run({"report", "--no-gaits", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
+  const std::string page = Out("index.html");
+  EXPECT_NE(page.find("rebuilt from the ledger <code>sweep.db</code>."), std::string::npos);
+  EXPECT_EQ(page.find(dir_.string()), std::string::npos);
+  int files = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(dir_ / "report")) {
+    if (!entry.is_regular_file()) continue;
+    ++files;
+    EXPECT_EQ(ReadFile(entry.path()).find(dir_.string()), std::string::npos) << entry.path();
+  }
+  EXPECT_GE(files, 14);  // 13 tables and the page, at least
 }
 
 TEST_F(ReportTest, PageIsOfflineAndSaysUnfinished) {
