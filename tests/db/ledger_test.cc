@@ -58,9 +58,11 @@ TEST_F(LedgerTest, RefusesNewerSchema) {
   auto master = Ledger::Open(path_, OpenMode::kMaster);
   ASSERT_FALSE(master.ok());
   EXPECT_EQ(master.status().message(), expected);
+  EXPECT_TRUE(master.status().IsInvalidArgument());
   auto reader = Ledger::Open(path_, OpenMode::kReadOnly);
   ASSERT_FALSE(reader.ok());
   EXPECT_EQ(reader.status().message(), expected);
+  EXPECT_TRUE(reader.status().IsInvalidArgument());
   EXPECT_EQ(RawInt("PRAGMA user_version"), 99);
 }
 
@@ -69,6 +71,7 @@ TEST_F(LedgerTest, ReadOnlyRefusesFileThatIsNotALedger) {
   auto reader = Ledger::Open(path_, OpenMode::kReadOnly);
   ASSERT_FALSE(reader.ok());
   EXPECT_EQ(reader.status().message(), "database " + path_ + " is not an ercs ledger (schema version 0)");
+  EXPECT_TRUE(reader.status().IsInvalidArgument());
 }
 
 TEST_F(LedgerTest, SecondMasterIsRefusedWhileFirstHoldsTheLock) {
@@ -78,6 +81,7 @@ TEST_F(LedgerTest, SecondMasterIsRefusedWhileFirstHoldsTheLock) {
   ASSERT_FALSE(second.ok());
   EXPECT_EQ(second.status().message(),
             "database " + path_ + " is in use by another master (pid " + std::to_string(getpid()) + ")");
+  EXPECT_TRUE(second.status().IsBusy());
   // Readers are still welcome.
   auto reader = Ledger::Open(path_, OpenMode::kReadOnly);
   EXPECT_TRUE(reader.ok()) << reader.status().message();
@@ -90,6 +94,7 @@ TEST_F(LedgerTest, ReadOnlyOpenOfMissingFileFailsWithoutCreatingIt) {
   auto reader = Ledger::Open(path_, OpenMode::kReadOnly);
   ASSERT_FALSE(reader.ok());
   EXPECT_EQ(reader.status().message(), "database " + path_ + " does not exist");
+  EXPECT_TRUE(reader.status().IsNotFound());
   EXPECT_FALSE(std::filesystem::exists(path_));
 }
 
@@ -98,6 +103,7 @@ TEST_F(LedgerTest, MasterOpenInMissingFolderFailsClearly) {
   auto ledger = Ledger::Open(path, OpenMode::kMaster);
   ASSERT_FALSE(ledger.ok());
   EXPECT_EQ(ledger.status().message(), "open lock file " + path + ".lock: No such file or directory");
+  EXPECT_TRUE(ledger.status().IsIOError());
 }
 
 TEST_F(LedgerTest, CreatesDatabaseFileWithMode0600) {
@@ -178,6 +184,7 @@ TEST_F(LedgerTest, FailedSweepCreationLeavesNoRows) {
   ASSERT_FALSE(id.ok());
   EXPECT_EQ(id.status().message(),
             "create sweep 'demo': experiment 0: UNIQUE constraint failed: experiments.sweep_id, experiments.idx");
+  EXPECT_TRUE(id.status().IsInvalidArgument());
   EXPECT_EQ(RawInt("SELECT COUNT(*) FROM sweeps"), 0);
   EXPECT_EQ(RawInt("SELECT COUNT(*) FROM experiments"), 0);
 }
@@ -251,6 +258,7 @@ TEST_F(LedgerTest, InsertGenerationIsIdempotent) {
   std::vector<IndividualRecord> different = {Individual(0, {0.1, 0.2, 0.3, 0.4}), Individual(1, {0.5, 0.6, 0.7, 0.9})};
   Status s = ledger->InsertGeneration(sweep, 0, 0, different);
   EXPECT_EQ(s.message(), "insert generation 0 of experiment 0: already stored with a different population");
+  EXPECT_TRUE(s.IsInvalidArgument());
   EXPECT_EQ(different[1].job_id, 0);
 }
 
@@ -258,13 +266,29 @@ TEST_F(LedgerTest, InsertGenerationRejectsWrongGeneCountAndUnknownExperiment) {
   auto ledger = OpenMaster();
   int64_t sweep = *ledger->CreateSweep(Sweep(), Experiments());
   std::vector<IndividualRecord> bad = {Individual(0, {0.1, 0.2, 0.3, 0.4}), Individual(1, {0.1, 0.2})};
-  EXPECT_EQ(ledger->InsertGeneration(sweep, 0, 0, bad).message(),
+  Status wrong_count = ledger->InsertGeneration(sweep, 0, 0, bad);
+  EXPECT_EQ(wrong_count.message(),
             "insert generation 0 of experiment 0: individual 1 has 2 genes, the experiment expects 4");
+  EXPECT_TRUE(wrong_count.IsInvalidArgument());
   EXPECT_EQ(RawInt("SELECT COUNT(*) FROM jobs"), 0);
   EXPECT_EQ(RawInt("SELECT COUNT(*) FROM generations"), 0);
   std::vector<IndividualRecord> ok = {Individual(0, {0.1, 0.2, 0.3, 0.4})};
-  EXPECT_EQ(ledger->InsertGeneration(sweep, 5, 0, ok).message(),
+  Status unknown = ledger->InsertGeneration(sweep, 5, 0, ok);
+  EXPECT_EQ(unknown.message(),
             "insert generation 0 of experiment 5: sweep " + std::to_string(sweep) + " has no experiment 5");
+  EXPECT_TRUE(unknown.IsNotFound());
+}
+
+TEST_F(LedgerTest, InsertGenerationRejectsADuplicateIndexAsBadInput) {
+  auto ledger = OpenMaster();
+  int64_t sweep = *ledger->CreateSweep(Sweep(), Experiments());
+  std::vector<IndividualRecord> twice = {Individual(0, {0.1, 0.2, 0.3, 0.4}), Individual(0, {0.5, 0.6, 0.7, 0.8})};
+  Status s = ledger->InsertGeneration(sweep, 0, 0, twice);
+  EXPECT_EQ(s.message(),
+            "insert generation 0 of experiment 0: individual 0: UNIQUE constraint failed: individuals.sweep_id, "
+            "individuals.experiment, individuals.generation, individuals.idx");
+  EXPECT_TRUE(s.IsInvalidArgument());
+  EXPECT_EQ(RawInt("SELECT COUNT(*) FROM individuals"), 0);
 }
 
 TEST_F(LedgerTest, GenesRoundTripBitExactly) {
@@ -586,6 +610,7 @@ TEST_F(LedgerJobsTest, FailedCommitOnFullDiskLeavesDatabaseConsistent) {
   Status s = ledger_->InsertGeneration(sweep_, 0, 1, big);
   ASSERT_FALSE(s.ok());
   EXPECT_EQ(s.message(), "insert generation 1 of experiment 0: database or disk is full");
+  EXPECT_TRUE(s.IsIOError());
   EXPECT_EQ(big[0].job_id, 0);
 
   // A commit that fails keeps the job as it was.
@@ -595,6 +620,7 @@ TEST_F(LedgerJobsTest, FailedCommitOnFullDiskLeavesDatabaseConsistent) {
   auto outcome = ledger_->CommitResult(r);
   ASSERT_FALSE(outcome.ok());
   EXPECT_EQ(outcome.status().message(), "commit result for job " + std::to_string(job_) + ": database or disk is full");
+  EXPECT_TRUE(outcome.status().IsIOError());
 
   EXPECT_EQ(RawText("PRAGMA integrity_check"), "ok");
   EXPECT_EQ(RawInt("SELECT COUNT(*) FROM generations"), 1);
@@ -608,6 +634,18 @@ TEST_F(LedgerJobsTest, FailedCommitOnFullDiskLeavesDatabaseConsistent) {
   EXPECT_TRUE(ledger_->InsertGeneration(sweep_, 0, 1, big).ok());
   EXPECT_EQ(*ledger_->CommitResult(r), CommitOutcome::kAccepted);
   EXPECT_EQ(RawText("PRAGMA integrity_check"), "ok");
+}
+
+TEST_F(LedgerJobsTest, DamagedGeneBlobIsCorruption) {
+  RawExec("UPDATE jobs SET genes = x'0102' WHERE id = " + std::to_string(job_));
+  auto jobs = ledger_->Jobs(sweep_);
+  ASSERT_FALSE(jobs.ok());
+  EXPECT_TRUE(jobs.status().IsCorruption());
+  EXPECT_EQ(jobs.status().message(), "list jobs of sweep " + std::to_string(sweep_) + ": job " +
+                                         std::to_string(job_) + ": gene blob of 2 bytes is not a whole number of doubles");
+  auto individuals = ledger_->Individuals(sweep_, 0, 0);
+  ASSERT_FALSE(individuals.ok());
+  EXPECT_TRUE(individuals.status().IsCorruption());
 }
 
 TEST_F(LedgerJobsTest, BatchIsInvisibleToReadersUntilCommittedThenDurableAsAWhole) {

@@ -251,6 +251,29 @@ TEST_F(ReportTest, NoGeneratedFileNamesTheLedgerByItsLocalPath) {
   EXPECT_GE(files, 14);  // 13 tables and the page, at least
 }
 
+TEST_F(ReportTest, OutputDirectoryThatCannotBeCreatedIsAnIOError) {
+  BuildSmall();
+  std::ofstream(dir_ / "blocker") << "a file, not a directory";
+  auto ledger = Ledger::Open(path_, OpenMode::kReadOnly);
+  ASSERT_TRUE(ledger.ok()) << ledger.status().message();
+  auto sweeps = (*ledger)->Sweeps();
+  ASSERT_TRUE(sweeps.ok() && !sweeps->empty());
+  ReportOptions options;
+  options.out_dir = (dir_ / "blocker" / "report").string();
+  options.gaits = false;
+  options.gnuplot = "";
+  StatusOr<ReportSummary> report = WriteReport(**ledger, sweeps->back(), options);
+  ASSERT_FALSE(report.ok());
+  EXPECT_TRUE(report.status().IsIOError());
+  EXPECT_EQ(report.status().message(), "cannot write report: cannot create directory " + options.out_dir +
+                                           "/plots: Not a directory");
+
+  options.out_dir = "";
+  report = WriteReport(**ledger, sweeps->back(), options);
+  ASSERT_FALSE(report.ok());
+  EXPECT_TRUE(report.status().IsInvalidArgument());
+}
+
 TEST_F(ReportTest, PageIsOfflineAndSaysUnfinished) {
   BuildSmall();
   ASSERT_EQ(Run({"report", "--no-gaits", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
