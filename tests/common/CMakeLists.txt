@@ -8,7 +8,8 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/findings_tests.cmake)
 ercs_add_test(ercs_base_test
   SOURCES rate_limiter_test.cc
   LIBS ercs_os LABELS unit)
-# The one process spawner (common/os/subprocess.h): real children of /bin/sh and sleep.
+# The one process spawner (common/os/subprocess.h): real children of /bin/sh
+# and sleep, so not in the unit tier (which starts no child processes).
 ercs_add_test(ercs_subprocess_test
   SOURCES subprocess_test.cc
-  LIBS ercs_os LABELS unit)
+  LIBS ercs_os LABELS integration)
