@@ -141,17 +141,20 @@ class QueryRunner {
         j.push_back({{"experiment", e.index}, {"morphology", e.morphology}, {"task", e.task},
                      {"task_name", TaskLabel(e.task)}, {"replicate", e.replicate}, {"state", state},
                      {"generation", e.generation},
-                     {"best_fitness", b == best_of.end() ? json(nullptr) : json(b->second.fitness)}});
+                     {"best_fitness", b == best_of.end() ? json(nullptr) : json(b->second.fitness)},
+                     {"best_found_in", b == best_of.end() ? json(nullptr) : json(b->second.generation)}});
       } else {
         rows.push_back({std::to_string(e.index), e.morphology, TaskLabel(e.task), std::to_string(e.replicate),
                         state, e.generation < 0 ? "-" : std::to_string(e.generation),
-                        b == best_of.end() ? "-" : FormatShort(b->second.fitness)});
+                        b == best_of.end() ? "-" : FormatShort(b->second.fitness),
+                        b == best_of.end() ? "-" : std::to_string(b->second.generation)});
       }
     }
     if (opts_.json) {
       out_ << j.dump(2) << '\n';
     } else {
-      PrintTable(out_, {"experiment", "morphology", "task", "replicate", "state", "generation", "best"}, rows);
+      PrintTable(out_, {"experiment", "morphology", "task", "replicate", "state", "generation", "best", "best found in"},
+                 rows);
     }
     return OkStatus();
   }
@@ -171,7 +174,7 @@ class QueryRunner {
       if (opts_.json) {
         j.push_back({{"experiment", b.experiment}, {"morphology", e.morphology}, {"task", e.task},
                      {"task_name", TaskLabel(e.task)}, {"replicate", e.replicate}, {"fitness", b.fitness},
-                     {"valid", b.valid}, {"generation", b.generation}, {"index", b.index},
+                     {"valid", b.valid}, {"best_found_in", b.generation}, {"index", b.index},
                      {"genes", GenesJson(b.genes)}});
       } else {
         rows.push_back({std::to_string(b.experiment), e.morphology, TaskLabel(e.task), std::to_string(e.replicate),
@@ -181,7 +184,7 @@ class QueryRunner {
     if (opts_.json) {
       out_ << j.dump(2) << '\n';
     } else {
-      PrintTable(out_, {"experiment", "morphology", "task", "replicate", "fitness", "generation", "genes"}, rows);
+      PrintTable(out_, {"experiment", "morphology", "task", "replicate", "fitness", "best found in", "genes"}, rows);
     }
     return OkStatus();
   }
@@ -226,14 +229,15 @@ class QueryRunner {
 
   Status Export() {
     json j = json::array();
-    if (!opts_.json) out_ << "experiment,morphology,task,replicate,generation,index,genes,fitness,valid\n";
+    if (!opts_.json) out_ << "experiment,morphology,task,task_name,replicate,generation,index,genes,fitness,valid\n";
     Status s = ledger_->ForEachEvaluatedIndividual(sweep_.id, [&](const EvaluatedIndividualRecord& r) {
       if (opts_.json) {
         j.push_back({{"experiment", r.experiment}, {"morphology", r.morphology}, {"task", r.task},
-                     {"replicate", r.replicate}, {"generation", r.generation}, {"index", r.index},
+                     {"task_name", TaskLabel(r.task)}, {"replicate", r.replicate}, {"generation", r.generation}, {"index", r.index},
                      {"genes", GenesJson(r.genes)}, {"fitness", r.fitness}, {"valid", r.valid}});
       } else {
-        out_ << r.experiment << ',' << CsvField(r.morphology) << ',' << r.task << ',' << r.replicate << ','
+        out_ << r.experiment << ',' << CsvField(r.morphology) << ',' << r.task << ',' << CsvField(TaskLabel(r.task))
+             << ',' << r.replicate << ','
              << r.generation << ',' << r.index << ',' << FormatGenes(r.genes) << ',' << FormatExact(r.fitness) << ','
              << (r.valid ? 1 : 0) << '\n';
       }

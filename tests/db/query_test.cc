@@ -58,11 +58,11 @@ class QueryTest : public testing::LedgerTest {
 TEST_F(QueryTest, ExportCsvIsExactAndOrdered) {
   ASSERT_EQ(Run({"export", "--csv"}), 0) << err_.str();
   EXPECT_EQ(out_.str(),
-            "experiment,morphology,task,replicate,generation,index,genes,fitness,valid\n"
-            "0,snake,0,0,0,0,0.10000000000000001;0.20000000000000001;0.29999999999999999;0.40000000000000002,1.5,1\n"
-            "0,snake,0,0,0,1,0.5;0.59999999999999998;0.69999999999999996;0.80000000000000004,2.25,1\n"
-            "0,snake,0,0,1,0,0.5;0.59999999999999998;0.69999999999999996;0.80000000000000004,2.25,1\n"
-            "0,snake,0,0,1,1,0.33333333333333331;0.20000000000000001;0.29999999999999999;0.40000000000000002,-1000,0\n");
+            "experiment,morphology,task,task_name,replicate,generation,index,genes,fitness,valid\n"
+            "0,snake,0,level,0,0,0,0.10000000000000001;0.20000000000000001;0.29999999999999999;0.40000000000000002,1.5,1\n"
+            "0,snake,0,level,0,0,1,0.5;0.59999999999999998;0.69999999999999996;0.80000000000000004,2.25,1\n"
+            "0,snake,0,level,0,1,0,0.5;0.59999999999999998;0.69999999999999996;0.80000000000000004,2.25,1\n"
+            "0,snake,0,level,0,1,1,0.33333333333333331;0.20000000000000001;0.29999999999999999;0.40000000000000002,-1000,0\n");
   EXPECT_EQ(err_.str(), "");
   // CSV is the default.
   std::string csv = out_.str();
@@ -78,6 +78,7 @@ TEST_F(QueryTest, ExportJsonHasExactGenes) {
   EXPECT_EQ(j[3]["valid"], false);
   EXPECT_EQ(j[3]["generation"], 1);
   EXPECT_EQ(j[3]["morphology"], "snake");
+  EXPECT_EQ(j[3]["task_name"], "level");
 }
 
 TEST_F(QueryTest, StatsCounts) {
@@ -124,28 +125,33 @@ TEST_F(QueryTest, HistoryOfUnknownExperimentExitsWith2) {
 TEST_F(QueryTest, BestPerExperiment) {
   ASSERT_EQ(Run({"best"}), 0) << err_.str();
   EXPECT_EQ(out_.str(),
-            "experiment  morphology  task   replicate  fitness  generation  genes\n"
-            "0           snake       level  0          2.25     0           "
+            "experiment  morphology  task   replicate  fitness  best found in  genes\n"
+            "0           snake       level  0          2.25     0              "
             "0.5;0.59999999999999998;0.69999999999999996;0.80000000000000004\n");
   ASSERT_EQ(Run({"best", "--json"}), 0);
   json j = json::parse(out_.str());
   ASSERT_EQ(j.size(), 1u);
   EXPECT_EQ(j[0]["fitness"], 2.25);
-  EXPECT_EQ(j[0]["generation"], 0);
+  EXPECT_EQ(j[0]["best_found_in"], 0);
+  EXPECT_FALSE(j[0].contains("generation"));
   EXPECT_EQ(j[0]["genes"].size(), 4u);
 }
 
 TEST_F(QueryTest, ExperimentsShowStateGenerationAndBest) {
   ASSERT_EQ(Run({"experiments"}), 0) << err_.str();
   EXPECT_EQ(out_.str(),
-            "experiment  morphology  task      replicate  state     generation  best\n"
-            "0           snake       level     0          finished  1           2.25\n"
-            "1           quadruped   rotation  1          running   0           -\n");
+            "experiment  morphology  task      replicate  state     generation  best  best found in\n"
+            "0           snake       level     0          finished  1           2.25  0\n"
+            "1           quadruped   rotation  1          running   0           -     -\n");
   ASSERT_EQ(Run({"experiments", "--json"}), 0);
   json j = json::parse(out_.str());
   ASSERT_EQ(j.size(), 2u);
   EXPECT_EQ(j[1]["state"], "running");
   EXPECT_TRUE(j[1]["best_fitness"].is_null());
+  // the current generation and the one the best was found in are told apart
+  EXPECT_EQ(j[0]["generation"], 1);
+  EXPECT_EQ(j[0]["best_found_in"], 0);
+  EXPECT_TRUE(j[1]["best_found_in"].is_null());
 }
 
 TEST_F(QueryTest, SweepsListsProvenance) {
