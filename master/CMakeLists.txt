@@ -1,8 +1,12 @@
 # ercs_master: the GA sweep runner, the ZeroMQ broker, and the ercs-master binary.
 set(ERCS_MASTER_SOURCES
   broker.cc
+  job_wire.cc
   launcher.cc
-  lease_table.cc)
+  lease_table.cc
+  local_worker_keys.cc
+  master_access.cc
+  zap_handler.cc)
 # Written by the lead; picked up as soon as they exist.
 foreach(lead_file sweep_board.cc sweep_runner.cc)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${lead_file})

@@ -2,20 +2,25 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <map>
-#include <stdexcept>
+#include <optional>
 #include <string_view>
+#include <utility>
 #include <vector>
 
-#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 #include <zmq.hpp>
 
-#include "proto/curve.h"
+#include "common/log.h"
+#include "common/rate_limiter.h"
+#include "master/job_wire.h"
 #include "master/lease_table.h"
+#include "master/master_access.h"
+#include "master/zap_handler.h"
+#include "proto/curve_keys.h"
+#include "proto/frames.h"
+#include "proto/socket_monitor.h"
 #include "proto/wire_codec.h"
 #include "proto/zmq_retry.h"
 
@@ -23,58 +28,22 @@ namespace ercs {
 
 namespace {
 
-std::shared_ptr<spdlog::logger> Log() {
-  static const std::shared_ptr<spdlog::logger> log = [] {
-    if (auto existing = spdlog::get("ercs.broker")) return existing;
-    return spdlog::stderr_color_mt("ercs.broker");
-  }();
+const std::shared_ptr<spdlog::logger>& Log() {
+  static const std::shared_ptr<spdlog::logger> log = Logger("ercs.broker");
   return log;
 }
 
-// At most `limit` offence lines per peer per window; the rest are counted and
-// reported with the next line that gets through.
-class OffenceLog {
- public:
-  explicit OffenceLog(int limit) : limit_(limit) {}
+// Messages handled per loop iteration at most, so that a flood cannot
+// starve timers.
+constexpr int kMaxMessagesPerIteration = 10000;
 
-  void Report(double now, const std::string& peer_name, std::string_view what) {
-    Entry& e = entries_[peer_name];
-    if (now - e.window_start >= kWindowS) {
-      e.window_start = now;
-      e.logged = 0;
-    }
-    if (e.logged >= limit_) {
-      ++e.suppressed;
-      return;
-    }
-    ++e.logged;
-    if (e.suppressed > 0) {
-      Log()->warn("bad message from {}: {} ({} similar suppressed)", peer_name, what, e.suppressed);
-      e.suppressed = 0;
-    } else {
-      Log()->warn("bad message from {}: {}", peer_name, what);
-    }
-  }
-
-  // Forgets quiet peers so that hostile identity churn cannot grow the map.
-  void Prune(double now) {
-    for (auto it = entries_.begin(); it != entries_.end();) {
-      it = now - it->second.window_start > 6 * kWindowS ? entries_.erase(it) : std::next(it);
-    }
-  }
-
- private:
-  static constexpr double kWindowS = 10;
-  struct Entry {
-    double window_start = -1e300;
-    int logged = 0;
-    int64_t suppressed = 0;
-  };
-  int limit_;
-  std::map<std::string, Entry> entries_;
-};
+// Refused handshakes: one line per 10 s (the rest counted).
+constexpr RateLimitPolicy kHandshakeLogPolicy{/*per_key_window_s=*/10, /*per_key_limit=*/1};
 
 enum class SendOutcome { kSent, kUnreachable, kWouldBlock };
+
+// A board failure stops the broker; the master says so and exits.
+Status BoardFailed(const Status& s) { return s.WithContext("job board failed"); }
 
 // Why a handshake failed, from a socket-monitor event value.
 std::string HandshakeFailure(uint16_t event, uint32_t value) {
@@ -104,7 +73,8 @@ class Broker::Impl {
         table_(LeaseTableOptions{options.heartbeat_interval_s, options.liveness,
                                  options.job_deadline_s},
                clock),
-        offences_(options.offences_logged_per_peer) {}
+        offences_(RateLimitPolicy{/*per_key_window_s=*/10, options.offences_logged_per_peer}),
+        handshakes_(kHandshakeLogPolicy) {}
 
   Status Bind() {
     // access rules first (docs/security.md): no plain socket off this host
@@ -121,27 +91,10 @@ class Broker::Impl {
       if (!zap.ok()) return zap.status();
       zap_ = std::move(zap).value();
     }
-    try {
-      socket_ = zmq::socket_t(context_, zmq::socket_type::router);
-      if (curve) {
-        socket_.set(zmq::sockopt::curve_server, 1);
-        socket_.set(zmq::sockopt::curve_secretkey, options_.curve_secret_key);
-        StartMonitor();
-      }
-      socket_.set(zmq::sockopt::router_mandatory, 1);
-      socket_.set(zmq::sockopt::maxmsgsize, options_.max_message_bytes);
-      socket_.set(zmq::sockopt::linger, options_.linger_ms);
-      if (options_.zmtp_heartbeats) {
-        const int ivl_ms = std::max(1, static_cast<int>(options_.heartbeat_interval_s * 1000));
-        socket_.set(zmq::sockopt::heartbeat_ivl, ivl_ms);
-        socket_.set(zmq::sockopt::heartbeat_timeout, ivl_ms * std::max(1, options_.liveness));
-      }
-      socket_.bind(options_.bind);
-      endpoint_ = socket_.get(zmq::sockopt::last_endpoint);
-    } catch (const zmq::error_t& e) {
-      monitor_.close();
+    if (Status s = OpenSocket(curve); !s.ok()) {
+      monitor_.Close();
       socket_.close();
-      return Status::IOError("cannot bind " + options_.bind + ": " + e.what());
+      return Status::IOError("cannot bind " + options_.bind + ": " + s.message());
     }
     bound_ = true;
     last_tick_ = clock_.Now();
@@ -157,50 +110,25 @@ class Broker::Impl {
   Status PollOnce(int timeout_ms) {
     if (!bound_) return Status::Internal("broker is not bound");
     try {
-      zmq::pollitem_t items[2] = {{socket_.handle(), 0, ZMQ_POLLIN, 0},
-                                  {monitor_.handle(), 0, ZMQ_POLLIN, 0}};
-      try {
-        zmq::poll(items, monitor_ ? 2 : 1, std::chrono::milliseconds(std::clamp(timeout_ms, 0, options_.poll_ms)));
-      } catch (const zmq::error_t& e) {
-        // a signal (Ctrl-C, SIGTERM) woke the poll: not an error, the caller
-        // checks its stop flag. Every call below retries instead (zmq_retry.h),
-        // so no batch is ever left open and no message half read or sent.
-        if (e.num() == EINTR) return OkStatus();
-        throw;
-      }
-      if (monitor_) ReadMonitor();
-      // One batch per iteration: every result, release and lease of it is
-      // made durable by one commit, and the jobs leased in it are sent only
-      // after that commit. Drain everything that is queued, so a flood
-      // cannot starve timers (and a busy master commits bigger batches).
-      if (options_.batch_commits) board_.BeginBatch();
-      for (int i = 0; i < 10000; ++i) {
-        if (!ReceiveOne()) break;
-      }
-      Housekeeping();
-      std::vector<Outgoing> outgoing = LeaseJobs();
-      if (options_.batch_commits) board_.CommitBatch();
-      SendJobs(outgoing);
-      SendHeartbeats();
-    } catch (const std::runtime_error& e) {
-      // zmq::error_t derives from std::exception, not runtime_error: this is
-      // the board failing to commit, which must stop the master
-      return Status::InvalidArgument(std::string("job board failed: ") + e.what());
+      return Iterate(timeout_ms);
     } catch (const zmq::error_t& e) {
       return Status::IOError(std::string("broker socket error: ") + e.what());
     }
-    return OkStatus();
   }
 
   void Shutdown() {
     if (!bound_) return;
     for (const std::string& peer : table_.Peers()) {
-      (void)Send(peer, EncodeBye());
+      try {
+        (void)Send(peer, EncodeBye());
+      } catch (const zmq::error_t& e) {
+        Log()->error("broker shutdown: {}", e.what());
+      }
       for (const Lease& lease : table_.RemoveWorker(peer)) {
         SafeRelease(lease, "master stopping", false);
       }
     }
-    monitor_.close();
+    monitor_.Close();
     socket_.close();
     bound_ = false;
     Log()->info("broker stopped: {} jobs sent, {} results committed, {} bad messages",
@@ -233,66 +161,107 @@ class Broker::Impl {
   int64_t curve_refusals() const { return (zap_ ? zap_->refused() : 0) + handshake_failures_; }
 
  private:
-  // Handshake failures (plain or mis-keyed clients) never reach the
-  // application: a socket monitor reports them, logged at most every 10 s.
-  void StartMonitor() {
-    const std::string endpoint = "inproc://ercs-broker-monitor-" + std::to_string(reinterpret_cast<uintptr_t>(this));
-    if (zmq_socket_monitor(socket_.handle(), endpoint.c_str(),
-                           ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL | ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL) != 0) {
-      throw zmq::error_t();
+  struct Outgoing {
+    std::string peer;
+    Lease lease;
+    std::string payload;
+  };
+
+  // Creates, configures and binds the ROUTER (and its monitor with CURVE).
+  Status OpenSocket(bool curve) {
+    try {
+      socket_ = zmq::socket_t(context_, zmq::socket_type::router);
+      if (curve) {
+        socket_.set(zmq::sockopt::curve_server, 1);
+        socket_.set(zmq::sockopt::curve_secretkey, options_.curve_secret_key);
+        // handshake failures (plain or mis-keyed clients) never reach the
+        // application: a socket monitor reports them
+        StatusOr<SocketMonitor> monitor = SocketMonitor::Start(
+            context_, socket_, ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL | ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL);
+        if (!monitor.ok()) return monitor.status();
+        monitor_ = std::move(monitor).value();
+      }
+      socket_.set(zmq::sockopt::router_mandatory, 1);
+      socket_.set(zmq::sockopt::maxmsgsize, options_.max_message_bytes);
+      socket_.set(zmq::sockopt::linger, options_.linger_ms);
+      if (options_.zmtp_heartbeats) {
+        const int ivl_ms = std::max(1, static_cast<int>(options_.heartbeat_interval_s * 1000));
+        socket_.set(zmq::sockopt::heartbeat_ivl, ivl_ms);
+        socket_.set(zmq::sockopt::heartbeat_timeout, ivl_ms * std::max(1, options_.liveness));
+      }
+      socket_.bind(options_.bind);
+      endpoint_ = socket_.get(zmq::sockopt::last_endpoint);
+    } catch (const zmq::error_t& e) {
+      return Status::IOError(e.what());
     }
-    monitor_ = zmq::socket_t(context_, zmq::socket_type::pair);
-    monitor_.set(zmq::sockopt::linger, 0);
-    monitor_.connect(endpoint);
+    return OkStatus();
   }
 
-  void ReadMonitor() {
+  // PollOnce without its catch of socket errors.
+  Status Iterate(int timeout_ms) {
+    zmq::pollitem_t items[2] = {{socket_.handle(), 0, ZMQ_POLLIN, 0}, {monitor_.handle(), 0, ZMQ_POLLIN, 0}};
+    try {
+      zmq::poll(items, monitor_ ? 2 : 1, std::chrono::milliseconds(std::clamp(timeout_ms, 0, options_.poll_ms)));
+    } catch (const zmq::error_t& e) {
+      // a signal (Ctrl-C, SIGTERM) woke the poll: not an error, the caller
+      // checks its stop flag. Every call below retries instead (zmq_retry.h),
+      // so no batch is ever left open and no message half read or sent.
+      if (e.num() == EINTR) return OkStatus();
+      throw;
+    }
+    if (monitor_) {
+      if (Status s = ReadMonitor(); !s.ok()) return s.WithContext("broker socket error");
+    }
+    // One batch per iteration: every result, release and lease of it is
+    // made durable by one commit, and the jobs leased in it are sent only
+    // after that commit. Drain everything that is queued, so a flood
+    // cannot starve timers (and a busy master commits bigger batches).
+    if (options_.batch_commits) {
+      if (Status s = board_.BeginBatch(); !s.ok()) return BoardFailed(s);
+    }
+    for (int i = 0; i < kMaxMessagesPerIteration; ++i) {
+      StatusOr<bool> received = ReceiveOne();
+      if (!received.ok()) return received.status();
+      if (!*received) break;
+    }
+    if (Status s = Housekeeping(); !s.ok()) return s;
+    std::vector<Outgoing> outgoing;
+    if (Status s = LeaseJobs(outgoing); !s.ok()) return s;
+    if (options_.batch_commits) {
+      if (Status s = board_.CommitBatch(); !s.ok()) return BoardFailed(s);
+    }
+    if (Status s = SendJobs(outgoing); !s.ok()) return s;
+    return SendHeartbeats();
+  }
+
+  // Logs the handshake failures the monitor reported, at most every 10 s.
+  Status ReadMonitor() {
     for (;;) {
-      zmq::message_t event;
-      if (!RetryOnSignal([&] { return monitor_.recv(event, zmq::recv_flags::dontwait); })) return;
-      std::string address;
-      while (event.more()) {  // the endpoint frame follows
-        zmq::message_t part;
-        (void)RetryOnSignal([&] { return monitor_.recv(part, zmq::recv_flags::none); });
-        address = part.to_string();
-        if (!part.more()) break;
-      }
-      if (event.size() < 6) continue;
-      uint16_t id;
-      uint32_t value;
-      std::memcpy(&id, event.data(), 2);
-      std::memcpy(&value, static_cast<const char*>(event.data()) + 2, 4);
+      StatusOr<std::optional<MonitorEvent>> next = monitor_.Next();
+      if (!next.ok()) return next.status();
+      if (!next->has_value()) return OkStatus();
+      const MonitorEvent& event = **next;
       ++handshake_failures_;
-      const double now = clock_.Now();
-      if (now - handshake_logged_at_ < 10) {
-        ++handshake_unlogged_;
-        continue;
-      }
-      handshake_logged_at_ = now;
-      if (handshake_unlogged_ > 0) {
-        Log()->warn("refused a connection on {}: {} ({} more refused handshake(s) not logged)", address,
-                    HandshakeFailure(id, value), handshake_unlogged_);
-        handshake_unlogged_ = 0;
+      const RateLimiter::Decision d = handshakes_.Check("", clock_.Now());
+      if (!d.admit) continue;
+      if (d.suppressed_before > 0) {
+        Log()->warn("refused a connection on {}: {} ({} more refused handshake(s) not logged)", event.address,
+                    HandshakeFailure(event.event, event.value), d.suppressed_before);
       } else {
-        Log()->warn("refused a connection on {}: {}", address, HandshakeFailure(id, value));
+        Log()->warn("refused a connection on {}: {}", event.address, HandshakeFailure(event.event, event.value));
       }
     }
   }
 
-  // Receives one whole message if one is waiting; false when none is.
-  bool ReceiveOne() {
+  // Receives and handles one whole message if one is waiting; false when
+  // none is. Error only if the socket or the board failed.
+  StatusOr<bool> ReceiveOne() {
     zmq::message_t id;
     if (!RetryOnSignal([&] { return socket_.recv(id, zmq::recv_flags::dontwait); })) return false;
     const std::string peer = id.to_string();
-
     std::vector<zmq::message_t> frames;
-    bool more = id.more();
-    while (more) {
-      zmq::message_t part;
-      // parts of a message arrive together
-      (void)RetryOnSignal([&] { return socket_.recv(part, zmq::recv_flags::none); });
-      more = part.more();
-      if (frames.size() < 16) frames.push_back(std::move(part));
+    if (Status s = ReceiveRestOfMessage(socket_, id.more(), frames); !s.ok()) {
+      return s.WithContext("broker socket error");
     }
     ++stats_.messages_received;
     // with CURVE the ZAP handler made the client's public key its User-Id
@@ -310,63 +279,57 @@ class Broker::Impl {
       Offence(peer, envelope.status().message());
       return true;
     }
-    Handle(peer, *envelope);
+    if (Status s = Handle(peer, *envelope); !s.ok()) return s;
     return true;
   }
 
-  void Handle(const std::string& peer, const wire::Envelope& envelope) {
+  Status Handle(const std::string& peer, const wire::Envelope& envelope) {
     using E = wire::Envelope;
-    if (envelope.body_case() == E::kHello) {
-      OnHello(peer, envelope.hello());
-      return;
-    }
+    if (envelope.body_case() == E::kHello) return OnHello(peer, envelope.hello());
     const bool known = table_.Known(peer);
     if (known) table_.Heard(peer);
     switch (envelope.body_case()) {
       case E::kResult:
-        OnResult(peer, envelope.result());  // committed even from unknown peers
-        return;
+        return OnResult(peer, envelope.result());  // committed even from unknown peers
       case E::kReady:
         if (known) {
           table_.Grant(peer, envelope.ready().credits());
-          return;
+          return OkStatus();
         }
         break;
       case E::kHeartbeat:
-        if (known) return;
+        if (known) return OkStatus();
         break;
       case E::kError:
-        OnError(peer, envelope.error());
-        return;
+        return OnError(peer, envelope.error());
       case E::kBye:
-        if (known) {
-          OnBye(peer);
-          return;
-        }
+        if (known) return OnBye(peer);
         break;
       case E::kJob:
         Offence(peer, "a worker may not send a job");
-        return;
+        return OkStatus();
       default:
         break;
     }
     // a peer we do not know (never said Hello, or was declared dead): it will
     // notice our silence, reconnect and say Hello again
     Offence(peer, std::string(BodyName(envelope)) + " from a peer that has not said hello");
+    return OkStatus();
   }
 
-  void OnHello(const std::string& peer, const wire::Hello& hello) {
+  Status OnHello(const std::string& peer, const wire::Hello& hello) {
     const bool again = table_.Known(peer);
     for (const Lease& lease : table_.Hello(peer, hello.host(), hello.pid(), hello.capacity(), hello.threads())) {
-      SafeRelease(lease, "worker said hello again", false);
+      if (Status s = Release(lease, "worker said hello again", false); !s.ok()) return s;
     }
     Log()->info("worker {} {} (capacity {}, version {}{}{})", table_.WorkerName(peer),
                 again ? "re-registered" : "joined", hello.capacity(),
                 hello.version().empty() ? "?" : hello.version(), current_key_.empty() ? "" : ", key ",
                 current_key_);
+    return OkStatus();
   }
 
-  void OnResult(const std::string& peer, const wire::Result& result) {
+  Status OnResult(const std::string& peer, const wire::Result& result) {
     ++stats_.results_received;
     const std::string name = table_.WorkerName(peer);
     const LeaseMatch match = table_.Complete(peer, result.job_id(), result.attempt());
@@ -374,10 +337,8 @@ class Broker::Impl {
       ++stats_.results_rejected;
       Offence(peer, valid.message() + "; not committed");
       // a strike, so that a job that always yields garbage ends quarantined
-      if (match == LeaseMatch::kHeld) {
-        board_.ReleaseJob(result.job_id(), result.attempt(), "result rejected: non-finite", true);
-      }
-      return;
+      if (match != LeaseMatch::kHeld) return OkStatus();
+      return BoardFailed(board_.ReleaseJob(result.job_id(), result.attempt(), "result rejected: non-finite", true));
     }
     if (match != LeaseMatch::kHeld) {
       ++stats_.results_unheld;
@@ -392,8 +353,9 @@ class Broker::Impl {
     }
     // commit first: nothing else happens before the board returns
     ++stats_.results_committed;
-    const ResultDisposition d = board_.CommitResult(result, name);
-    switch (d) {
+    const StatusOr<ResultDisposition> d = board_.CommitResult(JobResultFromWire(result), name);
+    if (!d.ok()) return BoardFailed(d.status());
+    switch (*d) {
       case ResultDisposition::kAccepted:
         table_.DropSuspect(result.job_id());
         break;
@@ -408,108 +370,114 @@ class Broker::Impl {
       case ResultDisposition::kRejected:
         Offence(peer, "result for job " + std::to_string(result.job_id()) + " rejected by the board");
         if (match == LeaseMatch::kHeld) {
-          board_.ReleaseJob(result.job_id(), result.attempt(), "result rejected by the board", true);
+          return BoardFailed(
+              board_.ReleaseJob(result.job_id(), result.attempt(), "result rejected by the board", true));
         }
         break;
     }
+    return OkStatus();
   }
 
-  void OnError(const std::string& peer, const wire::Error& error) {
+  Status OnError(const std::string& peer, const wire::Error& error) {
     ++stats_.errors_received;
     const std::string name = table_.WorkerName(peer);
     if (error.job_id() == 0) {
       Log()->warn("error from {}: {}", name, error.message());
-      return;
+      return OkStatus();
     }
     // only the holder of a lease may fail its job: a stray Error cannot
     // quarantine work somebody else is doing
     if (table_.Complete(peer, error.job_id(), error.attempt()) != LeaseMatch::kHeld) {
       Offence(peer, "error for job " + std::to_string(error.job_id()) + " attempt " +
                         std::to_string(error.attempt()) + " it does not hold: " + error.message());
-      return;
+      return OkStatus();
     }
     Log()->warn("worker {} cannot run job {} attempt {}: {}", name, error.job_id(), error.attempt(),
                 error.message());
     table_.DropSuspect(error.job_id());
-    board_.FailJob(error.job_id(), error.attempt(), error.message());
+    return BoardFailed(board_.FailJob(error.job_id(), error.attempt(), error.message()));
   }
 
-  void OnBye(const std::string& peer) {
+  Status OnBye(const std::string& peer) {
     ++stats_.workers_left;
     Log()->info("worker {} said bye", table_.WorkerName(peer));
     for (const Lease& lease : table_.RemoveWorker(peer)) {
-      board_.ReleaseJob(lease.job_id, lease.attempt, "worker left", false);
+      if (Status s = Release(lease, "worker left", false); !s.ok()) return s;
     }
+    return OkStatus();
   }
 
-  void Housekeeping() {
+  Status Housekeeping() {
     const double now = clock_.Now();
     for (const Lease& lease : table_.ExpireLeases()) {
       Log()->warn("lease of job {} attempt {} on {} passed its deadline ({} s); releasing",
                   lease.job_id, lease.attempt, lease.worker, options_.job_deadline_s);
-      board_.ReleaseJob(lease.job_id, lease.attempt, "lease deadline passed", false);
+      if (Status s = Release(lease, "lease deadline passed", false); !s.ok()) return s;
     }
     for (const LeaseTable::DeadWorker& dead : table_.ReapDeadWorkers()) {
       ++stats_.workers_lost;
       Log()->warn("worker {} silent for {:.1f} s: dead, releasing {} lease(s)", dead.worker,
                   dead.silent_s, dead.leases.size());
-      ReleaseOfDead(dead.leases, "worker silent (dead)");
+      if (Status s = ReleaseOfDead(dead.leases, "worker silent (dead)"); !s.ok()) return s;
     }
     if (now - last_tick_ >= 1.0) {
       last_tick_ = now;
       offences_.Prune(now);
       board_.Tick(now);
     }
+    return OkStatus();
   }
 
-  struct Outgoing {
-    std::string peer;
-    Lease lease;
-    std::string payload;
-  };
-
-  // Leases jobs to every worker with credit (recorded in the current batch);
-  // nothing is sent yet. The first pass fills the workers' evaluation
-  // threads, the second their queues (prefetch), so that when jobs run short
-  // an idle worker gets one before a busy worker queues it. A worker holding
-  // nothing takes a waiting suspect first, and then nothing more. While a
-  // suspect waits, busy workers get nothing (prefetch pauses) so that one
-  // empties for it soon; other jobs go around the suspects.
-  std::vector<Outgoing> LeaseJobs() {
-    std::vector<Outgoing> outgoing;
+  // Leases jobs to every worker with credit (recorded in the current batch)
+  // into `outgoing`; nothing is sent yet. The first pass fills the workers'
+  // evaluation threads, the second their queues (prefetch), so that when
+  // jobs run short an idle worker gets one before a busy worker queues it.
+  // A worker holding nothing takes a waiting suspect first, and then nothing
+  // more. While a suspect waits, busy workers get nothing (prefetch pauses)
+  // so that one empties for it soon; other jobs go around the suspects.
+  Status LeaseJobs(std::vector<Outgoing>& outgoing) {
     for (const bool queues : {false, true}) {
-      if (!LeasePass(queues, outgoing)) break;
+      StatusOr<bool> more = LeasePass(queues, outgoing);
+      if (!more.ok()) return more.status();
+      if (!*more) break;
     }
-    return outgoing;
+    return OkStatus();
   }
 
   // One pass of LeaseJobs (threads, or with `queues` also the queues);
   // false once nothing is left to lease to anyone.
-  bool LeasePass(bool queues, std::vector<Outgoing>& outgoing) {
+  StatusOr<bool> LeasePass(bool queues, std::vector<Outgoing>& outgoing) {
     for (const std::string& peer : table_.WorkersWithCredit()) {
       while (table_.Known(peer) && table_.Credits(peer) > 0 && !table_.HoldsSolo(peer)) {
         if (!queues && table_.LeaseCount(peer) >= static_cast<int>(table_.Threads(peer))) break;
         const bool empty = table_.LeaseCount(peer) == 0;
-        std::optional<wire::Job> job;
-        if (empty) job = LeaseSuspect(peer);
+        std::optional<Job> job;
+        if (empty) {
+          StatusOr<std::optional<Job>> suspect = LeaseSuspect(peer);
+          if (!suspect.ok()) return suspect.status();
+          job = std::move(suspect).value();
+        }
         if (!job) {
           if (!empty && table_.SuspectWaiting()) break;
           JobChoice choice;
           if (!table_.suspects().empty()) choice.skip = &table_.suspects();
-          job = board_.LeaseJob(table_.WorkerName(peer), table_.NextDeadline(), choice);
+          StatusOr<std::optional<Job>> leased =
+              board_.LeaseJob(table_.WorkerName(peer), table_.NextDeadline(), choice);
+          if (!leased.ok()) return BoardFailed(leased.status());
+          job = std::move(leased).value();
         }
         if (!job) {
           // nothing pending for anyone, unless a suspect waits for an empty worker
           if (!table_.SuspectWaiting()) return false;
           break;
         }
-        if (table_.Find(job->job_id())) {
-          Log()->error("board leased job {} which is still leased; not sent", job->job_id());
+        if (table_.Find(job->id)) {
+          Log()->error("board leased job {} which is still leased; not sent", job->id);
           return false;
         }
-        const Lease lease = table_.AddLease(peer, job->job_id(), job->attempt());
+        const Lease lease = table_.AddLease(peer, job->id, job->attempt);
         wire::Envelope envelope;
-        *envelope.mutable_job() = std::move(*job);
+        *envelope.mutable_job() = JobToWire(*job);
         outgoing.push_back(Outgoing{peer, lease, EncodeEnvelope(std::move(envelope))});
       }
     }
@@ -518,21 +486,23 @@ class Broker::Impl {
 
   // A waiting suspect leased to `peer`, which holds nothing. Suspects the
   // board no longer has pending (done, quarantined) are dropped.
-  std::optional<wire::Job> LeaseSuspect(const std::string& peer) {
+  StatusOr<std::optional<Job>> LeaseSuspect(const std::string& peer) {
     for (uint64_t id : table_.WaitingSuspects()) {
-      std::optional<wire::Job> job = board_.LeaseJob(table_.WorkerName(peer), table_.NextDeadline(), JobChoice{id});
-      if (job) {
-        Log()->info("suspect job {} attempt {} runs alone on {}", id, job->attempt(), table_.WorkerName(peer));
+      StatusOr<std::optional<Job>> job =
+          board_.LeaseJob(table_.WorkerName(peer), table_.NextDeadline(), JobChoice{id});
+      if (!job.ok()) return BoardFailed(job.status());
+      if (job->has_value()) {
+        Log()->info("suspect job {} attempt {} runs alone on {}", id, (*job)->attempt, table_.WorkerName(peer));
         return job;
       }
       table_.DropSuspect(id);
     }
-    return std::nullopt;
+    return std::optional<Job>();
   }
 
   // Sends the jobs leased by LeaseJobs, once their leases are durable. A job
   // that cannot be sent is released (no strike against it).
-  void SendJobs(const std::vector<Outgoing>& outgoing) {
+  Status SendJobs(const std::vector<Outgoing>& outgoing) {
     for (const Outgoing& out : outgoing) {
       // a peer found unreachable earlier in this loop had its leases released
       if (!table_.Known(out.peer)) continue;
@@ -542,26 +512,33 @@ class Broker::Impl {
         continue;
       }
       (void)table_.Complete(out.peer, out.lease.job_id, out.lease.attempt);
-      board_.ReleaseJob(out.lease.job_id, out.lease.attempt, "job could not be sent", false);
-      if (sent == SendOutcome::kUnreachable) Lost(out.peer, "unreachable");
+      if (Status s = Release(out.lease, "job could not be sent", false); !s.ok()) return s;
+      if (sent == SendOutcome::kUnreachable) {
+        if (Status s = Lost(out.peer, "unreachable"); !s.ok()) return s;
+      }
     }
+    return OkStatus();
   }
 
-  void SendHeartbeats() {
+  Status SendHeartbeats() {
     for (const std::string& peer : table_.HeartbeatsDue()) {
-      if (Send(peer, EncodeHeartbeat()) == SendOutcome::kUnreachable) Lost(peer, "unreachable");
+      if (Send(peer, EncodeHeartbeat()) != SendOutcome::kUnreachable) continue;
+      if (Status s = Lost(peer, "unreachable"); !s.ok()) return s;
     }
+    return OkStatus();
   }
 
   // The peer disconnected (its routing id is gone): its leases are strikes.
-  void Lost(const std::string& peer, std::string_view why) {
+  Status Lost(const std::string& peer, std::string_view why) {
     ++stats_.workers_lost;
     const std::string name = table_.WorkerName(peer);
     std::vector<Lease> leases = table_.RemoveWorker(peer);
     Log()->warn("worker {} {}: gone, releasing {} lease(s)", name, why, leases.size());
-    ReleaseOfDead(leases, "worker disconnected");
+    return ReleaseOfDead(leases, "worker disconnected");
   }
 
+  // Sends one message to `peer`. Throws zmq::error_t on socket errors other
+  // than an unreachable peer (PollOnce turns them into a Status).
   SendOutcome Send(const std::string& peer, const std::string& payload) {
     try {
       if (!RetryOnSignal([&] {
@@ -583,47 +560,53 @@ class Broker::Impl {
   // something outside did): a strike. With several, which one did is unknown
   // (a result handed to libzmq just before the crash may never have left),
   // so none is struck: each becomes a suspect and runs alone next.
-  void ReleaseOfDead(const std::vector<Lease>& leases, std::string_view why) {
-    if (leases.size() == 1) {
-      board_.ReleaseJob(leases[0].job_id, leases[0].attempt, why, true);
-      return;
-    }
+  Status ReleaseOfDead(const std::vector<Lease>& leases, std::string_view why) {
+    if (leases.size() == 1) return Release(leases[0], why, true);
     const std::string reason =
         std::string(why) + "; it held " + std::to_string(leases.size()) + " jobs: no strike, each runs alone next";
     for (const Lease& lease : leases) {
       table_.AddSuspect(lease.job_id);
-      board_.ReleaseJob(lease.job_id, lease.attempt, reason, false);
+      if (Status s = Release(lease, reason, false); !s.ok()) return s;
     }
+    return OkStatus();
   }
 
-  // Releases during shutdown must not throw past the destructor.
+  Status Release(const Lease& lease, std::string_view reason, bool died) {
+    return BoardFailed(board_.ReleaseJob(lease.job_id, lease.attempt, reason, died));
+  }
+
+  // Releases during shutdown: a failure is logged, the others still go.
   void SafeRelease(const Lease& lease, std::string_view reason, bool died) {
-    try {
-      board_.ReleaseJob(lease.job_id, lease.attempt, reason, died);
-    } catch (const std::exception& e) {
-      Log()->error("releasing job {}: {}", lease.job_id, e.what());
+    if (Status s = board_.ReleaseJob(lease.job_id, lease.attempt, reason, died); !s.ok()) {
+      Log()->error("releasing job {}: {}", lease.job_id, s.message());
     }
   }
 
   void Offence(const std::string& peer, std::string_view what) {
     ++stats_.bad_messages;
-    offences_.Report(clock_.Now(), table_.WorkerName(peer), what);
+    const std::string name = table_.WorkerName(peer);
+    const RateLimiter::Decision d = offences_.Check(name, clock_.Now());
+    if (!d.admit) return;
+    if (d.suppressed_before > 0) {
+      Log()->warn("bad message from {}: {} ({} similar suppressed)", name, what, d.suppressed_before);
+    } else {
+      Log()->warn("bad message from {}: {}", name, what);
+    }
   }
 
   BrokerOptions options_;
   JobBoard& board_;
   const Clock& clock_;
   LeaseTable table_;
-  OffenceLog offences_;
+  RateLimiter offences_;    // bad messages, per peer
+  RateLimiter handshakes_;  // refused handshakes, all peers
   zmq::context_t context_;
   // after the context (closed before it), before the socket (outlives it)
   std::unique_ptr<ZapHandler> zap_;
   zmq::socket_t socket_;
-  zmq::socket_t monitor_;
+  SocketMonitor monitor_;
   std::string current_key_;  // User-Id of the message being handled
   int64_t handshake_failures_ = 0;
-  int64_t handshake_unlogged_ = 0;
-  double handshake_logged_at_ = -1e300;
   bool bound_ = false;
   std::string endpoint_;
   double last_tick_ = 0;
@@ -633,13 +616,7 @@ class Broker::Impl {
 Broker::Broker(const BrokerOptions& options, JobBoard& board, const Clock& clock)
     : impl_(std::make_unique<Impl>(options, board, clock)) {}
 
-Broker::~Broker() {
-  try {
-    impl_->Shutdown();
-  } catch (const std::exception& e) {
-    Log()->error("broker shutdown: {}", e.what());
-  }
-}
+Broker::~Broker() { impl_->Shutdown(); }
 
 Status Broker::Bind() { return impl_->Bind(); }
 std::string Broker::endpoint() const { return impl_->endpoint(); }

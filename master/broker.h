@@ -8,12 +8,13 @@
 //
 // Single-threaded: the broker, its socket and every JobBoard call live on the
 // thread that calls Bind/Run/PollOnce. With CURVE, a ZapHandler
-// (master/curve.h) answers authentication requests on a thread of its own
-// that owns only the ZAP socket. Bad input from the network (garbage,
+// (master/zap_handler.h) answers authentication requests on a thread of its
+// own that owns only the ZAP socket. Bad input from the network (garbage,
 // wrong version, multi-frame messages, non-finite results) is logged (rate
 // limited per peer) to the "ercs.broker" stderr logger and dropped; the
-// broker never stops because of it. A JobBoard::CommitResult that throws
-// stops the broker with an error Status.
+// broker never stops because of it. A JobBoard call that fails stops the
+// broker with that Status ("job board failed: ..."); a socket error stops it
+// with an IOError. No exception leaves the broker.
 #pragma once
 
 #include <atomic>
@@ -95,7 +96,7 @@ class Broker {
   // One loop iteration: waits at most min(timeout_ms, poll_ms) for messages,
   // handles all that arrived, expires leases, reaps dead workers, leases
   // jobs to workers with credit, sends due heartbeats and ticks the board.
-  // Error only if the board failed to commit (the master must stop).
+  // Error only if the board failed (the master must stop) or the socket did.
   [[nodiscard]] Status PollOnce(int timeout_ms);
 
   // Sends Bye to every worker and releases their leases ("master stopping").

@@ -1,17 +1,21 @@
 // JobBoard: what the broker (ZeroMQ side) needs from the sweep (GA + ledger).
 //
 // The broker owns sockets, worker liveness, credits and lease deadlines; the
-// board owns which jobs exist, their payloads and their durable outcome. All
-// calls come from the broker's single thread.
+// board owns which jobs exist, their payloads and their durable outcome. The
+// board speaks master/job.h (no protobuf: the broker translates at its
+// edge). A board reports a failure to make something durable (a full disk)
+// as a non-ok Status and never throws; the broker then stops with that
+// Status and the master exits. All calls come from the broker's single
+// thread.
 #pragma once
 
 #include <cstdint>
 #include <optional>
 #include <set>
-#include <string>
 #include <string_view>
 
-#include "proto/ercs.pb.h"
+#include "common/status.h"
+#include "master/job.h"
 
 namespace ercs {
 
@@ -40,33 +44,35 @@ class JobBoard {
   // A pending job to lease to `worker` (host:pid identity for the record),
   // picked as `choice` says, with its attempt number filled in, or nullopt
   // if none is ready. The board marks it leased until `lease_deadline`
-  // (seconds on the broker's clock).
-  virtual std::optional<wire::Job> LeaseJob(std::string_view worker, double lease_deadline,
-                                            const JobChoice& choice) = 0;
+  // (seconds on the broker's clock). Error if the lease cannot be recorded.
+  [[nodiscard]] virtual StatusOr<std::optional<Job>> LeaseJob(std::string_view worker, double lease_deadline,
+                                                              const JobChoice& choice) = 0;
 
   // Commits `result` durably before returning (the broker acknowledges and
-  // acts only afterwards). A Status-like failure to commit (disk full) is
-  // reported by throwing std::runtime_error: the master must stop.
-  virtual ResultDisposition CommitResult(const wire::Result& result, std::string_view worker) = 0;
+  // acts only afterwards). Error if it cannot be committed (disk full): the
+  // master must stop.
+  [[nodiscard]] virtual StatusOr<ResultDisposition> CommitResult(const JobResult& result,
+                                                                 std::string_view worker) = 0;
 
   // The lease of (job_id, attempt) was lost: the worker died, disconnected or
   // the deadline passed. `worker_died` counts towards quarantine (3 strikes).
-  virtual void ReleaseJob(uint64_t job_id, uint32_t attempt, std::string_view reason,
-                          bool worker_died) = 0;
+  [[nodiscard]] virtual Status ReleaseJob(uint64_t job_id, uint32_t attempt, std::string_view reason,
+                                          bool worker_died) = 0;
 
   // The worker reported it cannot run this job (bad job): quarantine it.
-  virtual void FailJob(uint64_t job_id, uint32_t attempt, std::string_view message) = 0;
+  [[nodiscard]] virtual Status FailJob(uint64_t job_id, uint32_t attempt, std::string_view message) = 0;
 
   // Batching: the broker brackets each loop iteration's board calls with
   // BeginBatch/CommitBatch, so that the board may make all their writes
   // durable at once in CommitBatch (one fsync). Until CommitBatch returns,
   // the broker sends nothing that depends on them (no job leased in the
   // batch leaves the process); "commits durably before returning" above
-  // then means "before CommitBatch returns". CommitBatch throws
-  // std::runtime_error if the batch cannot be made durable: the master must
-  // stop. Calls outside a batch are durable on return.
-  virtual void BeginBatch() {}
-  virtual void CommitBatch() {}
+  // then means "before CommitBatch returns". CommitBatch fails if the batch
+  // cannot be made durable: the master must stop. After any failed call the
+  // broker makes no further call but the releases of its shutdown. Calls
+  // outside a batch are durable on return.
+  [[nodiscard]] virtual Status BeginBatch() { return OkStatus(); }
+  [[nodiscard]] virtual Status CommitBatch() { return OkStatus(); }
 
   // True when every experiment is finished: the broker stops.
   virtual bool Finished() const = 0;

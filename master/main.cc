@@ -6,8 +6,8 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
-#include "proto/curve.h"
 #include "master/sweep_runner.h"
+#include "proto/curve_keys.h"
 
 namespace {
 std::atomic<bool> g_stop{false};

@@ -7,7 +7,6 @@
 #include <cstdio>
 #include <set>
 #include <sstream>
-#include <stdexcept>
 
 #include <spdlog/spdlog.h>
 
@@ -16,7 +15,6 @@
 #include "common/job_seed.h"
 #include "common/morphology.h"
 #include "common/rng.h"
-#include "proto/wire_codec.h"
 
 namespace ercs {
 namespace {
@@ -106,10 +104,10 @@ StatusOr<std::unique_ptr<SweepBoard>> SweepBoard::Open(Ledger& ledger, const Res
   return board;
 }
 
-void SweepBoard::Fatal(const Status& status) {
+Status SweepBoard::Fail(const Status& status) {
   spdlog::critical("ledger: {}", status.message());
   ledger_.RollbackBatch();  // nothing of a failed batch is kept
-  throw std::runtime_error(status.message());
+  return status;
 }
 
 Status SweepBoard::Load() {
@@ -282,48 +280,49 @@ Status SweepBoard::AdvanceIfComplete(int experiment) {
   return OkStatus();
 }
 
-void SweepBoard::Resolved(int64_t job_id) {
+Status SweepBoard::Resolved(int64_t job_id) {
   ++jobs_resolved_;
   const int experiment = jobs_.at(job_id).experiment;
   ExperimentState& e = experiments_[experiment];
   const bool in_current = std::any_of(e.population.begin(), e.population.end(),
                                       [&](const IndividualRecord& r) { return r.job_id == job_id; });
-  if (!in_current) return;
+  if (!in_current) return OkStatus();
   --e.unresolved;
   Status s = AdvanceIfComplete(experiment);
-  if (!s.ok()) Fatal(s);
+  if (!s.ok()) return Fail(s);
+  return OkStatus();
 }
 
-wire::Job SweepBoard::MakeJob(int64_t job_id, const JobInfo& info) const {
+Job SweepBoard::MakeJob(int64_t job_id, const JobInfo& info) const {
   const ExperimentRecord& rec = experiments_[info.experiment].record;
   const SweepConfig& c = sweep_.config;
-  wire::Job job;
-  job.set_job_id(static_cast<uint64_t>(job_id));
-  job.set_attempt(static_cast<uint32_t>(info.attempts));
-  job.set_morphology_text(rec.morphology_text);
-  job.set_task(static_cast<uint32_t>(rec.task));
-  for (double g : info.genes) job.add_genes(g);
-  job.set_seed(JobSeed(c.seed, info.experiment, info.generation));
-  *job.mutable_simulation() = ToWire(c.simulation);
-  *job.mutable_controller() = ToWire(c.controller);
-  if (!fault_.empty() && info.genes == fault_genes_) job.set_fault(fault_);
+  Job job;
+  job.id = static_cast<uint64_t>(job_id);
+  job.attempt = static_cast<uint32_t>(info.attempts);
+  job.morphology_text = rec.morphology_text;
+  job.task = static_cast<uint32_t>(rec.task);
+  job.genes = info.genes;
+  job.seed = JobSeed(c.seed, info.experiment, info.generation);
+  job.simulation = c.simulation;
+  job.controller = c.controller;
+  if (!fault_.empty() && info.genes == fault_genes_) job.fault = fault_;
   return job;
 }
 
-std::optional<wire::Job> SweepBoard::LeaseJob(std::string_view worker, double lease_deadline,
-                                              const JobChoice& choice) {
-  auto lease = [&](int64_t id, JobInfo& info) {
+StatusOr<std::optional<Job>> SweepBoard::LeaseJob(std::string_view worker, double lease_deadline,
+                                                  const JobChoice& choice) {
+  auto lease = [&](int64_t id, JobInfo& info) -> StatusOr<std::optional<Job>> {
     const int attempt = info.attempts + 1;
     Status s = ledger_.RecordLease(id, attempt, worker, lease_deadline);
-    if (!s.ok()) Fatal(s);
+    if (!s.ok()) return Fail(s);
     info.attempts = attempt;
     info.state = JobState::kLeased;
-    return MakeJob(id, info);
+    return std::optional<Job>(MakeJob(id, info));
   };
   if (choice.only) {
     const int64_t id = static_cast<int64_t>(*choice.only);
     auto it = jobs_.find(id);
-    if (it == jobs_.end() || it->second.state != JobState::kPending) return std::nullopt;
+    if (it == jobs_.end() || it->second.state != JobState::kPending) return std::optional<Job>();
     std::erase(pending_, id);
     return lease(id, it->second);
   }
@@ -341,32 +340,32 @@ std::optional<wire::Job> SweepBoard::LeaseJob(std::string_view worker, double le
     pending_.erase(it);
     return lease(id, info);
   }
-  return std::nullopt;
+  return std::optional<Job>();
 }
 
-ResultDisposition SweepBoard::CommitResult(const wire::Result& result, std::string_view worker) {
-  const int64_t id = static_cast<int64_t>(result.job_id());
+StatusOr<ResultDisposition> SweepBoard::CommitResult(const JobResult& result, std::string_view worker) {
+  const int64_t id = static_cast<int64_t>(result.job_id);
   auto it = jobs_.find(id);
   if (it == jobs_.end()) return ResultDisposition::kUnknown;
-  if (!std::isfinite(result.fitness()) || !std::isfinite(result.energy()) || !std::isfinite(result.wall_s())) {
+  if (!std::isfinite(result.fitness) || !std::isfinite(result.energy) || !std::isfinite(result.wall_s)) {
     Status s = ledger_.CountRejected(id, "non-finite fitness, energy or wall time");
-    if (!s.ok()) Fatal(s);
+    if (!s.ok()) return Fail(s);
     return ResultDisposition::kRejected;
   }
   EvaluationRecord ev;
   ev.job_id = id;
-  ev.fitness = result.fitness();
-  ev.valid = result.valid();
-  ev.energy = result.energy();
-  ev.steps = static_cast<int64_t>(result.steps());
-  ev.wall_s = result.wall_s();
+  ev.fitness = result.fitness;
+  ev.valid = result.valid;
+  ev.energy = result.energy;
+  ev.steps = static_cast<int64_t>(result.steps);
+  ev.wall_s = result.wall_s;
   // the registered host:pid; what the result says only for unregistered peers
   const bool registered = worker.rfind("unknown:", 0) != 0;
-  ev.worker = registered || result.host().empty() ? std::string(worker) : result.host();
-  ev.attempt = static_cast<int>(result.attempt());
-  ev.invalid_reason = result.invalid_reason();
+  ev.worker = registered || result.host.empty() ? std::string(worker) : result.host;
+  ev.attempt = static_cast<int>(result.attempt);
+  ev.invalid_reason = result.invalid_reason;
   auto outcome = ledger_.CommitResult(ev);
-  if (!outcome.ok()) Fatal(outcome.status());
+  if (!outcome.ok()) return Fail(outcome.status());
   if (*outcome == CommitOutcome::kDuplicate) return ResultDisposition::kDuplicate;
   if (*outcome == CommitOutcome::kUnknownJob) return ResultDisposition::kUnknown;
   JobInfo& info = it->second;
@@ -375,43 +374,48 @@ ResultDisposition SweepBoard::CommitResult(const wire::Result& result, std::stri
   info.fitness = ev.fitness;
   info.valid = ev.valid;
   ++evaluations_;
-  if (was_open) Resolved(id);
+  if (was_open) {
+    if (Status s = Resolved(id); !s.ok()) return s;
+  }
   return ResultDisposition::kAccepted;
 }
 
-void SweepBoard::ReleaseJob(uint64_t job_id, uint32_t attempt, std::string_view reason, bool worker_died) {
+Status SweepBoard::ReleaseJob(uint64_t job_id, uint32_t attempt, std::string_view reason, bool worker_died) {
   auto it = jobs_.find(static_cast<int64_t>(job_id));
-  if (it == jobs_.end() || it->second.state != JobState::kLeased) return;
-  if (static_cast<int>(attempt) != it->second.attempts) return;  // an older lease
+  if (it == jobs_.end() || it->second.state != JobState::kLeased) return OkStatus();
+  if (static_cast<int>(attempt) != it->second.attempts) return OkStatus();  // an older lease
   auto state = ledger_.ReleaseJob(static_cast<int64_t>(job_id), reason, worker_died);
-  if (!state.ok()) Fatal(state.status());
+  if (!state.ok()) return Fail(state.status());
   it->second.state = *state;
   if (*state == JobState::kPending) {
     pending_.push_front(static_cast<int64_t>(job_id));
   } else if (*state == JobState::kQuarantined) {
     spdlog::warn("job {} quarantined after its workers died: {}", job_id, reason);
-    Resolved(static_cast<int64_t>(job_id));
+    return Resolved(static_cast<int64_t>(job_id));
   }
+  return OkStatus();
 }
 
-void SweepBoard::FailJob(uint64_t job_id, uint32_t attempt, std::string_view message) {
+Status SweepBoard::FailJob(uint64_t job_id, uint32_t attempt, std::string_view message) {
   auto it = jobs_.find(static_cast<int64_t>(job_id));
-  if (it == jobs_.end()) return;
-  if (it->second.state != JobState::kPending && it->second.state != JobState::kLeased) return;
+  if (it == jobs_.end()) return OkStatus();
+  if (it->second.state != JobState::kPending && it->second.state != JobState::kLeased) return OkStatus();
   (void)attempt;
   Status s = ledger_.QuarantineJob(static_cast<int64_t>(job_id), message);
-  if (!s.ok()) Fatal(s);
+  if (!s.ok()) return Fail(s);
   spdlog::warn("job {} quarantined: worker could not run it: {}", job_id, message);
   it->second.state = JobState::kQuarantined;
-  Resolved(static_cast<int64_t>(job_id));
+  return Resolved(static_cast<int64_t>(job_id));
 }
 
-void SweepBoard::BeginBatch() {
-  if (Status s = ledger_.BeginBatch(); !s.ok()) Fatal(s);
+Status SweepBoard::BeginBatch() {
+  if (Status s = ledger_.BeginBatch(); !s.ok()) return Fail(s);
+  return OkStatus();
 }
 
-void SweepBoard::CommitBatch() {
-  if (Status s = ledger_.CommitBatch(); !s.ok()) Fatal(s);
+Status SweepBoard::CommitBatch() {
+  if (Status s = ledger_.CommitBatch(); !s.ok()) return Fail(s);
+  return OkStatus();
 }
 
 SweepProgress SweepBoard::Progress() const {

@@ -56,13 +56,15 @@ class SweepBoard final : public JobBoard {
   // other settings. Leased jobs of a previous run are requeued.
   static StatusOr<std::unique_ptr<SweepBoard>> Open(Ledger& ledger, const ResolvedSweep& sweep);
 
-  std::optional<wire::Job> LeaseJob(std::string_view worker, double lease_deadline,
-                                    const JobChoice& choice) override;
-  ResultDisposition CommitResult(const wire::Result& result, std::string_view worker) override;
-  void ReleaseJob(uint64_t job_id, uint32_t attempt, std::string_view reason, bool worker_died) override;
-  void FailJob(uint64_t job_id, uint32_t attempt, std::string_view message) override;
-  void BeginBatch() override;
-  void CommitBatch() override;
+  // Every failure below is a ledger failure: it is logged, the open batch is
+  // rolled back, and the master must stop (JobBoard).
+  StatusOr<std::optional<Job>> LeaseJob(std::string_view worker, double lease_deadline,
+                                        const JobChoice& choice) override;
+  StatusOr<ResultDisposition> CommitResult(const JobResult& result, std::string_view worker) override;
+  Status ReleaseJob(uint64_t job_id, uint32_t attempt, std::string_view reason, bool worker_died) override;
+  Status FailJob(uint64_t job_id, uint32_t attempt, std::string_view message) override;
+  Status BeginBatch() override;
+  Status CommitBatch() override;
   bool Finished() const override { return experiments_done_ == static_cast<int>(experiments_.size()); }
   void Tick(double now) override;
 
@@ -95,9 +97,10 @@ class SweepBoard final : public JobBoard {
   Status LoadExperiments();  // inside Load's batch
   Status StartGeneration(int experiment, int generation, std::vector<IndividualRecord> individuals);
   Status AdvanceIfComplete(int experiment);
-  void Resolved(int64_t job_id);
-  void Fatal(const Status& status);  // throws: the master must stop
-  wire::Job MakeJob(int64_t job_id, const JobInfo& info) const;
+  Status Resolved(int64_t job_id);
+  // Logs a ledger failure and rolls the open batch back; returns `status`.
+  Status Fail(const Status& status);
+  Job MakeJob(int64_t job_id, const JobInfo& info) const;
 
   Ledger& ledger_;
   const ResolvedSweep& sweep_;

@@ -12,8 +12,9 @@
 
 #include "common/genes.h"
 #include "db/ledger.h"
-#include "proto/curve.h"
 #include "master/launcher.h"
+#include "master/local_worker_keys.h"
+#include "master/master_access.h"
 #include "master/sweep_board.h"
 
 namespace ercs {

@@ -1,7 +1,16 @@
-# Generated protobuf code for the wire protocol.
+# ercs_proto: the wire, shared by the master and the worker. The generated
+# messages (ercs.proto), the codec (wire_codec.h), CURVE key files
+# (curve_keys.h), and the socket helpers (zmq_retry.h, frames.h,
+# socket_monitor.h). The master's access rules and ZAP handler are in
+# master/; nothing here logs.
 protobuf_generate_cpp(ERCS_PROTO_SRCS ERCS_PROTO_HDRS ercs.proto)
-add_library(ercs_proto ${ERCS_PROTO_SRCS} ${ERCS_PROTO_HDRS})
+add_library(ercs_proto
+  ${ERCS_PROTO_SRCS} ${ERCS_PROTO_HDRS}
+  curve_keys.cc
+  frames.cc
+  socket_monitor.cc
+  wire_codec.cc)
 target_include_directories(ercs_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/..)
-target_link_libraries(ercs_proto PUBLIC protobuf::libprotobuf)
+target_link_libraries(ercs_proto PUBLIC ercs_common cppzmq protobuf::libprotobuf PRIVATE ercs_os)
 # Generated code is not ours to keep warning-clean.
-target_compile_options(ercs_proto PRIVATE -w)
+set_source_files_properties(${ERCS_PROTO_SRCS} PROPERTIES COMPILE_OPTIONS -w)

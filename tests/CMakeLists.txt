@@ -10,6 +10,7 @@ function(ercs_add_test name)
 endfunction()
 
 add_subdirectory(common)
+add_subdirectory(proto)
 add_subdirectory(worker)
 add_subdirectory(db)
 add_subdirectory(master)

@@ -44,6 +44,7 @@
 
 #include "common/clock.h"
 #include "master/broker.h"
+#include "master/job.h"
 #include "master/job_board.h"
 #include "proto/wire_codec.h"
 #include "proto/zmq_retry.h"
@@ -77,60 +78,62 @@ class FuzzBoard : public JobBoard {
     leases_.clear();
     commits = 0;
     for (uint64_t id = 1; id <= kJobs; ++id) {
-      wire::Job job;
-      job.set_job_id(id);
-      job.set_morphology_text("name x\nroot A\ndepth 0\nnode A\n");
-      job.add_genes(0.5);
+      Job job;
+      job.id = id;
+      job.morphology_text = "name x\nroot A\ndepth 0\nnode A\n";
+      job.genes = {0.5};
       jobs_[id] = State{std::move(job)};
       pending_.push_back(id);
     }
   }
 
-  std::optional<wire::Job> LeaseJob(std::string_view worker, double, const JobChoice& choice) override {
+  StatusOr<std::optional<Job>> LeaseJob(std::string_view worker, double, const JobChoice& choice) override {
     auto it = std::find_if(pending_.begin(), pending_.end(), [&](uint64_t id) {
       if (choice.only) return id == *choice.only;
       return choice.skip == nullptr || choice.skip->count(id) == 0;
     });
-    if (it == pending_.end()) return std::nullopt;
+    if (it == pending_.end()) return std::optional<Job>();
     const uint64_t id = *it;
     pending_.erase(it);
     State& s = jobs_.at(id);
-    wire::Job job = s.job;
-    job.set_attempt(++s.attempts);
-    leases_[{id, job.attempt()}] = LeaseState{std::string(worker)};
-    return job;
+    Job job = s.job;
+    job.attempt = ++s.attempts;
+    leases_[{id, job.attempt}] = LeaseState{std::string(worker)};
+    return std::optional<Job>(std::move(job));
   }
 
-  ResultDisposition CommitResult(const wire::Result& r, std::string_view) override {
-    if (!std::isfinite(r.fitness()) || !std::isfinite(r.energy()) || !std::isfinite(r.wall_s())) {
-      Fail("CommitResult with a non-finite value for " + LeaseName(r.job_id(), r.attempt()));
+  StatusOr<ResultDisposition> CommitResult(const JobResult& r, std::string_view) override {
+    if (!std::isfinite(r.fitness) || !std::isfinite(r.energy) || !std::isfinite(r.wall_s)) {
+      Fail("CommitResult with a non-finite value for " + LeaseName(r.job_id, r.attempt));
     }
     ++commits;
-    if (auto lease = leases_.find({r.job_id(), r.attempt()}); lease != leases_.end()) {
+    if (auto lease = leases_.find({r.job_id, r.attempt}); lease != leases_.end()) {
       lease->second.answered = true;
     }
-    auto it = jobs_.find(r.job_id());
+    auto it = jobs_.find(r.job_id);
     if (it == jobs_.end()) return ResultDisposition::kUnknown;
     if (it->second.done) return ResultDisposition::kDuplicate;
     it->second.done = true;
-    std::erase(pending_, r.job_id());
+    std::erase(pending_, r.job_id);
     return ResultDisposition::kAccepted;
   }
 
-  void ReleaseJob(uint64_t job_id, uint32_t attempt, std::string_view reason, bool worker_died) override {
+  Status ReleaseJob(uint64_t job_id, uint32_t attempt, std::string_view reason, bool worker_died) override {
     Close(job_id, attempt, "ReleaseJob (" + std::string(reason) + ")");
     State& s = jobs_.at(job_id);
-    if (s.done || s.quarantined) return;
+    if (s.done || s.quarantined) return OkStatus();
     if (worker_died && ++s.strikes >= 3) {
       s.quarantined = true;
-      return;
+      return OkStatus();
     }
     pending_.push_back(job_id);
+    return OkStatus();
   }
 
-  void FailJob(uint64_t job_id, uint32_t attempt, std::string_view) override {
+  Status FailJob(uint64_t job_id, uint32_t attempt, std::string_view) override {
     Close(job_id, attempt, "FailJob");
     jobs_.at(job_id).quarantined = true;
+    return OkStatus();
   }
 
   bool Finished() const override { return false; }
@@ -151,7 +154,7 @@ class FuzzBoard : public JobBoard {
 
  private:
   struct State {
-    wire::Job job;
+    Job job;
     uint32_t attempts = 0;
     int strikes = 0;
     bool done = false;

@@ -22,6 +22,7 @@
 #include <zmq.hpp>
 
 #include "common/clock.h"
+#include "master/job_wire.h"
 #include "tests/master/broker_test_util.h"
 #include "tests/master/fake_board.h"
 
@@ -32,11 +33,11 @@ using testing::FakeBoard;
 using testing::FakeWorker;
 using testing::PumpUntil;
 
-wire::Job MakeJob(uint64_t id) {
-  wire::Job job;
-  job.set_job_id(id);
-  job.set_morphology_text("name x\nroot A\ndepth 0\nnode A\n");
-  job.add_genes(0.5);
+Job MakeJob(uint64_t id) {
+  Job job;
+  job.id = id;
+  job.morphology_text = "name x\nroot A\ndepth 0\nnode A\n";
+  job.genes = {0.5};
   return job;
 }
 
@@ -162,7 +163,7 @@ TEST_F(BrokerTest, ExpiredLeaseIsReleasedAndReleasedJobGoesToAnotherWorker) {
   ASSERT_TRUE(Pump([&] { return board_.commits.size() == 2; }));
   EXPECT_EQ(board_.commits[0].disposition, ResultDisposition::kAccepted);
   EXPECT_EQ(board_.commits[1].disposition, ResultDisposition::kDuplicate);
-  EXPECT_EQ(board_.commits[1].result.attempt(), 1u);
+  EXPECT_EQ(board_.commits[1].result.attempt, 1u);
   EXPECT_EQ(broker_->stats().results_unheld, 1);
 }
 
@@ -448,7 +449,7 @@ TEST_F(BrokerTest, HostileInputIsLoggedAndDroppedAndGoodWorkersAreStillServed) {
   std::string bodiless_bytes;
   bodiless.SerializeToString(&bodiless_bytes);
   wire::Envelope job;
-  *job.mutable_job() = MakeJob(99);
+  *job.mutable_job() = JobToWire(MakeJob(99));
 
   bad.SendFrames({""});                                  // empty frame
   bad.SendFrames({std::string("\x12\x64\x01", 3)});      // malformed protobuf
@@ -527,17 +528,17 @@ TEST_F(BrokerTest, RunReturnsWhenTheBoardIsFinished) {
   EXPECT_TRUE(broker_->Run(stop).ok());  // no jobs: finished at once
 }
 
-class ThrowingBoard : public FakeBoard {
+class FailingBoard : public FakeBoard {
  public:
-  ResultDisposition CommitResult(const wire::Result&, std::string_view) override {
-    throw std::runtime_error("disk full");
+  StatusOr<ResultDisposition> CommitResult(const JobResult&, std::string_view) override {
+    return Status::IOError("disk full");
   }
 };
 
 TEST(BrokerCommit, FailedCommitStopsTheBrokerWithAnError) {
   zmq::context_t context;
   ManualClock clock;
-  ThrowingBoard board;
+  FailingBoard board;
   BrokerOptions options;
   options.bind = "tcp://127.0.0.1:*";
   Broker broker(options, board, clock);
@@ -548,6 +549,7 @@ TEST(BrokerCommit, FailedCommitStopsTheBrokerWithAnError) {
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(5);
   while (failed.ok() && std::chrono::steady_clock::now() < give_up) failed = broker.PollOnce(5);
   EXPECT_EQ(failed.message(), "job board failed: disk full");
+  EXPECT_TRUE(failed.IsIOError()) << failed.ToString();  // the board's code is kept
 }
 
 // Counts batches and batches begun while one was open (the SQLite ledger
@@ -555,16 +557,18 @@ TEST(BrokerCommit, FailedCommitStopsTheBrokerWithAnError) {
 class BatchBoard : public FakeBoard {
  public:
   explicit BatchBoard(bool fail_leases) : fail_leases_(fail_leases) {}
-  void BeginBatch() override {
+  Status BeginBatch() override {
     ++begun;
     if (open_) ++nested;
     open_ = true;
     leases_at_begin_ = leases.size();
+    return OkStatus();
   }
-  void CommitBatch() override {
+  Status CommitBatch() override {
     open_ = false;
-    if (fail_leases_ && leases.size() > leases_at_begin_) throw std::runtime_error("disk full");
+    if (fail_leases_ && leases.size() > leases_at_begin_) return Status::IOError("disk full");
     ++committed;
+    return OkStatus();
   }
   int begun = 0, committed = 0, nested = 0;
 
@@ -667,6 +671,7 @@ TEST(BrokerCommit, JobLeasedInABatchThatFailsToCommitIsNeverSent) {
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(5);
   while (failed.ok() && std::chrono::steady_clock::now() < give_up) failed = broker.PollOnce(5);
   EXPECT_EQ(failed.message(), "job board failed: disk full");
+  EXPECT_TRUE(failed.IsIOError()) << failed.ToString();  // the board's code is kept
   EXPECT_EQ(board.leases.size(), 1u);
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   w.Drain();

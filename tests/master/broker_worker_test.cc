@@ -21,6 +21,7 @@
 #include "common/clock.h"
 #include "common/morphology.h"
 #include "master/broker.h"
+#include "master/job_wire.h"
 #include "master/launcher.h"
 #include "proto/wire_codec.h"
 #include "tests/master/broker_test_util.h"
@@ -44,19 +45,16 @@ std::string HostName() {
 }
 
 // A job the real worker runs in milliseconds: snake-0, one simulated second.
-wire::Job QuickJob(uint64_t id) {
+Job QuickJob(uint64_t id) {
   const std::string text = BuiltinMorphologyText("snake-0").value();
   const BodyPlan plan = BuildBodyPlan(ParseMorphology(text, "snake-0").value()).value();
-  SimulationSettings sim;
-  sim.locomotion_seconds = 1;
-  wire::Job job;
-  job.set_job_id(id);
-  job.set_morphology_text(text);
-  job.set_task(0);
-  for (int i = 0; i < plan.GeneCount(); ++i) job.add_genes(0.5);
-  job.set_seed(id);
-  *job.mutable_simulation() = ToWire(sim);
-  *job.mutable_controller() = ToWire(ControllerSettings{});
+  Job job;
+  job.id = id;
+  job.morphology_text = text;
+  job.task = 0;
+  job.genes.assign(plan.GeneCount(), 0.5);
+  job.seed = id;
+  job.simulation.locomotion_seconds = 1;
   return job;
 }
 
@@ -147,11 +145,11 @@ TEST_F(BrokerWorkerTest, JobsAreEvaluatedAndAKilledWorkersJobIsReLeased) {
   ASSERT_NE(died, board_.releases.end());
   EXPECT_TRUE(died->worker_died);
   for (const FakeBoard::Commit& c : board_.commits) {
-    EXPECT_EQ(c.result.host(), HostName());
-    EXPECT_TRUE(std::isfinite(c.result.fitness()));
-    EXPECT_GT(c.result.steps(), 0u);
-    if (c.result.job_id() == 1) {
-      EXPECT_EQ(c.result.attempt(), 2u);
+    EXPECT_EQ(c.result.host, HostName());
+    EXPECT_TRUE(std::isfinite(c.result.fitness));
+    EXPECT_GT(c.result.steps, 0u);
+    if (c.result.job_id == 1) {
+      EXPECT_EQ(c.result.attempt, 2u);
     }
   }
   EXPECT_EQ(pool_->restarts(), 1);
@@ -178,9 +176,8 @@ TEST_F(BrokerWorkerTest, WithTwoThreadsOnlyTheCrashingJobIsStruckAndQuarantined)
 }
 
 TEST_F(BrokerWorkerTest, BadJobIsReportedAndTheWorkerCarriesOn) {
-  wire::Job bad = QuickJob(1);
-  bad.clear_genes();
-  bad.add_genes(0.5);  // snake-0 needs more than one gene
+  Job bad = QuickJob(1);
+  bad.genes = {0.5};  // snake-0 needs more than one gene
   board_.Add(bad);
   board_.Add(QuickJob(2));
   StartWorkers(1);
@@ -326,7 +323,7 @@ TEST(WorkerLiveness, HeartbeatsContinueDuringALongEvaluationAndSigtermAbandonsIt
   EXPECT_EQ(ready->second.ready().credits(), 2u);
 
   wire::Envelope job;
-  *job.mutable_job() = QuickJob(1);
+  *job.mutable_job() = JobToWire(QuickJob(1));
   job.mutable_job()->set_attempt(1);
   job.mutable_job()->set_fault("hang");
   master.Send(hello->first, job);

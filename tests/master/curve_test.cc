@@ -1,7 +1,8 @@
-// CURVE access control: key files, the bind rules, the broker's ZAP handler
+// CURVE access control: key files (proto/curve_keys.h), the bind rules
+// (master/master_access.h), the broker's ZAP handler (master/zap_handler.h)
 // over real loopback sockets (allowed, unknown, plain and mis-keyed workers),
 // and the real binaries' refusals (ercs-master, ercs-worker serve).
-#include "proto/curve.h"
+#include "proto/curve_keys.h"
 
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -18,12 +19,13 @@
 
 #include <gtest/gtest.h>
 #include <spdlog/sinks/ostream_sink.h>
-#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 #include <zmq.hpp>
 
 #include "common/clock.h"
+#include "common/log.h"
 #include "master/broker.h"
+#include "master/master_access.h"
 #include "proto/wire_codec.h"
 #include "tests/master/broker_test_util.h"
 #include "tests/master/fake_board.h"
@@ -261,18 +263,20 @@ class Client {
 class CurveBrokerTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    // capture what the broker logs (the logger is shared by name)
-    logger_ = spdlog::get("ercs.broker");
-    if (!logger_) logger_ = spdlog::stderr_color_mt("ercs.broker");
+    // capture what the broker and its ZAP handler log (loggers are shared
+    // by name)
     sink_ = std::make_shared<spdlog::sinks::ostream_sink_mt>(log_);
-    logger_->sinks().push_back(sink_);
+    for (const char* name : {"ercs.broker", "ercs.zap"}) {
+      loggers_.push_back(Logger(name));
+      loggers_.back()->sinks().push_back(sink_);
+    }
 
     master_ = GenerateCurveKeyPair().value();
     allowed_ = GenerateCurveKeyPair().value();
     unknown_ = GenerateCurveKeyPair().value();
     for (uint64_t id = 1; id <= 3; ++id) {
-      wire::Job job;
-      job.set_job_id(id);
+      Job job;
+      job.id = id;
       board_.Add(job);
     }
     BrokerOptions options;
@@ -285,8 +289,10 @@ class CurveBrokerTest : public ::testing::Test {
   }
   void TearDown() override {
     broker_.reset();  // stops the ZAP thread before the sink goes
-    auto& sinks = logger_->sinks();
-    sinks.erase(std::remove(sinks.begin(), sinks.end(), sink_), sinks.end());
+    for (const std::shared_ptr<spdlog::logger>& logger : loggers_) {
+      auto& sinks = logger->sinks();
+      sinks.erase(std::remove(sinks.begin(), sinks.end(), sink_), sinks.end());
+    }
     // no secret ever reaches the log
     EXPECT_EQ(log_.str().find(master_.secret_key), std::string::npos);
     EXPECT_EQ(log_.str().find(allowed_.secret_key), std::string::npos);
@@ -308,7 +314,7 @@ class CurveBrokerTest : public ::testing::Test {
   }
 
   std::ostringstream log_;
-  std::shared_ptr<spdlog::logger> logger_;
+  std::vector<std::shared_ptr<spdlog::logger>> loggers_;
   spdlog::sink_ptr sink_;
   CurveKeyPair master_, allowed_, unknown_;
   FakeBoard board_;

@@ -8,17 +8,18 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "master/job.h"
 #include "master/job_board.h"
-#include "proto/ercs.pb.h"
 
 namespace ercs::testing {
 
 class FakeBoard : public JobBoard {
  public:
   struct Commit {
-    wire::Result result;
+    JobResult result;
     std::string worker;
     ResultDisposition disposition;
   };
@@ -36,30 +37,30 @@ class FakeBoard : public JobBoard {
   };
 
   // Adds a job; job.fault = `fault` for attempts 1..fault_until_attempt.
-  void Add(wire::Job job, uint32_t fault_until_attempt = 0, std::string fault = "") {
-    const uint64_t id = job.job_id();
+  void Add(Job job, uint32_t fault_until_attempt = 0, std::string fault = "") {
+    const uint64_t id = job.id;
     jobs_[id] = State{std::move(job), 0, 0, false, false, fault_until_attempt, std::move(fault)};
     pending_.push_back(id);
   }
 
-  std::optional<wire::Job> LeaseJob(std::string_view worker, double lease_deadline,
-                                    const JobChoice& choice) override {
+  StatusOr<std::optional<Job>> LeaseJob(std::string_view worker, double lease_deadline,
+                                        const JobChoice& choice) override {
     auto it = pending_.begin();
     while (it != pending_.end() && !Eligible(*it, choice)) ++it;
-    if (it == pending_.end()) return std::nullopt;
+    if (it == pending_.end()) return std::optional<Job>();
     const uint64_t id = *it;
     pending_.erase(it);
     State& s = jobs_.at(id);
-    wire::Job job = s.job;
-    job.set_attempt(++s.attempts);
-    if (s.attempts <= s.fault_until_attempt) job.set_fault(s.fault);
-    leases.push_back({id, job.attempt(), std::string(worker), lease_deadline});
-    return job;
+    Job job = s.job;
+    job.attempt = ++s.attempts;
+    if (s.attempts <= s.fault_until_attempt) job.fault = s.fault;
+    leases.push_back({id, job.attempt, std::string(worker), lease_deadline});
+    return std::optional<Job>(std::move(job));
   }
 
-  ResultDisposition CommitResult(const wire::Result& result, std::string_view worker) override {
+  StatusOr<ResultDisposition> CommitResult(const JobResult& result, std::string_view worker) override {
     ResultDisposition d;
-    auto it = jobs_.find(result.job_id());
+    auto it = jobs_.find(result.job_id);
     if (it == jobs_.end()) {
       d = ResultDisposition::kUnknown;
     } else if (it->second.done) {
@@ -67,28 +68,29 @@ class FakeBoard : public JobBoard {
     } else {
       d = ResultDisposition::kAccepted;
       it->second.done = true;
-      RemovePending(result.job_id());
+      RemovePending(result.job_id);
     }
     commits.push_back({result, std::string(worker), d});
     return d;
   }
 
-  void ReleaseJob(uint64_t job_id, uint32_t attempt, std::string_view reason,
-                  bool worker_died) override {
+  Status ReleaseJob(uint64_t job_id, uint32_t attempt, std::string_view reason, bool worker_died) override {
     releases.push_back({job_id, attempt, std::string(reason), worker_died});
     auto it = jobs_.find(job_id);
-    if (it == jobs_.end() || it->second.done || it->second.quarantined) return;
+    if (it == jobs_.end() || it->second.done || it->second.quarantined) return OkStatus();
     if (worker_died && ++it->second.deaths >= 3) {
       it->second.quarantined = true;
-      return;
+      return OkStatus();
     }
     pending_.push_back(job_id);
+    return OkStatus();
   }
 
-  void FailJob(uint64_t job_id, uint32_t attempt, std::string_view message) override {
+  Status FailJob(uint64_t job_id, uint32_t attempt, std::string_view message) override {
     fails.push_back({job_id, attempt, std::string(message), false});
     auto it = jobs_.find(job_id);
     if (it != jobs_.end()) it->second.quarantined = true;
+    return OkStatus();
   }
 
   bool Finished() const override { return finish_when_done && Done(); }
@@ -118,7 +120,7 @@ class FakeBoard : public JobBoard {
 
  private:
   struct State {
-    wire::Job job;
+    Job job;
     uint32_t attempts;
     int deaths;
     bool done;

@@ -51,7 +51,11 @@ class SweepBoardTest : public ::testing::Test {
     std::filesystem::remove_all(dir_);
   }
 
-  std::optional<wire::Job> Lease(const JobChoice& choice = {}) { return board_->LeaseJob("w:1", 100, choice); }
+  std::optional<Job> Lease(const JobChoice& choice = {}) {
+    StatusOr<std::optional<Job>> job = board_->LeaseJob("w:1", 100, choice);
+    EXPECT_TRUE(job.ok()) << job.status().ToString();
+    return job.ok() ? *job : std::nullopt;
+  }
 
   std::filesystem::path dir_;
   ResolvedSweep sweep_;
@@ -60,40 +64,40 @@ class SweepBoardTest : public ::testing::Test {
 };
 
 TEST_F(SweepBoardTest, SkippedJobsStayPendingInPlace) {
-  const std::optional<wire::Job> first = Lease();
+  const std::optional<Job> first = Lease();
   ASSERT_TRUE(first);
-  board_->ReleaseJob(first->job_id(), first->attempt(), "test", false);  // back at the front
-  const std::set<uint64_t> skip = {first->job_id()};
-  const std::optional<wire::Job> other = Lease({std::nullopt, &skip});
+  ASSERT_TRUE(board_->ReleaseJob(first->id, first->attempt, "test", false).ok());  // back at the front
+  const std::set<uint64_t> skip = {first->id};
+  const std::optional<Job> other = Lease({std::nullopt, &skip});
   ASSERT_TRUE(other);
-  EXPECT_NE(other->job_id(), first->job_id());
-  const std::optional<wire::Job> again = Lease();
+  EXPECT_NE(other->id, first->id);
+  const std::optional<Job> again = Lease();
   ASSERT_TRUE(again);
-  EXPECT_EQ(again->job_id(), first->job_id());  // still first in line
-  EXPECT_EQ(again->attempt(), 2u);
+  EXPECT_EQ(again->id, first->id);  // still first in line
+  EXPECT_EQ(again->attempt, 2u);
 }
 
 TEST_F(SweepBoardTest, OnlyLeasesThatJobAndOnlyWhilePending) {
-  const std::optional<wire::Job> a = Lease();
-  const std::optional<wire::Job> b = Lease();
+  const std::optional<Job> a = Lease();
+  const std::optional<Job> b = Lease();
   ASSERT_TRUE(a && b);
-  EXPECT_FALSE(Lease({a->job_id()}));  // leased, not pending
-  board_->ReleaseJob(a->job_id(), a->attempt(), "test", false);
-  const std::optional<wire::Job> alone = Lease({a->job_id()});
+  EXPECT_FALSE(Lease({a->id}));  // leased, not pending
+  ASSERT_TRUE(board_->ReleaseJob(a->id, a->attempt, "test", false).ok());
+  const std::optional<Job> alone = Lease({a->id});
   ASSERT_TRUE(alone);
-  EXPECT_EQ(alone->job_id(), a->job_id());
-  wire::Result result;
-  result.set_job_id(alone->job_id());
-  result.set_attempt(alone->attempt());
-  result.set_fitness(1.5);
-  result.set_valid(true);
-  ASSERT_EQ(board_->CommitResult(result, "w:1"), ResultDisposition::kAccepted);
-  board_->ReleaseJob(alone->job_id(), alone->attempt(), "late", true);  // done: ignored
-  EXPECT_FALSE(Lease({a->job_id()}));                                   // done, not pending
+  EXPECT_EQ(alone->id, a->id);
+  JobResult result;
+  result.job_id = alone->id;
+  result.attempt = alone->attempt;
+  result.fitness = 1.5;
+  result.valid = true;
+  ASSERT_EQ(board_->CommitResult(result, "w:1").value(), ResultDisposition::kAccepted);
+  ASSERT_TRUE(board_->ReleaseJob(alone->id, alone->attempt, "late", true).ok());  // done: ignored
+  EXPECT_FALSE(Lease({a->id}));                                   // done, not pending
   EXPECT_FALSE(Lease({999999}));                                        // no such job
   // the rest are still there for an unfiltered lease, each once
-  std::set<uint64_t> seen = {a->job_id(), b->job_id()};
-  while (std::optional<wire::Job> job = Lease()) EXPECT_TRUE(seen.insert(job->job_id()).second);
+  std::set<uint64_t> seen = {a->id, b->id};
+  while (std::optional<Job> job = Lease()) EXPECT_TRUE(seen.insert(job->id).second);
   EXPECT_GE(seen.size(), 2u);
 }
 

@@ -1,0 +1,146 @@
+#include "proto/wire_codec.h"
+
+#include <climits>
+#include <cmath>
+#include <cstddef>
+#include <utility>
+
+namespace ercs {
+
+std::string_view BodyName(const wire::Envelope& envelope) {
+  switch (envelope.body_case()) {
+    case wire::Envelope::kHello: return "hello";
+    case wire::Envelope::kReady: return "ready";
+    case wire::Envelope::kJob: return "job";
+    case wire::Envelope::kResult: return "result";
+    case wire::Envelope::kHeartbeat: return "heartbeat";
+    case wire::Envelope::kError: return "error";
+    case wire::Envelope::kBye: return "bye";
+    case wire::Envelope::BODY_NOT_SET: break;
+  }
+  return "none";
+}
+
+StatusOr<wire::Envelope> DecodeFrame(std::string_view frame) {
+  if (frame.empty()) return Status::InvalidArgument("empty frame (expected one serialized Envelope)");
+  if (frame.size() > static_cast<size_t>(INT_MAX)) {
+    return Status::InvalidArgument("frame of " + std::to_string(frame.size()) + " bytes is too large");
+  }
+  wire::Envelope envelope;
+  if (!envelope.ParseFromArray(frame.data(), static_cast<int>(frame.size()))) {
+    return Status::InvalidArgument("frame of " + std::to_string(frame.size()) +
+                         " bytes is not a valid Envelope protobuf");
+  }
+  if (envelope.protocol_version() == wire::VERSION_UNSPECIFIED) {
+    return Status::InvalidArgument("protocol_version missing (expected " +
+                         std::to_string(wire::VERSION_CURRENT) + ")");
+  }
+  if (envelope.protocol_version() != wire::VERSION_CURRENT) {
+    return Status::InvalidArgument("protocol_version " + std::to_string(envelope.protocol_version()) +
+                         " not supported (expected " + std::to_string(wire::VERSION_CURRENT) + ")");
+  }
+  if (envelope.body_case() == wire::Envelope::BODY_NOT_SET) {
+    return Status::InvalidArgument("Envelope has no body");
+  }
+  return envelope;
+}
+
+StatusOr<wire::Envelope> DecodeMessage(std::span<const std::string_view> frames) {
+  if (frames.size() != 1) {
+    return Status::InvalidArgument("message has " + std::to_string(frames.size()) +
+                         " frames; expected exactly 1");
+  }
+  return DecodeFrame(frames[0]);
+}
+
+std::string EncodeEnvelope(wire::Envelope envelope) {
+  envelope.set_protocol_version(wire::VERSION_CURRENT);
+  std::string out;
+  envelope.SerializeToString(&out);
+  return out;
+}
+
+std::string EncodeHeartbeat() {
+  wire::Envelope e;
+  e.mutable_heartbeat();
+  return EncodeEnvelope(std::move(e));
+}
+std::string EncodeBye() {
+  wire::Envelope e;
+  e.mutable_bye();
+  return EncodeEnvelope(std::move(e));
+}
+std::string EncodeReady(uint32_t credits) {
+  wire::Envelope e;
+  e.mutable_ready()->set_credits(credits);
+  return EncodeEnvelope(std::move(e));
+}
+std::string EncodeError(uint64_t job_id, uint32_t attempt, std::string_view message) {
+  wire::Envelope e;
+  wire::Error* error = e.mutable_error();
+  error->set_job_id(job_id);
+  error->set_attempt(attempt);
+  error->set_message(std::string(message));
+  return EncodeEnvelope(std::move(e));
+}
+
+Status ValidateResult(const wire::Result& result) {
+  const auto check = [&](const char* field, double v) -> Status {
+    if (std::isfinite(v)) return OkStatus();
+    return Status::InvalidArgument("result for job " + std::to_string(result.job_id()) + " attempt " +
+                         std::to_string(result.attempt()) + " has non-finite " + field + " (" +
+                         std::to_string(v) + ")");
+  };
+  if (Status s = check("fitness", result.fitness()); !s.ok()) return s;
+  if (Status s = check("energy", result.energy()); !s.ok()) return s;
+  return check("wall_s", result.wall_s());
+}
+
+wire::SimulationSettings ToWire(const SimulationSettings& s) {
+  wire::SimulationSettings w;
+  w.set_physics_hz(s.physics_hz);
+  w.set_solver_iterations(s.solver_iterations);
+  w.set_control_hz(s.control_hz);
+  w.set_locomotion_seconds(s.locomotion_seconds);
+  w.set_rotation_seconds(s.rotation_seconds);
+  w.set_box_distance(s.box_distance);
+  w.set_alpha(s.alpha);
+  w.set_beta(s.beta);
+  w.set_ground_friction(s.ground_friction);
+  w.set_slippery_friction(s.slippery_friction);
+  w.set_spawn_jitter(s.spawn_jitter);
+  return w;
+}
+SimulationSettings FromWire(const wire::SimulationSettings& w) {
+  SimulationSettings s;
+  s.physics_hz = w.physics_hz();
+  s.solver_iterations = w.solver_iterations();
+  s.control_hz = w.control_hz();
+  s.locomotion_seconds = w.locomotion_seconds();
+  s.rotation_seconds = w.rotation_seconds();
+  s.box_distance = w.box_distance();
+  s.alpha = w.alpha();
+  s.beta = w.beta();
+  s.ground_friction = w.ground_friction();
+  s.slippery_friction = w.slippery_friction();
+  s.spawn_jitter = w.spawn_jitter();
+  return s;
+}
+wire::ControllerSettings ToWire(const ControllerSettings& c) {
+  wire::ControllerSettings w;
+  w.set_raise_amount(c.raise_amount);
+  w.set_swing_amount(c.swing_amount);
+  w.set_spring(c.spring);
+  w.set_max_frequency(c.max_frequency);
+  return w;
+}
+ControllerSettings FromWire(const wire::ControllerSettings& w) {
+  ControllerSettings c;
+  c.raise_amount = w.raise_amount();
+  c.swing_amount = w.swing_amount();
+  c.spring = w.spring();
+  c.max_frequency = w.max_frequency();
+  return c;
+}
+
+}  // namespace ercs
