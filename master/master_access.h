@@ -1,20 +1,17 @@
 // The master's access rules (docs/security.md): which binds need CURVE, and
 // what the run flags --bind, --curve-secret-key and --curve-allow resolve
-// to. Key files are read with proto/curve_keys.h. Pure apart from reading
-// the key files; safe from any thread.
+// to. Key files are read with proto/curve_keys.h; local-only endpoints are
+// told by proto/endpoint.h (IsLocalOnlyEndpoint, included here). Pure apart
+// from reading the key files; safe from any thread.
 #pragma once
 
 #include <string>
 #include <vector>
 
 #include "common/status.h"
+#include "proto/endpoint.h"
 
 namespace ercs {
-
-// True for endpoints reachable only from this machine: tcp:// on 127.0.0.0/8,
-// ::1 or localhost, and ipc:// and inproc://. Anything else (including
-// tcp://*, interface names and other transports) is not.
-bool IsLocalOnlyEndpoint(const std::string& endpoint);
 
 // True if binding `endpoint` without CURVE is refused: any endpoint of a
 // transport libzmq can bind (tcp, udp, pgm, epgm, norm, tipc, vmci, ws, wss)

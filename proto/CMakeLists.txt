@@ -1,12 +1,13 @@
 # ercs_proto: the wire, shared by the master and the worker. The generated
 # messages (ercs.proto), the codec (wire_codec.h), CURVE key files
-# (curve_keys.h), and the socket helpers (zmq_retry.h, frames.h,
+# (curve_keys.h), local-only endpoints (endpoint.h), and the socket helpers (zmq_retry.h, frames.h,
 # socket_monitor.h). The master's access rules and ZAP handler are in
 # master/; nothing here logs.
 protobuf_generate_cpp(ERCS_PROTO_SRCS ERCS_PROTO_HDRS ercs.proto)
 add_library(ercs_proto
   ${ERCS_PROTO_SRCS} ${ERCS_PROTO_HDRS}
   curve_keys.cc
+  endpoint.cc
   frames.cc
   socket_monitor.cc
   wire_codec.cc)
