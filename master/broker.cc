@@ -95,7 +95,8 @@ class Broker::Impl {
     if (Status s = OpenSocket(curve); !s.ok()) {
       monitor_.Close();
       socket_.close();
-      return Status::IOError("cannot bind " + options_.bind + ": " + s.message());
+      // refused like bad input: nothing ran yet (an address in use, a bad endpoint)
+      return Status::InvalidArgument("cannot bind " + options_.bind + ": " + s.message());
     }
     bound_ = true;
     last_tick_ = clock_.Now();

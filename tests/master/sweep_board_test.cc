@@ -93,12 +93,13 @@ TEST_F(SweepBoardTest, OnlyLeasesThatJobAndOnlyWhilePending) {
   result.valid = true;
   ASSERT_EQ(board_->CommitResult(result, "w:1").value(), ResultDisposition::kAccepted);
   ASSERT_TRUE(board_->ReleaseJob(alone->id, alone->attempt, "late", true).ok());  // done: ignored
-  EXPECT_FALSE(Lease({a->id}));                                   // done, not pending
-  EXPECT_FALSE(Lease({999999}));                                        // no such job
-  // the rest are still there for an unfiltered lease, each once
+  EXPECT_FALSE(Lease({a->id}));   // done, not pending
+  EXPECT_FALSE(Lease({999999}));  // no such job
+  // the rest are still there for an unfiltered lease, each once: with a and
+  // b, the whole (one-generation) population
   std::set<uint64_t> seen = {a->id, b->id};
   while (std::optional<Job> job = Lease()) EXPECT_TRUE(seen.insert(job->id).second);
-  EXPECT_GE(seen.size(), 2u);
+  EXPECT_EQ(seen.size(), static_cast<size_t>(sweep_.config.ga.population));
 }
 
 }  // namespace
