@@ -13,8 +13,9 @@
 #include "common/genes.h"
 #include "common/os/file.h"
 #include "db/ledger.h"
-#include "proto/curve.h"
 #include "master/launcher.h"
+#include "master/local_worker_keys.h"
+#include "master/master_access.h"
 #include "master/sweep_board.h"
 
 namespace ercs {

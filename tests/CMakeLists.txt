@@ -27,6 +27,7 @@ endfunction()
 
 add_subdirectory(common)
 add_subdirectory(layering)
+add_subdirectory(proto)
 add_subdirectory(worker)
 add_subdirectory(db)
 add_subdirectory(master)

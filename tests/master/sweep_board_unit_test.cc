@@ -15,7 +15,6 @@
 #include <memory>
 #include <optional>
 #include <set>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -26,48 +25,27 @@
 namespace ercs {
 namespace {
 
-// --- Calls whose signatures are changing (JobBoard: throw -> Status). -------
-// Every call into the board that can fail goes through one of these, so that
-// only they need adapting when the interface changes.
+// --- The board's fallible calls, with the worker name and reason fixed. ---
 
-Status CommitResult(SweepBoard& board, const wire::Result& result, ResultDisposition* disposition) {
-  try {
-    *disposition = board.CommitResult(result, "host:1");
-    return OkStatus();
-  } catch (const std::runtime_error& e) {
-    return Status::IOError(e.what());
-  }
+Status CommitResult(SweepBoard& board, const JobResult& result, ResultDisposition* disposition) {
+  StatusOr<ResultDisposition> d = board.CommitResult(result, "host:1");
+  if (!d.ok()) return d.status();
+  *disposition = *d;
+  return OkStatus();
 }
 
-Status ReleaseJob(SweepBoard& board, const wire::Job& job, bool worker_died) {
-  try {
-    board.ReleaseJob(job.job_id(), job.attempt(), "test", worker_died);
-    return OkStatus();
-  } catch (const std::runtime_error& e) {
-    return Status::IOError(e.what());
-  }
+Status ReleaseJob(SweepBoard& board, const Job& job, bool worker_died) {
+  return board.ReleaseJob(job.id, job.attempt, "test", worker_died);
 }
 
-Status BeginBatch(SweepBoard& board) {
-  try {
-    board.BeginBatch();
-    return OkStatus();
-  } catch (const std::runtime_error& e) {
-    return Status::IOError(e.what());
-  }
-}
+Status BeginBatch(SweepBoard& board) { return board.BeginBatch(); }
 
-Status CommitBatch(SweepBoard& board) {
-  try {
-    board.CommitBatch();
-    return OkStatus();
-  } catch (const std::runtime_error& e) {
-    return Status::IOError(e.what());
-  }
-}
+Status CommitBatch(SweepBoard& board) { return board.CommitBatch(); }
 
-std::optional<wire::Job> LeaseJob(SweepBoard& board, const JobChoice& choice = {}) {
-  return board.LeaseJob("host:1", 1000, choice);
+std::optional<Job> LeaseJob(SweepBoard& board, const JobChoice& choice = {}) {
+  StatusOr<std::optional<Job>> job = board.LeaseJob("host:1", 1000, choice);
+  EXPECT_TRUE(job.ok()) << job.status().ToString();
+  return job.ok() ? *job : std::nullopt;
 }
 
 // --- The sweep and its made-up evaluations. ---------------------------------
@@ -80,7 +58,7 @@ std::string SweepText(int generations, int population) {
          std::to_string(population) + "\ngenerations = " + std::to_string(generations) + "\nelitism = 2\n";
 }
 
-std::vector<double> GenesOf(const wire::Job& job) { return {job.genes().begin(), job.genes().end()}; }
+std::vector<double> GenesOf(const Job& job) { return job.genes; }
 
 // Positive and different for different genes.
 double FitnessOf(const std::vector<double>& genes) {
@@ -89,15 +67,15 @@ double FitnessOf(const std::vector<double>& genes) {
   return f;
 }
 
-wire::Result ResultFor(const wire::Job& job, bool valid = true) {
-  wire::Result r;
-  r.set_job_id(job.job_id());
-  r.set_attempt(job.attempt());
-  r.set_fitness(valid ? FitnessOf(GenesOf(job)) : kInvalidFitness);
-  r.set_valid(valid);
-  r.set_energy(1);
-  r.set_steps(10);
-  r.set_wall_s(0.01);
+JobResult ResultFor(const Job& job, bool valid = true) {
+  JobResult r;
+  r.job_id = job.id;
+  r.attempt = job.attempt;
+  r.fitness = valid ? FitnessOf(GenesOf(job)) : kInvalidFitness;
+  r.valid = valid;
+  r.energy = 1;
+  r.steps = 10;
+  r.wall_s = 0.01;
   return r;
 }
 
@@ -137,17 +115,17 @@ class BoardRun {
   Ledger& ledger() { return *ledger_; }
 
   // Leases every job the board has ready now.
-  std::vector<wire::Job> LeaseAll() {
-    std::vector<wire::Job> jobs;
-    while (std::optional<wire::Job> job = LeaseJob(*board_)) jobs.push_back(*job);
+  std::vector<Job> LeaseAll() {
+    std::vector<Job> jobs;
+    while (std::optional<Job> job = LeaseJob(*board_)) jobs.push_back(*job);
     return jobs;
   }
 
   // Commits a made-up result for `job`, expecting it accepted.
-  void Answer(const wire::Job& job, bool valid = true) {
+  void Answer(const Job& job, bool valid = true) {
     ResultDisposition d = ResultDisposition::kUnknown;
     ASSERT_TRUE(CommitResult(*board_, ResultFor(job, valid), &d).ok());
-    EXPECT_EQ(d, ResultDisposition::kAccepted) << "job " << job.job_id();
+    EXPECT_EQ(d, ResultDisposition::kAccepted) << "job " << job.id;
   }
 
   // Answers every job until the sweep is finished; returns the job ids
@@ -155,11 +133,11 @@ class BoardRun {
   std::vector<uint64_t> Finish() {
     std::vector<uint64_t> leased;
     for (int round = 0; round < 100 && !board_->Finished(); ++round) {
-      const std::vector<wire::Job> jobs = LeaseAll();
+      const std::vector<Job> jobs = LeaseAll();
       EXPECT_FALSE(jobs.empty()) << "nothing to lease in an unfinished sweep";
       if (jobs.empty()) break;
-      for (const wire::Job& job : jobs) {
-        leased.push_back(job.job_id());
+      for (const Job& job : jobs) {
+        leased.push_back(job.id);
         Answer(job);
       }
     }
@@ -226,18 +204,18 @@ class SweepBoardUnitTest : public ::testing::Test {
 TEST_F(SweepBoardUnitTest, EliteInALaterGenerationReusesItsJobAndIsNotEvaluatedAgain) {
   BoardRun run(dir_ / "sweep.db", 3);
   ASSERT_TRUE(run.Open());
-  const std::vector<wire::Job> first = run.LeaseAll();
+  const std::vector<Job> first = run.LeaseAll();
   ASSERT_EQ(first.size(), 4u);
-  for (const wire::Job& job : first) run.Answer(job);
+  for (const Job& job : first) run.Answer(job);
 
   // Generation 1 exists now: its two elites are the best of generation 0 and
   // point at that chromosome's job, which is done, so only the bred two are
   // new jobs.
-  uint64_t best = first[0].job_id();
+  uint64_t best = first[0].id;
   double best_fitness = FitnessOf(GenesOf(first[0]));
-  for (const wire::Job& job : first) {
+  for (const Job& job : first) {
     if (FitnessOf(GenesOf(job)) > best_fitness) {
-      best = job.job_id();
+      best = job.id;
       best_fitness = FitnessOf(GenesOf(job));
     }
   }
@@ -248,15 +226,15 @@ TEST_F(SweepBoardUnitTest, EliteInALaterGenerationReusesItsJobAndIsNotEvaluatedA
     EXPECT_EQ(static_cast<uint64_t>(r.job_id), best);
   }
   EXPECT_EQ(elites, 2);
-  const std::vector<wire::Job> second = run.LeaseAll();
+  const std::vector<Job> second = run.LeaseAll();
   EXPECT_LE(second.size(), 2u);
   EXPECT_FALSE(second.empty());
-  for (const wire::Job& job : second) EXPECT_NE(job.job_id(), best);
+  for (const Job& job : second) EXPECT_NE(job.id, best);
 
-  for (const wire::Job& job : second) run.Answer(job);
+  for (const Job& job : second) run.Answer(job);
   std::vector<uint64_t> leased;
-  for (const wire::Job& job : first) leased.push_back(job.job_id());
-  for (const wire::Job& job : second) leased.push_back(job.job_id());
+  for (const Job& job : first) leased.push_back(job.id);
+  for (const Job& job : second) leased.push_back(job.id);
   for (uint64_t id : run.Finish()) leased.push_back(id);
 
   // Every job leased once; every accepted result a distinct job; the reuses
@@ -280,14 +258,14 @@ TEST_F(SweepBoardUnitTest, ReopenedMidGenerationContinuesWithTheSamePendingJobsA
   BoardRun run(dir_ / "sweep.db", 3, 6);
   ASSERT_TRUE(run.Open());
   EXPECT_FALSE(run.board().resumed());
-  for (const wire::Job& job : run.LeaseAll()) run.Answer(job);  // generation 0
+  for (const Job& job : run.LeaseAll()) run.Answer(job);  // generation 0
   // Generation 1, half done: one answered, one leased (its worker is gone
   // with the master), the rest pending.
-  const std::optional<wire::Job> answered = LeaseJob(run.board());
-  const std::optional<wire::Job> in_flight = LeaseJob(run.board());
+  const std::optional<Job> answered = LeaseJob(run.board());
+  const std::optional<Job> in_flight = LeaseJob(run.board());
   ASSERT_TRUE(answered && in_flight);
   run.Answer(*answered);
-  std::set<uint64_t> open = {in_flight->job_id()};
+  std::set<uint64_t> open = {in_flight->id};
   for (const auto& [id, job] : run.Jobs())
     if (job.state == JobState::kPending) open.insert(static_cast<uint64_t>(id));
   ASSERT_GE(open.size(), 2u) << "nothing left pending in generation 1: the test needs a larger population";
@@ -303,14 +281,14 @@ TEST_F(SweepBoardUnitTest, ReopenedMidGenerationContinuesWithTheSamePendingJobsA
   EXPECT_FALSE(run.board().Finished());
 
   // Exactly the open jobs come back, the interrupted one on its second attempt.
-  const std::vector<wire::Job> resumed = run.LeaseAll();
+  const std::vector<Job> resumed = run.LeaseAll();
   std::set<uint64_t> ids;
-  for (const wire::Job& job : resumed) {
-    EXPECT_TRUE(ids.insert(job.job_id()).second) << "job " << job.job_id() << " leased twice";
-    EXPECT_EQ(job.attempt(), job.job_id() == in_flight->job_id() ? 2u : 1u) << "job " << job.job_id();
+  for (const Job& job : resumed) {
+    EXPECT_TRUE(ids.insert(job.id).second) << "job " << job.id << " leased twice";
+    EXPECT_EQ(job.attempt, job.id == in_flight->id ? 2u : 1u) << "job " << job.id;
   }
   EXPECT_EQ(ids, open);
-  for (const wire::Job& job : resumed) run.Answer(job);
+  for (const Job& job : resumed) run.Answer(job);
   run.Finish();
 
   for (int g = 0; g < 3; ++g) EXPECT_EQ(run.GenesOfGeneration(g), reference[g]) << "generation " << g;
@@ -320,7 +298,7 @@ TEST_F(SweepBoardUnitTest, ReopenedMidGenerationContinuesWithTheSamePendingJobsA
 TEST_F(SweepBoardUnitTest, ReopenedBetweenGenerationsStoresNothingTwice) {
   BoardRun run(dir_ / "sweep.db", 2);
   ASSERT_TRUE(run.Open());
-  for (const wire::Job& job : run.LeaseAll()) run.Answer(job);
+  for (const Job& job : run.LeaseAll()) run.Answer(job);
   const LedgerStats before = run.Stats();
   run.Close();
   ASSERT_TRUE(run.Open());
@@ -340,29 +318,29 @@ TEST_F(SweepBoardUnitTest, JobStruckThreeTimesIsQuarantinedCountsAsInvalidAndThe
   {
     BoardRun invalid(dir_ / "invalid.db", 2);
     ASSERT_TRUE(invalid.Open());
-    const std::vector<wire::Job> jobs = invalid.LeaseAll();
+    const std::vector<Job> jobs = invalid.LeaseAll();
     ASSERT_EQ(jobs.size(), 4u);
     poison = GenesOf(jobs[1]);
-    for (const wire::Job& job : jobs) invalid.Answer(job, /*valid=*/job.job_id() != jobs[1].job_id());
+    for (const Job& job : jobs) invalid.Answer(job, /*valid=*/job.id != jobs[1].id);
     invalid_next = invalid.GenesOfGeneration(1);
     ASSERT_EQ(invalid_next.size(), 4u);
   }
 
   BoardRun run(dir_ / "sweep.db", 2);
   ASSERT_TRUE(run.Open());
-  std::vector<wire::Job> jobs = run.LeaseAll();
+  std::vector<Job> jobs = run.LeaseAll();
   ASSERT_EQ(jobs.size(), 4u);
   ASSERT_EQ(GenesOf(jobs[1]), poison);
-  const uint64_t struck = jobs[1].job_id();
-  for (const wire::Job& job : jobs)
-    if (job.job_id() != struck) run.Answer(job);
+  const uint64_t struck = jobs[1].id;
+  for (const Job& job : jobs)
+    if (job.id != struck) run.Answer(job);
 
   // A lost lease that was not a death does not count.
   ASSERT_TRUE(ReleaseJob(run.board(), jobs[1], /*worker_died=*/false).ok());
   for (int strike = 1; strike <= 3; ++strike) {
-    const std::optional<wire::Job> again = LeaseJob(run.board(), {struck});
+    const std::optional<Job> again = LeaseJob(run.board(), {struck});
     ASSERT_TRUE(again) << "strike " << strike << ": job " << struck << " is not pending";
-    EXPECT_EQ(again->attempt(), static_cast<uint32_t>(strike + 1));
+    EXPECT_EQ(again->attempt, static_cast<uint32_t>(strike + 1));
     ASSERT_TRUE(ReleaseJob(run.board(), *again, /*worker_died=*/true).ok());
   }
 
@@ -384,10 +362,10 @@ TEST_F(SweepBoardUnitTest, JobStruckThreeTimesIsQuarantinedCountsAsInvalidAndThe
 TEST_F(SweepBoardUnitTest, WorkerReportedFailureQuarantinesAtOnce) {
   BoardRun run(dir_ / "sweep.db", 1);
   ASSERT_TRUE(run.Open());
-  const std::vector<wire::Job> jobs = run.LeaseAll();
+  const std::vector<Job> jobs = run.LeaseAll();
   ASSERT_EQ(jobs.size(), 4u);
-  run.board().FailJob(jobs[0].job_id(), jobs[0].attempt(), "cannot build the body");
-  EXPECT_EQ(run.Jobs().at(static_cast<int64_t>(jobs[0].job_id())).state, JobState::kQuarantined);
+  ASSERT_TRUE(run.board().FailJob(jobs[0].id, jobs[0].attempt, "cannot build the body").ok());
+  EXPECT_EQ(run.Jobs().at(static_cast<int64_t>(jobs[0].id)).state, JobState::kQuarantined);
   for (size_t i = 1; i < jobs.size(); ++i) run.Answer(jobs[i]);
   EXPECT_TRUE(run.board().Finished());
 }
@@ -408,7 +386,7 @@ TEST_F(SweepBoardUnitTest, FailedBatchLeavesNothingInTheLedgerAndARestartedBoard
   const auto reference = ReferenceGenerations(2);
   BoardRun run(dir_ / "sweep.db", 2);
   ASSERT_TRUE(run.Open());
-  std::vector<wire::Job> jobs;
+  std::vector<Job> jobs;
   for (int i = 0; i < 2; ++i) jobs.push_back(*LeaseJob(run.board()));
   run.Answer(jobs[0]);  // outside a batch: durable now
   const std::map<int64_t, JobRecord> before = run.Jobs();
@@ -416,9 +394,9 @@ TEST_F(SweepBoardUnitTest, FailedBatchLeavesNothingInTheLedgerAndARestartedBoard
 
   // One batch: a lease, an accepted result, then a result that cannot be
   // stored.
-  FailEvaluationOf(run, jobs[1].job_id());
+  FailEvaluationOf(run, jobs[1].id);
   ASSERT_TRUE(BeginBatch(run.board()).ok());
-  const std::optional<wire::Job> leased_in_batch = LeaseJob(run.board());
+  const std::optional<Job> leased_in_batch = LeaseJob(run.board());
   ASSERT_TRUE(leased_in_batch);
   ResultDisposition d = ResultDisposition::kUnknown;
   ASSERT_TRUE(CommitResult(run.board(), ResultFor(*leased_in_batch), &d).ok());
@@ -439,7 +417,7 @@ TEST_F(SweepBoardUnitTest, FailedBatchLeavesNothingInTheLedgerAndARestartedBoard
   const LedgerStats stats_after = run.Stats();
   EXPECT_EQ(stats_after.evaluations, stats_before.evaluations);
   EXPECT_EQ(stats_after.leased, stats_before.leased);
-  auto lost = run.ledger().Evaluation(static_cast<int64_t>(leased_in_batch->job_id()));
+  auto lost = run.ledger().Evaluation(static_cast<int64_t>(leased_in_batch->id));
   ASSERT_TRUE(lost.ok());
   EXPECT_FALSE(lost->has_value());
 
@@ -448,14 +426,14 @@ TEST_F(SweepBoardUnitTest, FailedBatchLeavesNothingInTheLedgerAndARestartedBoard
   // again and ends with the undisturbed run's generations.
   ASSERT_TRUE(run.OpenBoard());
   EXPECT_EQ(run.board().Progress().jobs_done, 1);
-  const std::vector<wire::Job> again = run.LeaseAll();
+  const std::vector<Job> again = run.LeaseAll();
   std::set<uint64_t> open;
-  for (const wire::Job& job : again) open.insert(job.job_id());
+  for (const Job& job : again) open.insert(job.id);
   EXPECT_EQ(open.size(), 3u);
-  EXPECT_EQ(open.count(jobs[0].job_id()), 0u);
-  EXPECT_EQ(open.count(jobs[1].job_id()), 1u);
-  EXPECT_EQ(open.count(leased_in_batch->job_id()), 1u);
-  for (const wire::Job& job : again) run.Answer(job);
+  EXPECT_EQ(open.count(jobs[0].id), 0u);
+  EXPECT_EQ(open.count(jobs[1].id), 1u);
+  EXPECT_EQ(open.count(leased_in_batch->id), 1u);
+  for (const Job& job : again) run.Answer(job);
   run.Finish();
   EXPECT_EQ(run.GenesOfGeneration(1), reference[1]);
   EXPECT_EQ(run.Stats().duplicates, 0);
@@ -465,7 +443,7 @@ TEST_F(SweepBoardUnitTest, FailedBatchThatBredAGenerationStoresNoneOfIt) {
   const auto reference = ReferenceGenerations(2);
   BoardRun run(dir_ / "sweep.db", 2);
   ASSERT_TRUE(run.Open());
-  const std::vector<wire::Job> jobs = run.LeaseAll();
+  const std::vector<Job> jobs = run.LeaseAll();
   ASSERT_EQ(jobs.size(), 4u);
   for (size_t i = 0; i + 1 < jobs.size(); ++i) run.Answer(jobs[i]);
 
@@ -487,9 +465,9 @@ TEST_F(SweepBoardUnitTest, FailedBatchThatBredAGenerationStoresNoneOfIt) {
   EXPECT_EQ(run.Jobs().size(), 4u);
 
   ASSERT_TRUE(run.OpenBoard());
-  const std::vector<wire::Job> again = run.LeaseAll();
+  const std::vector<Job> again = run.LeaseAll();
   ASSERT_EQ(again.size(), 1u);
-  EXPECT_EQ(again[0].job_id(), jobs[3].job_id());
+  EXPECT_EQ(again[0].id, jobs[3].id);
   run.Answer(again[0]);
   run.Finish();
   EXPECT_EQ(run.GenesOfGeneration(0), reference[0]);
