@@ -121,8 +121,8 @@ Status RunBroker(const RunOptions& options, const MasterAccess& access, SweepBoa
     if (pool) pool->Poll();
   });
   if (pool) pool->Stop();
-  // a failure on the way is never "refused": the master had started
-  if (run.IsInvalidArgument() || run.IsNotFound() || run.IsBusy()) run = Status::Internal(run.message());
+  // a failure on the way is never "refused" (exit 2): the master had started
+  if (!run.ok() && !run.IsIOError()) run = Status::Internal(run.message());
   return run;
 }
 
