@@ -55,6 +55,20 @@ if(NOT ERCS_GIT_REVISION)
 endif()
 set(ERCS_BULLET_VERSION "${BULLET_VERSION}")
 
+# ercs_include_root(TARGET FOLDER): TARGET, and whatever links it, see the
+# headers of FOLDER as "FOLDER/name.h" through a root of their own
+# (build/include/TARGET/FOLDER links to the source folder), and no other part
+# of the tree. So a library can include only what it links, and the build
+# refuses an include that crosses the layering (ARCHITECTURE.md "Layers";
+# tests/layering checks the rest).
+function(ercs_include_root target folder)
+  set(root ${CMAKE_BINARY_DIR}/include/${target})
+  get_filename_component(parent ${root}/${folder} DIRECTORY)
+  file(MAKE_DIRECTORY ${parent})
+  file(CREATE_LINK ${CMAKE_SOURCE_DIR}/${folder} ${root}/${folder} SYMBOLIC)
+  target_include_directories(${target} PUBLIC ${root})
+endfunction()
+
 # Binaries land in build/bin so that the master can find ercs-worker beside it.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 

@@ -28,7 +28,7 @@ add_library(ercs_common
   sweep_config.cc
   task.cc
   ${ERCS_BUILTINS_CC})
-target_include_directories(ercs_common PUBLIC ${CMAKE_SOURCE_DIR})
+ercs_include_root(ercs_common common)
 target_link_libraries(ercs_common PUBLIC Eigen3::Eigen spdlog::spdlog PRIVATE PkgConfig::TOMLPP)
 target_compile_definitions(ercs_common PUBLIC
   ERCS_VERSION="${PROJECT_VERSION}" ERCS_GIT_REVISION="${ERCS_GIT_REVISION}")

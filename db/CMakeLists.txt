@@ -6,6 +6,7 @@ add_library(ercs_ledger
   gene_blob.cc
   ledger.cc
   schema.cc)
+ercs_include_root(ercs_ledger db)
 target_link_libraries(ercs_ledger
   PUBLIC ercs_common
   PRIVATE ercs_os SQLite::SQLite3 spdlog::spdlog)
@@ -24,11 +25,6 @@ add_library(ercs_query
 target_link_libraries(ercs_query
   PUBLIC ercs_ledger
   PRIVATE ercs_os CLI11::CLI11 nlohmann_json::nlohmann_json)
-
-# Compatibility: the name the ledger's users linked before the split
-# (master/, worker/ replay, tests/replay, tests/bench). Link ercs_ledger
-# instead; remove this once none of them uses it.
-add_library(ercs_db ALIAS ercs_ledger)
 
 add_executable(ercs-query query_main.cc)
 target_link_libraries(ercs-query PRIVATE ercs_query)

@@ -11,7 +11,9 @@ add_library(ercs_proto
   frames.cc
   socket_monitor.cc
   wire_codec.cc)
+# the generated ercs.pb.h is included as "proto/ercs.pb.h"
 target_include_directories(ercs_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/..)
+ercs_include_root(ercs_proto proto)
 target_link_libraries(ercs_proto PUBLIC ercs_common cppzmq protobuf::libprotobuf PRIVATE ercs_os)
 # Generated code is not ours to keep warning-clean.
 set_source_files_properties(${ERCS_PROTO_SRCS} PROPERTIES COMPILE_OPTIONS -w)

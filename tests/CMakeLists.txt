@@ -25,6 +25,12 @@ function(ercs_add_test name)
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${labels_file})
 endfunction()
 
+# Tests include their shared helpers as "tests/<folder>/name.h" and the
+# libraries they link, nothing else.
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/include/ercs_tests)
+file(CREATE_LINK ${CMAKE_SOURCE_DIR}/tests ${CMAKE_BINARY_DIR}/include/ercs_tests/tests SYMBOLIC)
+include_directories(${CMAKE_BINARY_DIR}/include/ercs_tests)
+
 add_subdirectory(common)
 add_subdirectory(layering)
 add_subdirectory(proto)

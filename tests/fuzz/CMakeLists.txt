@@ -1,6 +1,10 @@
 # tests/fuzz: libFuzzer harnesses (ERCS_BUILD_FUZZERS=ON, clang only; the
 # top-level CMakeLists.txt instruments every library). Run them with
 # tests/fuzz/run-fuzzers.sh; seeds are in tests/fuzz/corpus/<harness>/.
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/include/ercs_tests)
+file(CREATE_LINK ${CMAKE_SOURCE_DIR}/tests ${CMAKE_BINARY_DIR}/include/ercs_tests/tests SYMBOLIC)
+include_directories(${CMAKE_BINARY_DIR}/include/ercs_tests)
+
 function(ercs_add_fuzzer name)
   cmake_parse_arguments(F "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${F_SOURCES})

@@ -16,7 +16,7 @@ set_tests_properties(replay.make_dbs PROPERTIES
   FIXTURES_SETUP ercs_replay_dbs LABELS replay TIMEOUT 300 ENVIRONMENT "${_replay_env}")
 
 add_executable(replay_test ${_here}/replay_test.cc)
-target_link_libraries(replay_test PRIVATE ercs_replay ercs_db GTest::gtest GTest::gtest_main)
+target_link_libraries(replay_test PRIVATE ercs_replay ercs_ledger GTest::gtest GTest::gtest_main)
 # defaults for the environment (gtest_discover_tests cannot pass a list of variables)
 target_compile_definitions(replay_test PRIVATE
   ERCS_TEST_BIN_DIR="${CMAKE_BINARY_DIR}/bin" ERCS_TEST_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
