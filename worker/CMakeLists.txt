@@ -8,6 +8,8 @@
 add_library(ercs_sim
   animat_world.cc
   evaluate.cc)
+# every worker library includes its headers as "worker/name.h"
+ercs_include_root(ercs_sim worker)
 target_link_libraries(ercs_sim PUBLIC ercs_common PkgConfig::BULLET)
 
 add_library(ercs_worker_cli worker_cli.cc)
@@ -46,7 +48,7 @@ if(ERCS_TINYGLTF_INCLUDE_DIR)
     TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_STB_IMAGE_WRITE TINYGLTF_NO_EXTERNAL_IMAGE)
   target_link_libraries(ercs_replay
     PUBLIC ercs_sim nlohmann_json::nlohmann_json
-    PRIVATE ercs_db CLI11::CLI11)
+    PRIVATE ercs_ledger CLI11::CLI11)
 else()
   message(WARNING "tiny_gltf.h not found (Debian: libtinygltf-dev, see deploy/install-deps.sh); "
                   "building ercs-worker without the replay command")

@@ -1,11 +1,12 @@
 #include "worker/master_connection.h"
 
-#include <atomic>
 #include <cstring>
 #include <utility>
 
 #include "common/log.h"
-#include "proto/curve.h"
+#include "proto/curve_keys.h"
+#include "proto/endpoint.h"
+#include "proto/frames.h"
 #include "proto/zmq_retry.h"
 
 namespace ercs {
@@ -17,27 +18,6 @@ std::shared_ptr<spdlog::logger> Log() { return Logger("ercs.worker"); }
 // application otherwise.
 constexpr int kMonitorEvents =
     ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL | ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL | ZMQ_EVENT_HANDSHAKE_FAILED_AUTH;
-
-// One monitor event (libzmq's two-frame format): the 16-bit event id and its
-// 32-bit value, or nothing if none is waiting. The endpoint frame is dropped.
-struct MonitorEvent {
-  uint16_t id = 0;
-  uint32_t value = 0;
-};
-std::optional<std::optional<MonitorEvent>> NextMonitorEvent(zmq::socket_t& monitor) {
-  zmq::message_t event;
-  if (!RetryOnSignal([&] { return monitor.recv(event, zmq::recv_flags::dontwait); })) return std::nullopt;
-  while (event.more()) {  // the endpoint frame
-    zmq::message_t part;
-    (void)RetryOnSignal([&] { return monitor.recv(part, zmq::recv_flags::none); });
-    if (!part.more()) break;
-  }
-  if (event.size() < 6) return std::optional<MonitorEvent>();
-  MonitorEvent e;
-  std::memcpy(&e.id, event.data(), 2);
-  std::memcpy(&e.value, static_cast<const char*>(event.data()) + 2, 4);
-  return std::optional<MonitorEvent>(e);
-}
 
 }  // namespace
 
@@ -71,28 +51,30 @@ bool IsLocalOnlyMasterEndpoint(const std::string& endpoint) { return IsLocalOnly
 StatusOr<std::unique_ptr<MasterConnection>> MasterConnection::Open(zmq::context_t& context,
                                                                    const ConnectionOptions& options,
                                                                    const Clock& clock, RateLimiter* handshake_log) {
+  std::unique_ptr<MasterConnection> conn(new MasterConnection(clock, handshake_log, options.curve.public_key));
   try {
-    return std::unique_ptr<MasterConnection>(new MasterConnection(context, options, clock, handshake_log));
+    if (Status s = conn->Start(context, options); !s.ok()) {
+      return Status::IOError("cannot connect to " + options.endpoint + ": " + s.message());
+    }
   } catch (const zmq::error_t& e) {
     return Status::IOError("cannot connect to " + options.endpoint + ": " + e.what());
   }
+  return conn;
 }
 
-MasterConnection::MasterConnection(zmq::context_t& context, const ConnectionOptions& options, const Clock& clock,
-                                   RateLimiter* handshake_log)
-    : clock_(clock), handshake_log_(handshake_log), curve_public_key_(options.curve.public_key) {
+MasterConnection::MasterConnection(const Clock& clock, RateLimiter* handshake_log, std::string curve_public_key)
+    : clock_(clock), handshake_log_(handshake_log), curve_public_key_(std::move(curve_public_key)) {}
+
+Status MasterConnection::Start(zmq::context_t& context, const ConnectionOptions& options) {
   socket_ = zmq::socket_t(context, zmq::socket_type::dealer);
   if (options.curve.enabled()) {
     socket_.set(zmq::sockopt::curve_serverkey, options.curve.server_key);
     socket_.set(zmq::sockopt::curve_publickey, options.curve.public_key);
     socket_.set(zmq::sockopt::curve_secretkey, options.curve.secret_key);
   }
-  static std::atomic<int> monitors{0};
-  const std::string monitor = "inproc://ercs-worker-monitor-" + std::to_string(monitors++);
-  if (zmq_socket_monitor(socket_.handle(), monitor.c_str(), kMonitorEvents) != 0) throw zmq::error_t();
-  monitor_ = zmq::socket_t(context, zmq::socket_type::pair);
-  monitor_.set(zmq::sockopt::linger, 0);
-  monitor_.connect(monitor);
+  StatusOr<SocketMonitor> monitor = SocketMonitor::Start(context, socket_, kMonitorEvents);
+  if (!monitor.ok()) return monitor.status();
+  monitor_ = std::move(monitor).value();
   socket_.set(zmq::sockopt::linger, 0);
   socket_.set(zmq::sockopt::maxmsgsize, options.max_message_bytes);
   socket_.set(zmq::sockopt::reconnect_ivl, 100);
@@ -101,6 +83,7 @@ MasterConnection::MasterConnection(zmq::context_t& context, const ConnectionOpti
   socket_.set(zmq::sockopt::heartbeat_timeout, options.heartbeat_ms * options.liveness);
   socket_.connect(options.endpoint);
   last_heard_ = last_sent_ = clock_.Now();
+  return OkStatus();
 }
 
 bool MasterConnection::Send(const std::string& payload) {
@@ -127,13 +110,10 @@ std::optional<std::vector<zmq::message_t>> MasterConnection::Receive() {
   if (!RetryOnSignal([&] { return socket_.recv(first, zmq::recv_flags::dontwait); })) return std::nullopt;
   last_heard_ = clock_.Now();
   std::vector<zmq::message_t> frames;
-  bool more = first.more();
+  const bool more = first.more();
   frames.push_back(std::move(first));
-  while (more) {
-    zmq::message_t part;
-    (void)RetryOnSignal([&] { return socket_.recv(part, zmq::recv_flags::none); });
-    more = part.more();
-    if (frames.size() < 16) frames.push_back(std::move(part));
+  if (Status s = ReceiveRestOfMessage(socket_, more, frames); !s.ok()) {
+    Log()->warn("receiving from the master: {}", s.message());
   }
   return frames;
 }
@@ -159,11 +139,12 @@ std::string MasterConnection::HandshakeFailure(uint16_t event, uint32_t value) c
 }
 
 void MasterConnection::ReadMonitor() {
-  while (std::optional<std::optional<MonitorEvent>> next = NextMonitorEvent(monitor_)) {
-    if (!next->has_value()) continue;  // not an event we decode
+  for (;;) {
+    StatusOr<std::optional<MonitorEvent>> next = monitor_.Next();
+    if (!next.ok() || !next->has_value()) return;
     const RateLimiter::Decision d = handshake_log_->Check("handshake", clock_.Now());
     if (!d.admit) continue;
-    const std::string why = HandshakeFailure((*next)->id, (*next)->value);
+    const std::string why = HandshakeFailure((*next)->event, (*next)->value);
     if (d.suppressed_before > 0) {
       Log()->warn("handshake with the master failed: {} ({} more not logged)", why, d.suppressed_before);
     } else {

@@ -1,9 +1,9 @@
 // The worker's side of the wire: one DEALER connected to the master's ROUTER,
 // with its socket monitor, its CURVE options and the reconnect backoff.
 //
-// This file is the one place the worker touches CURVE keys (proto/curve.h),
-// decodes socket-monitor events and reads multi-frame messages, so that the
-// wire library can change under it in one spot.
+// This file is the one place the worker touches CURVE keys
+// (proto/curve_keys.h), socket-monitor events (proto/socket_monitor.h) and
+// multi-frame receives (proto/frames.h).
 //
 // Threads: a MasterConnection is not thread-safe. The serve loop receives
 // and evaluation threads send, so every use of the DEALER is made under one
@@ -24,6 +24,7 @@
 #include "common/clock.h"
 #include "common/rate_limiter.h"
 #include "common/status.h"
+#include "proto/socket_monitor.h"
 
 namespace ercs {
 
@@ -110,15 +111,16 @@ class MasterConnection {
   double last_sent() const { return last_sent_; }
 
  private:
-  MasterConnection(zmq::context_t& context, const ConnectionOptions& options, const Clock& clock,
-                   RateLimiter* handshake_log);
+  MasterConnection(const Clock& clock, RateLimiter* handshake_log, std::string curve_public_key);
+  // Creates the socket and its monitor and connects; may throw zmq::error_t.
+  Status Start(zmq::context_t& context, const ConnectionOptions& options);
   std::string HandshakeFailure(uint16_t event, uint32_t value) const;
 
   const Clock& clock_;
   RateLimiter* handshake_log_;
   std::string curve_public_key_;
   zmq::socket_t socket_;
-  zmq::socket_t monitor_;  // declared after socket_: closed first
+  SocketMonitor monitor_;  // declared after socket_: closed first
   double last_heard_ = 0;
   double last_sent_ = 0;
   int64_t drops_ = 0;

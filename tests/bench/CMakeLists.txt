@@ -13,10 +13,10 @@ add_executable(ercs-bench-growth growth_bench.cc)
 target_link_libraries(ercs-bench-growth PRIVATE ercs_sim benchmark::benchmark)
 
 # The in-process loop over a sweep's stored evaluations: needs the worker's
-# RunJob (job_runner.cc) and the ledger, so it links both ercs_serve and ercs_db.
-if(TARGET ercs_db)
+# RunJob (job_runner.cc) and the ledger, so it links both ercs_serve and ercs_ledger.
+if(TARGET ercs_ledger)
   add_executable(ercs-bench-inprocess inprocess_bench.cc)
-  target_link_libraries(ercs-bench-inprocess PRIVATE ercs_serve ercs_db ercs_proto CLI11::CLI11
+  target_link_libraries(ercs-bench-inprocess PRIVATE ercs_serve ercs_ledger ercs_proto CLI11::CLI11
                                                      nlohmann_json::nlohmann_json)
   add_test(NAME bench.inprocess_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/inprocess_smoke_test.sh)
   set_tests_properties(bench.inprocess_smoke PROPERTIES

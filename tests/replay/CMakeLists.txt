@@ -16,7 +16,7 @@ set_tests_properties(replay.make_dbs PROPERTIES
   FIXTURES_SETUP ercs_replay_dbs LABELS replay TIMEOUT 300 ENVIRONMENT "${_replay_env}")
 
 add_executable(replay_test ${_here}/replay_test.cc)
-target_link_libraries(replay_test PRIVATE ercs_replay ercs_db GTest::gtest GTest::gtest_main)
+target_link_libraries(replay_test PRIVATE ercs_replay ercs_ledger GTest::gtest GTest::gtest_main)
 # defaults for the environment (gtest_discover_tests cannot pass a list of variables)
 target_compile_definitions(replay_test PRIVATE
   ERCS_TEST_BIN_DIR="${CMAKE_BINARY_DIR}/bin" ERCS_TEST_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
@@ -25,9 +25,9 @@ gtest_discover_tests(replay_test DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS replay FIXTURES_REQUIRED ercs_replay_dbs)
 
 # the exporter alone (no processes, no databases)
-ercs_add_test(gltf_export_test SOURCES ${_here}/gltf_export_test.cc LIBS ercs_replay ercs_worker_cli LABELS replay)
+ercs_add_test(gltf_export_test SOURCES ${_here}/gltf_export_test.cc LIBS ercs_replay ercs_worker_cli LABELS replay unit)
 
-# The bundled viewer in headless Chromium (installed from Debian if missing).
+# The bundled viewer in headless Chromium (skipped, exit 77, without chromium).
 get_property(_have_viewer GLOBAL PROPERTY ERCS_HAVE_VIEWER)
 if(_have_viewer)
   add_test(NAME replay.browser COMMAND bash ${_here}/browser_test.sh)
