@@ -28,11 +28,6 @@ target_link_libraries(ercs_serve
   PUBLIC ercs_sim ercs_proto cppzmq ercs_os
   PRIVATE CLI11::CLI11)
 
-# The whole worker as one name, for code that links "the worker" (kept so
-# that older CMake files keep building; new code links the layer it uses).
-add_library(ercs_worker INTERFACE)
-target_link_libraries(ercs_worker INTERFACE ercs_sim ercs_worker_cli ercs_serve)
-
 # ercs_replay: its own library so that the simulation never links SQLite;
 # only the ercs-worker binary does.
 find_path(ERCS_TINYGLTF_INCLUDE_DIR tiny_gltf.h)

@@ -12,12 +12,16 @@
 namespace ercs {
 
 StatusOr<std::string> ReadFile(const std::string& path) {
+  // stat first: opening a FIFO or a device could block or have effects
+  struct stat st{};
+  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+    return Status::InvalidArgument("cannot read '" + path + "': not a regular file");
+  }
   UniqueFd fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
   if (!fd.valid()) {
     const std::string why = "cannot read '" + path + "': " + std::strerror(errno);
     return errno == ENOENT ? Status::NotFound(why) : Status::IOError(why);
   }
-  struct stat st{};
   if (::fstat(fd.get(), &st) != 0) return Status::IOError("cannot read '" + path + "': " + std::strerror(errno));
   if (!S_ISREG(st.st_mode)) return Status::InvalidArgument("cannot read '" + path + "': not a regular file");
   std::string text;

@@ -29,6 +29,11 @@ EXCEPTIONS = {
     # component that links SQLite (its own library, ercs_replay).
     ("worker/replay.cc", "db"),
 }
+# The simulation (ercs_sim) shares worker/ with the serve loop but never
+# touches sockets or the wire: files -> project folders and system headers
+# they must not include.
+SIMULATION_FILES = ("worker/animat_world.", "worker/evaluate.")
+SIMULATION_FORBIDDEN = ({"proto"}, [r"^zmq", r"^google/protobuf"])
 # folder -> system headers (regex on the include path) its files must not use.
 FORBIDDEN_SYSTEM = {
     "common": [r"^zmq", r"^sqlite3", r"^bt", r"^Bullet", r"^LinearMath", r"^google/protobuf", r"^CLI/"],
@@ -72,11 +77,14 @@ def check(root):
                                 continue  # a file beside it, e.g. generated code
                             if there is None:
                                 errors.append(f"{rel}:{lineno}: includes \"{target}\", which is in no library folder")
+                            elif rel.startswith(SIMULATION_FILES) and there in SIMULATION_FORBIDDEN[0]:
+                                errors.append(f"{rel}:{lineno}: the simulation must not include {there}/ (\"{target}\")")
                             elif there not in ALLOWED[here] and (rel, there) not in EXCEPTIONS:
                                 errors.append(f"{rel}:{lineno}: {here}/ must not include {there}/ (\"{target}\"); "
                                               f"allowed: {', '.join(sorted(ALLOWED[here]))}")
                         else:
-                            for pattern in FORBIDDEN_SYSTEM.get(here, []):
+                            extra = SIMULATION_FORBIDDEN[1] if rel.startswith(SIMULATION_FILES) else []
+                            for pattern in FORBIDDEN_SYSTEM.get(here, []) + extra:
                                 if re.search(pattern, target):
                                     errors.append(f"{rel}:{lineno}: {here}/ must not include <{target}>")
     return errors
@@ -90,16 +98,19 @@ def self_test():
             f.write('#include "common/status.h"\n#include <vector>\n')
         with open(os.path.join(root, "master", "bad.cc"), "w") as f:
             f.write('#include "master/broker.h"\n#include "worker/evaluate.h"\n#include <btBulletDynamicsCommon.h>\n')
+        with open(os.path.join(root, "worker", "evaluate.cc"), "w") as f:
+            f.write('#include "worker/evaluate.h"\n#include <zmq.hpp>\n')
         errors = check(root)
         want = [
             'master/bad.cc:2: master/ must not include worker/ ("worker/evaluate.h"); '
             "allowed: common, common/os, db, master, proto",
             "master/bad.cc:3: master/ must not include <btBulletDynamicsCommon.h>",
+            "worker/evaluate.cc:2: worker/ must not include <zmq.hpp>",
         ]
-        if errors != want:
+        if sorted(errors) != sorted(want):
             print("self-test failed; got:\n  " + "\n  ".join(errors), file=sys.stderr)
             return 1
-    print("self-test: a forbidden include and a forbidden system header are both reported")
+    print("self-test: a forbidden include and forbidden system headers are reported")
     return 0
 
 
