@@ -324,8 +324,11 @@ class Broker::Impl {
     for (const Lease& lease : table_.Hello(peer, hello.host(), hello.pid(), hello.capacity(), hello.threads())) {
       if (Status s = Release(lease, "worker said hello again", false); !s.ok()) return s;
     }
-    Log()->info("worker {} {} (capacity {}, version {}{}{})", table_.WorkerName(peer),
-                again ? "re-registered" : "joined", hello.capacity(),
+    // the same words as the worker's "connecting" line (threads 0: all of capacity)
+    const uint32_t threads = hello.threads() == 0 ? hello.capacity() : std::min(hello.threads(), hello.capacity());
+    Log()->info("worker {} {} (capacity {} jobs: {} evaluation thread(s) + {} prefetched, version {}{}{})",
+                table_.WorkerName(peer), again ? "re-registered" : "joined", hello.capacity(), threads,
+                hello.capacity() - threads,
                 hello.version().empty() ? "?" : hello.version(), current_key_.empty() ? "" : ", key ",
                 current_key_);
     return OkStatus();

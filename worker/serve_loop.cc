@@ -128,9 +128,10 @@ ServeLoop::State ServeLoop::Connect() {
     conn_->Send(EncodeReady(static_cast<uint32_t>(std::max(0, credits - pool_.InFlight()))));
     link_->live = conn_.get();
   }
-  Log()->info("worker {}:{} connecting to {} ({} evaluation thread(s), prefetch {}{}{})", host_, getpid(),
-              options_.connect, options_.capacity, options_.prefetch, curve_.enabled() ? ", CURVE key " : "",
-              curve_.public_key);
+  // the same words as the master's "joined" line, so the two can be read together
+  Log()->info("worker {}:{} connecting to {} (capacity {} jobs: {} evaluation thread(s) + {} prefetched{}{})",
+              host_, getpid(), options_.connect, credits, options_.capacity, credits - options_.capacity,
+              curve_.enabled() ? ", CURVE key " : "", curve_.public_key);
   return State::kServing;
 }
 

@@ -329,7 +329,7 @@ TEST_F(CurveBrokerTest, WorkerWithAnAllowedKeyGetsJobs) {
   EXPECT_EQ(broker_->worker_count(), 1u);
   EXPECT_EQ(broker_->curve_refusals(), 0);
   // the join line names the worker's public key
-  EXPECT_EQ(Count("joined (capacity 1, version ?, key " + allowed_.public_key + ")"), 1) << log_.str();
+  EXPECT_EQ(Count("joined (capacity 1 jobs: 1 evaluation thread(s) + 0 prefetched, version ?, key " + allowed_.public_key + ")"), 1) << log_.str();
 }
 
 TEST_F(CurveBrokerTest, WorkerWithAnUnknownKeyIsRefusedAndLoggedOnce) {
