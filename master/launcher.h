@@ -1,7 +1,7 @@
 // LocalWorkerPool: N `ercs-worker serve --connect ENDPOINT` child processes on
 // this machine, kept running while the master runs.
 //
-// Children are forked with PR_SET_PDEATHSIG = SIGKILL, so they die with the
+// Children are started by Subprocess (common/os) with PR_SET_PDEATHSIG = SIGKILL, so they die with the
 // master even on kill -9. Linux delivers that signal when the *thread* that
 // forked exits: create the pool and call Poll from the master's main thread.
 // Each child gets its own process group, so a terminal's Ctrl-C reaches only
@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "common/clock.h"
+#include "common/os/subprocess.h"
 #include "common/status.h"
 
 namespace ercs {
@@ -65,7 +66,7 @@ class LocalWorkerPool {
 
  private:
   struct Child {
-    pid_t pid = -1;         // -1: not running
+    Subprocess process;     // no child: not running
     double started = 0;
     double restart_at = 0;  // when to restart, if not running
     double backoff = 0;
@@ -73,7 +74,7 @@ class LocalWorkerPool {
 
   LocalWorkerPool(const LocalWorkerPoolOptions& options, const Clock& clock, std::string binary);
   [[nodiscard]] Status Spawn(Child& child);
-  void Reaped(Child& child, int wait_status);
+  void Reaped(Child& child, pid_t pid, const ExitStatus& how);
 
   LocalWorkerPoolOptions options_;
   const Clock& clock_;

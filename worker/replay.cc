@@ -127,20 +127,6 @@ std::string Base64(std::string_view bytes) {
   return out;
 }
 
-std::string JobStateName(JobState s) {
-  switch (s) {
-    case JobState::kPending:
-      return "pending";
-    case JobState::kLeased:
-      return "leased";
-    case JobState::kDone:
-      return "done";
-    case JobState::kQuarantined:
-      return "quarantined";
-  }
-  return "unknown";
-}
-
 template <typename T>
 T Unwrap(StatusOr<T> value, const std::string& what) {
   if (!value.ok()) throw BadInput{what + ": " + value.status().message()};
@@ -248,7 +234,7 @@ Target LoadTarget(Ledger& ledger, const ReplayFlags& f) {
   std::optional<EvaluationRecord> ev = Unwrap(ledger.Evaluation(t.job.id), "reading the evaluation");
   if (!ev) {
     throw BadInput{"individual " + std::to_string(generation) + "/" + std::to_string(index) + " (job " +
-                   std::to_string(t.job.id) + ") has no stored evaluation (job " + JobStateName(t.job.state) +
+                   std::to_string(t.job.id) + ") has no stored evaluation (job " + ToString(t.job.state) +
                    (t.job.failure.empty() ? std::string() : ": " + t.job.failure) + ")"};
   }
   t.stored = *ev;
