@@ -26,6 +26,7 @@
 #include "proto/wire_codec.h"
 #include "tests/master/broker_test_util.h"
 #include "tests/master/fake_board.h"
+#include "tests/proto/raw_master.h"
 
 namespace ercs {
 namespace {
@@ -273,40 +274,6 @@ TEST(WorkerFlags, BadFlagsExitWithTwo) {
   EXPECT_EQ(WaitExit(Spawn({"serve"}), 10), 2);  // --connect is required
   EXPECT_EQ(WaitExit(Spawn({"serve", "--connect", "tcp://127.0.0.1:1", "--capacity", "0"}), 10), 2);
 }
-
-// A bare ROUTER in the test plays a master that never answers, or answers
-// only with what the test sends.
-class RawMaster {
- public:
-  RawMaster() : socket_(context_, zmq::socket_type::router) {
-    socket_.set(zmq::sockopt::linger, 0);
-    socket_.bind("tcp://127.0.0.1:*");
-    endpoint_ = socket_.get(zmq::sockopt::last_endpoint);
-  }
-  // Next message within `timeout_s`: (routing id, envelope).
-  std::optional<std::pair<std::string, wire::Envelope>> Next(double timeout_s) {
-    zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};
-    if (zmq::poll(&item, 1, std::chrono::milliseconds(static_cast<int>(timeout_s * 1000))) == 0) {
-      return std::nullopt;
-    }
-    zmq::message_t id, body;
-    (void)socket_.recv(id);
-    (void)socket_.recv(body);
-    StatusOr<wire::Envelope> e = DecodeFrame(body.to_string_view());
-    EXPECT_TRUE(e.ok()) << e.status().message();
-    return std::make_pair(id.to_string(), e.ok() ? *e : wire::Envelope());
-  }
-  void Send(const std::string& id, const wire::Envelope& e) {
-    socket_.send(zmq::buffer(id), zmq::send_flags::sndmore);
-    socket_.send(zmq::buffer(EncodeEnvelope(e)));
-  }
-  const std::string& endpoint() const { return endpoint_; }
-
- private:
-  zmq::context_t context_;
-  zmq::socket_t socket_;
-  std::string endpoint_;
-};
 
 TEST(WorkerLiveness, SilentMasterMakesTheWorkerReconnectAndSayHelloAgain) {
   if (access(WorkerBinary().c_str(), X_OK) != 0) GTEST_SKIP() << WorkerBinary() << " not built";

@@ -12,33 +12,16 @@
 #include "common/spine_controller.h"
 #include "common/task.h"
 #include "proto/wire_codec.h"
+#include "tests/worker/quick_job.h"
 #include "worker/evaluate.h"
 
 namespace ercs {
 namespace {
 
-// snake-0 for a fifth of a simulated second: milliseconds of work.
-wire::Job QuickJob(uint64_t id) {
-  const std::string text = BuiltinMorphologyText("snake-0").value();
-  const BodyPlan plan = BuildBodyPlan(ParseMorphology(text, "snake-0").value()).value();
-  SimulationSettings sim;
-  sim.locomotion_seconds = 0.2;
-  wire::Job job;
-  job.set_job_id(id);
-  job.set_attempt(3);
-  job.set_morphology_text(text);
-  job.set_task(0);
-  for (int i = 0; i < plan.GeneCount(); ++i) job.add_genes(0.5);
-  job.set_seed(id);
-  *job.mutable_simulation() = ToWire(sim);
-  *job.mutable_controller() = ToWire(ControllerSettings{});
-  return job;
-}
-
 bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 TEST(RunJob, EvaluatesAndEchoesJobAttemptAndHost) {
-  const StatusOr<wire::Result> r = RunJob(QuickJob(7), "host-a");
+  const StatusOr<wire::Result> r = RunJob(QuickJob(7, /*attempt=*/3), "host-a");
   ASSERT_TRUE(r.ok()) << r.status().message();
   EXPECT_EQ(r->job_id(), 7u);
   EXPECT_EQ(r->attempt(), 3u);
@@ -49,7 +32,7 @@ TEST(RunJob, EvaluatesAndEchoesJobAttemptAndHost) {
 }
 
 TEST(RunJob, GivesTheSameBitsAsEvaluate) {
-  const wire::Job job = QuickJob(1);
+  const wire::Job job = QuickJob(1, /*attempt=*/3);
   const BodyPlan plan = BuildBodyPlan(ParseMorphology(job.morphology_text(), "snake-0").value()).value();
   EvaluationInput input;
   input.plan = &plan;
@@ -67,7 +50,7 @@ TEST(RunJob, GivesTheSameBitsAsEvaluate) {
 }
 
 TEST(RunJob, RefusesATaskOutOfRange) {
-  wire::Job job = QuickJob(1);
+  wire::Job job = QuickJob(1, /*attempt=*/3);
   job.set_task(6);
   const StatusOr<wire::Result> r = RunJob(job, "h");
   ASSERT_FALSE(r.ok());
@@ -76,7 +59,7 @@ TEST(RunJob, RefusesATaskOutOfRange) {
 }
 
 TEST(RunJob, RefusesTheWrongGeneCount) {
-  wire::Job job = QuickJob(1);
+  wire::Job job = QuickJob(1, /*attempt=*/3);
   job.clear_genes();
   job.add_genes(0.5);
   const StatusOr<wire::Result> r = RunJob(job, "h");
@@ -86,7 +69,7 @@ TEST(RunJob, RefusesTheWrongGeneCount) {
 }
 
 TEST(RunJob, RefusesSettingsOutOfRange) {
-  wire::Job job = QuickJob(1);
+  wire::Job job = QuickJob(1, /*attempt=*/3);
   job.mutable_simulation()->set_box_distance(-1);
   const StatusOr<wire::Result> r = RunJob(job, "h");
   ASSERT_FALSE(r.ok());
@@ -94,7 +77,7 @@ TEST(RunJob, RefusesSettingsOutOfRange) {
 }
 
 TEST(RunJob, RefusesAnUnparsableMorphology) {
-  wire::Job job = QuickJob(12);
+  wire::Job job = QuickJob(12, /*attempt=*/3);
   job.set_morphology_text("not a morphology");
   const StatusOr<wire::Result> r = RunJob(job, "h");
   ASSERT_FALSE(r.ok());
@@ -105,7 +88,7 @@ TEST(RunJob, RefusesAnUnparsableMorphology) {
 // request: if it did, this test binary would die or time out.
 TEST(RunJob, WithoutTheTestFlagRefusesCrashAndHangFaults) {
   for (const char* fault : {"crash", "hang"}) {
-    wire::Job job = QuickJob(1);
+    wire::Job job = QuickJob(1, /*attempt=*/3);
     job.set_fault(fault);
     const StatusOr<wire::Result> r = RunJob(job, "h");
     ASSERT_FALSE(r.ok()) << fault;
@@ -116,7 +99,7 @@ TEST(RunJob, WithoutTheTestFlagRefusesCrashAndHangFaults) {
 }
 
 TEST(RunJob, WithTheTestFlagRefusesAnUnknownFault) {
-  wire::Job job = QuickJob(1);
+  wire::Job job = QuickJob(1, /*attempt=*/3);
   job.set_fault("explode");
   const StatusOr<wire::Result> r = RunJob(job, "h", {.enable_test_faults = true});
   ASSERT_FALSE(r.ok());
@@ -124,13 +107,13 @@ TEST(RunJob, WithTheTestFlagRefusesAnUnknownFault) {
 }
 
 TEST(RunJobDeathTest, WithTheTestFlagTheCrashFaultAborts) {
-  wire::Job job = QuickJob(1);
+  wire::Job job = QuickJob(1, /*attempt=*/3);
   job.set_fault("crash");
   EXPECT_DEATH((void)RunJob(job, "h", {.enable_test_faults = true}), "");
 }
 
 TEST(RunJob, ABadJobIsRefusedBeforeItsFaultHookRuns) {
-  wire::Job job = QuickJob(1);
+  wire::Job job = QuickJob(1, /*attempt=*/3);
   job.set_task(9);
   job.set_fault("crash");
   const StatusOr<wire::Result> r = RunJob(job, "h", {.enable_test_faults = true});
@@ -139,7 +122,7 @@ TEST(RunJob, ABadJobIsRefusedBeforeItsFaultHookRuns) {
 }
 
 TEST(RunNullJob, ScoresTheGenesWithoutSimulating) {
-  wire::Job job = QuickJob(5);
+  wire::Job job = QuickJob(5, /*attempt=*/3);
   job.clear_genes();
   job.add_genes(0.5);
   job.add_genes(1.5);

@@ -21,6 +21,8 @@
 #include "common/spine_controller.h"
 #include "common/task.h"
 #include "proto/wire_codec.h"
+#include "tests/proto/raw_master.h"
+#include "tests/worker/quick_job.h"
 
 namespace ercs {
 namespace {
@@ -35,66 +37,6 @@ class TestClock final : public Clock {
  private:
   std::atomic<double> now_{1000};
 };
-
-// A bare ROUTER: what the worker sends, and what the test answers.
-class RawMaster {
- public:
-  RawMaster() : socket_(context_, zmq::socket_type::router) {
-    socket_.set(zmq::sockopt::linger, 0);
-    socket_.bind("tcp://127.0.0.1:*");
-    endpoint_ = socket_.get(zmq::sockopt::last_endpoint);
-  }
-  // Next message within `timeout_s` of real time: (routing id, envelope).
-  std::optional<std::pair<std::string, wire::Envelope>> Next(double timeout_s) {
-    zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};
-    if (zmq::poll(&item, 1, std::chrono::milliseconds(static_cast<int>(timeout_s * 1000))) == 0) {
-      return std::nullopt;
-    }
-    zmq::message_t id, body;
-    (void)socket_.recv(id);
-    (void)socket_.recv(body);
-    StatusOr<wire::Envelope> e = DecodeFrame(body.to_string_view());
-    EXPECT_TRUE(e.ok()) << e.status().message();
-    return std::make_pair(id.to_string(), e.ok() ? *e : wire::Envelope());
-  }
-  // Next message that is not a heartbeat, within `timeout_s` in all.
-  std::optional<std::pair<std::string, wire::Envelope>> NextSkippingHeartbeats(double timeout_s) {
-    const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-    for (;;) {
-      const double left = std::chrono::duration<double>(give_up - std::chrono::steady_clock::now()).count();
-      if (left <= 0) return std::nullopt;
-      auto m = Next(left);
-      if (!m || !m->second.has_heartbeat()) return m;
-    }
-  }
-  void Send(const std::string& id, const wire::Envelope& e) {
-    socket_.send(zmq::buffer(id), zmq::send_flags::sndmore);
-    socket_.send(zmq::buffer(EncodeEnvelope(e)));
-  }
-  const std::string& endpoint() const { return endpoint_; }
-
- private:
-  zmq::context_t context_;
-  zmq::socket_t socket_;
-  std::string endpoint_;
-};
-
-wire::Job QuickJob(uint64_t id) {
-  const std::string text = BuiltinMorphologyText("snake-0").value();
-  const BodyPlan plan = BuildBodyPlan(ParseMorphology(text, "snake-0").value()).value();
-  SimulationSettings sim;
-  sim.locomotion_seconds = 0.2;
-  wire::Job job;
-  job.set_job_id(id);
-  job.set_attempt(1);
-  job.set_morphology_text(text);
-  job.set_task(0);
-  for (int i = 0; i < plan.GeneCount(); ++i) job.add_genes(0.5);
-  job.set_seed(id);
-  *job.mutable_simulation() = ToWire(sim);
-  *job.mutable_controller() = ToWire(ControllerSettings{});
-  return job;
-}
 
 wire::Envelope JobMessage(wire::Job job) {
   wire::Envelope e;
