@@ -3,6 +3,7 @@ set(ERCS_MASTER_SOURCES
   broker.cc
   job_wire.cc
   launcher.cc
+  lease_planner.cc
   lease_table.cc
   local_worker_keys.cc
   master_access.cc

@@ -16,6 +16,7 @@
 #include "common/log.h"
 #include "common/rate_limiter.h"
 #include "master/job_wire.h"
+#include "master/lease_planner.h"
 #include "master/lease_table.h"
 #include "master/master_access.h"
 #include "master/zap_handler.h"
@@ -434,75 +435,16 @@ class Broker::Impl {
   }
 
   // Leases jobs to every worker with credit (recorded in the current batch)
-  // into `outgoing`; nothing is sent yet. The first pass fills the workers'
-  // evaluation threads, the second their queues (prefetch), so that when
-  // jobs run short an idle worker gets one before a busy worker queues it.
-  // A worker holding nothing takes a waiting suspect first, and then nothing
-  // more. While a suspect waits, busy workers get nothing (prefetch pauses)
-  // so that one empties for it soon; other jobs go around the suspects.
+  // into `outgoing`, by the policy of LeasePlanner; nothing is sent yet.
   Status LeaseJobs(std::vector<Outgoing>& outgoing) {
-    for (const bool queues : {false, true}) {
-      StatusOr<bool> more = LeasePass(queues, outgoing);
-      if (!more.ok()) return more.status();
-      if (!*more) break;
+    StatusOr<std::vector<PlannedLease>> planned = LeasePlanner(table_, board_).Plan();
+    if (!planned.ok()) return planned.status();
+    for (PlannedLease& p : *planned) {
+      wire::Envelope envelope;
+      *envelope.mutable_job() = JobToWire(p.job);
+      outgoing.push_back(Outgoing{std::move(p.peer), p.lease, EncodeEnvelope(std::move(envelope))});
     }
     return OkStatus();
-  }
-
-  // One pass of LeaseJobs (threads, or with `queues` also the queues);
-  // false once nothing is left to lease to anyone.
-  StatusOr<bool> LeasePass(bool queues, std::vector<Outgoing>& outgoing) {
-    for (const std::string& peer : table_.WorkersWithCredit()) {
-      while (table_.Known(peer) && table_.Credits(peer) > 0 && !table_.HoldsSolo(peer)) {
-        if (!queues && table_.LeaseCount(peer) >= static_cast<int>(table_.Threads(peer))) break;
-        const bool empty = table_.LeaseCount(peer) == 0;
-        std::optional<Job> job;
-        if (empty) {
-          StatusOr<std::optional<Job>> suspect = LeaseSuspect(peer);
-          if (!suspect.ok()) return suspect.status();
-          job = std::move(suspect).value();
-        }
-        if (!job) {
-          if (!empty && table_.SuspectWaiting()) break;
-          JobChoice choice;
-          if (!table_.suspects().empty()) choice.skip = &table_.suspects();
-          StatusOr<std::optional<Job>> leased =
-              board_.LeaseJob(table_.WorkerName(peer), table_.NextDeadline(), choice);
-          if (!leased.ok()) return BoardFailed(leased.status());
-          job = std::move(leased).value();
-        }
-        if (!job) {
-          // nothing pending for anyone, unless a suspect waits for an empty worker
-          if (!table_.SuspectWaiting()) return false;
-          break;
-        }
-        if (table_.Find(job->id)) {
-          Log()->error("board leased job {} which is still leased; not sent", job->id);
-          return false;
-        }
-        const Lease lease = table_.AddLease(peer, job->id, job->attempt);
-        wire::Envelope envelope;
-        *envelope.mutable_job() = JobToWire(*job);
-        outgoing.push_back(Outgoing{peer, lease, EncodeEnvelope(std::move(envelope))});
-      }
-    }
-    return true;
-  }
-
-  // A waiting suspect leased to `peer`, which holds nothing. Suspects the
-  // board no longer has pending (done, quarantined) are dropped.
-  StatusOr<std::optional<Job>> LeaseSuspect(const std::string& peer) {
-    for (uint64_t id : table_.WaitingSuspects()) {
-      StatusOr<std::optional<Job>> job =
-          board_.LeaseJob(table_.WorkerName(peer), table_.NextDeadline(), JobChoice{id});
-      if (!job.ok()) return BoardFailed(job.status());
-      if (job->has_value()) {
-        Log()->info("suspect job {} attempt {} runs alone on {}", id, (*job)->attempt, table_.WorkerName(peer));
-        return job;
-      }
-      table_.DropSuspect(id);
-    }
-    return std::optional<Job>();
   }
 
   // Sends the jobs leased by LeaseJobs, once their leases are durable. A job

@@ -2,6 +2,7 @@
 # loopback sockets, the local worker pool, and the broker with real
 # `ercs-worker serve` processes. (The wire codec is tested in tests/proto.)
 ercs_add_test(ercs_lease_table_test SOURCES lease_table_test.cc LIBS ercs_master LABELS unit)
+ercs_add_test(ercs_lease_planner_test SOURCES lease_planner_test.cc LIBS ercs_master LABELS unit)
 ercs_add_test(ercs_job_wire_test SOURCES job_wire_test.cc LIBS ercs_master LABELS unit)
 ercs_add_test(ercs_sweep_board_test SOURCES sweep_board_test.cc LIBS ercs_master LABELS unit)
 ercs_add_test(ercs_broker_test SOURCES broker_test.cc LIBS ercs_master LABELS integration)

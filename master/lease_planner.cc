@@ -1,0 +1,76 @@
+#include "master/lease_planner.h"
+
+#include <optional>
+#include <utility>
+
+#include "common/log.h"
+
+namespace ercs {
+
+namespace {
+
+std::shared_ptr<spdlog::logger> Log() { return Logger("ercs.broker"); }
+
+Status BoardFailed(const Status& s) { return s.WithContext("job board failed"); }
+
+}  // namespace
+
+StatusOr<std::vector<PlannedLease>> LeasePlanner::Plan() {
+  std::vector<PlannedLease> out;
+  for (const bool queues : {false, true}) {
+    StatusOr<bool> more = Pass(queues, out);
+    if (!more.ok()) return more.status();
+    if (!*more) break;
+  }
+  return out;
+}
+
+StatusOr<bool> LeasePlanner::Pass(bool queues, std::vector<PlannedLease>& out) {
+  for (const std::string& peer : table_.WorkersWithCredit()) {
+    while (table_.Known(peer) && table_.Credits(peer) > 0 && !table_.HoldsSolo(peer)) {
+      if (!queues && table_.LeaseCount(peer) >= static_cast<int>(table_.Threads(peer))) break;
+      const bool empty = table_.LeaseCount(peer) == 0;
+      std::optional<Job> job;
+      if (empty) {
+        StatusOr<std::optional<Job>> suspect = LeaseSuspect(peer);
+        if (!suspect.ok()) return suspect.status();
+        job = std::move(suspect).value();
+      }
+      if (!job) {
+        if (!empty && table_.SuspectWaiting()) break;
+        JobChoice choice;
+        if (!table_.suspects().empty()) choice.skip = &table_.suspects();
+        StatusOr<std::optional<Job>> leased = board_.LeaseJob(table_.WorkerName(peer), table_.NextDeadline(), choice);
+        if (!leased.ok()) return BoardFailed(leased.status());
+        job = std::move(leased).value();
+      }
+      if (!job) {
+        // nothing pending for anyone, unless a suspect waits for an empty worker
+        if (!table_.SuspectWaiting()) return false;
+        break;
+      }
+      if (table_.Find(job->id)) {
+        Log()->error("board leased job {} which is still leased; not sent", job->id);
+        return false;
+      }
+      const Lease lease = table_.AddLease(peer, job->id, job->attempt);
+      out.push_back(PlannedLease{peer, lease, std::move(*job)});
+    }
+  }
+  return true;
+}
+
+StatusOr<std::optional<Job>> LeasePlanner::LeaseSuspect(const std::string& peer) {
+  for (uint64_t id : table_.WaitingSuspects()) {
+    StatusOr<std::optional<Job>> job = board_.LeaseJob(table_.WorkerName(peer), table_.NextDeadline(), JobChoice{id});
+    if (!job.ok()) return BoardFailed(job.status());
+    if (job->has_value()) {
+      Log()->info("suspect job {} attempt {} runs alone on {}", id, (*job)->attempt, table_.WorkerName(peer));
+      return job;
+    }
+    table_.DropSuspect(id);
+  }
+  return std::optional<Job>();
+}
+
+}  // namespace ercs
