@@ -187,6 +187,137 @@ Status ReadTasks(const Parser& p, const toml::node& node, std::vector<Task>& out
   return OkStatus();
 }
 
+std::vector<Field> GaFields(const Parser& p, GaSettings& ga) {
+  return {
+      {"population", IntIn(p, 2, 100000, ga.population)},
+      {"generations", IntIn(p, 1, 100000, ga.generations)},
+      {"selection_power", NumIn(p, 0, 100, ga.selection_power)},
+      {"elitism", IntIn(p, 0, 100000, ga.elitism)},
+      {"mutation_rate", NumIn(p, 0, 1, ga.mutation_rate)},
+      {"mutation_scale", NumIn(p, 0, 1, ga.mutation_scale)},
+      {"crossover_rate", NumIn(p, 0, 1, ga.crossover_rate)},
+  };
+}
+
+std::vector<Field> SimulationFields(const Parser& p, SimulationSettings& sim) {
+  return {
+      {"physics_hz", PositiveUpTo(p, 100000, sim.physics_hz)},
+      {"solver_iterations", IntIn(p, 1, 10000, sim.solver_iterations)},
+      {"control_hz", PositiveUpTo(p, 100000, sim.control_hz)},
+      {"locomotion_seconds", PositiveUpTo(p, 86400, sim.locomotion_seconds)},
+      {"rotation_seconds", PositiveUpTo(p, 86400, sim.rotation_seconds)},
+      {"box_distance", PositiveUpTo(p, 10000, sim.box_distance)},
+      {"alpha", NumIn(p, 0, 1e6, sim.alpha)},
+      {"beta", NumIn(p, 0, 1e6, sim.beta)},
+      {"ground_friction", NumIn(p, 0, 100, sim.ground_friction)},
+      {"slippery_friction", NumIn(p, 0, 100, sim.slippery_friction)},
+      {"spawn_jitter", NumIn(p, 0, 2 * 3.14159265358979323846, sim.spawn_jitter)},
+  };
+}
+
+std::vector<Field> ControllerFields(const Parser& p, ControllerSettings& ctl) {
+  return {
+      {"raise_amount", NumIn(p, 0, 180, ctl.raise_amount)},
+      {"swing_amount", NumIn(p, 0, 180, ctl.swing_amount)},
+      {"spring", NumIn(p, 0, 1e6, ctl.spring)},
+      {"max_frequency", NumIn(p, 0, 1000, ctl.max_frequency)},
+  };
+}
+
+// The nodes of the fields that were written, so that the final checks can
+// tell a missing field from a default and point at the right line.
+struct WrittenFields {
+  const toml::node* name = nullptr;
+  const toml::node* seed = nullptr;
+  const toml::node* morphologies = nullptr;
+  const toml::node* tasks = nullptr;
+  const toml::node* population = nullptr;
+  const toml::node* elitism = nullptr;
+  const toml::node* physics_hz = nullptr;
+  const toml::node* control_hz = nullptr;
+};
+
+Status ReadName(const Parser& p, const toml::node& value, std::string& out) {
+  const auto* v = value.as_string();
+  if (v == nullptr || v->get().empty()) {
+    return p.At(value, "field 'name' must be a non-empty string, got " + Describe(value));
+  }
+  out = v->get();
+  return OkStatus();
+}
+
+// One top-level key into `config`, noting in `written` where it was.
+Status ReadTopLevelField(const Parser& p, std::string_view k, const toml::node& value, SweepConfig& config,
+                         WrittenFields& written) {
+  if (k == "name") {
+    written.name = &value;
+    return ReadName(p, value, config.name);
+  }
+  if (k == "seed") {
+    written.seed = &value;
+    int64_t x = 0;
+    Status s = p.Int(value, "seed", int64_t{0}, std::numeric_limits<int64_t>::max(), x);
+    config.seed = static_cast<uint64_t>(x);
+    return s;
+  }
+  if (k == "morphologies") {
+    written.morphologies = &value;
+    return ReadMorphologies(p, value, config.morphologies);
+  }
+  if (k == "tasks") {
+    written.tasks = &value;
+    return ReadTasks(p, value, config.tasks);
+  }
+  if (k == "replicates") return p.Int(value, "replicates", 1, 10000, config.replicates);
+  if (k == "ga") {
+    Status s = ReadSection(p, value, "ga", GaFields(p, config.ga));
+    if (const toml::table* t = value.as_table()) {
+      written.population = t->get("population");
+      written.elitism = t->get("elitism");
+    }
+    return s;
+  }
+  if (k == "simulation") {
+    Status s = ReadSection(p, value, "simulation", SimulationFields(p, config.simulation));
+    if (const toml::table* t = value.as_table()) {
+      written.physics_hz = t->get("physics_hz");
+      written.control_hz = t->get("control_hz");
+    }
+    return s;
+  }
+  if (k == "controller") return ReadSection(p, value, "controller", ControllerFields(p, config.controller));
+  return p.At(value, "unknown field '" + std::string(k) + "'");
+}
+
+// Checks that no single field can make: required fields, then the pairs.
+Status CheckWholeConfig(const Parser& p, std::string_view source, const SweepConfig& config,
+                        const WrittenFields& written) {
+  // required fields, in the order a reader expects them
+  const std::pair<const char*, const toml::node*> required[] = {{"name", written.name},
+                                                                {"seed", written.seed},
+                                                                {"morphologies", written.morphologies},
+                                                                {"tasks", written.tasks}};
+  for (const auto& [field, node] : required) {
+    if (node == nullptr) return Status::InvalidArgument(std::string(source) + ": missing field '" + field + "'");
+  }
+
+  // cross-field checks point at whichever of the two fields was written
+  if (config.ga.elitism > config.ga.population) {
+    const toml::node* at = written.elitism != nullptr ? written.elitism : written.population;
+    return p.At(*at, "field 'ga.elitism' is " + std::to_string(config.ga.elitism) +
+                         " but 'ga.population' is " + std::to_string(config.ga.population) +
+                         "; elitism must not exceed the population");
+  }
+  const SimulationSettings& sim = config.simulation;
+  if (sim.control_hz > sim.physics_hz) {
+    const toml::node* at = written.control_hz != nullptr ? written.control_hz : written.physics_hz;
+    return p.At(*at, "field 'simulation.control_hz' is " + FormatNumber(sim.control_hz) +
+                         " but 'simulation.physics_hz' is " + FormatNumber(sim.physics_hz) +
+                         "; control must not tick faster than physics");
+  }
+  return OkStatus();
+}
+
 }  // namespace
 
 StatusOr<SweepConfig> ParseSweepConfig(std::string_view text, std::string_view source) {
@@ -200,109 +331,11 @@ StatusOr<SweepConfig> ParseSweepConfig(std::string_view text, std::string_view s
 
   const Parser p(source);
   SweepConfig config;
-  const std::vector<Field> ga_fields = {
-      {"population", IntIn(p, 2, 100000, config.ga.population)},
-      {"generations", IntIn(p, 1, 100000, config.ga.generations)},
-      {"selection_power", NumIn(p, 0, 100, config.ga.selection_power)},
-      {"elitism", IntIn(p, 0, 100000, config.ga.elitism)},
-      {"mutation_rate", NumIn(p, 0, 1, config.ga.mutation_rate)},
-      {"mutation_scale", NumIn(p, 0, 1, config.ga.mutation_scale)},
-      {"crossover_rate", NumIn(p, 0, 1, config.ga.crossover_rate)},
-  };
-  SimulationSettings& sim = config.simulation;
-  const std::vector<Field> simulation_fields = {
-      {"physics_hz", PositiveUpTo(p, 100000, sim.physics_hz)},
-      {"solver_iterations", IntIn(p, 1, 10000, sim.solver_iterations)},
-      {"control_hz", PositiveUpTo(p, 100000, sim.control_hz)},
-      {"locomotion_seconds", PositiveUpTo(p, 86400, sim.locomotion_seconds)},
-      {"rotation_seconds", PositiveUpTo(p, 86400, sim.rotation_seconds)},
-      {"box_distance", PositiveUpTo(p, 10000, sim.box_distance)},
-      {"alpha", NumIn(p, 0, 1e6, sim.alpha)},
-      {"beta", NumIn(p, 0, 1e6, sim.beta)},
-      {"ground_friction", NumIn(p, 0, 100, sim.ground_friction)},
-      {"slippery_friction", NumIn(p, 0, 100, sim.slippery_friction)},
-      {"spawn_jitter", NumIn(p, 0, 2 * 3.14159265358979323846, sim.spawn_jitter)},
-  };
-  ControllerSettings& ctl = config.controller;
-  const std::vector<Field> controller_fields = {
-      {"raise_amount", NumIn(p, 0, 180, ctl.raise_amount)},
-      {"swing_amount", NumIn(p, 0, 180, ctl.swing_amount)},
-      {"spring", NumIn(p, 0, 1e6, ctl.spring)},
-      {"max_frequency", NumIn(p, 0, 1000, ctl.max_frequency)},
-  };
-
-  const toml::node* name = nullptr;
-  const toml::node* seed = nullptr;
-  const toml::node* morphologies = nullptr;
-  const toml::node* tasks = nullptr;
-  const toml::node* population = nullptr;
-  const toml::node* elitism = nullptr;
-  const toml::node* physics_hz = nullptr;
-  const toml::node* control_hz = nullptr;
+  WrittenFields written;
   for (auto&& [key, value] : root) {
-    const std::string_view k = key.str();
-    Status s;
-    if (k == "name") {
-      name = &value;
-      const auto* v = value.as_string();
-      if (v == nullptr || v->get().empty()) {
-        s = p.At(value, "field 'name' must be a non-empty string, got " + Describe(value));
-      } else {
-        config.name = v->get();
-      }
-    } else if (k == "seed") {
-      seed = &value;
-      int64_t x = 0;
-      s = p.Int(value, "seed", int64_t{0}, std::numeric_limits<int64_t>::max(), x);
-      config.seed = static_cast<uint64_t>(x);
-    } else if (k == "morphologies") {
-      morphologies = &value;
-      s = ReadMorphologies(p, value, config.morphologies);
-    } else if (k == "tasks") {
-      tasks = &value;
-      s = ReadTasks(p, value, config.tasks);
-    } else if (k == "replicates") {
-      s = p.Int(value, "replicates", 1, 10000, config.replicates);
-    } else if (k == "ga") {
-      s = ReadSection(p, value, "ga", ga_fields);
-      if (const toml::table* t = value.as_table()) {
-        population = t->get("population");
-        elitism = t->get("elitism");
-      }
-    } else if (k == "simulation") {
-      s = ReadSection(p, value, "simulation", simulation_fields);
-      if (const toml::table* t = value.as_table()) {
-        physics_hz = t->get("physics_hz");
-        control_hz = t->get("control_hz");
-      }
-    } else if (k == "controller") {
-      s = ReadSection(p, value, "controller", controller_fields);
-    } else {
-      s = p.At(value, "unknown field '" + std::string(k) + "'");
-    }
-    if (!s.ok()) return s;
+    if (Status s = ReadTopLevelField(p, key.str(), value, config, written); !s.ok()) return s;
   }
-
-  // required fields, in the order a reader expects them
-  const std::pair<const char*, const toml::node*> required[] = {
-      {"name", name}, {"seed", seed}, {"morphologies", morphologies}, {"tasks", tasks}};
-  for (const auto& [field, node] : required) {
-    if (node == nullptr) return Status::InvalidArgument(std::string(source) + ": missing field '" + field + "'");
-  }
-
-  // cross-field checks point at whichever of the two fields was written
-  if (config.ga.elitism > config.ga.population) {
-    const toml::node* at = elitism != nullptr ? elitism : population;
-    return p.At(*at, "field 'ga.elitism' is " + std::to_string(config.ga.elitism) +
-                         " but 'ga.population' is " + std::to_string(config.ga.population) +
-                         "; elitism must not exceed the population");
-  }
-  if (sim.control_hz > sim.physics_hz) {
-    const toml::node* at = control_hz != nullptr ? control_hz : physics_hz;
-    return p.At(*at, "field 'simulation.control_hz' is " + FormatNumber(sim.control_hz) +
-                         " but 'simulation.physics_hz' is " + FormatNumber(sim.physics_hz) +
-                         "; control must not tick faster than physics");
-  }
+  if (Status s = CheckWholeConfig(p, source, config, written); !s.ok()) return s;
   return config;
 }
 

@@ -32,16 +32,16 @@ int ReportFailure(const ercs::Status& s) {
   }
   return code;
 }
-}  // namespace
-
-int main(int argc, char** argv) {
-  spdlog::set_default_logger(spdlog::stderr_color_mt("ercs-master"));
-  spdlog::set_pattern("%H:%M:%S.%e %^%l%$ %v");
-
-  CLI::App app{"ERCS master: runs genetic-algorithm sweeps over ZeroMQ workers"};
-  app.require_subcommand(1);
+// What `run` reads from the command line: RunOptions plus the two flags that
+// reach it converted (milliseconds to seconds, "no batch" to "batch").
+struct RunFlags {
   ercs::RunOptions run;
   double heartbeat_ms = 1000;
+  bool no_batch = false;
+};
+
+void AddRunCommand(CLI::App& app, RunFlags& flags) {
+  ercs::RunOptions& run = flags.run;
   CLI::App* cmd = app.add_subcommand("run", "run or resume a sweep to the end");
   cmd->add_option("--sweep", run.sweep_path, "sweep file (TOML)")->required();
   cmd->add_option("--db", run.db_path, "results database (SQLite), created if missing")->required();
@@ -61,17 +61,59 @@ int main(int argc, char** argv) {
   cmd->add_option("--job-deadline", run.broker.job_deadline_s, "seconds before a leased job is re-leased")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  cmd->add_option("--heartbeat-ms", heartbeat_ms, "heartbeat interval")->check(CLI::Range(10.0, 60000.0));
+  cmd->add_option("--heartbeat-ms", flags.heartbeat_ms, "heartbeat interval")->check(CLI::Range(10.0, 60000.0));
   cmd->add_option("--liveness", run.broker.liveness, "missed heartbeats before a worker is dead")
       ->check(CLI::Range(1, 100));
   cmd->add_option("--curve-secret-key", run.curve_secret_key_file,
                   "CURVE: the master's secret key file (see ercs-master keygen); needed for non-loopback binds");
   cmd->add_option("--curve-allow", run.curve_allow,
                   "CURVE: worker public keys to admit (a file, one key per line, or a folder of *.pub)");
-  bool no_batch = false;
-  cmd->add_flag("--no-batch-commits", no_batch, "benchmarks only: one commit per result and lease")->group("");
+  cmd->add_flag("--no-batch-commits", flags.no_batch, "benchmarks only: one commit per result and lease")->group("");
   cmd->add_option("--fault", run.fault, "test only: fault for jobs with --fault-genes")->group("");
   cmd->add_option("--fault-genes", run.fault_genes, "test only")->group("");
+}
+
+int Keygen(const std::string& out) {
+  ercs::StatusOr<std::string> public_key = ercs::WriteKeyPairFiles(out);
+  if (!public_key.ok()) {
+    std::cerr << "ercs-master keygen: " << public_key.status().message() << "\n";
+    return 2;
+  }
+  std::cout << "wrote " << out << ".key (secret: keep it private) and " << out << ".pub (public key "
+            << *public_key << ")\n";
+  return 0;
+}
+
+int Check(const std::string& sweep, const std::string& db) {
+  ercs::Status s = ercs::CheckSweep(sweep, db, std::cout);
+  if (!s.ok()) {
+    std::cerr << "ercs-master check: " << s.message() << "\n";
+    return ExitCodeOf(s);
+  }
+  return 0;
+}
+
+// Runs until the sweep ends or SIGINT/SIGTERM asks it to stop (exit 130).
+int Run(RunFlags& flags) {
+  flags.run.broker.heartbeat_interval_s = flags.heartbeat_ms / 1000.0;
+  flags.run.broker.batch_commits = !flags.no_batch;
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+  std::signal(SIGPIPE, SIG_IGN);
+  ercs::StatusOr<ercs::RunEnd> end = ercs::RunSweep(flags.run, g_stop, std::cout);
+  if (!end.ok()) return ReportFailure(end.status());
+  return *end == ercs::RunEnd::kInterrupted ? 130 : 0;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  spdlog::set_default_logger(spdlog::stderr_color_mt("ercs-master"));
+  spdlog::set_pattern("%H:%M:%S.%e %^%l%$ %v");
+
+  CLI::App app{"ERCS master: runs genetic-algorithm sweeps over ZeroMQ workers"};
+  app.require_subcommand(1);
+  RunFlags run;
+  AddRunCommand(app, run);
 
   std::string check_sweep, check_db;
   CLI::App* check = app.add_subcommand(
@@ -90,30 +132,7 @@ int main(int argc, char** argv) {
     std::cerr << "ercs-master: " << e.what() << "\n";
     return 2;
   }
-  if (keygen->parsed()) {
-    ercs::StatusOr<std::string> public_key = ercs::WriteKeyPairFiles(keygen_out);
-    if (!public_key.ok()) {
-      std::cerr << "ercs-master keygen: " << public_key.status().message() << "\n";
-      return 2;
-    }
-    std::cout << "wrote " << keygen_out << ".key (secret: keep it private) and " << keygen_out
-              << ".pub (public key " << *public_key << ")\n";
-    return 0;
-  }
-  if (check->parsed()) {
-    ercs::Status s = ercs::CheckSweep(check_sweep, check_db, std::cout);
-    if (!s.ok()) {
-      std::cerr << "ercs-master check: " << s.message() << "\n";
-      return ExitCodeOf(s);
-    }
-    return 0;
-  }
-  run.broker.heartbeat_interval_s = heartbeat_ms / 1000.0;
-  run.broker.batch_commits = !no_batch;
-  std::signal(SIGINT, OnSignal);
-  std::signal(SIGTERM, OnSignal);
-  std::signal(SIGPIPE, SIG_IGN);
-  ercs::StatusOr<ercs::RunEnd> end = ercs::RunSweep(run, g_stop, std::cout);
-  if (!end.ok()) return ReportFailure(end.status());
-  return *end == ercs::RunEnd::kInterrupted ? 130 : 0;
+  if (keygen->parsed()) return Keygen(keygen_out);
+  if (check->parsed()) return Check(check_sweep, check_db);
+  return Run(run);
 }

@@ -222,6 +222,174 @@ std::vector<double> Quat(const Eigen::Quaterniond& q) {
   return {n.x(), n.y(), n.z(), n.w()};
 }
 
+// An empty model: the asset header, buffer 0, the materials, and node 0
+// that turns ERCS's world (Z up) into glTF's (Y up): -90 degrees about X.
+tinygltf::Model NewModel(const std::string& title) {
+  tinygltf::Model model;
+  model.asset.version = "2.0";
+  model.asset.generator = std::string("ercs-worker replay ") + ERCS_VERSION;
+  tinygltf::Value::Object extras;
+  extras["title"] = tinygltf::Value(title);
+  extras["up"] = tinygltf::Value(std::string("ERCS is Z-up; node 0 turns it Y-up"));
+  model.asset.extras = tinygltf::Value(std::move(extras));
+  model.buffers.emplace_back();
+  AddMaterials(model);
+
+  tinygltf::Node root;
+  root.name = "ercs";
+  root.rotation = {-kSqrtHalf, 0, 0, kSqrtHalf};
+  root.extras = Extras("root", -1);
+  model.nodes.push_back(std::move(root));
+  return model;
+}
+
+// Adds `node` under node 0 and returns its index.
+int AddChild(tinygltf::Model& model, tinygltf::Node node) {
+  model.nodes.push_back(std::move(node));
+  const int id = static_cast<int>(model.nodes.size()) - 1;
+  model.nodes[0].children.push_back(id);
+  return id;
+}
+
+// The ground: a thin slab whose top is z = 0, covering the scene with a margin.
+void AddGround(tinygltf::Model& model, const TaskScene& scene) {
+  double reach = 10;
+  for (const SceneBox& b : scene.boxes) {
+    const Eigen::Vector3d r = b.rotation.normalized().toRotationMatrix().cwiseAbs() * b.half_extents;
+    reach = std::max({reach, std::abs(b.center.x()) + r.x(), std::abs(b.center.y()) + r.y()});
+  }
+  reach += 2;
+  tinygltf::Node ground;
+  ground.name = "ground";
+  const bool slippery = scene.task == Task::kSlippery;
+  ground.mesh =
+      AddBoxMesh(model, Eigen::Vector3d(reach, reach, 0.01), slippery ? kGroundSlippery : kGround, "ground");
+  ground.translation = {0, 0, -0.01};
+  ground.extras = Extras("ground", -1);
+  AddChild(model, std::move(ground));
+}
+
+// The body's parts, placed at their first recorded pose; returns their nodes.
+std::vector<int> AddParts(tinygltf::Model& model, const BodyPlan& plan, const Frame& first) {
+  const std::vector<int> spines = PartSpines(plan);
+  std::vector<int> part_nodes;
+  for (size_t i = 0; i < plan.parts.size(); ++i) {
+    const Part& part = plan.parts[i];
+    const double length = (part.end - part.start).norm();
+    const int material =
+        i == 0 ? kHead
+               : kFirstSpine + (spines[i] < 0 ? 0 : spines[i] % static_cast<int>(kSpineColours.size()));
+    tinygltf::Node node;
+    node.name = "part " + std::to_string(i);
+    node.mesh = AddBoxMesh(model, Eigen::Vector3d(0.5 * length, 0.5 * part.thickness, 0.5 * part.thickness),
+                           material, node.name);
+    node.translation = Vec(first.positions[i]);
+    node.rotation = Quat(first.rotations[i]);
+    node.extras = Extras("part", static_cast<int>(i));
+    part_nodes.push_back(AddChild(model, std::move(node)));
+  }
+  return part_nodes;
+}
+
+// The weight of a weighted task at its first pose; -1 when there is none.
+int AddWeight(tinygltf::Model& model, const TaskScene& scene, const Frame& first) {
+  if (!scene.weighted) return -1;
+  tinygltf::Node node;
+  node.name = "weight";
+  const double h = 0.5 * scene.weight_edge;
+  node.mesh = AddBoxMesh(model, Eigen::Vector3d(h, h, h), kWeight, "weight");
+  node.translation = Vec(*first.weight_position);
+  node.rotation = Quat(first.weight_rotation);
+  node.extras = Extras("weight", -1);
+  return AddChild(model, std::move(node));
+}
+
+// The scene's static boxes; extras say what each is and its friction.
+void AddSceneBoxes(tinygltf::Model& model, const TaskScene& scene) {
+  for (size_t i = 0; i < scene.boxes.size(); ++i) {
+    const SceneBox& b = scene.boxes[i];
+    const std::string kind = BoxKind(scene, i);
+    tinygltf::Node node;
+    node.name = "box " + std::to_string(i);
+    node.mesh = AddBoxMesh(model, b.half_extents, KindMaterial(kind), node.name + " (" + kind + ")");
+    node.translation = Vec(b.center);
+    node.rotation = Quat(b.rotation);
+    tinygltf::Value::Object extras;
+    extras["kind"] = tinygltf::Value(kind);
+    extras["index"] = tinygltf::Value(static_cast<int>(i));
+    extras["friction"] = tinygltf::Value(b.friction);
+    node.extras = tinygltf::Value(std::move(extras));
+    AddChild(model, std::move(node));
+  }
+}
+
+// The time accessor all samplers share, from 0. Times strictly increasing
+// in double (CheckReplay) may still collapse once they are floats.
+StatusOr<int> AddTimes(tinygltf::Model& model, const std::vector<Frame>& frames) {
+  std::vector<float> times;
+  times.reserve(frames.size());
+  const double t0 = frames.front().t;
+  for (const Frame& f : frames) times.push_back(static_cast<float>(f.t - t0));
+  for (size_t i = 1; i < times.size(); ++i) {
+    if (!(times[i] > times[i - 1]))
+      return Status::InvalidArgument("glTF export: frame times collapse in single precision at frame " +
+                           std::to_string(i));
+  }
+  return AddFloats(model, times, 1, TINYGLTF_TYPE_SCALAR, 0, true);
+}
+
+// A translation and a rotation sampler for `node`, read from each frame.
+template <typename PositionOf, typename RotationOf>
+void Animate(tinygltf::Model& model, tinygltf::Animation& anim, const std::vector<Frame>& frames, int input,
+             int node, PositionOf position_of, RotationOf rotation_of) {
+  std::vector<float> translation, rotation;
+  translation.reserve(3 * frames.size());
+  rotation.reserve(4 * frames.size());
+  Eigen::Quaterniond previous = Eigen::Quaterniond::Identity();
+  for (const Frame& f : frames) {
+    const Eigen::Vector3d p = position_of(f);
+    for (int k = 0; k < 3; ++k) translation.push_back(static_cast<float>(p[k]));
+    AppendRotation(rotation, rotation_of(f), previous);
+  }
+  AddSampler(anim, node, "translation", input, AddFloats(model, translation, 3, TINYGLTF_TYPE_VEC3, 0, false));
+  AddSampler(anim, node, "rotation", input, AddFloats(model, rotation, 4, TINYGLTF_TYPE_VEC4, 0, false));
+}
+
+// The replay's one animation: the parts in order, then the weight.
+void AddAnimation(tinygltf::Model& model, const std::vector<Frame>& frames, int input,
+                  const std::vector<int>& part_nodes, int weight_node) {
+  tinygltf::Animation anim;
+  anim.name = "replay";
+  for (size_t i = 0; i < part_nodes.size(); ++i) {
+    Animate(
+        model, anim, frames, input, part_nodes[i], [i](const Frame& f) { return f.positions[i]; },
+        [i](const Frame& f) { return f.rotations[i]; });
+  }
+  if (weight_node >= 0) {
+    Animate(
+        model, anim, frames, input, weight_node, [](const Frame& f) { return *f.weight_position; },
+        [](const Frame& f) { return f.weight_rotation; });
+  }
+  model.animations.push_back(std::move(anim));
+}
+
+// Adds the scene that holds node 0 and writes the model out.
+StatusOr<std::string> Serialise(tinygltf::Model& model, const std::string& title, GltfFormat format) {
+  tinygltf::Scene gscene;
+  gscene.name = title;
+  gscene.nodes = {0};
+  model.scenes.push_back(std::move(gscene));
+  model.defaultScene = 0;
+  model.buffers[0].name = "replay";
+
+  std::ostringstream out;
+  tinygltf::TinyGLTF writer;
+  const bool binary = format == GltfFormat::kGlb;
+  if (!writer.WriteGltfSceneToStream(&model, out, /*prettyPrint=*/false, binary))
+    return Status::InvalidArgument("glTF export: tinygltf could not serialise the model");
+  return out.str();
+}
+
 }  // namespace
 
 std::vector<Frame> SubsampleFrames(const std::vector<Frame>& frames, double fps) {
@@ -243,150 +411,20 @@ std::vector<Frame> SubsampleFrames(const std::vector<Frame>& frames, double fps)
 
 StatusOr<std::string> ExportGltf(const GltfReplay& replay, GltfFormat format) {
   if (Status s = CheckReplay(replay); !s.ok()) return s;
-  const BodyPlan& plan = *replay.plan;
   const TaskScene& scene = *replay.scene;
   const std::vector<Frame>& frames = replay.frames;
 
-  tinygltf::Model model;
-  model.asset.version = "2.0";
-  model.asset.generator = std::string("ercs-worker replay ") + ERCS_VERSION;
-  {
-    tinygltf::Value::Object extras;
-    extras["title"] = tinygltf::Value(replay.title);
-    extras["up"] = tinygltf::Value(std::string("ERCS is Z-up; node 0 turns it Y-up"));
-    model.asset.extras = tinygltf::Value(std::move(extras));
-  }
-  model.buffers.emplace_back();
-  AddMaterials(model);
+  // the static nodes first: their order fixes the node and buffer indices
+  tinygltf::Model model = NewModel(replay.title);
+  AddGround(model, scene);
+  const std::vector<int> part_nodes = AddParts(model, *replay.plan, frames[0]);
+  const int weight_node = AddWeight(model, scene, frames[0]);
+  AddSceneBoxes(model, scene);
 
-  // root: ERCS world (Z up) -> glTF (Y up), a -90 degree turn about X
-  tinygltf::Node root;
-  root.name = "ercs";
-  root.rotation = {-kSqrtHalf, 0, 0, kSqrtHalf};
-  root.extras = Extras("root", -1);
-  model.nodes.push_back(root);
-  auto add_child = [&](tinygltf::Node node) {
-    model.nodes.push_back(std::move(node));
-    const int id = static_cast<int>(model.nodes.size()) - 1;
-    model.nodes[0].children.push_back(id);
-    return id;
-  };
-
-  // ground: a thin slab whose top is z = 0, covering the scene with a margin
-  double reach = 10;
-  for (const SceneBox& b : scene.boxes) {
-    const Eigen::Vector3d r = b.rotation.normalized().toRotationMatrix().cwiseAbs() * b.half_extents;
-    reach = std::max({reach, std::abs(b.center.x()) + r.x(), std::abs(b.center.y()) + r.y()});
-  }
-  reach += 2;
-  {
-    tinygltf::Node ground;
-    ground.name = "ground";
-    const bool slippery = scene.task == Task::kSlippery;
-    ground.mesh = AddBoxMesh(model, Eigen::Vector3d(reach, reach, 0.01), slippery ? kGroundSlippery : kGround,
-                             "ground");
-    ground.translation = {0, 0, -0.01};
-    ground.extras = Extras("ground", -1);
-    add_child(std::move(ground));
-  }
-
-  // parts, placed at their first recorded pose
-  const std::vector<int> spines = PartSpines(plan);
-  std::vector<int> part_nodes;
-  for (size_t i = 0; i < plan.parts.size(); ++i) {
-    const Part& part = plan.parts[i];
-    const double length = (part.end - part.start).norm();
-    const int material =
-        i == 0 ? kHead
-               : kFirstSpine + (spines[i] < 0 ? 0 : spines[i] % static_cast<int>(kSpineColours.size()));
-    tinygltf::Node node;
-    node.name = "part " + std::to_string(i);
-    node.mesh = AddBoxMesh(model, Eigen::Vector3d(0.5 * length, 0.5 * part.thickness, 0.5 * part.thickness),
-                           material, node.name);
-    node.translation = Vec(frames[0].positions[i]);
-    node.rotation = Quat(frames[0].rotations[i]);
-    node.extras = Extras("part", static_cast<int>(i));
-    part_nodes.push_back(add_child(std::move(node)));
-  }
-  int weight_node = -1;
-  if (scene.weighted) {
-    tinygltf::Node node;
-    node.name = "weight";
-    const double h = 0.5 * scene.weight_edge;
-    node.mesh = AddBoxMesh(model, Eigen::Vector3d(h, h, h), kWeight, "weight");
-    node.translation = Vec(*frames[0].weight_position);
-    node.rotation = Quat(frames[0].weight_rotation);
-    node.extras = Extras("weight", -1);
-    weight_node = add_child(std::move(node));
-  }
-  for (size_t i = 0; i < scene.boxes.size(); ++i) {
-    const SceneBox& b = scene.boxes[i];
-    const std::string kind = BoxKind(scene, i);
-    tinygltf::Node node;
-    node.name = "box " + std::to_string(i);
-    node.mesh = AddBoxMesh(model, b.half_extents, KindMaterial(kind), node.name + " (" + kind + ")");
-    node.translation = Vec(b.center);
-    node.rotation = Quat(b.rotation);
-    tinygltf::Value::Object extras;
-    extras["kind"] = tinygltf::Value(kind);
-    extras["index"] = tinygltf::Value(static_cast<int>(i));
-    extras["friction"] = tinygltf::Value(b.friction);
-    node.extras = tinygltf::Value(std::move(extras));
-    add_child(std::move(node));
-  }
-
-  // the animation: one shared time accessor, two samplers per animated node
-  std::vector<float> times;
-  times.reserve(frames.size());
-  const double t0 = frames.front().t;
-  for (const Frame& f : frames) times.push_back(static_cast<float>(f.t - t0));
-  for (size_t i = 1; i < times.size(); ++i) {
-    if (!(times[i] > times[i - 1]))
-      return Status::InvalidArgument("glTF export: frame times collapse in single precision at frame " +
-                           std::to_string(i));
-  }
-  const int input = AddFloats(model, times, 1, TINYGLTF_TYPE_SCALAR, 0, true);
-  tinygltf::Animation anim;
-  anim.name = "replay";
-  auto animate = [&](int node, auto position_of, auto rotation_of) {
-    std::vector<float> translation, rotation;
-    translation.reserve(3 * frames.size());
-    rotation.reserve(4 * frames.size());
-    Eigen::Quaterniond previous = Eigen::Quaterniond::Identity();
-    for (const Frame& f : frames) {
-      const Eigen::Vector3d p = position_of(f);
-      for (int k = 0; k < 3; ++k) translation.push_back(static_cast<float>(p[k]));
-      AppendRotation(rotation, rotation_of(f), previous);
-    }
-    AddSampler(anim, node, "translation", input,
-               AddFloats(model, translation, 3, TINYGLTF_TYPE_VEC3, 0, false));
-    AddSampler(anim, node, "rotation", input, AddFloats(model, rotation, 4, TINYGLTF_TYPE_VEC4, 0, false));
-  };
-  for (size_t i = 0; i < part_nodes.size(); ++i) {
-    animate(
-        part_nodes[i], [i](const Frame& f) { return f.positions[i]; },
-        [i](const Frame& f) { return f.rotations[i]; });
-  }
-  if (weight_node >= 0) {
-    animate(
-        weight_node, [](const Frame& f) { return *f.weight_position; },
-        [](const Frame& f) { return f.weight_rotation; });
-  }
-  model.animations.push_back(std::move(anim));
-
-  tinygltf::Scene gscene;
-  gscene.name = replay.title;
-  gscene.nodes = {0};
-  model.scenes.push_back(std::move(gscene));
-  model.defaultScene = 0;
-  model.buffers[0].name = "replay";
-
-  std::ostringstream out;
-  tinygltf::TinyGLTF writer;
-  const bool binary = format == GltfFormat::kGlb;
-  if (!writer.WriteGltfSceneToStream(&model, out, /*prettyPrint=*/false, binary))
-    return Status::InvalidArgument("glTF export: tinygltf could not serialise the model");
-  return out.str();
+  StatusOr<int> input = AddTimes(model, frames);
+  if (!input.ok()) return input.status();
+  AddAnimation(model, frames, *input, part_nodes, weight_node);
+  return Serialise(model, replay.title, format);
 }
 
 }  // namespace ercs

@@ -315,12 +315,15 @@ std::string ViewerPage(std::string_view viewer, const std::string& script_elemen
   return page;
 }
 
-int Replay(const ReplayFlags& f, std::ostream& out, std::ostream& err) {
-  const OutputPaths paths = ResolveOutputs(f.out);
-  const std::string_view viewer = ReplayViewerTemplate();
-  const std::string_view script = ReplayViewerScript();
-  const bool with_html = !viewer.empty() && !script.empty() && viewer.find(kDataMarker) != std::string_view::npos &&
-                         viewer.find(kScriptMarker) != std::string_view::npos;
+// Whether this build carries the HTML viewer (viewer/viewer.cmake leaves
+// both empty when it was built without one).
+bool HasHtmlViewer(std::string_view viewer, std::string_view script) {
+  return !viewer.empty() && !script.empty() && viewer.find(kDataMarker) != std::string_view::npos &&
+         viewer.find(kScriptMarker) != std::string_view::npos;
+}
+
+// The flag checks that need no ledger, so that a bad --out fails at once.
+void CheckFlags(const ReplayFlags& f, const OutputPaths& paths, bool with_html) {
   for (const std::filesystem::path& p : {paths.model, paths.html}) {
     if (p == paths.html && !with_html) continue;
     if (auto bad = CheckWritable(p)) throw BadInput{"--out: " + *bad};
@@ -329,124 +332,182 @@ int Replay(const ReplayFlags& f, std::ostream& out, std::ostream& err) {
     if (auto bad = CheckWritable(f.viewer_script)) throw BadInput{"--viewer-script: " + *bad};
   }
   if (!(f.fps >= 0 && f.fps <= 1000)) throw BadInput{"--fps " + G17(f.fps) + " is outside [0, 1000]"};
+}
+
+// The job to re-run, rebuilt from the ledger's records.
+struct ReplayJob {
+  Task task;
+  BodyPlan plan;
+  uint64_t seed;
+};
+
+// The job exactly as the master sent it (master/sweep_board.cc MakeJob).
+ReplayJob RebuildJob(const Target& t) {
+  const ExperimentRecord& e = t.experiment;
+  if (e.task < 0 || e.task >= kNumTasks)
+    throw BadInput{"experiment " + std::to_string(e.index) + " has task " + std::to_string(e.task) +
+                   ", not one of 0.." + std::to_string(kNumTasks - 1)};
+  MorphologyGraph graph = Unwrap(ParseMorphology(e.morphology_text, "experiment " + std::to_string(e.index) +
+                                                                        " morphology (in the ledger)"),
+                                 "morphology");
+  ReplayJob job{static_cast<Task>(e.task), Unwrap(BuildBodyPlan(graph), "morphology '" + e.morphology + "'"),
+                JobSeed(t.config.seed, e.index, t.job.generation)};
+  if (Status s = ValidateGenes(t.job.genes, static_cast<int>(job.plan.spines.size())); !s.ok())
+    throw BadInput{"genes of job " + std::to_string(t.job.id) + ": " + s.message()};
+  if (Status s = ValidateSimulationSettings(t.config.simulation); !s.ok())
+    throw BadInput{"settings of sweep '" + t.sweep.name + "': " + s.message()};
+  return job;
+}
+
+// Re-runs the job, recording every frame the evaluation reports.
+EvaluationResult Resimulate(const Target& t, const ReplayJob& job, std::vector<Frame>& frames) {
+  EvaluationInput input;
+  input.plan = &job.plan;
+  input.task = job.task;
+  input.genes = t.job.genes;
+  input.seed = job.seed;
+  input.simulation = t.config.simulation;
+  input.controller = t.config.controller;
+  return Evaluate(input, [&](const Frame& frame) { frames.push_back(frame); });
+}
+
+// What the replay found: the page's metadata and the report lines need it.
+struct Outcome {
+  const Target& target;
+  const ReplayJob& job;
+  const EvaluationResult& result;
+  bool same;  // fitness and validity bit for bit as the ledger holds them
+};
+
+void PrintJob(std::ostream& out, const Target& t, const ReplayJob& job) {
+  const ExperimentRecord& e = t.experiment;
+  out << "replay: sweep '" << t.sweep.name << "', experiment " << e.index << " (" << e.morphology << ", "
+      << TaskName(job.task) << ", replicate " << e.replicate << "): generation " << t.individual.generation
+      << ", individual " << t.individual.index << ", job " << t.job.id << " (first needed in generation "
+      << t.job.generation << "), seed " << job.seed << "\n";
+  out.flush();
+}
+
+void PrintFitness(std::ostream& out, const Outcome& o) {
+  const EvaluationRecord& stored = o.target.stored;
+  out << "stored fitness:   " << G17(stored.fitness) << (stored.valid ? "" : " (invalid)") << "\n";
+  out << "replayed fitness: " << G17(o.result.fitness)
+      << (o.result.valid ? "" : " (invalid: " + o.result.invalid_reason + ")") << "\n";
+  if (o.same) out << "fitness reproduced bit for bit\n";
+  out.flush();
+}
+
+std::string ReplayTitle(const Target& t, Task task) {
+  return "ERCS replay: " + t.sweep.name + " experiment " + std::to_string(t.experiment.index) + " (" +
+         t.experiment.morphology + ", " + std::string(TaskName(task)) + ") generation " +
+         std::to_string(t.individual.generation) + " individual " + std::to_string(t.individual.index);
+}
+
+nlohmann::ordered_json ReplayMeta(const Outcome& o, const GltfReplay& replay) {
+  const Target& t = o.target;
+  nlohmann::ordered_json meta;
+  meta["title"] = replay.title;
+  meta["sweep"] = t.sweep.name;
+  meta["experiment"] = t.experiment.index;
+  meta["morphology"] = t.experiment.morphology;
+  meta["task"] = TaskName(o.job.task);
+  meta["replicate"] = t.experiment.replicate;
+  meta["generation"] = t.individual.generation;
+  meta["index"] = t.individual.index;
+  meta["job"] = t.job.id;
+  meta["seed"] = std::to_string(o.job.seed);
+  meta["stored_fitness"] = G17(t.stored.fitness);
+  meta["replayed_fitness"] = G17(o.result.fitness);
+  meta["deterministic"] = o.same;
+  meta["valid"] = o.result.valid;
+  meta["parts"] = o.job.plan.parts.size();
+  meta["frames"] = replay.frames.size();
+  meta["duration_s"] = replay.frames.back().t - replay.frames.front().t;
+  return meta;
+}
+
+// Reports a write failure; the files are then incomplete, as for bad input.
+int WriteFailed(std::ostream& err, const Status& s) {
+  err << "ercs-worker replay: " << s.message() << "\n";
+  return kReplayBadInput;
+}
+
+// The model, then (with the viewer) the shared script and the page; stops
+// at the first file that cannot be written.
+int WriteReplayFiles(const ReplayFlags& f, const OutputPaths& paths, bool with_html, const Outcome& o,
+                     const GltfReplay& replay, std::ostream& err) {
+  const std::string model = Unwrap(ExportGltf(replay, paths.format), "glTF");
+  if (Status s = WriteFile(paths.model, model); !s.ok()) return WriteFailed(err, s);
+  if (!with_html) return kReplayOk;
+  const nlohmann::ordered_json meta = ReplayMeta(o, replay);
+  const std::string glb =
+      paths.format == GltfFormat::kGlb ? model : Unwrap(ExportGltf(replay, GltfFormat::kGlb), "glTF");
+  const std::string_view script = ReplayViewerScript();
+  std::string shared_url;
+  if (!f.viewer_script.empty()) {
+    shared_url = RelativeUrl(f.viewer_script, paths.html.parent_path());
+    if (Status s = WriteSharedScript(f.viewer_script, script); !s.ok()) return WriteFailed(err, s);
+  }
+  const std::string page = ViewerPage(ReplayViewerTemplate(), ScriptElement(script, shared_url), meta, glb);
+  if (Status s = WriteFile(paths.html, page); !s.ok()) return WriteFailed(err, s);
+  return kReplayOk;
+}
+
+void PrintWritten(std::ostream& out, std::ostream& err, const ReplayFlags& f, const OutputPaths& paths,
+                  bool with_html, const Outcome& o, const TaskScene& scene, const GltfReplay& replay) {
+  out << "wrote " << paths.model.string() << " (" << o.job.plan.parts.size() << " parts, " << scene.boxes.size()
+      << " scene boxes, " << replay.frames.size() << " frames over " << G17(replay.frames.back().t) << " s)";
+  if (with_html) out << " and " << paths.html.string();
+  if (with_html && !f.viewer_script.empty()) out << " (viewer script " << f.viewer_script << ")";
+  out << "\n";
+  if (!with_html)
+    err << "ercs-worker replay: this build has no HTML viewer (built without npm or with "
+           "ERCS_BUILD_VIEWER=OFF); wrote the glTF only\n";
+}
+
+// Names both builds, since a differing fitness usually means a different
+// ercs or Bullet from the one that ran the sweep.
+void ReportNotReproduced(std::ostream& err, const Outcome& o) {
+  const Target& t = o.target;
+  err << "DETERMINISM FAILURE: the replay of job " << t.job.id << " (experiment " << t.experiment.index
+      << ", generation " << t.individual.generation << ", individual " << t.individual.index
+      << ") gives fitness " << G17(o.result.fitness) << (o.result.valid ? "" : " (invalid)")
+      << ", the ledger holds " << G17(t.stored.fitness) << (t.stored.valid ? "" : " (invalid)")
+      << ". The sweep was run by ercs " << t.sweep.ercs_version << " (git " << t.sweep.git_revision
+      << ", Bullet " << t.sweep.bullet_version << "); this is ercs " << ERCS_VERSION << " (git "
+      << ERCS_GIT_REVISION << ")\n";
+}
+
+int Replay(const ReplayFlags& f, std::ostream& out, std::ostream& err) {
+  const OutputPaths paths = ResolveOutputs(f.out);
+  const bool with_html = HasHtmlViewer(ReplayViewerTemplate(), ReplayViewerScript());
+  CheckFlags(f, paths, with_html);
 
   std::unique_ptr<Ledger> ledger = Unwrap(Ledger::Open(f.db, OpenMode::kReadOnly), "--db");
   const Target t = LoadTarget(*ledger, f);
   ledger.reset();
 
-  // the job exactly as the master sent it (master/sweep_board.cc MakeJob)
-  const ExperimentRecord& e = t.experiment;
-  if (e.task < 0 || e.task >= kNumTasks)
-    throw BadInput{"experiment " + std::to_string(e.index) + " has task " + std::to_string(e.task) +
-                   ", not one of 0.." + std::to_string(kNumTasks - 1)};
-  const Task task = static_cast<Task>(e.task);
-  MorphologyGraph graph = Unwrap(ParseMorphology(e.morphology_text, "experiment " + std::to_string(e.index) +
-                                                                        " morphology (in the ledger)"),
-                                 "morphology");
-  const BodyPlan plan = Unwrap(BuildBodyPlan(graph), "morphology '" + e.morphology + "'");
-  if (Status s = ValidateGenes(t.job.genes, static_cast<int>(plan.spines.size())); !s.ok())
-    throw BadInput{"genes of job " + std::to_string(t.job.id) + ": " + s.message()};
-  if (Status s = ValidateSimulationSettings(t.config.simulation); !s.ok())
-    throw BadInput{"settings of sweep '" + t.sweep.name + "': " + s.message()};
-  const uint64_t seed = JobSeed(t.config.seed, e.index, t.job.generation);
-
-  out << "replay: sweep '" << t.sweep.name << "', experiment " << e.index << " (" << e.morphology << ", "
-      << TaskName(task) << ", replicate " << e.replicate << "): generation " << t.individual.generation
-      << ", individual " << t.individual.index << ", job " << t.job.id << " (first needed in generation "
-      << t.job.generation << "), seed " << seed << "\n";
-  out.flush();
-
-  EvaluationInput input;
-  input.plan = &plan;
-  input.task = task;
-  input.genes = t.job.genes;
-  input.seed = seed;
-  input.simulation = t.config.simulation;
-  input.controller = t.config.controller;
+  const ReplayJob job = RebuildJob(t);
+  PrintJob(out, t, job);
   std::vector<Frame> frames;
-  const EvaluationResult result = Evaluate(input, [&](const Frame& frame) { frames.push_back(frame); });
-
+  const EvaluationResult result = Resimulate(t, job, frames);
   const bool same = std::bit_cast<uint64_t>(result.fitness) == std::bit_cast<uint64_t>(t.stored.fitness) &&
                     result.valid == t.stored.valid;
-  out << "stored fitness:   " << G17(t.stored.fitness) << (t.stored.valid ? "" : " (invalid)") << "\n";
-  out << "replayed fitness: " << G17(result.fitness)
-      << (result.valid ? "" : " (invalid: " + result.invalid_reason + ")") << "\n";
-  if (same) out << "fitness reproduced bit for bit\n";
-  out.flush();
+  const Outcome outcome{t, job, result, same};
+  PrintFitness(out, outcome);
 
   // the files, whether or not the fitness matched: they show what happened
-  const TaskScene scene = SceneForTask(task, t.config.simulation);
+  const TaskScene scene = SceneForTask(job.task, t.config.simulation);
   GltfReplay replay;
-  replay.plan = &plan;
+  replay.plan = &job.plan;
   replay.scene = &scene;
   replay.frames = SubsampleFrames(frames, f.fps);
-  replay.title = "ERCS replay: " + t.sweep.name + " experiment " + std::to_string(e.index) + " (" +
-                 e.morphology + ", " + std::string(TaskName(task)) + ") generation " +
-                 std::to_string(t.individual.generation) + " individual " +
-                 std::to_string(t.individual.index);
-  const std::string model = Unwrap(ExportGltf(replay, paths.format), "glTF");
-  int status = kReplayOk;
-  if (Status s = WriteFile(paths.model, model); !s.ok()) {
-    err << "ercs-worker replay: " << s.message() << "\n";
-    status = kReplayBadInput;
-  }
-  if (with_html && status == kReplayOk) {
-    nlohmann::ordered_json meta;
-    meta["title"] = replay.title;
-    meta["sweep"] = t.sweep.name;
-    meta["experiment"] = e.index;
-    meta["morphology"] = e.morphology;
-    meta["task"] = TaskName(task);
-    meta["replicate"] = e.replicate;
-    meta["generation"] = t.individual.generation;
-    meta["index"] = t.individual.index;
-    meta["job"] = t.job.id;
-    meta["seed"] = std::to_string(seed);
-    meta["stored_fitness"] = G17(t.stored.fitness);
-    meta["replayed_fitness"] = G17(result.fitness);
-    meta["deterministic"] = same;
-    meta["valid"] = result.valid;
-    meta["parts"] = plan.parts.size();
-    meta["frames"] = replay.frames.size();
-    meta["duration_s"] = replay.frames.back().t - replay.frames.front().t;
-    const std::string glb =
-        paths.format == GltfFormat::kGlb ? model : Unwrap(ExportGltf(replay, GltfFormat::kGlb), "glTF");
-    std::string shared_url;
-    if (!f.viewer_script.empty()) {
-      shared_url = RelativeUrl(f.viewer_script, paths.html.parent_path());
-      if (Status s = WriteSharedScript(f.viewer_script, script); !s.ok()) {
-        err << "ercs-worker replay: " << s.message() << "\n";
-        status = kReplayBadInput;
-      }
-    }
-    if (status == kReplayOk) {
-      if (Status s = WriteFile(paths.html, ViewerPage(viewer, ScriptElement(script, shared_url), meta, glb));
-          !s.ok()) {
-        err << "ercs-worker replay: " << s.message() << "\n";
-        status = kReplayBadInput;
-      }
-    }
-  }
-  if (status == kReplayOk) {
-    out << "wrote " << paths.model.string() << " (" << plan.parts.size() << " parts, " << scene.boxes.size()
-        << " scene boxes, " << replay.frames.size() << " frames over " << G17(replay.frames.back().t)
-        << " s)";
-    if (with_html) out << " and " << paths.html.string();
-    if (with_html && !f.viewer_script.empty()) out << " (viewer script " << f.viewer_script << ")";
-    out << "\n";
-    if (!with_html)
-      err << "ercs-worker replay: this build has no HTML viewer (built without npm or with "
-             "ERCS_BUILD_VIEWER=OFF); wrote the glTF only\n";
-  }
+  replay.title = ReplayTitle(t, job.task);
+  int status = WriteReplayFiles(f, paths, with_html, outcome, replay, err);
+  if (status == kReplayOk) PrintWritten(out, err, f, paths, with_html, outcome, scene, replay);
 
   if (!same) {
-    err << "DETERMINISM FAILURE: the replay of job " << t.job.id << " (experiment " << e.index
-        << ", generation " << t.individual.generation << ", individual " << t.individual.index
-        << ") gives fitness " << G17(result.fitness) << (result.valid ? "" : " (invalid)")
-        << ", the ledger holds " << G17(t.stored.fitness) << (t.stored.valid ? "" : " (invalid)")
-        << ". The sweep was run by ercs " << t.sweep.ercs_version << " (git " << t.sweep.git_revision
-        << ", Bullet " << t.sweep.bullet_version << "); this is ercs " << ERCS_VERSION << " (git "
-        << ERCS_GIT_REVISION << ")\n";
+    ReportNotReproduced(err, outcome);
     if (status == kReplayOk) status = kReplayNotReproduced;
   }
   return status;
