@@ -250,11 +250,17 @@ class Harness {
     }
 
     // everything expires: the broker must forget every worker and lease
+    const int64_t received_before_expiry = broker_->stats().messages_received;
     clock_.Advance(1000);
     Poll(0);
     if (broker_->worker_count() != 0 || broker_->lease_count() != 0) {
+      // the counts say whether a message reached the broker later than the
+      // harness believed (seen once in CI, not reproduced: see issue notes)
       Fail("after every deadline passed the broker still holds " + std::to_string(broker_->worker_count()) +
-           " worker(s) and " + std::to_string(broker_->lease_count()) + " lease(s)");
+           " worker(s) and " + std::to_string(broker_->lease_count()) + " lease(s); messages: harness sent " +
+           std::to_string(received - before.messages_received) + ", broker received " +
+           std::to_string(received_before_expiry - before.messages_received) + " before the expiry and " +
+           std::to_string(broker_->stats().messages_received - received_before_expiry) + " in its last poll");
     }
     board_.CheckAllResolved();
     Drain(jobs, false);  // late heartbeats
