@@ -12,7 +12,7 @@
 // the files). docs/replay.md describes the files and the viewer.
 //
 // Lives in its own library (ercs_replay, linked into the ercs-worker binary)
-// because it reads SQLite: the evaluation library ercs_worker stays free of it.
+// because it reads SQLite: the simulation library ercs_sim stays free of it.
 #pragma once
 
 #include <ostream>
