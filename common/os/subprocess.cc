@@ -10,6 +10,8 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "common/os/unique_fd.h"
+
 extern char** environ;
 
 namespace ercs {
@@ -177,26 +179,24 @@ StatusOr<Subprocess> Subprocess::Start(const SubprocessOptions& options) {
   const Plan plan = MakePlan(options);
   int pipe_fds[2];
   if (pipe2(pipe_fds, O_CLOEXEC) != 0) return Status::IOError(std::string("pipe: ") + std::strerror(errno));
+  UniqueFd read_end(pipe_fds[0]);
+  UniqueFd write_end(pipe_fds[1]);
   const pid_t parent = getpid();
   const pid_t pid = fork();
-  if (pid < 0) {
-    const int err = errno;
-    close(pipe_fds[0]);
-    close(pipe_fds[1]);
-    return Status::IOError(std::string("fork: ") + std::strerror(err));
-  }
+  if (pid < 0) return Status::IOError(std::string("fork: ") + std::strerror(errno));
   if (pid == 0) {
-    close(pipe_fds[0]);
-    RunChild(options, plan, pipe_fds[1], parent);
+    // the child never returns (exec or _exit), so no destructor runs here
+    close(read_end.get());
+    RunChild(options, plan, write_end.get(), parent);
   }
-  close(pipe_fds[1]);
+  write_end.Reset();
   // the pipe closes on a successful exec: nothing to read
   ChildFailure failure{};
   ssize_t n;
   do {
-    n = read(pipe_fds[0], &failure, sizeof failure);
+    n = read(read_end.get(), &failure, sizeof failure);
   } while (n < 0 && errno == EINTR);
-  close(pipe_fds[0]);
+  read_end.Reset();
   Subprocess child(pid);
   if (n == static_cast<ssize_t>(sizeof failure)) {
     (void)child.Wait();
