@@ -16,7 +16,11 @@ namespace ercs {
 
 namespace {
 
-std::shared_ptr<spdlog::logger> Log() { return Logger("ercs.launcher"); }
+// looked up once: Logger() takes a lock
+std::shared_ptr<spdlog::logger> Log() {
+  static const std::shared_ptr<spdlog::logger> log = Logger("ercs.launcher");
+  return log;
+}
 
 }  // namespace
 

@@ -9,7 +9,11 @@ namespace ercs {
 
 namespace {
 
-std::shared_ptr<spdlog::logger> Log() { return Logger("ercs.broker"); }
+// looked up once: Logger() takes a lock
+std::shared_ptr<spdlog::logger> Log() {
+  static const std::shared_ptr<spdlog::logger> log = Logger("ercs.broker");
+  return log;
+}
 
 Status BoardFailed(const Status& s) { return s.WithContext("job board failed"); }
 

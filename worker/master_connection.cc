@@ -12,7 +12,11 @@
 namespace ercs {
 namespace {
 
-std::shared_ptr<spdlog::logger> Log() { return Logger("ercs.worker"); }
+// looked up once: Logger() takes a lock
+std::shared_ptr<spdlog::logger> Log() {
+  static const std::shared_ptr<spdlog::logger> log = Logger("ercs.worker");
+  return log;
+}
 
 // The monitor events worth a log line: refused handshakes never reach the
 // application otherwise.

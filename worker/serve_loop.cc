@@ -15,7 +15,11 @@
 namespace ercs {
 namespace {
 
-std::shared_ptr<spdlog::logger> Log() { return Logger("ercs.worker"); }
+// looked up once: Logger() takes a lock
+std::shared_ptr<spdlog::logger> Log() {
+  static const std::shared_ptr<spdlog::logger> log = Logger("ercs.worker");
+  return log;
+}
 
 std::string EncodeOutcome(const Outcome& o) {
   if (!o.result.ok()) return EncodeError(o.job_id, o.attempt, o.result.status().message());
