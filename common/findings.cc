@@ -5,6 +5,8 @@
 #include <limits>
 #include <numeric>
 
+#include "common/rng.h"
+
 namespace ercs {
 namespace {
 
@@ -289,6 +291,7 @@ std::optional<GroupTest> OneWayAnova(const std::vector<std::vector<double>>& inp
   GroupTest t;
   t.df1 = static_cast<double>(k - 1);
   t.df2 = static_cast<double>(n - k);
+  t.effect = ssb / (ssb + ssw);
   if (ssw == 0) {
     if (ssb == 0) return std::nullopt;
     t.statistic = std::numeric_limits<double>::infinity();
@@ -334,7 +337,101 @@ std::optional<GroupTest> KruskalWallis(const std::vector<std::vector<double>>& i
   t.statistic = (12 / (n * (n + 1)) * sum - 3 * (n + 1)) / correction;
   t.df1 = static_cast<double>(k - 1);
   t.p = ChiSquareSurvival(t.statistic, t.df1);
+  t.effect = n > 1 ? std::clamp(t.statistic / (n - 1), 0.0, 1.0) : 0;
   return t;
+}
+
+double NormalCdf(double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); }
+
+double NormalQuantile(double p) {
+  // bisection on the cdf: 200 halvings of [-40, 40] reach double precision
+  double lo = -40, hi = 40;
+  for (int i = 0; i < 200 && hi - lo > 1e-15; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (NormalCdf(mid) < p ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+double Quantile(std::span<const double> values, double p) {
+  std::vector<double> v(values.begin(), values.end());
+  std::sort(v.begin(), v.end());
+  const double h = (static_cast<double>(v.size()) - 1) * std::clamp(p, 0.0, 1.0);
+  const size_t lo = static_cast<size_t>(std::floor(h));
+  const size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (h - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+std::optional<double> InterquartileMean(std::span<const double> values) {
+  if (values.empty()) return std::nullopt;
+  std::vector<double> v(values.begin(), values.end());
+  std::sort(v.begin(), v.end());
+  const size_t cut = v.size() / 4;
+  return Mean(std::span<const double>(v).subspan(cut, v.size() - 2 * cut));
+}
+
+std::optional<BootstrapInterval> BootstrapMeanInterval(std::span<const double> values, double level, int resamples,
+                                                       uint64_t seed) {
+  if (values.size() < 2 || resamples < 2) return std::nullopt;
+  const int n = static_cast<int>(values.size());
+  Rng rng(seed);
+  std::vector<double> means(static_cast<size_t>(resamples));
+  for (double& m : means) {
+    double sum = 0;
+    for (int i = 0; i < n; ++i) sum += values[static_cast<size_t>(rng.UniformInt(n))];
+    m = sum / n;
+  }
+  BootstrapInterval b;
+  b.n = n;
+  b.mean = Mean(values);
+  b.low = Quantile(means, (1 - level) / 2);
+  b.high = Quantile(means, (1 + level) / 2);
+  return b;
+}
+
+std::optional<TwoSampleTest> WelchTest(std::span<const double> a, std::span<const double> b) {
+  if (a.size() < 2 || b.size() < 2) return std::nullopt;
+  const double na = static_cast<double>(a.size()), nb = static_cast<double>(b.size());
+  const double va = *SampleVariance(a), vb = *SampleVariance(b);
+  TwoSampleTest t;
+  t.difference = Mean(a) - Mean(b);
+  const double se2 = va / na + vb / nb;
+  if (se2 == 0) {
+    if (t.difference == 0) return std::nullopt;
+    t.t = t.difference > 0 ? std::numeric_limits<double>::infinity() : -std::numeric_limits<double>::infinity();
+    t.df = na + nb - 2;
+    t.p = 0;
+    return t;
+  }
+  t.t = t.difference / std::sqrt(se2);
+  t.df = se2 * se2 / ((va / na) * (va / na) / (na - 1) + (vb / nb) * (vb / nb) / (nb - 1));
+  t.p = StudentTTwoSided(t.t, t.df);
+  const double pooled = std::sqrt(((na - 1) * va + (nb - 1) * vb) / (na + nb - 2));
+  if (pooled > 0) t.hedges_g = t.difference / pooled * (1 - 3 / (4 * (na + nb) - 9));
+  return t;
+}
+
+std::vector<std::optional<double>> HolmAdjust(const std::vector<std::optional<double>>& p) {
+  std::vector<size_t> order;
+  for (size_t i = 0; i < p.size(); ++i) {
+    if (p[i]) order.push_back(i);
+  }
+  std::stable_sort(order.begin(), order.end(), [&](size_t x, size_t y) { return *p[x] < *p[y]; });
+  std::vector<std::optional<double>> out(p.size());
+  const double m = static_cast<double>(order.size());
+  double running = 0;
+  for (size_t r = 0; r < order.size(); ++r) {
+    running = std::max(running, std::min(1.0, (m - static_cast<double>(r)) * *p[order[r]]));
+    out[order[r]] = running;
+  }
+  return out;
+}
+
+std::optional<CorrelationInterval> FisherInterval(double r, int n, double level) {
+  if (n < 4) return std::nullopt;
+  if (std::fabs(r) >= 1) return CorrelationInterval{r, r};
+  const double z = std::atanh(r), half = NormalQuantile((1 + level) / 2) / std::sqrt(n - 3.0);
+  return CorrelationInterval{std::tanh(z - half), std::tanh(z + half)};
 }
 
 SimplexPoint ProjectToSimplex(double a, double b, double c, SimplexProjection mode) {

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <span>
 #include <string>
@@ -95,6 +96,9 @@ struct GroupTest {
   double df1 = 0;        // between groups (k - 1)
   double df2 = 0;        // within groups (N - k); 0 for Kruskal-Wallis
   double p = 0;
+  // Effect size: eta^2 = SS_between / SS_total for the ANOVA; epsilon^2 =
+  // H / (N - 1) for Kruskal-Wallis (Tomczak & Tomczak 2014). Both in [0, 1].
+  double effect = 0;
 };
 // One-way ANOVA: F = MS_between / MS_within, p from F(k - 1, N - k). Empty
 // groups are dropped; empty result with fewer than 2 groups, N <= k, or no
@@ -103,6 +107,65 @@ std::optional<GroupTest> OneWayAnova(const std::vector<std::vector<double>>& gro
 // Kruskal-Wallis H with the tie correction, p from chi-square(k - 1). Empty
 // groups are dropped; empty result with fewer than 2 groups or all values tied.
 std::optional<GroupTest> KruskalWallis(const std::vector<std::vector<double>>& groups);
+
+// --- replicates: intervals, robust means, comparisons (issue 16) ---
+
+// The standard normal: P(Z <= z), and the z with P(Z <= z) = p, p in (0, 1).
+double NormalCdf(double z);
+double NormalQuantile(double p);
+
+// The p-quantile of `values` (non-empty), linear between order statistics:
+// h = (n - 1) p, the default of R (type 7) and numpy.
+double Quantile(std::span<const double> values, double p);
+
+// Interquartile mean: the mean of what is left after dropping floor(n / 4)
+// values from each end of the sorted list (scipy.stats.trim_mean(x, 0.25),
+// the IQM of Agarwal et al. 2021, "Deep RL at the edge of the statistical
+// precipice"). Equals the mean for n < 4. Empty when n == 0.
+std::optional<double> InterquartileMean(std::span<const double> values);
+
+// A percentile-bootstrap interval of the mean (Efron & Tibshirani 1993,
+// §13.3): `resamples` resamples of the n values with replacement, drawn from
+// Rng(seed); the interval is the (1 - level) / 2 and (1 + level) / 2
+// quantiles (Quantile above) of the resampled means. Deterministic: the same
+// values and seed give the same bits. Empty when n < 2 or resamples < 2.
+struct BootstrapInterval {
+  int n = 0;
+  double mean = 0;
+  double low = 0;
+  double high = 0;
+};
+std::optional<BootstrapInterval> BootstrapMeanInterval(std::span<const double> values, double level, int resamples,
+                                                       uint64_t seed);
+
+// Welch's two-sample t test (unequal variances): t = (mean_a - mean_b) / se,
+// Welch-Satterthwaite df, two-sided p; Hedges' g = (mean_a - mean_b) /
+// pooled sd times the small-sample correction 1 - 3 / (4 (n_a + n_b) - 9).
+// Empty when either sample has fewer than 2 values, or neither varies and
+// the means are equal. Neither varies but the means differ: t = +-inf, p = 0,
+// no g.
+struct TwoSampleTest {
+  double difference = 0;  // mean_a - mean_b
+  double t = 0;
+  double df = 0;
+  double p = 0;
+  std::optional<double> hedges_g;
+};
+std::optional<TwoSampleTest> WelchTest(std::span<const double> a, std::span<const double> b);
+
+// Holm's step-down adjustment (Holm 1979) of a family of p-values: the i-th
+// smallest of m becomes min(1, max over j <= i of (m - j + 1) p_(j)). Empty
+// entries stay empty and are not counted in m.
+std::vector<std::optional<double>> HolmAdjust(const std::vector<std::optional<double>>& p);
+
+// The two-sided `level` interval of a correlation r over n pairs by Fisher's
+// z: tanh(atanh(r) -+ z_{(1+level)/2} / sqrt(n - 3)). Empty when n < 4;
+// |r| = 1 gives [r, r].
+struct CorrelationInterval {
+  double low = 0;
+  double high = 0;
+};
+std::optional<CorrelationInterval> FisherInterval(double r, int n, double level);
 
 // --- simplex projections (§4.5) ---
 

@@ -299,6 +299,100 @@ TEST(Simplex, TriplesOfSixTasksAreTwenty) {
   EXPECT_TRUE(Triples(2).empty());
 }
 
+TEST(GroupTests, EffectSizesAreEtaSquaredAndEpsilonSquared) {
+  // SSB = 3 (9 + 0 + 9) = 54, SSW = 6: eta^2 = 54 / 60; H = 7.2, N = 9: epsilon^2 = 7.2 / 8
+  EXPECT_NEAR(OneWayAnova({{1, 2, 3}, {4, 5, 6}, {7, 8, 9}})->effect, 0.9, 1e-12);
+  EXPECT_NEAR(KruskalWallis({{1, 2, 3}, {4, 5, 6}, {7, 8, 9}})->effect, 0.9, 1e-12);
+  EXPECT_DOUBLE_EQ(OneWayAnova({{1, 1}, {2, 2}})->effect, 1.0);  // all variation between groups
+}
+
+TEST(Replicates, QuantileInterpolatesLinearlyBetweenOrderStatistics) {
+  const std::vector<double> v = {4, 1, 3, 2};
+  EXPECT_DOUBLE_EQ(Quantile(v, 0.25), 1.75);  // h = 0.75
+  EXPECT_DOUBLE_EQ(Quantile(v, 0.5), 2.5);
+  EXPECT_DOUBLE_EQ(Quantile(v, 0), 1);
+  EXPECT_DOUBLE_EQ(Quantile(v, 1), 4);
+  EXPECT_DOUBLE_EQ(Quantile(std::vector<double>{7}, 0.3), 7);
+}
+
+TEST(Replicates, InterquartileMeanDropsAQuarterFromEachEnd) {
+  EXPECT_DOUBLE_EQ(*InterquartileMean(std::vector<double>{100, 1, 2, 3, 4}), 3);           // drops 1 and 100
+  EXPECT_DOUBLE_EQ(*InterquartileMean(std::vector<double>{1, 2, 3, 4, 5, 6, 7, 100}), 4.5);  // keeps 3..6
+  EXPECT_DOUBLE_EQ(*InterquartileMean(std::vector<double>{1, 2, 9}), 4);                    // n < 4: the mean
+  EXPECT_FALSE(InterquartileMean(std::vector<double>{}).has_value());
+}
+
+TEST(Replicates, BootstrapIntervalIsDeterministicAndBracketsTheMean) {
+  const std::vector<double> v = {1, 4, 2, 8, 5};
+  auto a = BootstrapMeanInterval(v, 0.95, 10000, 42), b = BootstrapMeanInterval(v, 0.95, 10000, 42);
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(a->low, b->low);  // same seed, same bits
+  EXPECT_EQ(a->high, b->high);
+  EXPECT_DOUBLE_EQ(a->mean, 4);
+  EXPECT_LT(a->low, 4);
+  EXPECT_GT(a->high, 4);
+  EXPECT_GE(a->low, 1);
+  EXPECT_LE(a->high, 8);
+  auto c = BootstrapMeanInterval(std::vector<double>{3, 3, 3}, 0.95, 1000, 1);
+  EXPECT_EQ(c->low, 3);
+  EXPECT_EQ(c->high, 3);
+  EXPECT_FALSE(BootstrapMeanInterval(std::vector<double>{3}, 0.95, 1000, 1).has_value());
+}
+
+TEST(Replicates, BootstrapOfTwoValuesMatchesItsExactDistribution) {
+  // resampled means of {0, 1}: 0, 0.5, 1 with probabilities 1/4, 1/2, 1/4,
+  // so the 2.5% and 97.5% quantiles are 0 and 1
+  auto b = BootstrapMeanInterval(std::vector<double>{0, 1}, 0.95, 20000, 7);
+  ASSERT_TRUE(b);
+  EXPECT_EQ(b->low, 0);
+  EXPECT_EQ(b->high, 1);
+  // a 40% interval lies inside the middle mass at 0.5
+  auto narrow = BootstrapMeanInterval(std::vector<double>{0, 1}, 0.4, 20000, 7);
+  EXPECT_EQ(narrow->low, 0.5);
+  EXPECT_EQ(narrow->high, 0.5);
+}
+
+TEST(Replicates, WelchTestMatchesAHandComputedCase) {
+  // a: mean 2, var 1; b: mean 5.5, var 5/3. se^2 = 1/3 + 5/12 = 0.75,
+  // t = -3.5 / sqrt(0.75), df = 0.5625 / ((1/3)^2 / 2 + (5/12)^2 / 3);
+  // p = I_{df / (df + t^2)}(df / 2, 1/2) (mpmath); g = -3.5 / sqrt(8/5) (1 - 3/19)
+  auto t = WelchTest(std::vector<double>{1, 2, 3}, std::vector<double>{4, 5, 6, 7});
+  ASSERT_TRUE(t);
+  EXPECT_DOUBLE_EQ(t->difference, -3.5);
+  EXPECT_NEAR(t->t, -4.041451884327381, 1e-12);
+  EXPECT_NEAR(t->df, 4.959183673469387, 1e-12);
+  EXPECT_NEAR(t->p, 0.0100769433479888636, 1e-10);
+  EXPECT_NEAR(*t->hedges_g, -2.4909809613051015, 1e-12);
+  auto flat = WelchTest(std::vector<double>{1, 1}, std::vector<double>{2, 2});
+  EXPECT_EQ(flat->p, 0);
+  EXPECT_FALSE(flat->hedges_g.has_value());
+  EXPECT_FALSE(WelchTest(std::vector<double>{1, 1}, std::vector<double>{1, 1}).has_value());
+  EXPECT_FALSE(WelchTest(std::vector<double>{1}, std::vector<double>{1, 2}).has_value());
+}
+
+TEST(Replicates, HolmAdjustsStepDownAndSkipsEmpties) {
+  // m = 4: 0.01 * 4, 0.03 * 3, max(0.09, 0.04 * 2), 0.5 * 1
+  auto h = HolmAdjust({0.01, 0.04, 0.03, std::nullopt, 0.5});
+  ASSERT_EQ(h.size(), 5u);
+  EXPECT_DOUBLE_EQ(*h[0], 0.04);
+  EXPECT_DOUBLE_EQ(*h[1], 0.09);
+  EXPECT_DOUBLE_EQ(*h[2], 0.09);
+  EXPECT_FALSE(h[3].has_value());
+  EXPECT_DOUBLE_EQ(*h[4], 0.5);
+  EXPECT_DOUBLE_EQ(*HolmAdjust({0.6, 0.7})[1], 1.0);  // capped
+}
+
+TEST(Replicates, FisherIntervalOfACorrelation) {
+  // r = 0.5, n = 12: tanh(atanh 0.5 -+ 1.959964 / 3) (mpmath)
+  auto ci = FisherInterval(0.5, 12, 0.95);
+  ASSERT_TRUE(ci);
+  EXPECT_NEAR(ci->low, -0.103641681237169442, 1e-9);
+  EXPECT_NEAR(ci->high, 0.834454285209436267, 1e-9);
+  EXPECT_FALSE(FisherInterval(0.5, 3, 0.95).has_value());
+  EXPECT_NEAR(NormalQuantile(0.975), 1.95996398454005386, 1e-12);
+  EXPECT_NEAR(NormalCdf(0), 0.5, 1e-15);
+}
+
 TEST(MorphologyType, FamilyPrefixOrNameBeforeLastDash) {
   EXPECT_EQ(MorphologyType("snake-0"), "snake");
   EXPECT_EQ(MorphologyType("starfish-3"), "starfish");
