@@ -18,6 +18,7 @@ add_library(ercs_query
   query.cc
   report.cc
   report_data.cc
+  report_findings.cc
   report_gaits.cc
   report_page.cc
   report_plots.cc

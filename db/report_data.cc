@@ -25,6 +25,9 @@ Status ReadSweep(Ledger& ledger, Model& m) {
     if (!g.ok()) return g.status();
     m.generations[e.index] = std::move(*g);
   }
+  StatusOr<std::vector<JobRecord>> done = ledger.Jobs(m.sweep.id, JobState::kDone);
+  if (!done.ok()) return done.status();
+  for (const JobRecord& j : *done) ++m.evaluations[j.experiment][j.generation];
   return OkStatus();
 }
 
@@ -273,39 +276,53 @@ void AnalyseIntervals(const Model& m, Analysis& a) {
   }
 }
 
-// Differences between types per task: replicates as observations when there
-// are any, else each instance's score.
+// Differences between types per task. The units are the instances (each
+// instance's mean over its replicates): replicates of one morphology are not
+// independent observations of its type, so pooling them would mix GA luck
+// with morphology design and inflate n (issue 16). Holm across the tasks.
 void AnalyseTypeTests(const Model& m, Analysis& a) {
-  a.test_unit = m.max_replicates > 1 ? "replicates" : "instances";
+  a.test_unit = "instances";
   a.type_tests = {"type_tests.csv",
                   {"task", "task_name", "unit", "groups", "n", "anova_f", "anova_df1", "anova_df2", "anova_p",
-                   "kruskal_h", "kruskal_df", "kruskal_p"},
+                   "kruskal_h", "kruskal_df", "kruskal_p", "anova_eta2", "anova_p_holm", "kruskal_epsilon2",
+                   "kruskal_p_holm"},
                   {}};
+  std::vector<std::optional<GroupTest>> anova, kruskal;
+  std::vector<std::pair<int64_t, int64_t>> sizes;
   for (size_t t = 0; t < m.tasks.size(); ++t) {
     std::vector<std::vector<double>> groups(m.types.size());
     for (size_t i = 0; i < m.instances.size(); ++i) {
-      const Cell& c = m.cells[i][t];
-      auto& g = groups[m.instances[i].type];
-      if (m.max_replicates > 1) {
-        g.insert(g.end(), c.replicate_scores.begin(), c.replicate_scores.end());
-      } else if (c.score) {
-        g.push_back(*c.score);
-      }
+      if (m.cells[i][t].score) groups[m.instances[i].type].push_back(*m.cells[i][t].score);
     }
     int64_t n = 0, k = 0;
     for (const auto& g : groups) {
       n += static_cast<int64_t>(g.size());
       k += g.empty() ? 0 : 1;
     }
-    std::optional<GroupTest> f = OneWayAnova(groups), h = KruskalWallis(groups);
-    auto opt = [](const std::optional<GroupTest>& g, double GroupTest::*field) {
-      return g ? std::optional(*g.*field) : std::nullopt;
-    };
+    sizes.emplace_back(k, n);
+    anova.push_back(OneWayAnova(groups));
+    kruskal.push_back(KruskalWallis(groups));
+  }
+  auto opt = [](const std::optional<GroupTest>& g, double GroupTest::*field) {
+    return g ? std::optional(*g.*field) : std::nullopt;
+  };
+  std::vector<std::optional<double>> pa, pk;
+  for (size_t t = 0; t < m.tasks.size(); ++t) {
+    pa.push_back(opt(anova[t], &GroupTest::p));
+    pk.push_back(opt(kruskal[t], &GroupTest::p));
+  }
+  const std::vector<std::optional<double>> ha = HolmAdjust(pa), hk = HolmAdjust(pk);
+  for (size_t t = 0; t < m.tasks.size(); ++t) {
+    const auto& f = anova[t];
+    const auto& h = kruskal[t];
     a.type_tests.rows.push_back({Value::Int(m.tasks[t]), Value::Text(TaskLabel(m.tasks[t])), Value::Text(a.test_unit),
-                                 Value::Int(k), Value::Int(n), Value::Num(opt(f, &GroupTest::statistic)),
-                                 Value::Num(opt(f, &GroupTest::df1)), Value::Num(opt(f, &GroupTest::df2)),
-                                 Value::Num(opt(f, &GroupTest::p), "%.3g"), Value::Num(opt(h, &GroupTest::statistic)),
-                                 Value::Num(opt(h, &GroupTest::df1)), Value::Num(opt(h, &GroupTest::p), "%.3g")});
+                                 Value::Int(sizes[t].first), Value::Int(sizes[t].second),
+                                 Value::Num(opt(f, &GroupTest::statistic)), Value::Num(opt(f, &GroupTest::df1)),
+                                 Value::Num(opt(f, &GroupTest::df2)), Value::Num(pa[t], "%.3g"),
+                                 Value::Num(opt(h, &GroupTest::statistic)), Value::Num(opt(h, &GroupTest::df1)),
+                                 Value::Num(pk[t], "%.3g"), Value::Num(opt(f, &GroupTest::effect), "%.3g"),
+                                 Value::Num(ha[t], "%.3g"), Value::Num(opt(h, &GroupTest::effect), "%.3g"),
+                                 Value::Num(hk[t], "%.3g")});
   }
 }
 
@@ -418,13 +435,16 @@ Analysis Analyse(const Model& m, const std::string& replay_db, const std::map<in
   AnalyseTypeTests(m, a);
   AnalyseGenerations(m, a);
   AnalyseExperiments(m, replay_db, gaits, a);
+  a.replicates = AnalyseReplicates(m);
   return a;
 }
 
 std::vector<const Table*> AllTables(const Analysis& a) {
   return {&a.scores,   &a.score_matrix, &a.normalised_matrix, &a.type_means, &a.variance,
           &a.type_variance, &a.features, &a.correlations, &a.simplex, &a.intervals,
-          &a.type_tests, &a.generations, &a.experiments};
+          &a.type_tests, &a.generations, &a.experiments, &a.replicates.replicate_stats,
+          &a.replicates.type_comparisons, &a.replicates.instance_comparisons, &a.replicates.verdicts,
+          &a.replicates.convergence, &a.replicates.budget};
 }
 
 }  // namespace ercs::report

@@ -3,6 +3,9 @@
 //
 //   report_data.cc    the sweep as read from the ledger (Model) and its
 //                     analyses, each a Table (Analysis)
+//   report_findings.cc replicates: intervals, comparisons with instances as
+//                     units, verdicts on the report's claims, at several
+//                     generation budgets (ReplicateAnalysis)
 //   report_tables.cc  table cells, their CSV and page text; the CSV files
 //   report_plots.cc   gnuplot scripts and data, and running gnuplot
 //   report_page.cc    index.html
@@ -116,6 +119,9 @@ struct Model {
   std::vector<ExperimentRecord> experiments;
   std::map<int, BestRecord> best;
   std::map<int, std::vector<GenerationStatsRecord>> generations;
+  // evaluations run: per experiment and generation, the done jobs that
+  // generation first needed (elites and repeats re-use an earlier one)
+  std::map<int, std::map<int, int64_t>> evaluations;
 
   std::vector<std::string> types;
   std::vector<Instance> instances;
@@ -131,6 +137,45 @@ struct Model {
 // only one (a sweep comparing optimizers is refused: its replicates would mix).
 StatusOr<Model> LoadModel(Ledger& ledger, const SweepRecord& sweep, const std::string& optimizer);
 
+// --- replicates, comparisons, verdicts, budgets (report_findings.cc) ---
+
+// Issue 16: with fewer replicates per (morphology, task) the page names the
+// statements it cannot make instead of printing them.
+inline constexpr int kMinReplicates = 3;
+// Ours: percentile-bootstrap resamples per interval; the Monte Carlo error of
+// a 2.5% bound is about sqrt(0.025 * 0.975 / 10000) = 0.16 percentile points.
+inline constexpr int kBootstrapResamples = 10000;
+// Ours: the bootstrap's seed (mixed with the cell), so a report is bit-identical.
+inline constexpr uint64_t kBootstrapSeed = 16;
+// Issue 16: the generation budgets the findings are shown at (those the
+// ledger holds for every experiment), besides everything stored.
+inline constexpr std::array<int, 3> kBudgets = {10, 30, 100};
+// Ours: H3 "fails" only when no correlation is significant and every 95%
+// interval of r lies inside (-0.5, 0.5): a correlation weaker than this
+// explains less than a quarter of the variance.
+inline constexpr double kCorrelationMargin = 0.5;
+
+// The findings at one budget: each experiment's best valid fitness within
+// its first `generations` generations. The tables hold this budget's rows.
+struct BudgetFindings {
+  int generations = 0;
+  bool everything = false;  // every stored generation: the sweep's own budget
+  int min_replicates = 0;   // fewest replicates with a score of any (morphology, task)
+  Table replicate_stats, type_comparisons, instance_comparisons, verdicts;
+  std::vector<std::string> cannot_state;  // left out, with why
+  int holds = 0, fails = 0, undecided = 0;
+};
+
+struct ReplicateAnalysis {
+  std::vector<BudgetFindings> budgets;  // ascending; the last is everything stored
+  // every budget in one CSV each (column `generations`), the convergence
+  // curves, and each experiment's budget
+  Table replicate_stats, type_comparisons, instance_comparisons, verdicts, convergence, budget;
+  int64_t chromosomes = 0, evaluations = 0;  // over the sweep
+};
+
+ReplicateAnalysis AnalyseReplicates(const Model& m);
+
 // --- the analyses, each as tables (report_data.cc) ---
 
 struct Analysis {
@@ -142,6 +187,7 @@ struct Analysis {
   int significant_correlations = 0, tested_correlations = 0;
   std::vector<std::array<int, 3>> triples;  // task positions
   std::string test_unit;                    // "replicates" or "instances"
+  ReplicateAnalysis replicates;
 };
 
 // `replay_db` is the --db of the replay commands shown; `gaits` the rendered

@@ -174,6 +174,84 @@ void Alarms(const PageInput& in, Page& pg) {
   if (!summary.plot_note.empty()) pg.P("<b>Plots:</b> " + Html(summary.plot_note));
 }
 
+// Rows of `table` whose first column is `generations`.
+Table AtBudget(const Table& table, int generations) {
+  Table t{table.file, table.header, {}};
+  for (const auto& row : table.rows) {
+    if (!row.empty() && row[0].text == std::to_string(generations)) t.rows.push_back(row);
+  }
+  return t;
+}
+
+// Issue 16: verdicts on the report's claims at each budget, the replicate
+// statistics and comparisons, and what each experiment was given.
+void Findings(const PageInput& in, Page& pg) {
+  const ReplicateAnalysis& r = in.a.replicates;
+  pg.Raw("<h2 id=\"verdicts\">Verdicts on the report's claims</h2>\n");
+  pg.P("Each claim of the report (Chapter 4, &sect;1.2's hypotheses) gets a verdict from this sweep: <b>holds</b> "
+       "(the test that decides it is significant at &alpha; = " + PageNumber(kSignificance) +
+       " after Holm's correction, in the claim's direction), <b>fails</b> (significant against it) or "
+       "<b>undecided</b> at this budget. Types are compared with their instances as units (each instance's mean "
+       "over its replicates, Welch's t, Hedges' g), instances with their replicates as units. Since generation g "
+       "never depends on how many generations a sweep runs, the same runs give the findings at smaller budgets: "
+       "each experiment's best within its first g generations.");
+  std::string summary;
+  for (const BudgetFindings& f : r.budgets) {
+    summary += "<li>" + std::to_string(f.generations) + " generations" + (f.everything ? " (everything stored)" : "") +
+               ": " + std::to_string(f.holds) + " hold, " + std::to_string(f.fails) + " fail, " +
+               std::to_string(f.undecided) + " undecided; at least " + std::to_string(f.min_replicates) +
+               " replicates per (morphology, task)</li>\n";
+  }
+  pg.Raw("<ul>\n" + summary + "</ul>\n");
+  for (const BudgetFindings& f : r.budgets) {
+    const std::string at = std::to_string(f.generations) + " generations" + (f.everything ? " (everything stored)" : "");
+    pg.H(3, "At " + at);
+    if (!f.cannot_state.empty()) {
+      std::string list;
+      for (const std::string& c : f.cannot_state) list += "<li>" + Html(c) + "</li>\n";
+      pg.Raw("<div class=\"banner unfinished\"><b>Fewer than " + std::to_string(kMinReplicates) +
+             " replicates: statements this report cannot make</b><ul>\n" + list + "</ul></div>\n");
+    }
+    pg.Raw(TableHtml(AtBudget(r.verdicts, f.generations), "Verdicts at " + at + "."));
+    pg.Raw(TableHtml(AtBudget(r.type_comparisons, f.generations),
+                     "Best type per task against the runner-up (instance means as units; Holm across tasks)."));
+    if (!f.instance_comparisons.rows.empty()) {
+      pg.Raw(TableHtml(AtBudget(r.instance_comparisons, f.generations),
+                       "Best instance per task against the runner-up (replicates as units; Holm across tasks)."));
+    }
+  }
+  const BudgetFindings& last = r.budgets.back();
+  if (last.min_replicates >= kMinReplicates) {
+    pg.Raw(TableHtml(AtBudget(r.replicate_stats, last.generations),
+                     "Per (morphology, task), everything stored: mean over replicates, 95% percentile-bootstrap "
+                     "interval (" + std::to_string(kBootstrapResamples) +
+                     " resamples, fixed seed), interquartile mean, spread."));
+  } else {
+    pg.P("Per (morphology, task) spread over replicates: <a href=\"replicate_stats.csv\">replicate_stats.csv</a> "
+         "(intervals and interquartile means left empty below " + std::to_string(kMinReplicates) + " replicates).");
+  }
+  pg.H(3, "Convergence");
+  pg.P("Best fitness so far against evaluations run, per type: the line is the mean over the type's instances of "
+       "each instance's mean over replicates, the band its 95% t interval over the instances "
+       "(<a href=\"convergence.csv\">convergence.csv</a>).");
+  pg.Raw(Figures(in, "convergence_"));
+  pg.H(3, "Budget, said plainly");
+  int64_t lo = -1, hi = 0, glo = -1, ghi = 0;
+  for (const auto& row : r.budget.rows) {
+    const int64_t ev = std::stoll(row[8].text), g = std::stoll(row[6].text);
+    lo = lo < 0 ? ev : std::min(lo, ev);
+    hi = std::max(hi, ev);
+    glo = glo < 0 ? g : std::min(glo, g);
+    ghi = std::max(ghi, g);
+  }
+  pg.P(std::to_string(in.m.experiments.size()) + " experiments bred " + std::to_string(r.chromosomes) +
+       " chromosomes and ran " + std::to_string(r.evaluations) +
+       " evaluations (the rest were elites or repeats, evaluated once); each experiment ran " +
+       (glo == ghi ? std::to_string(ghi) : std::to_string(glo) + " to " + std::to_string(ghi)) +
+       " generations and " + std::to_string(lo < 0 ? 0 : lo) + " to " + std::to_string(hi) +
+       " evaluations. Per experiment: <a href=\"budgets.csv\">budgets.csv</a>.");
+}
+
 void Methods(Page& pg) {
   pg.H(2, "How the numbers are computed");
   pg.Raw(
@@ -195,9 +273,11 @@ void Methods(Page& pg) {
       "from the origin onto the plane a + b + c = 1 (barycentric coordinates a/(a+b+c), ...); corner a is at "
       "(0, 0), b at (1, 0), c at (&frac12;, &radic;3/2). Dot radius = 0.01 + 0.06 &middot; |(a, b, c)|/&radic;3 "
       "(so a morphology best at all three tasks has the largest dot).</li>\n"
-      "<li><b>Intervals</b>: 95% two-sided t intervals of the mean over replicates. <b>Type differences</b>: "
-      "one-way ANOVA (F test) and the Kruskal&ndash;Wallis H test (tie-corrected, chi-square p) across morphology "
-      "types, per task, at &alpha; = 0.05.</li>\n"
+      "<li><b>Intervals</b>: 95% two-sided t intervals of the mean over replicates (confidence_intervals.csv) and "
+      "95% percentile-bootstrap intervals (replicate_stats.csv, below). <b>Type differences</b>: one-way ANOVA "
+      "(F test, effect size &eta;&sup2;) and the Kruskal&ndash;Wallis H test (tie-corrected, chi-square p, effect "
+      "size &epsilon;&sup2; = H/(N&minus;1)) across morphology types, per task, with the <i>instances</i> as units "
+      "(each instance's mean over its replicates); Holm-adjusted p across the tasks beside the raw p.</li>\n"
       "<li>CSV files print numbers with 12 significant digits; the page shows 4. An empty cell means undefined "
       "(too few values, or no variation).</li>\n</ul>\n");
 }
@@ -275,20 +355,21 @@ void Significance(const PageInput& in, Page& pg) {
   pg.H(2, "Confidence intervals and significance of type differences");
   if (in.m.max_replicates > 1) {
     pg.Raw(TableHtml(in.a.intervals, "95% t confidence interval of the mean score over replicates."));
-    pg.P("The type tests below use every replicate's best fitness as one observation, grouped by type.");
   } else {
     pg.P(
         "One replicate per morphology and task: no confidence intervals (the table in "
-        "<a href=\"confidence_intervals.csv\">confidence_intervals.csv</a> has them empty). The type tests below "
-        "therefore treat the instances (morphologies) of a type as its observations.");
+        "<a href=\"confidence_intervals.csv\">confidence_intervals.csv</a> has them empty).");
   }
+  pg.P("The type tests below treat the instances (morphologies) of a type as its observations, each instance "
+       "scored by its mean over replicates: replicates of one morphology are not independent samples of its type.");
   pg.Raw(TableHtml(in.a.type_tests, "Do the types differ at each task? One-way ANOVA (F) and Kruskal-Wallis (H)."));
   std::string sig;
   for (const auto& row : in.a.type_tests.rows) {
     if (row[8].number && *row[8].number < kSignificance) sig += (sig.empty() ? "" : ", ") + row[1].text;
   }
   pg.P(sig.empty() ? "At no task is the difference between types significant by ANOVA at p &lt; 0.05."
-                   : "The difference between types is significant by ANOVA at p &lt; 0.05 at: " + Html(sig) + ".");
+                   : "The difference between types is significant by ANOVA at p &lt; 0.05 (uncorrected) at: " +
+                         Html(sig) + "; the Holm-adjusted p across tasks is in column anova_p_holm.");
 }
 
 void Evolution(const PageInput& in, Page& pg) {
@@ -345,6 +426,7 @@ std::string BuildPage(const Model& m, const Analysis& a, const std::vector<Plot>
   Page pg;
   Introduction(in, db_name, pg);
   Alarms(in, pg);
+  Findings(in, pg);
   Methods(pg);
   Scores(in, pg);
   Specialisation(in, pg);

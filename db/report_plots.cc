@@ -304,6 +304,39 @@ Plot GenerationPlot(const Model& m, size_t i) {
   return p;
 }
 
+// Best-so-far against evaluations per type at task position `t`, with the
+// 95% band over instances (from convergence.csv's rows).
+std::optional<Plot> ConvergencePlot(const Model& m, const Analysis& a, size_t t) {
+  const int task = m.tasks[t];
+  Plot p;
+  p.name = "convergence_" + std::to_string(task) + "_" + FileToken(TaskLabel(task));
+  p.caption = TaskLabel(task) + ": best fitness so far against evaluations run, mean over instances of a type "
+              "with its 95% band.";
+  std::string series;
+  int block = 0;
+  for (size_t ty = 0; ty < m.types.size(); ++ty) {
+    std::string data;
+    for (const auto& row : a.replicates.convergence.rows) {
+      if (row[0].text != std::to_string(task) || row[2].text != m.types[ty]) continue;
+      data += DataNumber(row[6].number) + "\t" + DataNumber(row[7].number) + "\t" +
+              DataNumber(row[8].number ? row[8].number : row[7].number) + "\t" +
+              DataNumber(row[9].number ? row[9].number : row[7].number) + "\n";
+    }
+    if (data.empty()) continue;
+    p.data += (block ? "\n\n" : "") + data;
+    const std::string idx = "\"" + p.name + ".dat\" index " + std::to_string(block++);
+    const std::string lc = " lc " + std::to_string(ty + 1);
+    series += std::string(series.empty() ? "" : ", ") + idx + " using 1:3:4 with filledcurves" + lc +
+              " fs transparent solid 0.2 notitle, " + idx + " using 1:2 with lines lw 2" + lc + " title " +
+              GnuplotString(m.types[ty]);
+  }
+  if (block == 0) return std::nullopt;
+  p.script = Terminal(p.name, 560, 360) + "set title " + GnuplotString(TaskLabel(task)) +
+             "\nset xlabel \"evaluations run\"\nset ylabel \"best fitness so far\"\nset key bottom right\n"
+             "set grid\nplot " + series + "\n";
+  return p;
+}
+
 // Runs gnuplot on every plot's script; fills summary.plots and plot_note.
 std::set<std::string> RunGnuplot(const fs::path& plot_dir, const std::vector<Plot>& plots, const std::string& exe,
                                  ReportSummary& summary) {
@@ -348,6 +381,9 @@ std::vector<Plot> BuildPlots(const Model& m, const Analysis& a) {
   }
   for (const auto& tr : a.triples) plots.push_back(SimplexPlot(m, tr));
   for (size_t i = 0; i < m.instances.size(); ++i) plots.push_back(GenerationPlot(m, i));
+  for (size_t t = 0; t < m.tasks.size(); ++t) {
+    if (std::optional<Plot> p = ConvergencePlot(m, a, t)) plots.push_back(std::move(*p));
+  }
   return plots;
 }
 

@@ -185,10 +185,15 @@ TEST_F(ReportTest, TypeTestsAcrossInstancesWithoutReplicates) {
   //   ranks 1 2 | 3, H = 1.5, p = erfc(sqrt(0.75)) (chi-square, 1 df).
   // rotation: snake {1, 1}, starfish {3}: no spread within, F = inf, p = 0;
   //   ranks 1.5 1.5 | 3, H = 1.5 / 0.75 = 2, p = erfc(1).
+  // effect sizes: level eta^2 = SSB / SST = 6 / 8, epsilon^2 = H / (N - 1) = 1.5 / 2;
+  //   rotation eta^2 = 1 (no spread within), epsilon^2 = 2 / 2.
+  // Holm over the two tasks: ANOVA 0 * 2, max(0, 1/3 * 1); Kruskal-Wallis
+  //   0.1573 * 2, then max(0.3146, 0.2207 * 1).
   EXPECT_EQ(Out("type_tests.csv"),
-            "task,task_name,unit,groups,n,anova_f,anova_df1,anova_df2,anova_p,kruskal_h,kruskal_df,kruskal_p\n"
-            "0,level,instances,2,3,3,1,1,0.333333333333,1.5,1,0.22067136192\n"
-            "1,rotation,instances,2,3,inf,1,1,0,2,1,0.15729920705\n");
+            "task,task_name,unit,groups,n,anova_f,anova_df1,anova_df2,anova_p,kruskal_h,kruskal_df,kruskal_p,"
+            "anova_eta2,anova_p_holm,kruskal_epsilon2,kruskal_p_holm\n"
+            "0,level,instances,2,3,3,1,1,0.333333333333,1.5,1,0.22067136192,0.75,0.333333333333,0.75,0.314598414101\n"
+            "1,rotation,instances,2,3,inf,1,1,0,2,1,0.15729920705,1,0,1,0.314598414101\n");
   const std::string page = Out("index.html");
   EXPECT_NE(page.find("treat the instances (morphologies) of a type as its observations"), std::string::npos);
   // one replicate: the interval columns are empty
@@ -248,7 +253,7 @@ TEST_F(ReportTest, NoGeneratedFileNamesTheLedgerByItsLocalPath) {
     ++files;
     EXPECT_EQ(ReadFile(entry.path()).find(dir_.string()), std::string::npos) << entry.path();
   }
-  EXPECT_GE(files, 14);  // 13 tables and the page, at least
+  EXPECT_GE(files, 20);  // 19 tables and the page, at least
 }
 
 TEST_F(ReportTest, OutputDirectoryThatCannotBeCreatedIsAnIOError) {
@@ -278,7 +283,7 @@ TEST_F(ReportTest, PageIsOfflineAndSaysUnfinished) {
   BuildSmall();
   ASSERT_EQ(Run({"report", "--no-gaits", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
   EXPECT_EQ(out_.str(), "wrote " + report_dir() +
-                            "/index.html (13 tables, 0 plots, 0 gaits); the sweep is unfinished\n"
+                            "/index.html (19 tables, 0 plots, 0 gaits); the sweep is unfinished\n"
                             "plots were skipped: no gnuplot configured\n");
   const std::string page = Out("index.html");
   ASSERT_FALSE(page.empty());
@@ -308,12 +313,14 @@ TEST_F(ReportTest, FinishedSweepWithReplicatesHasIntervalsAndTests) {
             "snake-0,snake,0,level,2,3,1.41421356237,-9.70620473617,15.7062047362\n"
             "snake-1,snake,0,level,2,4,1.41421356237,-8.70620473617,16.7062047362\n"
             "starfish-0,starfish,0,level,2,11,1.41421356237,-1.70620473617,23.7062047362\n");
-  // replicates as observations: snake {2, 4, 3, 5}, starfish {10, 12}:
-  // means 3.5 and 11, grand 6; SSB = 4 * 6.25 + 2 * 25 = 75, SSW = 5 + 2 = 7,
-  // F = 75 / (7 / 4); ranks 1..4 | 5 6: H = 12/42 * (100/4 + 121/2) - 21.
+  // instances as units, not the replicates pooled: snake {3, 4}, starfish
+  // {11}; grand 6, SSB = 2 * 6.25 + 25 = 37.5, SSW = 0.5, F = 37.5 / 0.5 on
+  // (1, 1) df, eta^2 = 37.5 / 38; ranks 1 2 | 3: H = 1.5, epsilon^2 = 0.75.
   EXPECT_EQ(Out("type_tests.csv"),
-            "task,task_name,unit,groups,n,anova_f,anova_df1,anova_df2,anova_p,kruskal_h,kruskal_df,kruskal_p\n"
-            "0,level,replicates,2,6,42.8571428571,1,4,0.0028144701174,3.42857142857,1,0.0640775064511\n");
+            "task,task_name,unit,groups,n,anova_f,anova_df1,anova_df2,anova_p,kruskal_h,kruskal_df,kruskal_p,"
+            "anova_eta2,anova_p_holm,kruskal_epsilon2,kruskal_p_holm\n"
+            "0,level,instances,2,3,75,1,1,0.0731863950403,1.5,1,0.22067136192,0.986842105263,0.0731863950403,0.75,"
+            "0.22067136192\n");
   EXPECT_EQ(Out("scores.csv"),
             "morphology,type,task,task_name,replicates,unfinished,score,normalised\n"
             "snake-0,snake,0,level,2,0,3,0\n"
@@ -329,7 +336,9 @@ TEST_F(ReportTest, FinishedSweepWithReplicatesHasIntervalsAndTests) {
   EXPECT_EQ(page.find("This sweep is unfinished"), std::string::npos);
   EXPECT_NE(page.find("The sweep is finished"), std::string::npos);
   EXPECT_NE(page.find("This sweep has 1 task: simplex projections need at least 3 tasks"), std::string::npos);
-  EXPECT_NE(page.find("every replicate's best fitness as one observation"), std::string::npos);
+  EXPECT_NE(page.find("replicates of one morphology are not independent samples of its type"), std::string::npos);
+  // two replicates: the page names what it cannot state
+  EXPECT_NE(page.find("statements this report cannot make"), std::string::npos);
 }
 
 TEST_F(ReportTest, SingleScoreOfATaskNormalisesToOneHalf) {
@@ -380,7 +389,7 @@ TEST_F(ReportTest, MissingGnuplotSkipsPlotsButWritesThePage) {
             0)
       << err_.str();
   nlohmann::json j = nlohmann::json::parse(out_.str());
-  EXPECT_EQ(j["tables"].size(), 13u);
+  EXPECT_EQ(j["tables"].size(), 19u);
   EXPECT_TRUE(j["plots"].empty());
   EXPECT_EQ(j["unfinished"], true);
   const std::string note = j["plot_note"];
@@ -443,7 +452,7 @@ TEST_F(ReportTest, GaitsAreLinkedPerExperimentAndFailuresAreLoud) {
       << err_.str();
   EXPECT_NE(err_.str().find("ercs-query: 1 of 6 replays failed (experiments 4); see " + index + "\n"),
             std::string::npos);
-  EXPECT_NE(out_.str().find("(13 tables, 0 plots, 5 gaits)"), std::string::npos) << out_.str();
+  EXPECT_NE(out_.str().find("(19 tables, 0 plots, 5 gaits)"), std::string::npos) << out_.str();
 
   // each replay is pinned to the individual the report shows
   EXPECT_NE(Out("gaits/experiment-0.log").find("--sweep small --experiment 0 --generation 0 --index 1 --out " +
@@ -500,7 +509,7 @@ TEST_F(ReportTest, MissingWorkerStillWritesTheReportWithANote) {
   const std::string note = "gaits were skipped: no executable ercs-worker at " + worker +
                            " (build ercs-worker, pass --worker-binary PATH, or --no-gaits to skip them)";
   EXPECT_EQ(out_.str(), "wrote " + report_dir() +
-                            "/index.html (13 tables, 0 plots, 0 gaits); the sweep is unfinished\n"
+                            "/index.html (19 tables, 0 plots, 0 gaits); the sweep is unfinished\n"
                             "plots were skipped: no gnuplot configured\n" +
                             note + "\n");
   const std::string page = Out("index.html");
@@ -536,8 +545,8 @@ TEST_F(ReportTest, DrawsSvgPlotsWithGnuplot) {
   ASSERT_EQ(Run({"--json", "report", "--no-gaits", "--out", report_dir()}), 0) << err_.str();
   nlohmann::json j = nlohmann::json::parse(out_.str());
   EXPECT_EQ(j["plot_note"], "") << ReadFile(dir_ / "report" / "plots" / "gnuplot.log");
-  // 4 types, 3 features, 1 simplex, 5 morphologies' generations
-  EXPECT_EQ(j["plots"].size(), 13u);
+  // 4 types, 3 features, 1 simplex, 5 morphologies' generations, 3 tasks' convergence
+  EXPECT_EQ(j["plots"].size(), 16u);
   for (const auto& p : j["plots"]) {
     const std::string svg = ReadFile(dir_ / "report" / p.get<std::string>());
     EXPECT_NE(svg.find("</svg>"), std::string::npos) << p;
@@ -545,6 +554,99 @@ TEST_F(ReportTest, DrawsSvgPlotsWithGnuplot) {
   const std::string page = Out("index.html");
   EXPECT_NE(page.find("<img src=\"plots/simplex_0_1_2.svg\""), std::string::npos);
   EXPECT_EQ(page.find("http://"), std::string::npos);
+}
+
+// Three replicates of 3 snakes and 3 starfish at one task (level), 12
+// generations of one individual each. Within the first 10 generations the
+// snakes lead: replicate bests snake-j {5, 6, 7} + j, starfish-j {0, 1, 2} + j;
+// in generations 10 and 11 the starfish jump to {20, 21, 22} + j.
+class ReplicateReportTest : public ReportTest {
+ protected:
+  void BuildBudgets() {
+    auto ledger = OpenMaster();
+    ASSERT_NE(ledger, nullptr);
+    const std::vector<std::string> names = {"snake-0", "snake-1", "snake-2", "starfish-0", "starfish-1", "starfish-2"};
+    std::vector<ExperimentRecord> exps;
+    for (size_t m = 0; m < names.size(); ++m) {
+      for (int r = 0; r < 3; ++r) {
+        ExperimentRecord e;
+        e.index = static_cast<int>(exps.size());
+        e.morphology = names[m];
+        e.morphology_text = *BuiltinMorphologyText(names[m]);
+        e.task = 0;
+        e.replicate = r;
+        e.gene_count = 4;
+        exps.push_back(e);
+      }
+    }
+    StatusOr<int64_t> sweep = ledger->CreateSweep(Sweep("replicates"), exps);
+    ASSERT_TRUE(sweep.ok()) << sweep.status().message();
+    for (const ExperimentRecord& e : exps) {
+      const bool star = e.morphology.rfind("starfish", 0) == 0;
+      const double j = e.morphology.back() - '0';
+      const double early = (star ? 0 : 5) + j + e.replicate, late = star ? 20 + j + e.replicate : 0;
+      for (int g = 0; g < 12; ++g) {
+        std::vector<IndividualRecord> gen = {Individual(0, {0.01 * g, 0.2, 0.3, 0.4})};
+        ASSERT_TRUE(ledger->InsertGeneration(*sweep, e.index, g, gen).ok());
+        ASSERT_EQ(*ledger->CommitResult(Result(gen[0].job_id, g < 10 ? early : late)), CommitOutcome::kAccepted);
+      }
+      ASSERT_TRUE(ledger->MarkExperimentFinished(*sweep, e.index).ok());
+    }
+    ASSERT_TRUE(ledger->MarkSweepFinished(*sweep).ok());
+  }
+
+  // The row of `csv` whose line starts with `prefix`.
+  static std::string Line(const std::string& csv, const std::string& prefix) {
+    const size_t at = csv.find("\n" + prefix);
+    if (at == std::string::npos) return "";
+    return csv.substr(at + 1, csv.find('\n', at + 1) - at - 1);
+  }
+};
+
+TEST_F(ReplicateReportTest, FindingsAtEachBudgetWithInstancesAsUnits) {
+  BuildBudgets();
+  ASSERT_EQ(Run({"report", "--no-gaits", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
+  // budget 10: instance means snakes {6, 7, 8}, starfish {1, 2, 3}: Welch
+  // difference 5, se^2 = 1/3 + 1/3, t = 5 / sqrt(2/3), df = 4, p = 0.0036022
+  // (mpmath), Hedges g = 5 / 1 * (1 - 3 / 15) = 4; one task, so Holm p = p.
+  const std::string types = Out("type_comparisons.csv");
+  EXPECT_EQ(Line(types, "10,0,"),
+            "10,0,level,6,snake,7,starfish,2,6.12372435696,4,0.0036022326091,0.0036022326091,4,1,starfish,"
+            "0.0036022326091");
+  // everything stored (12): starfish {21, 22, 23} against snakes: difference
+  // 15, t = 15 / sqrt(2/3), g = 12
+  EXPECT_EQ(Line(types, "12,0,").substr(0, 40), "12,0,level,6,starfish,22,snake,7,18.3711");
+  // the verdicts: the report's "starfish best at level" fails at 10, holds at 12
+  const std::string verdicts = Out("verdicts.csv");
+  EXPECT_NE(Line(verdicts, "10,best type at level,starfish,snake,fails,"), "");
+  EXPECT_NE(Line(verdicts, "12,best type at level,starfish,starfish,holds,"), "");
+  // best instance (replicates as units): at 10 snake-2 {7, 8, 9} beats the
+  // report's starfish-2 {2, 3, 4} (p = 0.0036); at 12 starfish-2 {22, 23, 24}
+  // against starfish-1 {21, 22, 23}: t = 1 / sqrt(2/3), p = 0.28786: undecided
+  EXPECT_NE(Line(verdicts, "10,best instance at level,starfish-2,snake-2,fails,"), "");
+  EXPECT_NE(Line(verdicts, "12,best instance at level,starfish-2,starfish-2,undecided,"), "");
+  EXPECT_NE(Out("instance_comparisons.csv").find("12,0,level,starfish-2,23,starfish-1,22,0.287864134727"),
+            std::string::npos);
+  // one task: H1 cannot be decided, the variances across tasks are undefined
+  EXPECT_NE(Line(verdicts, "12,H1: the morphologies that excel differ from task to task,\"holds (§4.2, §4.5)\","
+                           "level starfish,undecided,"),
+            "");
+  EXPECT_NE(Line(verdicts, "12,Table 4.1: specialist and generalist type,"), "");
+  // per (morphology, task): mean, bootstrap interval inside the range, iqm = mean (n < 4), sd, min, max
+  const std::string stats = Out("replicate_stats.csv");
+  const std::string snake0 = Line(stats, "10,snake-0,");
+  // with 3 replicates the percentile bootstrap's 2.5% bound is the minimum:
+  // all three resampled at 5 has probability 1/27 > 2.5%
+  EXPECT_EQ(snake0, "10,snake-0,snake,0,level,3,6,5,7,6,1,5,7");
+  // budgets: 12 generations, 12 chromosomes and 12 evaluations each
+  EXPECT_EQ(Line(Out("budgets.csv"), "0,"), "0,snake-0,snake,0,level,0,12,12,12");
+  // convergence: the starfish's mean best-so-far at generation 11 is 22 over 3 instances
+  EXPECT_NE(Out("convergence.csv").find("0,level,starfish,11,3,12,12,22,"), std::string::npos);
+  const std::string page = Out("index.html");
+  EXPECT_NE(page.find("10 generations: "), std::string::npos);
+  EXPECT_NE(page.find("12 generations (everything stored): "), std::string::npos);
+  EXPECT_EQ(page.find("statements this report cannot make"), std::string::npos);
+  EXPECT_NE(page.find("18 experiments bred 216 chromosomes and ran 216 evaluations"), std::string::npos);
 }
 
 }  // namespace
