@@ -10,9 +10,9 @@ namespace ercs {
 
 // `generation` is the generation that first needed the job (JobRecord::
 // generation): elites re-use their first job, and with it its seed.
-inline uint64_t JobSeed(uint64_t sweep_seed, int experiment, int generation) {
+inline uint64_t JobSeed(uint64_t sweep_seed, uint64_t experiment_key, int generation) {
   constexpr uint64_t kSalt = 0x6a6f62ULL;  // "job"
-  return MixSeed({sweep_seed, static_cast<uint64_t>(experiment), static_cast<uint64_t>(generation), kSalt});
+  return MixSeed({sweep_seed, experiment_key, static_cast<uint64_t>(generation), kSalt});
 }
 
 }  // namespace ercs

@@ -145,8 +145,8 @@ std::unique_ptr<SearchStrategy> MakeStrategy(const OptimizerSpec& spec, const Ga
   return nullptr;
 }
 
-Rng GenerationRng(uint64_t sweep_seed, int experiment, int generation) {
-  return Rng(MixSeed({sweep_seed, static_cast<uint64_t>(experiment), static_cast<uint64_t>(generation)}));
+Rng GenerationRng(uint64_t sweep_seed, uint64_t experiment_key, int generation) {
+  return Rng(MixSeed({sweep_seed, experiment_key, static_cast<uint64_t>(generation)}));
 }
 
 Status ReplayStrategy(SearchStrategy& strategy, std::span<const std::vector<Individual>> stored,

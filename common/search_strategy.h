@@ -45,7 +45,7 @@ class SearchStrategy {
 std::unique_ptr<SearchStrategy> MakeStrategy(const OptimizerSpec& spec, const GaSettings& ga, int gene_count);
 
 // The Rng of one generation of one experiment (docs/ga.md, "Seeding").
-Rng GenerationRng(uint64_t sweep_seed, int experiment, int generation);
+Rng GenerationRng(uint64_t sweep_seed, uint64_t experiment_key, int generation);
 
 // Rebuilds a fresh strategy's state after the stored generations
 // 0..stored.size()-1: calls Propose(k, stored[k-1], rng_of(k)) for each k and

@@ -3,6 +3,8 @@
 // a typo in a sweep never silently runs with a default.
 #include "common/sweep_config.h"
 
+#include "common/rng.h"
+
 #include <toml++/toml.h>
 
 #include <algorithm>
@@ -365,6 +367,17 @@ Status ReadTopLevelField(const Parser& p, std::string_view k, const toml::node& 
     return ReadTasks(p, value, config.tasks);
   }
   if (k == "replicates") return p.Int(value, "replicates", 1, 10000, config.replicates);
+  if (k == "experiment_seeds") {
+    const auto* v = value.as_string();
+    if (v != nullptr && v->get() == "index") {
+      config.experiment_seeds = ExperimentSeeds::kIndex;
+    } else if (v != nullptr && v->get() == "identity") {
+      config.experiment_seeds = ExperimentSeeds::kIdentity;
+    } else {
+      return p.At(value, "field 'experiment_seeds' must be \"index\" or \"identity\", got " + Describe(value));
+    }
+    return OkStatus();
+  }
   if (k == "optimizer" || k == "optimizers") {
     if (written.optimizer != nullptr) {
       return p.At(value, "fields 'optimizer' and 'optimizers' exclude each other; write one");
@@ -502,6 +515,26 @@ StatusOr<SweepConfig> ParseSweepConfig(std::string_view text, std::string_view s
   }
   if (Status s = CheckWholeConfig(p, source, config, written); !s.ok()) return s;
   return config;
+}
+
+namespace {
+// FNV-1a, 64 bits: a stable word for a name (not a security measure).
+uint64_t NameWord(std::string_view s) {
+  uint64_t h = 1469598103934665603ULL;
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+}  // namespace
+
+uint64_t ExperimentSeedKey(ExperimentSeeds seeds, int index, std::string_view morphology, int task,
+                           std::string_view optimizer, int replicate) {
+  if (seeds == ExperimentSeeds::kIndex) return static_cast<uint64_t>(index);
+  constexpr uint64_t kSalt = 0x6964656e74ULL;  // "ident"
+  return MixSeed({kSalt, NameWord(morphology), static_cast<uint64_t>(task), NameWord(optimizer),
+                  static_cast<uint64_t>(replicate)});
 }
 
 std::vector<ExperimentSpec> ExpandExperiments(const SweepConfig& config) {

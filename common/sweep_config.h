@@ -5,6 +5,7 @@
 //   morphologies = ["snake-1", "starfish-0", "my/own.ercs"]
 //   tasks = ["level", "rotation"]     # names or indices 0..5
 //   replicates = 1
+//   experiment_seeds = "identity"     # or "index" (the default); see ExperimentSeeds
 //   optimizer = "cmaes"               # or optimizers = ["ga", "cmaes"], an axis
 //   [ga]          population = 12, generations = 4, ...   (GaSettings; population x
 //                                                          generations is every optimizer's budget)
@@ -39,12 +40,22 @@ struct LimitSettings {
   double evaluation_seconds = 0;
 };
 
+// What an experiment's random streams (breeding, job seeds) derive from.
+// kIndex: its position in ExpandExperiments order (every sweep before issue
+// 16, and the default, so their results stay bit-identical). kIdentity: what
+// it is (morphology as written, task, optimizer, replicate), not where it is
+// listed, so a sweep can later grow its replicates or tasks: its stored
+// experiments keep their seeds while their positions move (docs/usage.md,
+// "Extending a sweep").
+enum class ExperimentSeeds { kIndex, kIdentity };
+
 struct SweepConfig {
   std::string name;
   uint64_t seed = 1;
   std::vector<std::string> morphologies;  // built-in names or file paths, as written
   std::vector<Task> tasks;
   int replicates = 1;
+  ExperimentSeeds experiment_seeds = ExperimentSeeds::kIndex;
   std::vector<OptimizerSpec> optimizers = {OptimizerSpec{}};  // the default: the report's GA
   GaSettings ga;
   SimulationSettings simulation;
@@ -68,5 +79,11 @@ struct ExperimentSpec {
   int optimizer = 0;       // index into SweepConfig::optimizers
 };
 std::vector<ExperimentSpec> ExpandExperiments(const SweepConfig& config);
+
+// The word an experiment's random streams are seeded with (ExperimentSeeds):
+// `index` for kIndex; for kIdentity a mix of the morphology as written, the
+// task, the optimizer's name and the replicate.
+uint64_t ExperimentSeedKey(ExperimentSeeds seeds, int index, std::string_view morphology, int task,
+                           std::string_view optimizer, int replicate);
 
 }  // namespace ercs

@@ -496,6 +496,73 @@ StatusOr<int64_t> Ledger::CreateSweep(const SweepRecord& sweep, const std::vecto
   return id;
 }
 
+Status Ledger::ExtendSweep(int64_t sweep_id, const std::string& config_text, const std::string& config_hash,
+                           const std::vector<int>& new_index, const std::vector<ExperimentRecord>& added,
+                           bool reopen) {
+  return impl_->Transaction("extend sweep " + std::to_string(sweep_id), [&]() -> Status {
+    StatusOr<std::optional<int64_t>> stored = impl_->QueryInt(
+        "SELECT COUNT(*) FROM experiments WHERE sweep_id = ?", [&](Binder& b) { b.Bind(1, sweep_id); });
+    if (!stored.ok()) return stored.status();
+    if (!stored->has_value() || **stored != static_cast<int64_t>(new_index.size())) {
+      return Status::InvalidArgument("extend sweep: " + std::to_string(new_index.size()) +
+                                     " new positions for " + std::to_string(stored->value_or(0)) +
+                                     " stored experiments");
+    }
+    bool moved = false;
+    for (size_t i = 0; i < new_index.size(); ++i) moved = moved || new_index[i] != static_cast<int>(i);
+    if (moved) {
+      // every stored experiment to its new position: first past every position
+      // in use (keys stay unique on the way), then to the target; foreign keys
+      // are checked at commit, when all four tables agree again
+      constexpr int64_t kAside = 1LL << 40;
+      if (Status s = impl_->Run("PRAGMA defer_foreign_keys = ON"); !s.ok()) return s;
+      const char* tables[][2] = {{"experiments", "idx"}, {"generations", "experiment"}, {"jobs", "experiment"},
+                                 {"individuals", "experiment"}};
+      for (const auto& [table, column] : tables) {
+        const std::string aside = std::string("UPDATE ") + table + " SET " + column + " = " + column + " + " +
+                                  std::to_string(kAside) + " WHERE sweep_id = ?";
+        if (Status s = impl_->Run(aside, [&](Binder& b) { b.Bind(1, sweep_id); }); !s.ok()) return s;
+        const std::string move = std::string("UPDATE ") + table + " SET " + column + " = ? WHERE sweep_id = ? AND " +
+                                 column + " = ?";
+        for (size_t i = 0; i < new_index.size(); ++i) {
+          Status s = impl_->Run(move, [&](Binder& b) {
+            b.Bind(1, new_index[i]).Bind(2, sweep_id).Bind(3, static_cast<int64_t>(i) + kAside);
+          });
+          if (!s.ok()) return s;
+        }
+      }
+    }
+    for (const ExperimentRecord& e : added) {
+      Status ex = impl_->Run(
+          "INSERT INTO experiments (sweep_id, idx, morphology, morphology_text, task, replicate, "
+          "gene_count, generation, finished, optimizer) VALUES (?, ?, ?, ?, ?, ?, ?, -1, 0, ?)",
+          [&](Binder& b) {
+            b.Bind(1, sweep_id)
+                .Bind(2, e.index)
+                .Bind(3, std::string_view(e.morphology))
+                .Bind(4, std::string_view(e.morphology_text))
+                .Bind(5, e.task)
+                .Bind(6, e.replicate)
+                .Bind(7, e.gene_count)
+                .Bind(8, std::string_view(e.optimizer));
+          });
+      if (!ex.ok()) return AsBadInput(ex, "experiment " + std::to_string(e.index));
+    }
+    Status u = impl_->Run("UPDATE sweeps SET config_text = ?, config_hash = ?, finished = 0 WHERE id = ?",
+                          [&](Binder& b) {
+                            b.Bind(1, std::string_view(config_text))
+                                .Bind(2, std::string_view(config_hash))
+                                .Bind(3, sweep_id);
+                          });
+    if (!u.ok()) return u;
+    if (reopen) {
+      return impl_->Run("UPDATE experiments SET finished = 0 WHERE sweep_id = ?",
+                        [&](Binder& b) { b.Bind(1, sweep_id); });
+    }
+    return OkStatus();
+  });
+}
+
 Status Ledger::MarkSweepFinished(int64_t sweep_id) {
   return impl_->Transaction("mark sweep " + std::to_string(sweep_id) + " finished", [&]() -> Status {
     Status s = impl_->Run("UPDATE sweeps SET finished = 1 WHERE id = ?", [&](Binder& b) { b.Bind(1, sweep_id); });

@@ -173,6 +173,17 @@ class Ledger {
   StatusOr<std::optional<SweepRecord>> FindSweep(std::string_view name);
   StatusOr<int64_t> CreateSweep(const SweepRecord& sweep, const std::vector<ExperimentRecord>& experiments);
   Status MarkSweepFinished(int64_t sweep_id);
+
+  // Grows a stored sweep (docs/usage.md, "Extending a sweep"), in one
+  // transaction: stored experiment `i` becomes experiment `new_index[i]`
+  // (its generations, jobs and individuals move with it; nothing else
+  // changes), `added` are created, the sweep's file and hash become
+  // `config_text` and `config_hash`, the sweep is unfinished again, and with
+  // `reopen` so is every experiment (more generations to run). Errors:
+  // InvalidArgument when `new_index` does not cover the stored experiments
+  // or collides; a failed write leaves the ledger as it was.
+  Status ExtendSweep(int64_t sweep_id, const std::string& config_text, const std::string& config_hash,
+                     const std::vector<int>& new_index, const std::vector<ExperimentRecord>& added, bool reopen);
   Status MarkExperimentFinished(int64_t sweep_id, int experiment);
 
   // Stores one generation's population and creates jobs for the genes that

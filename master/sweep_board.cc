@@ -16,6 +16,7 @@
 #include "common/job_seed.h"
 #include "common/morphology.h"
 #include "common/rng.h"
+#include "master/sweep_extension.h"
 
 namespace ercs {
 namespace {
@@ -25,6 +26,12 @@ std::string Num(double v) {
   std::snprintf(buf, sizeof buf, "%.17g", v);
   return buf;
 }
+
+std::string Label(const ExperimentRecord& e) {
+  return e.morphology + "/" + std::string(TaskName(static_cast<Task>(e.task))) + "/" + std::to_string(e.replicate);
+}
+
+}  // namespace
 
 // FNV-1a, 64 bits: a settings fingerprint, not a security measure.
 std::string Fingerprint(const std::string& text) {
@@ -42,6 +49,8 @@ std::string Fingerprint(const std::string& text) {
 std::string CanonicalSettings(const SweepConfig& c, const std::vector<std::string>& morphology_texts) {
   std::ostringstream o;
   o << "name=" << c.name << "\nseed=" << c.seed << "\nreplicates=" << c.replicates << "\n";
+  // only a sweep seeded by identity says so: the hashes of the others stay
+  if (c.experiment_seeds == ExperimentSeeds::kIdentity) o << "experiment_seeds=identity\n";
   for (Task t : c.tasks) o << "task=" << static_cast<int>(t) << "\n";
   for (size_t i = 0; i < c.morphologies.size(); ++i)
     o << "morphology=" << c.morphologies[i] << "\n" << morphology_texts[i];
@@ -80,12 +89,6 @@ std::string CanonicalSettings(const SweepConfig& c, const std::vector<std::strin
   }
   return o.str();
 }
-
-std::string Label(const ExperimentRecord& e) {
-  return e.morphology + "/" + std::string(TaskName(static_cast<Task>(e.task))) + "/" + std::to_string(e.replicate);
-}
-
-}  // namespace
 
 StatusOr<ResolvedSweep> ResolveSweep(const std::string& config_text, const std::string& source,
                                      const std::function<StatusOr<std::string>(const std::string&)>& read_file) {
@@ -133,16 +136,60 @@ Status SweepBoard::Fail(const Status& status) {
   return status;
 }
 
+Status SweepBoard::Extend(const SweepRecord& rec) {
+  const SweepConfig& c = sweep_.config;
+  const std::string other = "database already holds a sweep named '" + c.name + "' with other settings (settings hash " +
+                            rec.config_hash + ", this file " + sweep_.settings_hash +
+                            "); rename the sweep or use another database";
+  // the stored sweep as it was resolved: its file, and each morphology's text as its jobs used it
+  auto stored = ParseSweepConfig(rec.config_text, c.name + ".toml (stored in the ledger)");
+  if (!stored.ok()) return Status::InvalidArgument(other + ": the stored file does not parse: " + stored.status().message());
+  auto records = ledger_.Experiments(rec.id);
+  if (!records.ok()) return records.status();
+  std::vector<std::string> texts;
+  for (const std::string& m : stored->morphologies) {
+    auto e = std::find_if(records->begin(), records->end(), [&](const ExperimentRecord& r) { return r.morphology == m; });
+    if (e == records->end()) return Status::InvalidArgument(other);
+    texts.push_back(e->morphology_text);
+  }
+  // a sweep stored by a build with other canonical settings (before scenes
+  // v2, say) cannot be compared line by line: refused as it always was
+  if (Fingerprint(CanonicalSettings(*stored, texts)) != rec.config_hash) return Status::InvalidArgument(other);
+  auto plan = PlanExtension(*stored, texts, sweep_);
+  if (!plan.ok()) return plan.status();
+  std::vector<ExperimentRecord> added;
+  for (const ExperimentSpec& e : plan->added) {
+    const auto m = std::find(c.morphologies.begin(), c.morphologies.end(), e.morphology) - c.morphologies.begin();
+    ExperimentRecord x;
+    x.index = e.index;
+    x.morphology = e.morphology;
+    x.morphology_text = sweep_.morphology_texts[static_cast<size_t>(m)];
+    x.task = static_cast<int>(e.task);
+    x.replicate = e.replicate;
+    x.gene_count = sweep_.gene_counts[static_cast<size_t>(m)];
+    x.optimizer = std::string(OptimizerName(c.optimizers[static_cast<size_t>(e.optimizer)].kind));
+    added.push_back(std::move(x));
+  }
+  if (Status s = ledger_.ExtendSweep(rec.id, sweep_.config_text, sweep_.settings_hash, plan->new_index, added,
+                                     plan->more_generations);
+      !s.ok()) {
+    return s;
+  }
+  extended_ = true;
+  spdlog::info("extending sweep '{}': {}; {} experiments stored, {} added", c.name, plan->summary,
+               plan->new_index.size(), added.size());
+  return OkStatus();
+}
+
 Status SweepBoard::Load() {
   const SweepConfig& c = sweep_.config;
   auto found = ledger_.FindSweep(c.name);
   if (!found.ok()) return found.status();
   if (found->has_value()) {
     const SweepRecord& rec = **found;
-    if (rec.config_hash != sweep_.settings_hash)
-      return Status::InvalidArgument("database already holds a sweep named '" + c.name +
-                           "' with other settings (settings hash " + rec.config_hash + ", this file " +
-                           sweep_.settings_hash + "); rename the sweep or use another database");
+    if (rec.config_hash != sweep_.settings_hash) {
+      if (Status s = Extend(rec); !s.ok()) return s;
+    }
     sweep_id_ = rec.id;
     resumed_ = true;
   } else {
@@ -197,7 +244,9 @@ Status SweepBoard::Load() {
   auto experiments = ledger_.Experiments(sweep_id_);
   if (!experiments.ok()) return experiments.status();
   for (const ExperimentRecord& rec : *experiments) {
-    experiments_.push_back(ExperimentState{rec, {}, 0, rec.finished, nullptr, 0});
+    const uint64_t key = ExperimentSeedKey(c.experiment_seeds, rec.index, rec.morphology, rec.task, rec.optimizer,
+                                           rec.replicate);
+    experiments_.push_back(ExperimentState{rec, {}, 0, rec.finished, nullptr, 0, key});
   }
   // Every generation created or bred here is stored in one transaction (one
   // fsync, not one per experiment); a crash before it commits leaves none,
@@ -283,7 +332,7 @@ Status SweepBoard::ReplayExperiment(ExperimentState& e, int generation) {
   ++replayed_experiments_;
   const uint64_t seed = sweep_.config.seed;
   Status s = ReplayStrategy(*e.strategy, stored,
-                            [&](int k) { return GenerationRng(seed, experiment, k); });
+                            [&](int k) { return GenerationRng(seed, e.seed_key, k); });
   if (!s.ok()) {
     return Status::Corruption("ledger: experiment " + std::to_string(experiment) + " (" + e.record.optimizer +
                               ") cannot be resumed: " + s.message());
@@ -298,7 +347,7 @@ Status SweepBoard::StartGeneration(int experiment, int generation, std::vector<I
   ExperimentState& e = experiments_[experiment];
   const SweepConfig& c = sweep_.config;
   if (individuals.empty()) {
-    Rng rng = GenerationRng(c.seed, experiment, generation);
+    Rng rng = GenerationRng(c.seed, e.seed_key, generation);
     std::vector<Individual> scored;
     if (generation > 0) {
       auto previous = ledger_.Individuals(sweep_id_, experiment, generation - 1);
@@ -380,7 +429,7 @@ Job SweepBoard::MakeJob(int64_t job_id, const JobInfo& info) const {
   job.morphology_text = rec.morphology_text;
   job.task = static_cast<uint32_t>(rec.task);
   job.genes = info.genes;
-  job.seed = JobSeed(c.seed, info.experiment, info.generation);
+  job.seed = JobSeed(c.seed, experiments_[info.experiment].seed_key, info.generation);
   job.simulation = c.simulation;
   job.controller = c.controller;
   if (!fault_.empty() && info.genes == fault_genes_) job.fault = fault_;

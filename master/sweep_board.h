@@ -39,6 +39,12 @@ struct ResolvedSweep {
   std::string settings_hash;                  // over the canonical settings and morphologies
 };
 
+// Everything that changes a sweep's results, in a fixed textual form (one
+// `morphology_texts` entry per config.morphologies entry), and the settings
+// hash over it that a stored sweep is recognised by.
+std::string CanonicalSettings(const SweepConfig& config, const std::vector<std::string>& morphology_texts);
+std::string Fingerprint(const std::string& canonical_settings);
+
 // Reads nothing: `read_file` resolves morphology paths (I/O stays at the edge).
 StatusOr<ResolvedSweep> ResolveSweep(const std::string& config_text, const std::string& source,
                                      const std::function<StatusOr<std::string>(const std::string&)>& read_file);
@@ -57,7 +63,8 @@ struct SweepProgress {
 class SweepBoard final : public JobBoard {
  public:
   // Creates the sweep in the ledger, or resumes it if the ledger holds a sweep
-  // of that name with the same settings hash; refuses a same-named sweep with
+  // of that name with the same settings hash, or extends it if this file only
+  // grows it (master/sweep_extension.h); refuses a same-named sweep with
   // other settings. Leased jobs of a previous run are requeued.
   static StatusOr<std::unique_ptr<SweepBoard>> Open(Ledger& ledger, const ResolvedSweep& sweep);
 
@@ -79,6 +86,7 @@ class SweepBoard final : public JobBoard {
   SweepProgress Progress() const;
   int64_t sweep_id() const { return sweep_id_; }
   bool resumed() const { return resumed_; }
+  bool extended() const { return extended_; }
 
   // Admit workers whose physics fingerprint differs from the sweep's.
   void SetAllowMixedPhysics(bool allow) { allow_mixed_physics_ = allow; }
@@ -103,10 +111,14 @@ class SweepBoard final : public JobBoard {
     bool finished = false;
     std::unique_ptr<SearchStrategy> strategy;  // unfinished experiments only
     int64_t individuals_before = 0;            // in the generations before the current one
+    uint64_t seed_key = 0;                     // ExperimentSeedKey: what its random streams derive from
   };
 
   SweepBoard(Ledger& ledger, const ResolvedSweep& sweep) : ledger_(ledger), sweep_(sweep) {}
   Status Load();
+  // Grows the stored sweep `rec` to this file (master/sweep_extension.h), or
+  // says why this file does not continue it.
+  Status Extend(const SweepRecord& rec);
   Status LoadExperiments();  // inside Load's batch
   // Rebuilds a stateful strategy from generations 0..generation of the ledger.
   Status ReplayExperiment(ExperimentState& e, int generation);
@@ -122,6 +134,7 @@ class SweepBoard final : public JobBoard {
   const ResolvedSweep& sweep_;
   int64_t sweep_id_ = 0;
   bool resumed_ = false;
+  bool extended_ = false;
   std::vector<ExperimentState> experiments_;
   std::unordered_map<int64_t, JobInfo> jobs_;
   std::deque<int64_t> pending_;

@@ -351,7 +351,10 @@ ReplayJob RebuildJob(const Target& t) {
                                                                         " morphology (in the ledger)"),
                                  "morphology");
   ReplayJob job{static_cast<Task>(e.task), Unwrap(BuildBodyPlan(graph), "morphology '" + e.morphology + "'"),
-                JobSeed(t.config.seed, e.index, t.job.generation)};
+                JobSeed(t.config.seed,
+                        ExperimentSeedKey(t.config.experiment_seeds, e.index, e.morphology, e.task, e.optimizer,
+                                          e.replicate),
+                        t.job.generation)};
   if (Status s = ValidateGenes(t.job.genes, static_cast<int>(job.plan.spines.size())); !s.ok())
     throw BadInput{"genes of job " + std::to_string(t.job.id) + ": " + s.message()};
   if (Status s = ValidateSimulationSettings(t.config.simulation); !s.ok())

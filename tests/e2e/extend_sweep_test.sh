@@ -1,0 +1,83 @@
+#!/usr/bin/env bash
+# A finished sweep grows (more generations and replicates, then appended
+# morphologies and tasks) and continues: nothing committed is evaluated again,
+# and the export is byte-identical to a fresh run of the larger file. Any
+# other change is refused, naming the difference, with nothing written.
+source "$(dirname "$0")/lib.sh"
+
+# sweep_file NAME MORPHOLOGIES TASKS REPLICATES GENERATIONS [POPULATION]
+sweep_file() {
+  cat >"$TMP/$1.toml" <<TOML
+name = "grow"
+seed = 11
+experiment_seeds = "identity"
+morphologies = [$2]
+tasks = [$3]
+replicates = $4
+
+[ga]
+population = ${6:-6}
+generations = $5
+elitism = 2
+
+[simulation]
+locomotion_seconds = 2
+rotation_seconds = 1
+TOML
+}
+sweep_file small '"snake-1"' '"level"' 1 2
+sweep_file mid '"snake-1"' '"level"' 2 3
+sweep_file large '"snake-1", "starfish-0"' '"level", "rotation"' 2 3
+sweep_file other '"snake-1"' '"level"' 2 3 8   # population 8: not growth
+
+SWEEP=$TMP/small.toml run_sweep "$TMP/grown.db" 2 || fail "small run failed"
+sqlite3 "$TMP/grown.db" "SELECT job_id, wall_s, worker FROM evaluations ORDER BY job_id" >"$TMP/small-evals.txt"
+[ -s "$TMP/small-evals.txt" ] || fail "the small run evaluated nothing"
+
+# A change that is not growth is refused, names the field, and writes nothing.
+sum=$(sha256sum <"$TMP/grown.db")
+set +e
+SWEEP=$TMP/other.toml run_sweep "$TMP/grown.db" 1 2>"$TMP/err.log"; rc=$?
+set -e
+[ $rc -eq 2 ] || fail "population change: exit $rc, expected 2"
+grep -q "with other settings: field 'ga.population' is 8 in the file, 6 in the stored sweep" "$TMP/master.log" || fail "the refusal does not name ga: $(tail -3 "$TMP/master.log")"
+[ "$(sha256sum <"$TMP/grown.db")" = "$sum" ] || fail "the refused run changed the database"
+
+# Grow twice: generations and replicates; then morphologies and tasks.
+SWEEP=$TMP/mid.toml run_sweep "$TMP/grown.db" 2 || fail "extending to mid failed"
+grep -q "extending sweep 'grow': ga.generations 2 -> 3, replicates 1 -> 2" "$TMP/master.log" ||
+  fail "no extension logged: $(tail -3 "$TMP/master.log")"
+SWEEP=$TMP/large.toml run_sweep "$TMP/grown.db" 2 || fail "extending to large failed"
+grep -q "morphologies 1 -> 2, tasks 1 -> 2; 2 experiments stored, 6 added" "$TMP/master.log" ||
+  fail "second extension not logged: $(tail -3 "$TMP/master.log")"
+
+# nothing committed was evaluated again: the small run's evaluations are
+# there untouched (a re-evaluation would have another wall time or worker),
+# and no result came twice
+sqlite3 "$TMP/grown.db" "SELECT job_id, wall_s, worker FROM evaluations ORDER BY job_id" |
+  head -n "$(wc -l <"$TMP/small-evals.txt")" >"$TMP/kept-evals.txt"
+cmp "$TMP/small-evals.txt" "$TMP/kept-evals.txt" || fail "the small run's evaluations changed"
+[ "$(stat "$TMP/grown.db" duplicates)" -eq 0 ] || fail "results came twice"
+
+SWEEP=$TMP/large.toml run_sweep "$TMP/fresh.db" 2 || fail "fresh large run failed"
+export_csv "$TMP/grown.db" >"$TMP/grown.csv"
+export_csv "$TMP/fresh.db" >"$TMP/fresh.csv"
+cmp "$TMP/grown.csv" "$TMP/fresh.csv" || fail "the grown sweep's export differs from a fresh run of the larger file"
+[ "$(stat "$TMP/grown.db" evaluations)" -eq "$(stat "$TMP/fresh.db" evaluations)" ] ||
+  fail "the grown sweep ran another number of evaluations than the fresh one"
+[ "$(cut -d, -f1 "$TMP/fresh.csv" | sort -u | wc -l)" -eq 9 ] || fail "expected 8 experiments in the export"
+
+# A sweep seeded by position cannot grow its replicates where that moves its
+# experiments (two tasks: (snake-1, rotation, 0) would go from 1 to 2):
+# refused, nothing written.
+sed -e '/experiment_seeds/d' -e 's/tasks = .*/tasks = ["level", "rotation"]/' "$TMP/small.toml" >"$TMP/byindex.toml"
+sed -e 's/replicates = 1/replicates = 2/' "$TMP/byindex.toml" >"$TMP/byindex2.toml"
+SWEEP=$TMP/byindex.toml run_sweep "$TMP/index.db" 1 || fail "index-seeded run failed"
+sum=$(sha256sum <"$TMP/index.db")
+set +e
+SWEEP=$TMP/byindex2.toml run_sweep "$TMP/index.db" 1; rc=$?
+set -e
+[ $rc -eq 2 ] || fail "index-seeded replicates growth: exit $rc, expected 2"
+grep -q 'seeded by position (experiment_seeds = "index"' "$TMP/master.log" || fail "no clear message"
+[ "$(sha256sum <"$TMP/index.db")" = "$sum" ] || fail "the refused run changed the database"
+echo "ok: grown export identical to a fresh run ($(wc -l <"$TMP/fresh.csv") lines)"
