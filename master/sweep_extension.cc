@@ -101,6 +101,13 @@ std::string FirstDifference(const std::string& stored, const std::string& file) 
     if (!ga || !gb) return "'" + (gb ? lb : la) + "' is only in the " + (gb ? "file" : "stored sweep");
     const size_t ea = la.find('='), eb = lb.find('=');
     const std::string key = la.substr(0, ea);
+    // a line written only when not the default
+    if (key == "experiment_seeds" && lb.substr(0, eb) != key) {
+      return "field 'experiment_seeds' is \"index\" (the default) in the file, \"identity\" in the stored sweep";
+    }
+    if (lb.substr(0, eb) == "experiment_seeds" && key != "experiment_seeds") {
+      return "field 'experiment_seeds' is \"identity\" in the file, \"index\" (the default) in the stored sweep";
+    }
     auto known = LineFields().find(key);
     if (ea != std::string::npos && eb != std::string::npos && key == lb.substr(0, eb) && known != LineFields().end()) {
       const std::vector<std::string> va = Split(la.substr(ea + 1), ','), vb = Split(lb.substr(eb + 1), ',');

@@ -42,6 +42,25 @@ TEST(ParseSweepConfig, MinimalFileTakesDefaults) {
   EXPECT_EQ(c->controller.raise_amount, 50);
 }
 
+TEST(ParseSweepConfig, ExperimentSeedsAreIndexUnlessSaidOtherwise) {
+  EXPECT_EQ(ParseSweepConfig(kMinimal, "t.toml")->experiment_seeds, ExperimentSeeds::kIndex);
+  StatusOr<SweepConfig> c = ParseSweepConfig(std::string(kMinimal) + "experiment_seeds = \"identity\"\n", "t.toml");
+  ASSERT_TRUE(c.ok()) << c.status().message();
+  EXPECT_EQ(c->experiment_seeds, ExperimentSeeds::kIdentity);
+  EXPECT_EQ(ErrorWith("experiment_seeds = \"random\"\n"),
+            "t.toml:5: field 'experiment_seeds' must be \"index\" or \"identity\", got \"random\"");
+}
+
+TEST(ExperimentSeedKey, IndexForIndexSeedsAndPositionFreeForIdentity) {
+  EXPECT_EQ(ExperimentSeedKey(ExperimentSeeds::kIndex, 7, "snake-1", 0, "ga", 2), 7u);
+  const uint64_t a = ExperimentSeedKey(ExperimentSeeds::kIdentity, 7, "snake-1", 0, "ga", 2);
+  EXPECT_EQ(ExperimentSeedKey(ExperimentSeeds::kIdentity, 99, "snake-1", 0, "ga", 2), a);  // position ignored
+  EXPECT_NE(ExperimentSeedKey(ExperimentSeeds::kIdentity, 7, "snake-1", 0, "ga", 3), a);
+  EXPECT_NE(ExperimentSeedKey(ExperimentSeeds::kIdentity, 7, "snake-1", 1, "ga", 2), a);
+  EXPECT_NE(ExperimentSeedKey(ExperimentSeeds::kIdentity, 7, "snake-2", 0, "ga", 2), a);
+  EXPECT_NE(ExperimentSeedKey(ExperimentSeeds::kIdentity, 7, "snake-1", 0, "cmaes", 2), a);
+}
+
 TEST(ParseSweepConfig, ReadsEverySection) {
   StatusOr<SweepConfig> c = ParseSweepConfig(R"(
 name = "full"

@@ -67,6 +67,12 @@ cmp "$TMP/grown.csv" "$TMP/fresh.csv" || fail "the grown sweep's export differs 
   fail "the grown sweep ran another number of evaluations than the fresh one"
 [ "$(cut -d, -f1 "$TMP/fresh.csv" | sort -u | wc -l)" -eq 9 ] || fail "expected 8 experiments in the export"
 
+# a replay recomputes an identity-seeded job's seed from the ledger: experiment
+# 1 was (snake-1, level, replicate 1), added by the first extension
+"$BIN/ercs-worker" replay --db "$TMP/grown.db" --experiment 1 --out "$TMP/gait" >"$TMP/replay.log" 2>&1 ||
+  fail "replay failed: $(tail -3 "$TMP/replay.log")"
+grep -q "fitness reproduced bit for bit" "$TMP/replay.log" || fail "replay did not reproduce: $(tail -3 "$TMP/replay.log")"
+
 # A sweep seeded by position cannot grow its replicates where that moves its
 # experiments (two tasks: (snake-1, rotation, 0) would go from 1 to 2):
 # refused, nothing written.
