@@ -136,15 +136,15 @@ Status SweepBoard::Fail(const Status& status) {
   return status;
 }
 
-Status SweepBoard::Extend(const SweepRecord& rec) {
-  const SweepConfig& c = sweep_.config;
+StatusOr<SweepExtension> PlanStoredExtension(Ledger& ledger, const SweepRecord& rec, const ResolvedSweep& now) {
+  const SweepConfig& c = now.config;
   const std::string other = "database already holds a sweep named '" + c.name + "' with other settings (settings hash " +
-                            rec.config_hash + ", this file " + sweep_.settings_hash +
+                            rec.config_hash + ", this file " + now.settings_hash +
                             "); rename the sweep or use another database";
   // the stored sweep as it was resolved: its file, and each morphology's text as its jobs used it
   auto stored = ParseSweepConfig(rec.config_text, c.name + ".toml (stored in the ledger)");
   if (!stored.ok()) return Status::InvalidArgument(other + ": the stored file does not parse: " + stored.status().message());
-  auto records = ledger_.Experiments(rec.id);
+  auto records = ledger.Experiments(rec.id);
   if (!records.ok()) return records.status();
   std::vector<std::string> texts;
   for (const std::string& m : stored->morphologies) {
@@ -155,7 +155,12 @@ Status SweepBoard::Extend(const SweepRecord& rec) {
   // a sweep stored by a build with other canonical settings (before scenes
   // v2, say) cannot be compared line by line: refused as it always was
   if (Fingerprint(CanonicalSettings(*stored, texts)) != rec.config_hash) return Status::InvalidArgument(other);
-  auto plan = PlanExtension(*stored, texts, sweep_);
+  return PlanExtension(*stored, texts, now);
+}
+
+Status SweepBoard::Extend(const SweepRecord& rec) {
+  const SweepConfig& c = sweep_.config;
+  auto plan = PlanStoredExtension(ledger_, rec, sweep_);
   if (!plan.ok()) return plan.status();
   std::vector<ExperimentRecord> added;
   for (const ExperimentSpec& e : plan->added) {

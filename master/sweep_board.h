@@ -49,6 +49,13 @@ std::string Fingerprint(const std::string& canonical_settings);
 StatusOr<ResolvedSweep> ResolveSweep(const std::string& config_text, const std::string& source,
                                      const std::function<StatusOr<std::string>(const std::string&)>& read_file);
 
+struct SweepExtension;
+
+// How `now` grows the stored sweep `stored` of the same name
+// (master/sweep_extension.h), read from `ledger`; InvalidArgument "database
+// already holds a sweep named ... with other settings ..." when it does not.
+StatusOr<SweepExtension> PlanStoredExtension(Ledger& ledger, const SweepRecord& stored, const ResolvedSweep& now);
+
 struct SweepProgress {
   int experiments = 0;
   int experiments_done = 0;

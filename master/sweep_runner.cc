@@ -1,6 +1,8 @@
 // `ercs-master run`.
 #include "master/sweep_runner.h"
 
+#include "master/sweep_extension.h"
+
 #include <unistd.h>
 
 #include <cerrno>
@@ -222,9 +224,10 @@ Status CheckSweep(const std::string& sweep_path, const std::string& db_path, std
   if (!found->has_value()) {
     out << db_path << ": holds no sweep '" << c.name << "'; `run` would start it (`run --resume` would refuse)\n";
   } else if ((**found).config_hash != sweep->settings_hash) {
-    return Status::InvalidArgument("database " + db_path + " already holds a sweep named '" + c.name +
-                                   "' with other settings (settings hash " + (**found).config_hash +
-                                   ", this file " + sweep->settings_hash + "); `run` would refuse it");
+    auto plan = PlanStoredExtension(**ledger, **found, *sweep);
+    if (!plan.ok()) return Status::InvalidArgument(db_path + ": " + plan.status().message() + "; `run` would refuse it");
+    out << db_path << ": holds sweep '" << c.name << "', which this file grows (" << plan->summary << ": "
+        << plan->added.size() << " experiments added); `run` would extend it\n";
   } else {
     out << db_path << ": holds sweep '" << c.name << "' with the same settings; `run` would resume it\n";
   }

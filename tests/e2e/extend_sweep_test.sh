@@ -43,6 +43,16 @@ set -e
 grep -q "with other settings: field 'ga.population' is 8 in the file, 6 in the stored sweep" "$TMP/master.log" || fail "the refusal does not name ga: $(tail -3 "$TMP/master.log")"
 [ "$(sha256sum <"$TMP/grown.db")" = "$sum" ] || fail "the refused run changed the database"
 
+# `check` says what `run` would do, writing nothing.
+"$BIN/ercs-master" check --sweep "$TMP/mid.toml" --db "$TMP/grown.db" >"$TMP/check.log" 2>&1 || fail "check refused growth"
+grep -q "which this file grows (ga.generations 2 -> 3, replicates 1 -> 2: 1 experiments added); \`run\` would extend it" \
+  "$TMP/check.log" || fail "check does not say it would extend: $(cat "$TMP/check.log")"
+set +e
+"$BIN/ercs-master" check --sweep "$TMP/other.toml" --db "$TMP/grown.db" >"$TMP/check.log" 2>&1; rc=$?
+set -e
+[ $rc -eq 2 ] && grep -q "field 'ga.population' is 8" "$TMP/check.log" || fail "check: $rc $(cat "$TMP/check.log")"
+[ "$(sha256sum <"$TMP/grown.db")" = "$sum" ] || fail "check changed the database"
+
 # Grow twice: generations and replicates; then morphologies and tasks.
 SWEEP=$TMP/mid.toml run_sweep "$TMP/grown.db" 2 || fail "extending to mid failed"
 grep -q "extending sweep 'grow': ga.generations 2 -> 3, replicates 1 -> 2" "$TMP/master.log" ||
