@@ -6,6 +6,8 @@ ercs_add_test(ercs_lease_planner_test SOURCES lease_planner_test.cc LIBS ercs_ma
 ercs_add_test(ercs_job_wire_test SOURCES job_wire_test.cc LIBS ercs_master LABELS unit)
 ercs_add_test(ercs_sweep_board_test SOURCES sweep_board_test.cc LIBS ercs_master LABELS unit)
 ercs_add_test(ercs_sweep_extension_test SOURCES sweep_extension_test.cc LIBS ercs_master LABELS unit)
+# fallback for reading deploy/sweeps when ERCS_SOURCE_DIR is not in the environment
+target_compile_definitions(ercs_sweep_extension_test PRIVATE ERCS_TEST_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 ercs_add_test(ercs_broker_test SOURCES broker_test.cc LIBS ercs_master LABELS integration)
 ercs_add_test(ercs_launcher_test SOURCES launcher_test.cc LIBS ercs_master LABELS integration)
 ercs_add_test(ercs_broker_worker_test SOURCES broker_worker_test.cc LIBS ercs_master LABELS integration)

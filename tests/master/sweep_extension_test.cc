@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 namespace ercs {
@@ -87,6 +90,31 @@ TEST(PlanExtension, RefusesEveryOtherChangeNamingIt) {
   EXPECT_EQ(message(Text("\"snake-1\", \"snake-2\"", "\"level\", \"rotation\"", 2, 3, "")),
             head + "field 'experiment_seeds' is \"index\" (the default) in the file, \"identity\" in the stored sweep" +
                 tail);
+}
+
+std::string ReadShipped(const std::string& name) {
+  const char* dir = std::getenv("ERCS_SOURCE_DIR");
+  if (dir == nullptr) dir = ERCS_TEST_SOURCE_DIR;
+  std::ifstream in(std::string(dir) + "/deploy/sweeps/" + name);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+TEST(ShippedSweeps, TheFullStudyGrowsThePilot) {
+  const std::string pilot = ReadShipped("study-pilot.toml"), full = ReadShipped("study.toml");
+  ASSERT_FALSE(pilot.empty()) << "deploy/sweeps not found; set ERCS_SOURCE_DIR";
+  StatusOr<SweepExtension> x = Plan(pilot, full);
+  ASSERT_TRUE(x.ok()) << x.status().message();
+  EXPECT_EQ(x->summary, "ga.generations 10 -> 100, replicates 5 -> 20");
+  EXPECT_EQ(x->new_index.size(), 72u * 5);
+  EXPECT_EQ(x->added.size(), 72u * 15);
+  // the 30-generation check: its own sweep, with the pilot's seed and seeding
+  const ResolvedSweep p = Resolve(pilot), c = Resolve(ReadShipped("study-pilot-30.toml"));
+  EXPECT_EQ(c.config.seed, p.config.seed);
+  EXPECT_EQ(c.config.experiment_seeds, ExperimentSeeds::kIdentity);
+  EXPECT_EQ(ExpandExperiments(c.config).size(), 3u * 6 * 5);
+  EXPECT_EQ(c.config.ga.generations, 30);
 }
 
 }  // namespace
