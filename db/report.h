@@ -16,9 +16,20 @@
 //   simplex.csv              projections of every task triple (§4.5)
 //   confidence_intervals.csv 95% t intervals per (morphology, task) (replicates > 1)
 //   type_tests.csv           one-way ANOVA and Kruskal-Wallis across types per task
+//                            (instances as units), effect sizes, Holm p
 //   generations.csv          best and mean fitness per generation (v_generation_stats)
 //   experiments.csv          state, best fitness, replay command, gait files and
 //                            replay check per experiment
+//   replicate_stats.csv      per budget and (morphology, task): mean over replicates,
+//                            95% bootstrap interval, interquartile mean, spread
+//   type_comparisons.csv     per budget and task: best type against the runner-up
+//                            (instances as units, Welch, Hedges' g, Holm)
+//   instance_comparisons.csv the same for instances (replicates as units; >= 3)
+//   verdicts.csv             per budget: holds / fails / undecided for each
+//                            of the report's claims, with the deciding numbers
+//   convergence.csv          best so far against evaluations per type and task
+//   budgets.csv              generations, chromosomes bred, evaluations run
+//                            per experiment
 //
 // and, unless `gaits` is off, every experiment's best gait in DIR/gaits
 // (db/report_gaits.h): a glTF and a viewer page each, linked from the page.

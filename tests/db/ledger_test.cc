@@ -81,6 +81,46 @@ TEST_F(LedgerTest, StoresEachExperimentsOptimizer) {
   EXPECT_EQ((*back)[1].optimizer, "sep-cmaes");
 }
 
+TEST_F(LedgerTest, ExtendSweepMovesStoredExperimentsWithTheirRowsAndAddsNewOnes) {
+  auto ledger = OpenMaster();
+  auto id = ledger->CreateSweep(Sweep(), Experiments());
+  ASSERT_TRUE(id.ok()) << id.status().message();
+  for (int e = 0; e < 2; ++e) {
+    std::vector<IndividualRecord> gen = {Individual(0, {0.1 * (e + 1), 0.2, 0.3, 0.4})};
+    ASSERT_TRUE(ledger->InsertGeneration(*id, e, 0, gen).ok());
+    ASSERT_EQ(*ledger->CommitResult(Result(gen[0].job_id, 1.0 + e)), CommitOutcome::kAccepted);
+    ASSERT_TRUE(ledger->MarkExperimentFinished(*id, e).ok());
+  }
+  ASSERT_TRUE(ledger->MarkSweepFinished(*id).ok());
+  // a wrong mapping is refused and changes nothing
+  EXPECT_TRUE(ledger->ExtendSweep(*id, "new", "h2", {0}, {}, false).IsInvalidArgument());
+  // stored 1 (quadruped) moves to 2; a new experiment takes 1
+  ExperimentRecord added = Experiments()[0];
+  added.index = 1;
+  added.replicate = 1;
+  ASSERT_TRUE(ledger->ExtendSweep(*id, "new file", "h2", {0, 2}, {added}, true).ok());
+  auto exps = ledger->Experiments(*id);
+  ASSERT_TRUE(exps.ok());
+  ASSERT_EQ(exps->size(), 3u);
+  EXPECT_EQ((*exps)[1].morphology, "snake");
+  EXPECT_EQ((*exps)[1].generation, -1);
+  EXPECT_EQ((*exps)[2].morphology, "quadruped");
+  EXPECT_EQ((*exps)[2].generation, 0);
+  EXPECT_FALSE((*exps)[2].finished);  // reopened: more generations to run
+  auto moved = ledger->Individuals(*id, 2, 0);
+  ASSERT_TRUE(moved.ok());
+  ASSERT_EQ(moved->size(), 1u);
+  EXPECT_EQ((*moved)[0].genes, (std::vector<double>{0.2, 0.2, 0.3, 0.4}));
+  auto jobs = ledger->Jobs(*id);
+  ASSERT_TRUE(jobs.ok());
+  EXPECT_EQ((*jobs)[1].experiment, 2);
+  auto sweep = ledger->FindSweep("demo");
+  EXPECT_EQ((**sweep).config_text, "new file");
+  EXPECT_EQ((**sweep).config_hash, "h2");
+  EXPECT_FALSE((**sweep).finished);
+  EXPECT_EQ(RawText("PRAGMA foreign_key_check"), "");
+}
+
 TEST_F(LedgerTest, UsesWalJournal) {
   auto ledger = OpenMaster();
   ASSERT_NE(ledger, nullptr);
