@@ -322,7 +322,7 @@ TEST_F(ReplayTest, ReportLinksAWorkingGaitPerExperiment) {
   const std::string err = ReadText(Out("report.err"));
   ASSERT_TRUE(WIFEXITED(status)) << err;
   ASSERT_EQ(WEXITSTATUS(status), 0) << err;
-  EXPECT_NE(ReadText(Out("report.out")).find("(13 tables, 0 plots, 4 gaits)"), std::string::npos);
+  EXPECT_NE(ReadText(Out("report.out")).find("(19 tables, 0 plots, 4 gaits)"), std::string::npos);
   EXPECT_NE(err.find("ercs-query: rendering 4 gaits into " + (dir / "gaits").string() + " with " +
                      (bin_ / "ercs-worker").string() + ", 2 at a time\n"),
             std::string::npos)
