@@ -989,6 +989,21 @@ StatusOr<std::vector<GenerationStatsRecord>> Ledger::GenerationStats(int64_t swe
   return out;
 }
 
+StatusOr<std::vector<EvaluationCountRecord>> Ledger::EvaluationCounts(int64_t sweep_id) {
+  std::vector<EvaluationCountRecord> out;
+  Status s = impl_->Read("count evaluations of sweep " + std::to_string(sweep_id), [&] {
+    return impl_->Query(
+        "SELECT experiment, generation, COUNT(*) FROM jobs WHERE sweep_id = ? AND state = 2 "
+        "GROUP BY experiment, generation ORDER BY experiment, generation",
+        [&](Binder& b) { b.Bind(1, sweep_id); },
+        [&](const Binder& r) {
+          out.push_back({static_cast<int>(r.Int(0)), static_cast<int>(r.Int(1)), r.Int(2)});
+        });
+  });
+  if (!s.ok()) return s;
+  return out;
+}
+
 StatusOr<std::vector<BestRecord>> Ledger::BestPerExperiment(int64_t sweep_id) {
   std::vector<BestRecord> out;
   Status s = impl_->Read("read best individuals of sweep " + std::to_string(sweep_id), [&] {

@@ -131,6 +131,14 @@ struct GenerationStatsRecord {
   bool complete = false;        // no job of this generation is pending or leased
 };
 
+// The evaluations run for one generation of an experiment: its done jobs
+// that this generation first needed (elites and repeats re-use earlier ones).
+struct EvaluationCountRecord {
+  int experiment = 0;
+  int generation = 0;
+  int64_t evaluations = 0;
+};
+
 // An experiment's best evaluated individual so far, as in the v_best view
 // (ties go to the earliest generation, then the lowest index).
 struct BestRecord {
@@ -245,6 +253,8 @@ class Ledger {
   StatusOr<std::vector<GenerationStatsRecord>> GenerationStats(int64_t sweep_id, int experiment);
   // One row per experiment that has at least one evaluated individual.
   StatusOr<std::vector<BestRecord>> BestPerExperiment(int64_t sweep_id);
+  // Per experiment and generation, ordered so; generations without any left out.
+  StatusOr<std::vector<EvaluationCountRecord>> EvaluationCounts(int64_t sweep_id);
   // Calls `fn` for every evaluated individual ordered by experiment,
   // generation, index; stops at (and returns) the first non-ok Status.
   Status ForEachEvaluatedIndividual(int64_t sweep_id,

@@ -25,9 +25,9 @@ Status ReadSweep(Ledger& ledger, Model& m) {
     if (!g.ok()) return g.status();
     m.generations[e.index] = std::move(*g);
   }
-  StatusOr<std::vector<JobRecord>> done = ledger.Jobs(m.sweep.id, JobState::kDone);
-  if (!done.ok()) return done.status();
-  for (const JobRecord& j : *done) ++m.evaluations[j.experiment][j.generation];
+  StatusOr<std::vector<EvaluationCountRecord>> counts = ledger.EvaluationCounts(m.sweep.id);
+  if (!counts.ok()) return counts.status();
+  for (const EvaluationCountRecord& c : *counts) m.evaluations[c.experiment][c.generation] = c.evaluations;
   return OkStatus();
 }
 

@@ -525,42 +525,64 @@ BudgetFindings FindingsAt(const Model& m, int generations, bool everything) {
 
 // --- convergence and budgets over the whole sweep ---
 
+// One experiment's running totals through each stored generation.
+struct SoFar {
+  std::vector<std::optional<double>> best;  // valid best so far
+  std::vector<int64_t> bred, run;           // chromosomes bred, evaluations run, cumulative
+};
+
+SoFar RunningTotals(const Model& m, const ExperimentRecord& e) {
+  SoFar s;
+  std::optional<double> best;
+  int64_t bred = 0, run = 0;
+  const auto ev = m.evaluations.find(e.index);
+  for (const GenerationStatsRecord& g : m.generations.at(e.index)) {
+    bred += g.individuals;
+    if (ev != m.evaluations.end()) {
+      auto c = ev->second.find(g.generation);
+      run += c == ev->second.end() ? 0 : c->second;
+    }
+    if (g.valid > 0 && g.best) best = best ? std::max(*best, *g.best) : *g.best;
+    s.best.push_back(best);
+    s.bred.push_back(bred);
+    s.run.push_back(run);
+  }
+  return s;
+}
+
 // Per task and type and generation: each instance's mean best-so-far over
-// its replicates, then the mean and a 95% t interval over the instances.
+// its replicates that have reached it, then the mean and a 95% t interval
+// over the instances; x is the mean evaluations run by those replicates.
 Table Convergence(const Model& m, int stored) {
   Table c{"convergence.csv",
           {"task", "task_name", "type", "generation", "instances", "chromosomes", "evaluations", "mean_best",
            "ci95_low", "ci95_high"},
           {}};
+  // [task position][instance] -> its experiments' running totals
+  std::map<std::string, size_t> instance_of;
+  for (size_t i = 0; i < m.instances.size(); ++i) instance_of[m.instances[i].name] = i;
+  std::map<int, size_t> task_pos;
+  for (size_t t = 0; t < m.tasks.size(); ++t) task_pos[m.tasks[t]] = t;
+  std::vector<std::vector<std::vector<SoFar>>> runs(m.tasks.size(), std::vector<std::vector<SoFar>>(m.instances.size()));
+  for (const ExperimentRecord& e : m.experiments) {
+    runs[task_pos.at(e.task)][instance_of.at(e.morphology)].push_back(RunningTotals(m, e));
+  }
   for (size_t t = 0; t < m.tasks.size(); ++t) {
     for (size_t ty = 0; ty < m.types.size(); ++ty) {
       for (int g = 0; g < stored; ++g) {
+        const size_t k = static_cast<size_t>(g);
         std::vector<double> means;
         double chromosomes = 0, evaluations = 0;
-        int runs = 0;
+        int replicates = 0;
         for (size_t i = 0; i < m.instances.size(); ++i) {
           if (m.instances[i].type != static_cast<int>(ty)) continue;
           std::vector<double> reps;
-          for (const ExperimentRecord& e : m.experiments) {
-            if (e.morphology != m.instances[i].name || e.task != m.tasks[t]) continue;
-            const auto& gens = m.generations.at(e.index);
-            if (static_cast<int>(gens.size()) <= g) continue;  // not there yet
-            std::optional<double> best;
-            int64_t bred = 0, run = 0;
-            for (const GenerationStatsRecord& s : gens) {
-              if (s.generation > g) break;
-              bred += s.individuals;
-              if (s.valid > 0 && s.best) best = best ? std::max(*best, *s.best) : *s.best;
-            }
-            auto ev = m.evaluations.find(e.index);
-            if (ev != m.evaluations.end()) {
-              for (const auto& [gen, count] : ev->second) run += gen <= g ? count : 0;
-            }
-            if (!best) continue;
-            reps.push_back(*best);
-            chromosomes += static_cast<double>(bred);
-            evaluations += static_cast<double>(run);
-            ++runs;
+          for (const SoFar& r : runs[t][i]) {
+            if (r.best.size() <= k || !r.best[k]) continue;  // not there yet, or nothing valid
+            reps.push_back(*r.best[k]);
+            chromosomes += static_cast<double>(r.bred[k]);
+            evaluations += static_cast<double>(r.run[k]);
+            ++replicates;
           }
           if (!reps.empty()) means.push_back(Mean(reps));
         }
@@ -568,8 +590,8 @@ Table Convergence(const Model& m, int stored) {
         const std::optional<MeanInterval> ci = ConfidenceInterval(means, kConfidenceLevel);
         c.rows.push_back({Value::Int(m.tasks[t]), Value::Text(TaskLabel(m.tasks[t])), Value::Text(m.types[ty]),
                           Value::Int(g), Value::Int(static_cast<int64_t>(means.size())),
-                          Value::Num(chromosomes / runs), Value::Num(evaluations / runs), Value::Num(Mean(means)),
-                          Value::Num(ci ? std::optional(ci->low) : std::nullopt),
+                          Value::Num(chromosomes / replicates), Value::Num(evaluations / replicates),
+                          Value::Num(Mean(means)), Value::Num(ci ? std::optional(ci->low) : std::nullopt),
                           Value::Num(ci ? std::optional(ci->high) : std::nullopt)});
       }
     }
