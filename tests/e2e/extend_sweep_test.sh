@@ -83,6 +83,18 @@ cmp "$TMP/grown.csv" "$TMP/fresh.csv" || fail "the grown sweep's export differs 
   fail "replay failed: $(tail -3 "$TMP/replay.log")"
 grep -q "fitness reproduced bit for bit" "$TMP/replay.log" || fail "replay did not reproduce: $(tail -3 "$TMP/replay.log")"
 
+# Seeded by identity, another sweep (other name, a subset of the pairs, more
+# generations) draws the same streams: its first 3 generations of
+# (starfish-0, rotation) are the large sweep's, bit for bit (what
+# deploy/sweeps/study-pilot-30.toml relies on).
+sed -e 's/name = "grow"/name = "subset"/' -e 's/morphologies = .*/morphologies = ["starfish-0"]/' \
+  -e 's/tasks = .*/tasks = ["rotation"]/' -e 's/generations = 3/generations = 4/' "$TMP/large.toml" >"$TMP/subset.toml"
+SWEEP=$TMP/subset.toml run_sweep "$TMP/subset.db" 2 || fail "subset run failed"
+export_csv "$TMP/subset.db" | awk -F, 'NR > 1 && $6 < 3' | cut -d, -f2- >"$TMP/subset-rows.csv"
+awk -F, '$2 == "starfish-0" && $4 == "rotation" && $6 < 3' "$TMP/fresh.csv" | cut -d, -f2- >"$TMP/large-rows.csv"
+[ -s "$TMP/large-rows.csv" ] || fail "no (starfish-0, rotation) rows in the large export"
+cmp "$TMP/subset-rows.csv" "$TMP/large-rows.csv" || fail "identity-seeded experiments differ between sweeps"
+
 # A sweep seeded by position cannot grow its replicates where that moves its
 # experiments (two tasks: (snake-1, rotation, 0) would go from 1 to 2):
 # refused, nothing written.
