@@ -25,10 +25,12 @@ locomotion_seconds = 2
 rotation_seconds = 1
 TOML
 }
-sweep_file small '"snake-1"' '"level"' 1 2
-sweep_file mid '"snake-1"' '"level"' 2 3
-sweep_file large '"snake-1", "starfish-0"' '"level", "rotation"' 2 3
-sweep_file other '"snake-1"' '"level"' 2 3 8   # population 8: not growth
+# small -> mid moves (snake-1, rotation, 0) from experiment 1 to 2: the
+# stored experiments are renumbered; mid -> large appends a task and a morphology
+sweep_file small '"snake-1"' '"level", "rotation"' 1 2
+sweep_file mid '"snake-1"' '"level", "rotation"' 2 3
+sweep_file large '"snake-1", "starfish-0"' '"level", "rotation", "slippery"' 2 3
+sweep_file other '"snake-1"' '"level", "rotation"' 2 3 8   # population 8: not growth
 
 SWEEP=$TMP/small.toml run_sweep "$TMP/grown.db" 2 || fail "small run failed"
 sqlite3 "$TMP/grown.db" "SELECT job_id, wall_s, worker FROM evaluations ORDER BY job_id" >"$TMP/small-evals.txt"
@@ -45,7 +47,7 @@ grep -q "with other settings: field 'ga.population' is 8 in the file, 6 in the s
 
 # `check` says what `run` would do, writing nothing.
 "$BIN/ercs-master" check --sweep "$TMP/mid.toml" --db "$TMP/grown.db" >"$TMP/check.log" 2>&1 || fail "check refused growth"
-grep -q "which this file grows (ga.generations 2 -> 3, replicates 1 -> 2: 1 experiments added); \`run\` would extend it" \
+grep -q "which this file grows (ga.generations 2 -> 3, replicates 1 -> 2: 2 experiments added); \`run\` would extend it" \
   "$TMP/check.log" || fail "check does not say it would extend: $(cat "$TMP/check.log")"
 set +e
 "$BIN/ercs-master" check --sweep "$TMP/other.toml" --db "$TMP/grown.db" >"$TMP/check.log" 2>&1; rc=$?
@@ -57,8 +59,10 @@ set -e
 SWEEP=$TMP/mid.toml run_sweep "$TMP/grown.db" 2 || fail "extending to mid failed"
 grep -q "extending sweep 'grow': ga.generations 2 -> 3, replicates 1 -> 2" "$TMP/master.log" ||
   fail "no extension logged: $(tail -3 "$TMP/master.log")"
+[ "$(sqlite3 "$TMP/grown.db" "SELECT task, replicate FROM experiments WHERE idx = 2")" = "1|0" ] ||
+  fail "(snake-1, rotation, 0) was not moved to experiment 2"
 SWEEP=$TMP/large.toml run_sweep "$TMP/grown.db" 2 || fail "extending to large failed"
-grep -q "morphologies 1 -> 2, tasks 1 -> 2; 2 experiments stored, 6 added" "$TMP/master.log" ||
+grep -q "morphologies 1 -> 2, tasks 2 -> 3; 4 experiments stored, 8 added" "$TMP/master.log" ||
   fail "second extension not logged: $(tail -3 "$TMP/master.log")"
 
 # nothing committed was evaluated again: the small run's evaluations are
@@ -75,7 +79,7 @@ export_csv "$TMP/fresh.db" >"$TMP/fresh.csv"
 cmp "$TMP/grown.csv" "$TMP/fresh.csv" || fail "the grown sweep's export differs from a fresh run of the larger file"
 [ "$(stat "$TMP/grown.db" evaluations)" -eq "$(stat "$TMP/fresh.db" evaluations)" ] ||
   fail "the grown sweep ran another number of evaluations than the fresh one"
-[ "$(cut -d, -f1 "$TMP/fresh.csv" | sort -u | wc -l)" -eq 9 ] || fail "expected 8 experiments in the export"
+[ "$(cut -d, -f1 "$TMP/fresh.csv" | sort -u | wc -l)" -eq 13 ] || fail "expected 12 experiments in the export"
 
 # a replay recomputes an identity-seeded job's seed from the ledger: experiment
 # 1 was (snake-1, level, replicate 1), added by the first extension
