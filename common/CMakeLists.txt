@@ -25,6 +25,7 @@ add_library(ercs_common
   genes.cc
   morphology_parse.cc
   optimizer.cc
+  perturbation.cc
   rate_limiter.cc
   rng.cc
   search_strategy.cc

@@ -146,6 +146,8 @@ FieldReader PositiveUpTo(const Parser& p, double hi, double& out) {
       [&p, hi, &out](const toml::node& n, const std::string& f) { return p.Number(n, f, 0, true, hi, out); };
 }
 
+StatusOr<Aggregate> ParseAggregateView(std::string_view text) { return ParseAggregate(std::string(text)); }
+
 // A string field parsed by `parse` (a ParseX of common/task.h).
 template <typename T>
 FieldReader Named(const Parser& p, StatusOr<T> (*parse)(std::string_view), T& out) {
@@ -282,6 +284,29 @@ std::vector<Field> ControllerFields(const Parser& p, ControllerSettings& ctl) {
   };
 }
 
+// Ranges: docs/simulation.md, "Perturbations" (ours, see common/perturbation.h).
+std::vector<Field> PerturbationFields(const Parser& p, PerturbationSettings& x) {
+  return {
+      {"friction", NumIn(p, 0, 0.9, x.friction)},
+      {"mass", NumIn(p, 0, 0.9, x.mass)},
+      {"motor", NumIn(p, 0, 0.9, x.motor)},
+      {"motor_failure", NumIn(p, 0, 1, x.motor_failure)},
+      {"heading_degrees", NumIn(p, 0, 180, x.heading_degrees)},
+      {"offset", NumIn(p, 0, 5, x.offset)},
+      {"ramp_degrees", NumIn(p, 0, 10, x.ramp_degrees)},
+      {"block_shift", NumIn(p, 0, 2, x.block_shift)},
+      {"block_height", NumIn(p, 0, 0.9, x.block_height)},
+      {"servo_noise_degrees", NumIn(p, 0, 30, x.servo_noise_degrees)},
+  };
+}
+
+std::vector<Field> RobustnessFields(const Parser& p, RobustnessSettings& r) {
+  return {
+      {"scenarios", IntIn(p, 0, 1000, r.scenarios)},
+      {"aggregate", Named(p, &ParseAggregateView, r.aggregate)},
+  };
+}
+
 std::vector<Field> LimitFields(const Parser& p, LimitSettings& limits) {
   return {{"evaluation_seconds", NumIn(p, 0, 7 * 86400, limits.evaluation_seconds)}};
 }
@@ -298,6 +323,8 @@ struct WrittenFields {
   const toml::node* physics_hz = nullptr;
   const toml::node* control_hz = nullptr;
   const toml::node* optimizer = nullptr;        // `optimizer` or `optimizers`
+  const toml::node* scenarios = nullptr;        // robustness.scenarios
+  const toml::node* spawn_jitter = nullptr;     // simulation.spawn_jitter
   std::vector<std::pair<std::string, const toml::node*>> ga_operators;  // [ga] fields other than the budget
   // [ga-spine], [cmaes], [sep-cmaes]: the sections and what they set
   const toml::node* sections[kNumOptimizerKinds] = {};
@@ -396,7 +423,14 @@ Status ReadTopLevelField(const Parser& p, std::string_view k, const toml::node& 
     if (const toml::table* t = value.as_table()) {
       written.physics_hz = t->get("physics_hz");
       written.control_hz = t->get("control_hz");
+      written.spawn_jitter = t->get("spawn_jitter");
     }
+    return s;
+  }
+  if (k == "perturbation") return ReadSection(p, value, "perturbation", PerturbationFields(p, config.perturbation));
+  if (k == "robustness") {
+    Status s = ReadSection(p, value, "robustness", RobustnessFields(p, config.robustness));
+    if (const toml::table* t = value.as_table()) written.scenarios = t->get("scenarios");
     return s;
   }
   if (k == "controller") return ReadSection(p, value, "controller", ControllerFields(p, config.controller));
@@ -479,6 +513,15 @@ Status CheckWholeConfig(const Parser& p, std::string_view source, SweepConfig& c
     return p.At(*at, "field 'simulation.control_hz' is " + FormatNumber(sim.control_hz) +
                          " but 'simulation.physics_hz' is " + FormatNumber(sim.physics_hz) +
                          "; control must not tick faster than physics");
+  }
+  if (config.robustness.scenarios > 0 && !config.perturbation.any()) {
+    return p.At(*written.scenarios, "field 'robustness.scenarios' is " + std::to_string(config.robustness.scenarios) +
+                                        " but [perturbation] sets no perturbation: every scenario would be the "
+                                        "nominal evaluation");
+  }
+  if (config.robustness.scenarios > 0 && sim.spawn_jitter > 0) {
+    return p.At(*written.spawn_jitter, "field 'simulation.spawn_jitter' cannot be combined with "
+                                       "'robustness.scenarios' > 0; use 'perturbation.heading_degrees'");
   }
   return OkStatus();
 }

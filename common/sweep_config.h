@@ -13,6 +13,8 @@
 //   [simulation]  physics_hz = 240, ...                  (SimulationSettings)
 //   [controller]  raise_amount = 50, ...                 (ControllerSettings)
 //   [limits]      evaluation_seconds = 600               (LimitSettings)
+//   [perturbation] friction = 0.2, ...                   (PerturbationSettings, common/perturbation.h)
+//   [robustness]  scenarios = 4, aggregate = "mean"      (RobustnessSettings)
 //
 // Parsing is pure: the caller reads the file and resolves morphology paths.
 #pragma once
@@ -24,6 +26,7 @@
 
 #include "common/ga.h"
 #include "common/optimizer.h"
+#include "common/perturbation.h"
 #include "common/spine_controller.h"
 #include "common/status.h"
 #include "common/task.h"
@@ -50,6 +53,8 @@ struct SweepConfig {
   SimulationSettings simulation;
   ControllerSettings controller;
   LimitSettings limits;
+  PerturbationSettings perturbation;  // ranges of the scenarios' draws (all 0: none)
+  RobustnessSettings robustness;      // scenarios = 0: the nominal evaluation
 };
 
 // Errors name the source, the line and the field: "demo.toml:7: field

@@ -1,6 +1,7 @@
 // The six task scenes of report §3.4.
 #include "common/task.h"
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cmath>
@@ -21,18 +22,25 @@ Eigen::Quaterniond AboutAxis(double degrees, const Eigen::Vector3d& axis) {
 // that neighbouring ramps do not overlap and the diagonals stay level ground.
 constexpr double kRampStart = 2, kRampWidth = 4, kPlateau = 3, kSlabThickness = 0.2;
 
-double RampHeight(const SimulationSettings& s) {
+// Ramp k's slope: the settings' plus the terrain variant's change.
+double RampDegrees(const SimulationSettings& s, const TerrainVariant& terrain, int k) {
+  return std::clamp(s.ramp_degrees + terrain.ramp_delta_degrees[k], 0.0, 30.0);
+}
+
+double RampHeight(const SimulationSettings& s, double degrees) {
   const double run = s.box_distance - 0.5 * kPlateau - kRampStart;
-  return run > 0 ? run * std::tan(s.ramp_degrees * kPi / 180) : 0;
+  return run > 0 ? run * std::tan(degrees * kPi / 180) : 0;
 }
 
 // Four probe boxes, 1 m cubes in the cardinal directions (on the plateaus in
 // task 4), and the pen's walls 5 m beyond them.
-void AddProbesAndPen(const SimulationSettings& settings, double friction, bool on_plateaus, TaskScene& scene) {
+void AddProbesAndPen(const SimulationSettings& settings, const TerrainVariant& terrain, double friction,
+                     bool on_plateaus, TaskScene& scene) {
   const double r = settings.box_distance;
-  const double z = 0.5 + (on_plateaus ? RampHeight(settings) : 0);
-  const std::array<Eigen::Vector3d, 4> cardinal = {Eigen::Vector3d(r, 0, z), Eigen::Vector3d(0, r, z),
-                                                   Eigen::Vector3d(-r, 0, z), Eigen::Vector3d(0, -r, z)};
+  std::array<double, kRamps> z;
+  for (int k = 0; k < kRamps; ++k) z[k] = 0.5 + (on_plateaus ? RampHeight(settings, RampDegrees(settings, terrain, k)) : 0);
+  const std::array<Eigen::Vector3d, 4> cardinal = {Eigen::Vector3d(r, 0, z[0]), Eigen::Vector3d(0, r, z[1]),
+                                                   Eigen::Vector3d(-r, 0, z[2]), Eigen::Vector3d(0, -r, z[3])};
   for (const Eigen::Vector3d& c : cardinal) {
     scene.boxes.push_back(SceneBox{c, Eigen::Vector3d(0.5, 0.5, 0.5), Eigen::Quaterniond::Identity(), friction, true});
     scene.probe_positions.push_back(c);  // eq. 3.1 measures to the box centres
@@ -47,13 +55,13 @@ void AddProbesAndPen(const SimulationSettings& settings, double friction, bool o
 // Task 4: "4 slight inclinations (10 degree uphill) ... between the centre of
 // origin and the target boxes" (report §3.4.5): a tilted slab from kRampStart
 // out to the plateau, whose top meets the ground at its inner edge.
-void AddRamps(const SimulationSettings& settings, double friction, TaskScene& scene) {
-  const double height = RampHeight(settings);
-  if (!(height > 0)) return;
-  const double slope = std::atan2(height, settings.box_distance - 0.5 * kPlateau - kRampStart);
-  const double length = std::hypot(height, settings.box_distance - 0.5 * kPlateau - kRampStart);
-  const double s = std::sin(slope), c = std::cos(slope);
-  for (int k = 0; k < 4; ++k) {
+void AddRamps(const SimulationSettings& settings, const TerrainVariant& terrain, double friction, TaskScene& scene) {
+  for (int k = 0; k < kRamps; ++k) {
+    const double height = RampHeight(settings, RampDegrees(settings, terrain, k));
+    if (!(height > 0)) continue;
+    const double slope = std::atan2(height, settings.box_distance - 0.5 * kPlateau - kRampStart);
+    const double length = std::hypot(height, settings.box_distance - 0.5 * kPlateau - kRampStart);
+    const double s = std::sin(slope), c = std::cos(slope);
     const double heading = k * kPi / 2;
     const Eigen::Vector3d out(std::cos(heading), std::sin(heading), 0);
     const Eigen::Vector3d side(-out.y(), out.x(), 0);
@@ -78,7 +86,8 @@ void AddRamps(const SimulationSettings& settings, double friction, TaskScene& sc
 
 // Task 5: "9 additional boxes set up in uneven positions and orientations"
 // (report §3.4.6); positions, sizes and tilts ours, sizes times block_scale.
-void AddRoughBlocks(const SimulationSettings& settings, double friction, TaskScene& scene) {
+void AddRoughBlocks(const SimulationSettings& settings, const TerrainVariant& terrain, double friction,
+                    TaskScene& scene) {
   struct Block {
     double x, y, hx, hy, hz, yaw, tilt;
   };
@@ -94,10 +103,12 @@ void AddRoughBlocks(const SimulationSettings& settings, double friction, TaskSce
       {-4.7, 2.8, 0.7, 0.4, 0.14, 77, 11},
   }};
   const double k = settings.block_scale;
-  for (const Block& b : blocks) {
+  for (int i = 0; i < kRoughBlocks; ++i) {
+    const Block& b = blocks[i];
+    const double hs = terrain.block_height_scale[i];
     SceneBox box;
-    box.center = Eigen::Vector3d(b.x, b.y, 0.5 * k * b.hz);
-    box.half_extents = k * Eigen::Vector3d(b.hx, b.hy, b.hz);
+    box.center = Eigen::Vector3d(b.x + terrain.block_dx[i], b.y + terrain.block_dy[i], 0.5 * k * b.hz * hs);
+    box.half_extents = k * Eigen::Vector3d(b.hx, b.hy, b.hz * hs);
     box.rotation = AboutAxis(b.yaw, Eigen::Vector3d::UnitZ()) * AboutAxis(b.tilt, Eigen::Vector3d::UnitX());
     box.friction = friction;
     scene.boxes.push_back(box);
@@ -141,21 +152,21 @@ std::string_view RotationMetricName(RotationMetric metric) {
   return metric == RotationMetric::kAsinCross ? "asin-cross" : "angle";
 }
 
-TaskScene SceneForTask(Task task, const SimulationSettings& settings) {
+TaskScene SceneForTask(Task task, const SimulationSettings& settings, const TerrainVariant& terrain) {
   TaskScene scene;
   scene.task = task;
   scene.duration_s = task == Task::kRotation ? settings.rotation_seconds : settings.locomotion_seconds;
   scene.ground_friction = task == Task::kSlippery ? settings.slippery_friction : settings.ground_friction;
   const double friction = scene.ground_friction;
 
-  AddProbesAndPen(settings, friction, task == Task::kUnlevel, scene);
+  AddProbesAndPen(settings, terrain, friction, task == Task::kUnlevel, scene);
   if (task == Task::kWeighted) {
     scene.weighted = true;
     scene.weight_mass = settings.weight_mass;
     scene.weight_edge = settings.weight_edge;
   }
-  if (task == Task::kUnlevel) AddRamps(settings, friction, scene);
-  if (task == Task::kRough) AddRoughBlocks(settings, friction, scene);
+  if (task == Task::kUnlevel) AddRamps(settings, terrain, friction, scene);
+  if (task == Task::kRough) AddRoughBlocks(settings, terrain, friction, scene);
   return scene;
 }
 

@@ -4,6 +4,7 @@
 // physics, the fitness bookkeeping and any viewer draw the same scene.
 #pragma once
 
+#include <array>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -100,7 +101,20 @@ struct TaskScene {
   double weight_tether = 1.0;   // spring rest length (m)
 };
 
-// The scene of `task`, fixed by the task definition and the settings.
-TaskScene SceneForTask(Task task, const SimulationSettings& settings);
+// A scenario's terrain variant (common/perturbation.h): each ramp's slope
+// change (task 4) and each rough block's move and height factor (task 5).
+// The default changes no bit of the scene.
+inline constexpr int kRamps = 4;
+inline constexpr int kRoughBlocks = 9;
+struct TerrainVariant {
+  std::array<double, kRamps> ramp_delta_degrees{};  // added to ramp_degrees, result clamped to [0, 30]
+  std::array<double, kRoughBlocks> block_dx{}, block_dy{};  // m
+  std::array<double, kRoughBlocks> block_height_scale{1, 1, 1, 1, 1, 1, 1, 1, 1};
+  bool operator==(const TerrainVariant&) const = default;
+};
+
+// The scene of `task`, fixed by the task definition, the settings and the
+// terrain variant (default: none).
+TaskScene SceneForTask(Task task, const SimulationSettings& settings, const TerrainVariant& terrain = {});
 
 }  // namespace ercs

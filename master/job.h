@@ -5,9 +5,11 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "common/perturbation.h"
 #include "common/spine_controller.h"
 #include "common/task.h"
 
@@ -25,6 +27,7 @@ struct Job {
   ControllerSettings controller;
   std::string fault;  // test-only fault hook ("" in production)
   double time_limit_s = 0;  // wall-clock limit of the evaluation; 0: the worker's
+  std::optional<ScenarioDraw> perturbation;  // a scenario's draw; none: the nominal evaluation
 };
 
 // What a worker reported for one attempt of a job.

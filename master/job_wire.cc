@@ -16,6 +16,7 @@ wire::Job JobToWire(const Job& job) {
   *w.mutable_controller() = ToWire(job.controller);
   if (!job.fault.empty()) w.set_fault(job.fault);
   if (job.time_limit_s > 0) w.set_time_limit_s(job.time_limit_s);
+  if (job.perturbation) *w.mutable_perturbation() = ToWire(*job.perturbation);
   return w;
 }
 

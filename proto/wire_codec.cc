@@ -163,4 +163,47 @@ ControllerSettings FromWire(const wire::ControllerSettings& w) {
   return c;
 }
 
+wire::Perturbation ToWire(const ScenarioDraw& d) {
+  wire::Perturbation w;
+  w.set_friction_scale(d.friction_scale);
+  w.set_mass_scale(d.mass_scale);
+  w.set_motor_scale(d.motor_scale);
+  w.set_disabled_joint(d.disabled_joint);
+  w.set_heading_rad(d.heading_rad);
+  w.set_offset_x(d.offset_x);
+  w.set_offset_y(d.offset_y);
+  for (double x : d.terrain.ramp_delta_degrees) w.add_ramp_delta_degrees(x);
+  for (double x : d.terrain.block_dx) w.add_block_dx(x);
+  for (double x : d.terrain.block_dy) w.add_block_dy(x);
+  for (double x : d.terrain.block_height_scale) w.add_block_height_scale(x);
+  w.set_servo_noise_degrees(d.servo_noise_degrees);
+  w.set_noise_seed(d.noise_seed);
+  return w;
+}
+
+StatusOr<ScenarioDraw> FromWire(const wire::Perturbation& w) {
+  if (w.ramp_delta_degrees_size() != kRamps || w.block_dx_size() != kRoughBlocks ||
+      w.block_dy_size() != kRoughBlocks || w.block_height_scale_size() != kRoughBlocks) {
+    return Status::InvalidArgument("perturbation needs " + std::to_string(kRamps) + " ramp and " +
+                                   std::to_string(kRoughBlocks) + " block values");
+  }
+  ScenarioDraw d;
+  d.friction_scale = w.friction_scale();
+  d.mass_scale = w.mass_scale();
+  d.motor_scale = w.motor_scale();
+  d.disabled_joint = w.disabled_joint();
+  d.heading_rad = w.heading_rad();
+  d.offset_x = w.offset_x();
+  d.offset_y = w.offset_y();
+  for (int i = 0; i < kRamps; ++i) d.terrain.ramp_delta_degrees[i] = w.ramp_delta_degrees(i);
+  for (int i = 0; i < kRoughBlocks; ++i) {
+    d.terrain.block_dx[i] = w.block_dx(i);
+    d.terrain.block_dy[i] = w.block_dy(i);
+    d.terrain.block_height_scale[i] = w.block_height_scale(i);
+  }
+  d.servo_noise_degrees = w.servo_noise_degrees();
+  d.noise_seed = w.noise_seed();
+  return d;
+}
+
 }  // namespace ercs

@@ -11,6 +11,7 @@
 #include <string>
 #include <string_view>
 
+#include "common/perturbation.h"
 #include "common/spine_controller.h"
 #include "common/status.h"
 #include "common/task.h"
@@ -48,5 +49,8 @@ wire::SimulationSettings ToWire(const SimulationSettings& s);
 SimulationSettings FromWire(const wire::SimulationSettings& w);
 wire::ControllerSettings ToWire(const ControllerSettings& c);
 ControllerSettings FromWire(const wire::ControllerSettings& w);
+wire::Perturbation ToWire(const ScenarioDraw& d);
+// Error if an array has the wrong length (a job from another ERCS).
+StatusOr<ScenarioDraw> FromWire(const wire::Perturbation& w);
 
 }  // namespace ercs

@@ -86,6 +86,7 @@ struct AnimatWorld::SpawnPose {
   std::vector<Eigen::Matrix3d> frames;   // per part: X along the part's axis
   std::vector<Eigen::Vector3d> centers;  // per part, before the lift
   Eigen::Vector3d lift;                  // added to every position
+  Eigen::Vector3d offset;                // the scenario's move, in `centers` already
 };
 
 namespace {
@@ -128,7 +129,7 @@ double LiftAboveScene(const std::vector<Eigen::AlignedBox3d>& part_boxes, const 
 // order, which the results depend on bit for bit.
 AnimatWorld::AnimatWorld(const BodyPlan& plan, const TaskScene& scene,
                          const SimulationSettings& settings, double spawn_heading_rad,
-                         const WorldOptions& options)
+                         const WorldOptions& options, const Eigen::Vector2d& spawn_offset)
     : options_(options),
       dt_(1.0 / settings.physics_hz),
       density_(settings.density),
@@ -136,7 +137,7 @@ AnimatWorld::AnimatWorld(const BodyPlan& plan, const TaskScene& scene,
       servo_speed_(settings.servo_speed) {
   CreateDynamicsWorld(settings);
   AddScene(scene);
-  const SpawnPose spawn = PlanSpawn(plan, scene, settings.measured_point, spawn_heading_rad);
+  const SpawnPose spawn = PlanSpawn(plan, scene, settings.measured_point, spawn_heading_rad, spawn_offset);
   AddParts(plan, spawn);
   AddJoints(plan, spawn);
   if (scene.weighted && !plan.parts.empty()) AddWeight(plan, scene, spawn);
@@ -185,7 +186,8 @@ void AnimatWorld::AddScene(const TaskScene& scene) {
 }
 
 AnimatWorld::SpawnPose AnimatWorld::PlanSpawn(const BodyPlan& plan, const TaskScene& scene,
-                                              MeasuredPoint measured, double spawn_heading_rad) const {
+                                              MeasuredPoint measured, double spawn_heading_rad,
+                                              const Eigen::Vector2d& spawn_offset) const {
   SpawnPose spawn;
   spawn.heading = Eigen::AngleAxisd(spawn_heading_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   // Appendix D's CliqueMorphology::start creates the head from the origin
@@ -201,9 +203,12 @@ AnimatWorld::SpawnPose AnimatWorld::PlanSpawn(const BodyPlan& plan, const TaskSc
     const Part& part = plan.parts[i];
     spawn.frames[i] = FrameAlong(spawn.heading * part.Axis());
     spawn.centers[i] = spawn.heading * (part.Center() - spawn.pivot);
+    spawn.centers[i].x() += spawn_offset.x();  // + 0.0 when nominal: no bit changes
+    spawn.centers[i].y() += spawn_offset.y();
   }
   const double lift_z = LiftAboveScene(PartBoxes(plan, spawn.frames, spawn.centers), scene, options_.spawn_clearance);
   spawn.lift = Eigen::Vector3d(0, 0, n > 0 ? lift_z : 0);
+  spawn.offset = Eigen::Vector3d(spawn_offset.x(), spawn_offset.y(), 0);
   return spawn;
 }
 
@@ -238,7 +243,8 @@ void AnimatWorld::AddParts(const BodyPlan& plan, const SpawnPose& spawn) {
 void AnimatWorld::AddJoints(const BodyPlan& plan, const SpawnPose& spawn) {
   for (const Joint& joint : plan.joints) {
     const Eigen::Matrix3d frame = FrameAlong(spawn.heading * joint.axis);
-    const btTransform pose = ToBtTransform(frame, spawn.heading * (joint.anchor - spawn.pivot) + spawn.lift);
+    const btTransform pose =
+        ToBtTransform(frame, spawn.heading * (joint.anchor - spawn.pivot) + spawn.offset + spawn.lift);
     btRigidBody& a = *parts_[joint.parent];
     btRigidBody& b = *parts_[joint.child];
     auto c = std::make_unique<btGeneric6DofSpring2Constraint>(

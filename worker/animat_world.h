@@ -80,8 +80,11 @@ class AnimatWorld {
   // axis through the origin and lifted to `spawn_clearance`. `plan` and `scene`
   // are copied where needed; they need not outlive the world. The settings
   // must be valid (ValidateSimulationSettings in evaluate.h).
+  // `spawn_offset` (m, a scenario's perturbation) moves the whole animat in
+  // the ground plane before the lift.
   AnimatWorld(const BodyPlan& plan, const TaskScene& scene, const SimulationSettings& settings,
-              double spawn_heading_rad, const WorldOptions& options = {});
+              double spawn_heading_rad, const WorldOptions& options = {},
+              const Eigen::Vector2d& spawn_offset = Eigen::Vector2d::Zero());
   ~AnimatWorld();
   AnimatWorld(const AnimatWorld&) = delete;
   AnimatWorld& operator=(const AnimatWorld&) = delete;
@@ -130,7 +133,7 @@ class AnimatWorld {
   void AddScene(const TaskScene& scene);
   void AddStatic(std::unique_ptr<btCollisionShape> shape, const btTransform& pose, double friction);
   SpawnPose PlanSpawn(const BodyPlan& plan, const TaskScene& scene, MeasuredPoint measured,
-                      double spawn_heading_rad) const;
+                      double spawn_heading_rad, const Eigen::Vector2d& spawn_offset) const;
   void AddParts(const BodyPlan& plan, const SpawnPose& spawn);
   void AddJoints(const BodyPlan& plan, const SpawnPose& spawn);
   void ConfigureMotors(btGeneric6DofSpring2Constraint& c) const;

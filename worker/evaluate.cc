@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <optional>
 #include <string>
 
 #include <btBulletDynamicsCommon.h>
@@ -76,9 +77,15 @@ double SpawnHeading(const SimulationSettings& s, uint64_t seed) {
 EvaluationResult Run(const EvaluationInput& input, const FrameObserver& observer,
                      EvaluationResult result) {
   const BodyPlan& plan = *input.plan;
-  const SimulationSettings& sim = input.simulation;
-  const TaskScene scene = SceneForTask(input.task, sim);
-  AnimatWorld world(plan, scene, sim, SpawnHeading(sim, input.seed), input.world);
+  const ScenarioDraw& draw = input.perturbation;
+  // nominal draw: every factor 1 and every shift 0, so these are today's values
+  const SimulationSettings sim = PerturbedSettings(input.simulation, draw);
+  const TaskScene scene = SceneForTask(input.task, sim, draw.terrain);
+  AnimatWorld world(plan, scene, sim, SpawnHeading(sim, input.seed) + draw.heading_rad, input.world,
+                    Eigen::Vector2d(draw.offset_x, draw.offset_y));
+  const int disabled = DisabledJoint(draw, static_cast<int>(plan.joints.size()));
+  std::optional<Rng> noise;
+  if (draw.servo_noise_degrees > 0) noise.emplace(draw.noise_seed);
 
   std::vector<SpineController> controllers;
   controllers.reserve(plan.spines.size());
@@ -100,7 +107,15 @@ EvaluationResult Run(const EvaluationInput& input, const FrameObserver& observer
       const Spine& spine = plan.spines[s];
       targets.assign(spine.joints.size(), JointTarget{});
       controllers[s].Tick(GenesOfSpine(input.genes, static_cast<int>(s)), targets);
-      for (size_t r = 0; r < spine.joints.size(); ++r) world.SetJointTarget(spine.joints[r], targets[r]);
+      for (size_t r = 0; r < spine.joints.size(); ++r) {
+        if (noise) {  // one stream, drawn in spine, joint, raise-then-swing order
+          const double n = draw.servo_noise_degrees;
+          targets[r].raise_deg += noise->Uniform(-n, n);
+          targets[r].swing_deg += noise->Uniform(-n, n);
+        }
+        if (spine.joints[r] == disabled) targets[r].force = 0;  // no torque: the joint hangs limp
+        world.SetJointTarget(spine.joints[r], targets[r]);
+      }
     }
     const int64_t n = std::min(per_tick, total - world.steps());
     for (int64_t i = 0; i < n; ++i) world.Step();

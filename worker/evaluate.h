@@ -18,6 +18,7 @@
 
 #include "common/body_plan.h"
 #include "common/fitness.h"
+#include "common/perturbation.h"
 #include "common/spine_controller.h"
 #include "common/status.h"
 #include "common/task.h"
@@ -55,6 +56,9 @@ struct EvaluationInput {
   SimulationSettings simulation;
   ControllerSettings controller;
   WorldOptions world;  // the worker's physical constants; tests may vary them
+  // A scenario's draw (common/perturbation.h); the default is the nominal
+  // evaluation, bit for bit.
+  ScenarioDraw perturbation;
 };
 
 // Checks what Evaluate needs of the settings: positive finite rates,

@@ -1,6 +1,7 @@
 #include "worker/job_runner.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -61,6 +62,33 @@ Status CheckSettings(const SimulationSettings& s, const ControllerSettings& c) {
   return OkStatus();
 }
 
+// A draw no range of [perturbation] can produce (common/perturbation.h).
+Status CheckDraw(const ScenarioDraw& d) {
+  const std::pair<const char*, std::array<double, 3>> checks[] = {
+      {"perturbation.friction_scale", {d.friction_scale, 0.1, 1.9}},
+      {"perturbation.mass_scale", {d.mass_scale, 0.1, 1.9}},
+      {"perturbation.motor_scale", {d.motor_scale, 0.1, 1.9}},
+      {"perturbation.disabled_joint", {d.disabled_joint, -1, 1}},
+      {"perturbation.heading_rad", {d.heading_rad, -3.15, 3.15}},
+      {"perturbation.offset_x", {d.offset_x, -5, 5}},
+      {"perturbation.offset_y", {d.offset_y, -5, 5}},
+      {"perturbation.servo_noise_degrees", {d.servo_noise_degrees, 0, 30}},
+  };
+  for (const auto& [field, v] : checks) {
+    if (Status s = CheckRange(field, v[0], v[1], v[2]); !s.ok()) return s;
+  }
+  for (double x : d.terrain.ramp_delta_degrees) {
+    if (Status s = CheckRange("perturbation.ramp_delta_degrees", x, -10, 10); !s.ok()) return s;
+  }
+  for (int i = 0; i < kRoughBlocks; ++i) {
+    if (Status s = CheckRange("perturbation.block_dx", d.terrain.block_dx[i], -2, 2); !s.ok()) return s;
+    if (Status s = CheckRange("perturbation.block_dy", d.terrain.block_dy[i], -2, 2); !s.ok()) return s;
+    if (Status s = CheckRange("perturbation.block_height_scale", d.terrain.block_height_scale[i], 0.1, 1.9); !s.ok())
+      return s;
+  }
+  return OkStatus();
+}
+
 // The test-only hooks of the quarantine and deadline tests. Returns only if
 // the job may be evaluated.
 Status ApplyFaultHook(const std::string& fault, const JobRunOptions& options) {
@@ -112,6 +140,12 @@ StatusOr<wire::Result> RunJob(const wire::Job& job, std::string_view host, const
   input.seed = job.seed();
   input.simulation = FromWire(job.simulation());
   input.controller = FromWire(job.controller());
+  if (job.has_perturbation()) {
+    StatusOr<ScenarioDraw> draw = FromWire(job.perturbation());
+    if (!draw.ok()) return draw.status();
+    if (Status s = CheckDraw(*draw); !s.ok()) return s;
+    input.perturbation = *draw;
+  }
   if (Status s = ValidateGenes(input.genes, static_cast<int>(plan->spines.size())); !s.ok()) return s;
   if (Status s = CheckSettings(input.simulation, input.controller); !s.ok()) return s;
   if (Status s = ApplyFaultHook(job.fault(), options); !s.ok()) return s;
