@@ -311,25 +311,46 @@ struct Ledger::Impl {
     return OkStatus();
   }
 
-  // The job that evaluates `genes` in this experiment: the existing one (the
-  // elite cache: genes this experiment already has share its job) or a new one.
-  StatusOr<int64_t> JobForGenes(const GenerationKey& key, const std::vector<double>& genes) {
+  // The job that evaluates `genes` in this experiment under `slot`: the
+  // existing one (the elite cache: genes this experiment already has share
+  // its job; for scenario jobs, within one generation's draws) or a new one.
+  StatusOr<int64_t> JobForGenes(const GenerationKey& key, const std::vector<double>& genes,
+                                const JobSlot& slot = {}) {
     const std::vector<unsigned char> blob = EncodeGeneBlob(genes);
-    StatusOr<std::optional<int64_t>> job =
-        QueryInt("SELECT id FROM jobs WHERE sweep_id = ? AND experiment = ? AND genes = ?",
-                 [&](Binder& b) { b.Bind(1, key.sweep_id).Bind(2, key.experiment).BindBlob(3, blob); });
+    StatusOr<std::optional<int64_t>> job = QueryInt(
+        "SELECT id FROM jobs WHERE sweep_id = ? AND experiment = ? AND genes = ? AND draw = ? AND scenario = ? "
+        "AND panel_id = ? AND task = ?",
+        [&](Binder& b) {
+          b.Bind(1, key.sweep_id).Bind(2, key.experiment).BindBlob(3, blob).Bind(4, slot.draw);
+          b.Bind(5, slot.scenario).Bind(6, slot.panel_id).Bind(7, slot.task);
+        });
     if (!job.ok()) return job.status();
     if (job->has_value()) return **job;
-    Status j = Run("INSERT INTO jobs (sweep_id, experiment, generation, genes, genes_text) VALUES (?, ?, ?, ?, ?)",
-                   [&](Binder& b) {
-                     b.Bind(1, key.sweep_id)
-                         .Bind(2, key.experiment)
-                         .Bind(3, key.generation)
-                         .BindBlob(4, blob)
-                         .Bind(5, std::string_view(FormatGenes(genes)));
-                   });
+    Status j = Run(
+        "INSERT INTO jobs (sweep_id, experiment, generation, genes, genes_text, draw, scenario, panel_id, task) "
+        "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
+        [&](Binder& b) {
+          b.Bind(1, key.sweep_id)
+              .Bind(2, key.experiment)
+              .Bind(3, key.generation)
+              .BindBlob(4, blob)
+              .Bind(5, std::string_view(FormatGenes(genes)));
+          b.Bind(6, slot.draw).Bind(7, slot.scenario).Bind(8, slot.panel_id).Bind(9, slot.task);
+        });
     if (!j.ok()) return j;
     return sqlite3_last_insert_rowid(db.get());
+  }
+
+  // Scenario jobs 0..scenarios-1 of generation key.generation's draws.
+  StatusOr<std::vector<int64_t>> ScenarioJobs(const GenerationKey& key, const std::vector<double>& genes,
+                                              int scenarios) {
+    std::vector<int64_t> ids;
+    for (int k = 0; k < scenarios; ++k) {
+      StatusOr<int64_t> id = JobForGenes(key, genes, JobSlot{key.generation, k, 0, -1});
+      if (!id.ok()) return id.status();
+      ids.push_back(*id);
+    }
+    return ids;
   }
 
   Status InsertIndividual(const GenerationKey& key, const IndividualRecord& ind, int64_t job_id) {
@@ -352,8 +373,8 @@ struct Ledger::Impl {
 
   // A new generation: its row, a job per unseen genes, an individual each,
   // and the experiment's newest generation; job ids into `job_ids`.
-  Status StoreGeneration(const GenerationKey& key, int64_t gene_count,
-                         const std::vector<IndividualRecord>& individuals, std::vector<int64_t>& job_ids) {
+  Status StoreGeneration(const GenerationKey& key, int64_t gene_count, int scenarios,
+                         std::vector<IndividualRecord>& individuals, std::vector<int64_t>& job_ids) {
     Status g = Run("INSERT INTO generations (sweep_id, experiment, generation, created_at) VALUES (?, ?, ?, ?)",
                    [&](Binder& b) {
                      b.Bind(1, key.sweep_id)
@@ -362,13 +383,21 @@ struct Ledger::Impl {
                          .Bind(4, std::string_view(NowUtc()));
                    });
     if (!g.ok()) return g;
-    for (const IndividualRecord& ind : individuals) {
+    for (IndividualRecord& ind : individuals) {
       if (static_cast<int64_t>(ind.genes.size()) != gene_count) {
         return Status::InvalidArgument("individual " + std::to_string(ind.index) + " has " +
                                        std::to_string(ind.genes.size()) + " genes, the experiment expects " +
                                        std::to_string(gene_count));
       }
-      StatusOr<int64_t> job_id = JobForGenes(key, ind.genes);
+      StatusOr<int64_t> job_id = 0;
+      if (scenarios > 0) {
+        StatusOr<std::vector<int64_t>> ids = ScenarioJobs(key, ind.genes, scenarios);
+        if (!ids.ok()) return ids.status();
+        ind.scenario_job_ids = *ids;
+        job_id = ids->front();
+      } else {
+        job_id = JobForGenes(key, ind.genes);
+      }
       if (!job_id.ok()) return job_id.status();
       if (Status i = InsertIndividual(key, ind, *job_id); !i.ok()) return i;
       job_ids.push_back(*job_id);
@@ -419,13 +448,15 @@ StatusOr<std::unique_ptr<Ledger>> Ledger::Open(const std::string& path, OpenMode
                            [&](const Binder& r) { journal = r.Text(0); });
     if (!s.ok()) return s.WithContext(what);
     if (journal != "wal") return Status::IOError(what + ": cannot enable WAL (journal_mode is " + journal + ")");
-    if (Status e = sqlite::Exec(db, "PRAGMA synchronous = FULL; PRAGMA foreign_keys = ON", what); !e.ok()) {
-      return e;
-    }
+    if (Status e = sqlite::Exec(db, "PRAGMA synchronous = FULL", what); !e.ok()) return e;
+    // foreign keys on after migrating: a migration that rebuilds a table
+    // (version 4) must not have its rows checked half-way (SQLite's
+    // "making other kinds of table schema changes")
     if (Status m = MigrateSchema(db); !m.ok()) {
       if (m.message().starts_with("database schema version")) return m;
       return m.WithContext(what);
     }
+    if (Status e = sqlite::Exec(db, "PRAGMA foreign_keys = ON", what); !e.ok()) return e;
   } else {
     if (Status c = CheckSchemaVersion(db, path); !c.ok()) {
       if (c.message().starts_with("database")) return c;
@@ -518,7 +549,7 @@ Status Ledger::MarkExperimentFinished(int64_t sweep_id, int experiment) {
 }
 
 Status Ledger::InsertGeneration(int64_t sweep_id, int experiment, int generation,
-                                std::vector<IndividualRecord>& individuals) {
+                                std::vector<IndividualRecord>& individuals, int scenarios) {
   const Impl::GenerationKey key{sweep_id, experiment, generation};
   std::vector<int64_t> job_ids;
   Status s = impl_->Transaction(
@@ -530,8 +561,16 @@ Status Ledger::InsertGeneration(int64_t sweep_id, int experiment, int generation
         if (!exists.ok()) return exists.status();
         // Already stored (a resumed master recreating it): hand back the
         // stored job ids, but only if the population is the same one.
-        if (*exists) return impl_->MatchStoredGeneration(key, individuals, job_ids);
-        return impl_->StoreGeneration(key, *gene_count, individuals, job_ids);
+        if (*exists) {
+          Status m = impl_->MatchStoredGeneration(key, individuals, job_ids);
+          for (size_t k = 0; m.ok() && scenarios > 0 && k < individuals.size(); ++k) {
+            StatusOr<std::vector<int64_t>> ids = impl_->ScenarioJobs(key, individuals[k].genes, scenarios);
+            if (!ids.ok()) return ids.status();
+            individuals[k].scenario_job_ids = *ids;
+          }
+          return m;
+        }
+        return impl_->StoreGeneration(key, *gene_count, scenarios, individuals, job_ids);
       });
   if (!s.ok()) return s;
   // Only a committed generation hands out job ids.
@@ -785,7 +824,7 @@ StatusOr<std::vector<JobRecord>> Ledger::Jobs(int64_t sweep_id, std::optional<Jo
   std::vector<JobRecord> out;
   constexpr const char* kColumns =
       "SELECT id, sweep_id, experiment, generation, genes, state, attempts, deaths, lease_worker, "
-      "lease_expiry, failure FROM jobs ";
+      "lease_expiry, failure, scenario, draw, panel_id, task FROM jobs ";
   const std::string sql = std::string(kColumns) +
                           (state ? "WHERE sweep_id = ? AND state = ? ORDER BY id" : "WHERE sweep_id = ? ORDER BY id");
   Status s = impl_->Read("list jobs of sweep " + std::to_string(sweep_id), [&] {
@@ -810,6 +849,10 @@ StatusOr<std::vector<JobRecord>> Ledger::Jobs(int64_t sweep_id, std::optional<Jo
           j.lease_worker = r.Text(8);
           j.lease_expiry = r.Real(9);
           j.failure = r.Text(10);
+          j.scenario = static_cast<int>(r.Int(11));
+          j.draw = static_cast<int>(r.Int(12));
+          j.panel_id = r.Int(13);
+          j.task = static_cast<int>(r.Int(14));
           out.push_back(std::move(j));
           return OkStatus();
         });
@@ -898,6 +941,15 @@ StatusOr<LedgerStats> Ledger::Stats(int64_t sweep_id) {
 
 // --- reports ---
 
+// An individual's fitness: its job's evaluation, or with K > 0 scenarios
+// (its job is a scenario job) the aggregate in robust_fitness.
+#define kJoinFitness                                                                    \
+  "LEFT JOIN evaluations v ON v.job_id = i.job_id "                                     \
+  "LEFT JOIN robust_fitness a ON a.sweep_id = i.sweep_id AND a.experiment = i.experiment " \
+  "AND a.generation = i.generation AND a.idx = i.idx "
+#define kFitness "(CASE WHEN j.scenario < 0 THEN v.fitness ELSE a.fitness END)"
+#define kValid "(CASE WHEN j.scenario < 0 THEN v.valid ELSE a.valid END)"
+
 StatusOr<std::vector<GenerationStatsRecord>> Ledger::GenerationStats(int64_t sweep_id, int experiment) {
   std::vector<GenerationStatsRecord> out;
   Status s = impl_->Read("read generation stats of experiment " + std::to_string(experiment), [&] {
@@ -928,12 +980,18 @@ StatusOr<std::vector<BestRecord>> Ledger::BestPerExperiment(int64_t sweep_id) {
     return impl_->Query(
         // v_best's order (fitness DESC, generation, index), one LIMIT 1 per
         // experiment instead of ranking every individual of the sweep
-        "SELECT e.idx, v.fitness, v.valid, j.genes, i.generation, i.idx "
+        // (an individual of K > 0 scenarios scores its robust_fitness aggregate)
+        "SELECT e.idx, " kFitness ", " kValid ", j.genes, i.generation, i.idx "
         "FROM experiments e "
         "JOIN individuals i ON i.rowid = (SELECT i2.rowid FROM individuals i2 "
-        "  JOIN evaluations v2 ON v2.job_id = i2.job_id WHERE i2.sweep_id = e.sweep_id AND i2.experiment = e.idx "
-        "  ORDER BY v2.fitness DESC, i2.generation, i2.idx LIMIT 1) "
-        "JOIN jobs j ON j.id = i.job_id JOIN evaluations v ON v.job_id = i.job_id "
+        "  JOIN jobs j2 ON j2.id = i2.job_id LEFT JOIN evaluations v2 ON v2.job_id = i2.job_id "
+        "  LEFT JOIN robust_fitness a2 ON a2.sweep_id = i2.sweep_id AND a2.experiment = i2.experiment "
+        "    AND a2.generation = i2.generation AND a2.idx = i2.idx "
+        "  WHERE i2.sweep_id = e.sweep_id AND i2.experiment = e.idx "
+        "    AND (CASE WHEN j2.scenario < 0 THEN v2.fitness ELSE a2.fitness END) IS NOT NULL "
+        "  ORDER BY (CASE WHEN j2.scenario < 0 THEN v2.fitness ELSE a2.fitness END) DESC, i2.generation, i2.idx "
+        "  LIMIT 1) "
+        "JOIN jobs j ON j.id = i.job_id " kJoinFitness
         "WHERE e.sweep_id = ? ORDER BY e.idx",
         [&](Binder& b) { b.Bind(1, sweep_id); },
         [&](const Binder& r) -> Status {
@@ -960,12 +1018,11 @@ Status Ledger::ForEachEvaluatedIndividual(int64_t sweep_id,
   Status inner;
   Status s = impl_->Read("read evaluated individuals of sweep " + std::to_string(sweep_id), [&] {
     return impl_->Query(
-        "SELECT i.experiment, e.morphology, e.task, e.replicate, i.generation, i.idx, j.genes, v.fitness, v.valid, "
-        "e.optimizer FROM individuals i "
+        "SELECT i.experiment, e.morphology, e.task, e.replicate, i.generation, i.idx, j.genes, " kFitness ", "
+        kValid ", e.optimizer, j.scenario FROM individuals i "
         "JOIN experiments e ON e.sweep_id = i.sweep_id AND e.idx = i.experiment "
-        "JOIN jobs j ON j.id = i.job_id "
-        "JOIN evaluations v ON v.job_id = i.job_id "
-        "WHERE i.sweep_id = ? ORDER BY i.experiment, i.generation, i.idx",
+        "JOIN jobs j ON j.id = i.job_id " kJoinFitness
+        "WHERE i.sweep_id = ? AND " kFitness " IS NOT NULL ORDER BY i.experiment, i.generation, i.idx",
         [&](Binder& b) { b.Bind(1, sweep_id); },
         [&](const Binder& r) -> Status {
           EvaluatedIndividualRecord rec;
@@ -981,12 +1038,132 @@ Status Ledger::ForEachEvaluatedIndividual(int64_t sweep_id,
           rec.fitness = r.Real(7);
           rec.valid = r.Int(8) != 0;
           rec.optimizer = r.Text(9);
+          rec.robust = r.Int(10) >= 0;
           inner = fn(rec);
           return inner;
         });
   });
   if (!inner.ok()) return inner;
   return s;
+}
+
+// --- scenarios and panels (schema v4) ---
+
+Status Ledger::RecordRobustFitness(int64_t sweep_id, int experiment, int generation, int index, double fitness,
+                                   bool valid, int scenarios) {
+  return impl_->Transaction("record robust fitness of individual " + std::to_string(index), [&]() -> Status {
+    return impl_->Run(
+        "INSERT OR REPLACE INTO robust_fitness (sweep_id, experiment, generation, idx, fitness, valid, scenarios) "
+        "VALUES (?, ?, ?, ?, ?, ?, ?)",
+        [&](Binder& b) {
+          b.Bind(1, sweep_id).Bind(2, experiment).Bind(3, generation).Bind(4, index).Bind(5, fitness);
+          b.Bind(6, valid ? 1 : 0).Bind(7, scenarios);
+        });
+  });
+}
+
+StatusOr<std::vector<ScenarioResultRecord>> Ledger::ScenarioResults(int64_t sweep_id) {
+  std::vector<ScenarioResultRecord> out;
+  Status s = impl_->Read("read scenario results of sweep " + std::to_string(sweep_id), [&] {
+    return impl_->Query(
+        "SELECT j.experiment, j.draw, j.scenario, j.panel_id, j.task, j.genes, j.state, v.fitness, v.valid "
+        "FROM jobs j LEFT JOIN evaluations v ON v.job_id = j.id "
+        "WHERE j.sweep_id = ? AND (j.scenario >= 0 OR j.panel_id > 0) "
+        "ORDER BY j.experiment, j.panel_id, j.draw, j.genes, j.task, j.scenario",
+        [&](Binder& b) { b.Bind(1, sweep_id); },
+        [&](const Binder& r) -> Status {
+          ScenarioResultRecord rec;
+          rec.experiment = static_cast<int>(r.Int(0));
+          rec.draw = static_cast<int>(r.Int(1));
+          rec.scenario = static_cast<int>(r.Int(2));
+          rec.panel_id = r.Int(3);
+          rec.task = static_cast<int>(r.Int(4));
+          StatusOr<std::vector<double>> genes = DecodeGeneBlob(r.Blob(5));
+          if (!genes.ok()) return CorruptGenes(genes.status());
+          rec.genes = std::move(*genes);
+          rec.state = static_cast<JobState>(r.Int(6));
+          if (!r.IsNull(7)) rec.fitness = r.Real(7);
+          rec.valid = !r.IsNull(8) && r.Int(8) != 0;
+          out.push_back(std::move(rec));
+          return OkStatus();
+        });
+  });
+  if (!s.ok()) return s;
+  return out;
+}
+
+namespace {
+constexpr const char* kPanelColumns = "id, sweep_id, seed, scenarios, tasks, perturbation, finished";
+PanelRecord ReadPanel(const Binder& r) {
+  PanelRecord p;
+  p.id = r.Int(0);
+  p.sweep_id = r.Int(1);
+  p.seed = static_cast<uint64_t>(r.Int(2));
+  p.scenarios = static_cast<int>(r.Int(3));
+  p.tasks = r.Text(4);
+  p.perturbation = r.Text(5);
+  p.finished = r.Int(6) != 0;
+  return p;
+}
+}  // namespace
+
+StatusOr<std::vector<PanelRecord>> Ledger::Panels(int64_t sweep_id) {
+  std::vector<PanelRecord> out;
+  Status s = impl_->Read("read panels of sweep " + std::to_string(sweep_id), [&] {
+    return impl_->Query(std::string("SELECT ") + kPanelColumns + " FROM panels WHERE sweep_id = ? ORDER BY id",
+                        [&](Binder& b) { b.Bind(1, sweep_id); },
+                        [&](const Binder& r) { out.push_back(ReadPanel(r)); });
+  });
+  if (!s.ok()) return s;
+  return out;
+}
+
+StatusOr<PanelRecord> Ledger::FindOrCreatePanel(int64_t sweep_id, uint64_t seed, int scenarios,
+                                                std::string_view tasks, std::string_view perturbation) {
+  std::optional<PanelRecord> found;
+  Status s = impl_->Transaction("find or create panel", [&]() -> Status {
+    auto find = [&] {
+      return impl_->Query(std::string("SELECT ") + kPanelColumns +
+                              " FROM panels WHERE sweep_id = ? AND seed = ? AND scenarios = ? AND tasks = ? "
+                              "AND perturbation = ?",
+                          [&](Binder& b) {
+                            b.Bind(1, sweep_id).Bind(2, static_cast<int64_t>(seed)).Bind(3, scenarios);
+                            b.Bind(4, tasks).Bind(5, perturbation);
+                          },
+                          [&](const Binder& r) { found = ReadPanel(r); });
+    };
+    if (Status f = find(); !f.ok() || found) return f;
+    Status i = impl_->Run(
+        "INSERT INTO panels (sweep_id, seed, scenarios, tasks, perturbation, created_at) VALUES (?, ?, ?, ?, ?, ?)",
+        [&](Binder& b) {
+          b.Bind(1, sweep_id).Bind(2, static_cast<int64_t>(seed)).Bind(3, scenarios).Bind(4, tasks);
+          b.Bind(5, perturbation).Bind(6, std::string_view(NowUtc()));
+        });
+    if (!i.ok()) return i;
+    return find();
+  });
+  if (!s.ok()) return s;
+  if (!found) return Status::Internal("panel not found after creating it");
+  return *found;
+}
+
+StatusOr<int64_t> Ledger::EnsureJob(int64_t sweep_id, int experiment, const std::vector<double>& genes,
+                                    const JobSlot& slot) {
+  int64_t id = 0;
+  Status s = impl_->Transaction("ensure job of experiment " + std::to_string(experiment), [&]() -> Status {
+    StatusOr<int64_t> job = impl_->JobForGenes(Impl::GenerationKey{sweep_id, experiment, 0}, genes, slot);
+    if (!job.ok()) return job.status();
+    id = *job;
+    return OkStatus();
+  });
+  if (!s.ok()) return s;
+  return id;
+}
+
+Status Ledger::MarkPanelFinished(int64_t panel_id) {
+  return impl_->Transaction("mark panel finished", [&]() -> Status {
+    return impl_->Run("UPDATE panels SET finished = 1 WHERE id = ?", [&](Binder& b) { b.Bind(1, panel_id); });
+  });
 }
 
 Status Ledger::BeginBatch() {

@@ -21,7 +21,7 @@
 
 namespace ercs {
 
-inline constexpr int kSchemaVersion = 3;
+inline constexpr int kSchemaVersion = 4;
 
 enum class OpenMode { kReadOnly, kMaster };
 
@@ -64,6 +64,10 @@ struct IndividualRecord {
   int origin = 0;               // ercs::Origin
   int parent_a = -1, parent_b = -1;
   int64_t job_id = 0;           // the job that evaluates these genes (shared by identical genes)
+  // With K > 0 scenarios (InsertGeneration's `scenarios`): the K jobs of this
+  // generation's draws, scenario order; job_id is the first. Filled by
+  // InsertGeneration only.
+  std::vector<int64_t> scenario_job_ids;
 };
 
 struct JobRecord {
@@ -78,6 +82,22 @@ struct JobRecord {
   std::string lease_worker;
   double lease_expiry = 0;      // broker clock seconds
   std::string failure;          // why it was quarantined
+  // Scenario jobs (schema v4, common/perturbation.h): scenario k >= 0 of the
+  // training draws of generation `draw`, or of panel `panel_id` (draw =
+  // kPanelDraw) on `task`; nominal: scenario = draw = -1, panel_id = 0, task = -1.
+  int scenario = -1;
+  int draw = -1;
+  int64_t panel_id = 0;
+  int task = -1;                // -1: the experiment's task
+};
+inline constexpr int kPanelDraw = -2;
+
+// Where a job sits among an experiment's evaluations (JobRecord's last fields).
+struct JobSlot {
+  int draw = -1;
+  int scenario = -1;
+  int64_t panel_id = 0;
+  int task = -1;
 };
 
 struct EvaluationRecord {
@@ -154,6 +174,30 @@ struct EvaluatedIndividualRecord {
   double fitness = 0;
   bool valid = false;
   std::string optimizer;
+  bool robust = false;          // fitness is the aggregate of K > 0 scenarios
+};
+
+// One job's result, for the per-scenario export and the panel.
+struct ScenarioResultRecord {
+  int experiment = 0;
+  int draw = -1;
+  int scenario = -1;
+  int64_t panel_id = 0;
+  int task = -1;
+  std::vector<double> genes;
+  JobState state = JobState::kPending;
+  std::optional<double> fitness;  // set once done
+  bool valid = false;
+};
+
+struct PanelRecord {
+  int64_t id = 0;
+  int64_t sweep_id = 0;
+  uint64_t seed = 0;
+  int scenarios = 0;
+  std::string tasks;            // "own" | "all"
+  std::string perturbation;     // canonical ranges
+  bool finished = false;
 };
 
 class Ledger {
@@ -181,8 +225,27 @@ class Ledger {
   // `individuals`. Idempotent: a generation that already exists is left as is.
   // Errors: NotFound without the experiment; InvalidArgument for a wrong
   // gene count, a duplicate index, or a population other than the stored one.
+  // With `scenarios` = K > 0, each individual gets K jobs of this
+  // generation's draws instead (shared only within the generation).
   Status InsertGeneration(int64_t sweep_id, int experiment, int generation,
-                          std::vector<IndividualRecord>& individuals);
+                          std::vector<IndividualRecord>& individuals, int scenarios = 0);
+  // The [robustness] aggregate of an individual's K scenarios, stored once
+  // its generation is complete (idempotent: the same values again are ok).
+  Status RecordRobustFitness(int64_t sweep_id, int experiment, int generation, int index, double fitness,
+                             bool valid, int scenarios);
+  // Every scenario job of the sweep (training and panel) with its result,
+  // ordered by experiment, draw, genes, scenario.
+  StatusOr<std::vector<ScenarioResultRecord>> ScenarioResults(int64_t sweep_id);
+
+  // --- panels (ercs-master panel) ---
+  // The panel with these settings, created if new.
+  StatusOr<PanelRecord> FindOrCreatePanel(int64_t sweep_id, uint64_t seed, int scenarios, std::string_view tasks,
+                                          std::string_view perturbation);
+  StatusOr<std::vector<PanelRecord>> Panels(int64_t sweep_id);
+  // Creates the panel's jobs that do not exist yet (idempotent).
+  StatusOr<int64_t> EnsureJob(int64_t sweep_id, int experiment, const std::vector<double>& genes,
+                              const JobSlot& slot);
+  Status MarkPanelFinished(int64_t panel_id);
 
   // --- jobs (master) ---
   Status RecordLease(int64_t job_id, int attempt, std::string_view worker, double expiry);

@@ -232,9 +232,143 @@ FROM events ev JOIN sweeps s ON s.id = ev.sweep_id
 GROUP BY ev.sweep_id, ev.kind;
 )sql";
 
+// Version 4 (issue 15, robustness; the lead may renumber it on merge):
+// scenario jobs. A job may now evaluate one scenario (a task plus one
+// perturbation draw, common/perturbation.h): `scenario` k of the draws of
+// generation `draw` (training), or of panel `panel_id` on task `task` (the
+// held-out panel). Nominal jobs keep scenario = draw = -1, panel_id = 0,
+// task = -1 (the experiment's), so the elite cache of a nominal sweep is
+// what it was. SQLite cannot change a UNIQUE constraint in place, so the
+// table is rebuilt (ids kept; foreign keys are off while migrating) and the
+// views over it made again. An individual evaluated on K > 0 scenarios
+// points at its scenario-0 job; its fitness is the aggregate in
+// `robust_fitness`, which the views use.
+constexpr const char* kSchemaV4Scenarios = R"sql(
+DROP VIEW IF EXISTS v_best;
+DROP VIEW IF EXISTS v_generation_stats;
+DROP VIEW IF EXISTS v_evaluated_individuals;
+DROP VIEW IF EXISTS v_individuals;
+CREATE TABLE panels (
+  id              INTEGER PRIMARY KEY,
+  sweep_id        INTEGER NOT NULL REFERENCES sweeps(id),
+  seed            INTEGER NOT NULL,          -- the panel's draws (common/perturbation.h DrawPanelScenario)
+  scenarios       INTEGER NOT NULL,          -- M held-out draws per (champion, task)
+  tasks           TEXT    NOT NULL CHECK (tasks IN ('own', 'all')),
+  perturbation    TEXT    NOT NULL,          -- the ranges, canonical text
+  created_at      TEXT    NOT NULL,
+  finished        INTEGER NOT NULL DEFAULT 0 CHECK (finished IN (0, 1)),
+  UNIQUE (sweep_id, seed, scenarios, tasks, perturbation)
+);
+CREATE TABLE jobs_v4 (
+  id              INTEGER PRIMARY KEY,
+  sweep_id        INTEGER NOT NULL,
+  experiment      INTEGER NOT NULL,
+  generation      INTEGER NOT NULL,
+  genes           BLOB    NOT NULL,
+  genes_text      TEXT    NOT NULL,
+  state           INTEGER NOT NULL DEFAULT 0 CHECK (state IN (0, 1, 2, 3)),
+  attempts        INTEGER NOT NULL DEFAULT 0,
+  deaths          INTEGER NOT NULL DEFAULT 0,
+  lease_worker    TEXT    NOT NULL DEFAULT '',
+  lease_expiry    REAL    NOT NULL DEFAULT 0,
+  failure         TEXT    NOT NULL DEFAULT '',
+  scenario        INTEGER NOT NULL DEFAULT -1,   -- -1: nominal; k >= 0: scenario k
+  draw            INTEGER NOT NULL DEFAULT -1,   -- generation of the training draws; -1 nominal; -2 panel
+  panel_id        INTEGER NOT NULL DEFAULT 0,    -- panels.id of a panel job, else 0
+  task            INTEGER NOT NULL DEFAULT -1,   -- the task run; -1: the experiment's
+  UNIQUE (sweep_id, experiment, genes, draw, scenario, panel_id, task),  -- the elite cache
+  FOREIGN KEY (sweep_id, experiment) REFERENCES experiments(sweep_id, idx)
+);
+INSERT INTO jobs_v4 (id, sweep_id, experiment, generation, genes, genes_text, state, attempts, deaths,
+                     lease_worker, lease_expiry, failure)
+  SELECT id, sweep_id, experiment, generation, genes, genes_text, state, attempts, deaths,
+         lease_worker, lease_expiry, failure FROM jobs;
+DROP TABLE jobs;
+ALTER TABLE jobs_v4 RENAME TO jobs;
+CREATE INDEX jobs_by_state ON jobs(sweep_id, state);
+CREATE INDEX jobs_by_draw ON jobs(sweep_id, experiment, draw, panel_id);
+
+CREATE TABLE robust_fitness (
+  sweep_id        INTEGER NOT NULL,
+  experiment      INTEGER NOT NULL,
+  generation      INTEGER NOT NULL,
+  idx             INTEGER NOT NULL,
+  fitness         REAL    NOT NULL,          -- the [robustness] aggregate of its scenarios
+  valid           INTEGER NOT NULL CHECK (valid IN (0, 1)),  -- every scenario valid
+  scenarios       INTEGER NOT NULL,
+  PRIMARY KEY (sweep_id, experiment, generation, idx),
+  FOREIGN KEY (sweep_id, experiment, generation, idx) REFERENCES individuals(sweep_id, experiment, generation, idx)
+);
+
+CREATE VIEW v_individuals AS
+SELECT s.name AS sweep, i.sweep_id, i.experiment, e.morphology, e.task, e.replicate,
+       i.generation, i.idx AS "index", j.genes_text AS genes,
+       CASE WHEN j.scenario < 0 THEN v.fitness ELSE a.fitness END AS fitness,
+       CASE WHEN j.scenario < 0 THEN v.valid ELSE a.valid END AS valid,
+       i.origin, i.parent_a, i.parent_b, i.job_id,
+       CASE WHEN j.scenario < 0 THEN j.state WHEN a.fitness IS NULL THEN 0 ELSE 2 END AS job_state,
+       e.optimizer
+FROM individuals i
+JOIN sweeps s ON s.id = i.sweep_id
+JOIN experiments e ON e.sweep_id = i.sweep_id AND e.idx = i.experiment
+JOIN jobs j ON j.id = i.job_id
+LEFT JOIN evaluations v ON v.job_id = i.job_id
+LEFT JOIN robust_fitness a ON a.sweep_id = i.sweep_id AND a.experiment = i.experiment
+                          AND a.generation = i.generation AND a.idx = i.idx;
+
+CREATE VIEW v_evaluated_individuals AS
+SELECT * FROM v_individuals WHERE fitness IS NOT NULL;
+
+CREATE VIEW v_generation_stats AS
+SELECT sweep, sweep_id, experiment, morphology, task, replicate, generation,
+       COUNT(*) AS individuals,
+       COUNT(fitness) AS evaluated,
+       SUM(valid) AS valid,
+       MAX(fitness) AS best,
+       AVG(fitness) AS mean,
+       SUM(job_state IN (0, 1)) = 0 AS complete,
+       optimizer
+FROM v_individuals
+GROUP BY sweep_id, experiment, generation;
+
+CREATE VIEW v_best AS
+SELECT sweep, sweep_id, experiment, morphology, task, replicate,
+       fitness AS best_fitness, genes, generation, "index", valid, job_id, optimizer
+FROM (SELECT *, ROW_NUMBER() OVER (PARTITION BY sweep_id, experiment
+                                   ORDER BY fitness DESC, generation, "index") AS rank
+      FROM v_evaluated_individuals)
+WHERE rank = 1;
+
+-- One row per (individual, training scenario): the per-scenario results.
+CREATE VIEW v_scenario_results AS
+SELECT s.name AS sweep, i.sweep_id, i.experiment, e.morphology, e.task, e.replicate,
+       i.generation, i.idx AS "index", sj.scenario, sj.id AS job_id, sj.state AS job_state,
+       v.fitness, v.valid
+FROM individuals i
+JOIN sweeps s ON s.id = i.sweep_id
+JOIN experiments e ON e.sweep_id = i.sweep_id AND e.idx = i.experiment
+JOIN jobs j ON j.id = i.job_id
+JOIN jobs sj ON sj.sweep_id = i.sweep_id AND sj.experiment = i.experiment AND sj.draw = i.generation
+            AND sj.genes = j.genes AND sj.panel_id = 0 AND sj.scenario >= 0
+LEFT JOIN evaluations v ON v.job_id = sj.id
+WHERE j.scenario >= 0;
+
+-- One row per panel evaluation: the champion's scenario m (-1: nominal) on a task.
+CREATE VIEW v_panel_results AS
+SELECT s.name AS sweep, p.sweep_id, p.id AS panel_id, j.experiment, e.morphology, e.task AS trained_task,
+       j.task, j.scenario, j.id AS job_id, j.state AS job_state, v.fitness, v.valid
+FROM jobs j
+JOIN panels p ON p.id = j.panel_id
+JOIN sweeps s ON s.id = p.sweep_id
+JOIN experiments e ON e.sweep_id = j.sweep_id AND e.idx = j.experiment
+LEFT JOIN evaluations v ON v.job_id = j.id
+WHERE j.panel_id > 0;
+)sql";
+
 // migrations[i] takes user_version i to i + 1.
 const std::vector<const char*>& Migrations() {
-  static const std::vector<const char*> steps = {kSchemaV1, kSchemaV2Optimizer, kSchemaV3Workers};
+  static const std::vector<const char*> steps = {kSchemaV1, kSchemaV2Optimizer, kSchemaV3Workers,
+                                                 kSchemaV4Scenarios};
   return steps;
 }
 

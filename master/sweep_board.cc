@@ -15,6 +15,8 @@
 #include "common/fitness.h"
 #include "common/job_seed.h"
 #include "common/morphology.h"
+#include "common/perturbation.h"
+#include "common/check.h"
 #include "common/rng.h"
 
 namespace ercs {
@@ -59,6 +61,18 @@ std::string CanonicalSettings(const SweepConfig& c, const std::vector<std::strin
     << RotationMetricName(s.rotation_metric) << "," << Num(s.weight_mass) << "," << Num(s.weight_edge) << ","
     << Num(s.ramp_degrees) << "," << Num(s.block_scale) << "," << Num(s.density) << ","
     << Num(s.torque_per_force) << "," << Num(s.servo_speed) << "\n";
+  // Robustness (issue 15): only a sweep that uses it says so, so the hashes
+  // of nominal sweeps stay the same (they resume)
+  const PerturbationSettings& p = c.perturbation;
+  if (p.any()) {
+    o << "perturbation=" << Num(p.friction) << "," << Num(p.mass) << "," << Num(p.motor) << ","
+      << Num(p.motor_failure) << "," << Num(p.heading_degrees) << "," << Num(p.offset) << ","
+      << Num(p.ramp_degrees) << "," << Num(p.block_shift) << "," << Num(p.block_height) << ","
+      << Num(p.servo_noise_degrees) << "\n";
+  }
+  if (c.robustness.scenarios > 0) {
+    o << "robustness=" << c.robustness.scenarios << "," << AggregateName(c.robustness.aggregate) << "\n";
+  }
   const ControllerSettings& k = c.controller;
   o << "controller=" << Num(k.raise_amount) << "," << Num(k.swing_amount) << "," << Num(k.spring) << ","
     << Num(k.max_frequency) << "\n";
@@ -181,7 +195,9 @@ Status SweepBoard::Load() {
   auto jobs = ledger_.Jobs(sweep_id_);
   if (!jobs.ok()) return jobs.status();
   for (const JobRecord& j : *jobs) {
-    JobInfo info{j.experiment, j.generation, j.genes, j.state, j.attempts, kInvalidFitness, false};
+    if (j.panel_id > 0) continue;  // a panel's (ercs-master panel), not the sweep's
+    JobInfo info{j.experiment, j.generation, j.genes, j.state, j.attempts, kInvalidFitness, false, j.scenario, j.draw};
+    if (j.scenario >= 0) IndexScenarioJob(j.experiment, j.draw, j.genes, j.scenario, j.id);
     if (j.state == JobState::kDone) {
       auto ev = ledger_.Evaluation(j.id);
       if (!ev.ok()) return ev.status();
@@ -250,8 +266,10 @@ Status SweepBoard::LoadExperiments() {
       e.population = std::move(individuals).value();
       std::set<int64_t> open;
       for (const IndividualRecord& ind : e.population) {
-        const JobState st = jobs_.at(ind.job_id).state;
-        if (st == JobState::kPending || st == JobState::kLeased) open.insert(ind.job_id);
+        for (int64_t id : JobsOf(e.record.index, ind)) {
+          const JobState st = jobs_.at(id).state;
+          if (st == JobState::kPending || st == JobState::kLeased) open.insert(id);
+        }
       }
       e.unresolved = static_cast<int>(open.size());
       Status s = AdvanceIfComplete(e.record.index);
@@ -272,10 +290,7 @@ Status SweepBoard::ReplayExperiment(ExperimentState& e, int generation) {
     auto individuals = ledger_.Individuals(sweep_id_, experiment, k);
     if (!individuals.ok()) return individuals.status();
     std::vector<Individual> scored;
-    for (const IndividualRecord& p : *individuals) {
-      const JobInfo& j = jobs_.at(p.job_id);
-      scored.push_back(Individual{p.genes, j.fitness, j.state == JobState::kDone && j.valid});
-    }
+    for (const IndividualRecord& p : *individuals) scored.push_back(Score(experiment, p));
     if (k < generation) e.individuals_before += static_cast<int64_t>(scored.size());
     stored.push_back(std::move(scored));
   }
@@ -303,10 +318,7 @@ Status SweepBoard::StartGeneration(int experiment, int generation, std::vector<I
     if (generation > 0) {
       auto previous = ledger_.Individuals(sweep_id_, experiment, generation - 1);
       if (!previous.ok()) return previous.status();
-      for (const IndividualRecord& p : *previous) {
-        const JobInfo& j = jobs_.at(p.job_id);
-        scored.push_back(Individual{p.genes, j.fitness, j.state == JobState::kDone && j.valid});
-      }
+      for (const IndividualRecord& p : *previous) scored.push_back(Score(experiment, p));
     }
     std::vector<Offspring> offspring = e.strategy->Propose(generation, scored, rng);
     if (offspring.empty()) return FinishExperiment(experiment);
@@ -322,19 +334,26 @@ Status SweepBoard::StartGeneration(int experiment, int generation, std::vector<I
       individuals.push_back(std::move(r));
     }
   }
-  Status s = ledger_.InsertGeneration(sweep_id_, experiment, generation, individuals);
+  const int scenarios = c.robustness.scenarios;
+  Status s = ledger_.InsertGeneration(sweep_id_, experiment, generation, individuals, scenarios);
   if (!s.ok()) return s;
   e.record.generation = generation;
   std::set<int64_t> open;
   for (const IndividualRecord& ind : individuals) {
-    auto it = jobs_.find(ind.job_id);
-    if (it == jobs_.end()) {
-      it = jobs_.emplace(ind.job_id, JobInfo{experiment, generation, ind.genes, JobState::kPending, 0, kInvalidFitness,
-                                             false})
-               .first;
-      pending_.push_back(ind.job_id);
+    // K > 0: one job per (individual, scenario) of this generation's draws
+    std::vector<int64_t> ids = scenarios > 0 ? ind.scenario_job_ids : std::vector<int64_t>{ind.job_id};
+    for (size_t k = 0; k < ids.size(); ++k) {
+      const int scenario = scenarios > 0 ? static_cast<int>(k) : -1;
+      auto it = jobs_.find(ids[k]);
+      if (it == jobs_.end()) {
+        it = jobs_.emplace(ids[k], JobInfo{experiment, generation, ind.genes, JobState::kPending, 0, kInvalidFitness,
+                                           false, scenario, scenarios > 0 ? generation : -1})
+                 .first;
+        if (scenarios > 0) IndexScenarioJob(experiment, generation, ind.genes, scenario, ids[k]);
+        pending_.push_back(ids[k]);
+      }
+      if (it->second.state == JobState::kPending || it->second.state == JobState::kLeased) open.insert(ids[k]);
     }
-    if (it->second.state == JobState::kPending || it->second.state == JobState::kLeased) open.insert(ind.job_id);
   }
   e.population = std::move(individuals);
   e.unresolved = static_cast<int>(open.size());
@@ -344,7 +363,50 @@ Status SweepBoard::StartGeneration(int experiment, int generation, std::vector<I
 Status SweepBoard::AdvanceIfComplete(int experiment) {
   ExperimentState& e = experiments_[experiment];
   if (e.finished || e.unresolved > 0) return OkStatus();
+  const int scenarios = sweep_.config.robustness.scenarios;
+  if (scenarios > 0) {
+    // the aggregates, for the views and the export (the board recomputes them)
+    for (const IndividualRecord& ind : e.population) {
+      const Individual scored = Score(experiment, ind);
+      Status s = ledger_.RecordRobustFitness(sweep_id_, experiment, ind.generation, ind.index, scored.fitness,
+                                             scored.valid, scenarios);
+      if (!s.ok()) return s;
+    }
+  }
   return StartGeneration(experiment, e.record.generation + 1, {});
+}
+
+void SweepBoard::IndexScenarioJob(int experiment, int draw, const std::vector<double>& genes, int scenario,
+                                  int64_t id) {
+  std::vector<int64_t>& ids = scenario_jobs_[ScenarioKey{experiment, draw, genes}];
+  if (static_cast<int>(ids.size()) <= scenario) ids.resize(static_cast<size_t>(scenario) + 1, 0);
+  ids[static_cast<size_t>(scenario)] = id;
+}
+
+std::vector<int64_t> SweepBoard::JobsOf(int experiment, const IndividualRecord& ind) const {
+  const int scenarios = sweep_.config.robustness.scenarios;
+  if (scenarios == 0) return {ind.job_id};
+  auto it = scenario_jobs_.find(ScenarioKey{experiment, ind.generation, ind.genes});
+  ERCS_CHECK(it != scenario_jobs_.end() && static_cast<int>(it->second.size()) == scenarios);
+  return it->second;
+}
+
+Individual SweepBoard::Score(int experiment, const IndividualRecord& ind) const {
+  if (sweep_.config.robustness.scenarios == 0) {
+    const JobInfo& j = jobs_.at(ind.job_id);
+    return Individual{ind.genes, j.fitness, j.state == JobState::kDone && j.valid};
+  }
+  // an invalid or quarantined scenario enters with kInvalidFitness, and the
+  // individual is valid only if every scenario is
+  std::vector<double> values;
+  bool valid = true;
+  for (int64_t id : JobsOf(experiment, ind)) {
+    const JobInfo& j = jobs_.at(id);
+    const bool ok = j.state == JobState::kDone && j.valid;
+    values.push_back(ok ? j.fitness : kInvalidFitness);
+    valid = valid && ok;
+  }
+  return Individual{ind.genes, AggregateFitness(sweep_.config.robustness.aggregate, values), valid};
 }
 
 Status SweepBoard::FinishExperiment(int experiment) {
@@ -362,8 +424,11 @@ Status SweepBoard::Resolved(int64_t job_id) {
   ++jobs_resolved_;
   const int experiment = jobs_.at(job_id).experiment;
   ExperimentState& e = experiments_[experiment];
-  const bool in_current = std::any_of(e.population.begin(), e.population.end(),
-                                      [&](const IndividualRecord& r) { return r.job_id == job_id; });
+  const JobInfo& info = jobs_.at(job_id);
+  const bool in_current =
+      info.scenario < 0 ? std::any_of(e.population.begin(), e.population.end(),
+                                      [&](const IndividualRecord& r) { return r.job_id == job_id; })
+                        : info.draw == e.record.generation;  // scenario jobs belong to one generation
   if (!in_current) return OkStatus();
   --e.unresolved;
   Status s = AdvanceIfComplete(experiment);
@@ -385,6 +450,9 @@ Job SweepBoard::MakeJob(int64_t job_id, const JobInfo& info) const {
   job.controller = c.controller;
   if (!fault_.empty() && info.genes == fault_genes_) job.fault = fault_;
   job.time_limit_s = c.limits.evaluation_seconds;
+  if (info.scenario >= 0) {
+    job.perturbation = DrawTrainingScenario(c.perturbation, c.seed, info.experiment, info.draw, info.scenario);
+  }
   return job;
 }
 
@@ -435,7 +503,12 @@ StatusOr<ResultDisposition> SweepBoard::CommitResult(const JobResult& result, st
   // what the job's task can produce, from the settings it ran with
   // (common/fitness.h): a number outside is never stored
   const Task task = static_cast<Task>(experiments_[it->second.experiment].record.task);
-  const SimulationSettings& sim = sweep_.config.simulation;
+  const JobInfo& job = it->second;
+  const SimulationSettings sim =
+      job.scenario < 0 ? sweep_.config.simulation
+                       : BoundingSettings(sweep_.config.simulation,
+                                          DrawTrainingScenario(sweep_.config.perturbation, sweep_.config.seed,
+                                                               job.experiment, job.draw, job.scenario));
   if (Status plausible = CheckResultPlausible(task, sim, ExpectedSteps(task, sim), result.fitness, result.valid,
                                               result.energy, static_cast<int64_t>(result.steps));
       !plausible.ok()) {

@@ -95,6 +95,15 @@ class SweepBoard final : public JobBoard {
     int attempts = 0;
     double fitness = 0;
     bool valid = false;
+    int scenario = -1;  // K > 0: scenario of the draws of generation `draw`
+    int draw = -1;
+  };
+  // (experiment, draw generation, genes) -> the K scenario jobs
+  struct ScenarioKey {
+    int experiment;
+    int draw;
+    std::vector<double> genes;
+    auto operator<=>(const ScenarioKey&) const = default;
   };
   struct ExperimentState {
     ExperimentRecord record;
@@ -117,6 +126,11 @@ class SweepBoard final : public JobBoard {
   // Logs a ledger failure and rolls the open batch back; returns `status`.
   Status Fail(const Status& status);
   Job MakeJob(int64_t job_id, const JobInfo& info) const;
+  void IndexScenarioJob(int experiment, int draw, const std::vector<double>& genes, int scenario, int64_t id);
+  // The jobs whose results make up `ind`'s fitness (one, or K scenarios).
+  std::vector<int64_t> JobsOf(int experiment, const IndividualRecord& ind) const;
+  // `ind` with its fitness: its job's, or the aggregate of its K scenarios.
+  Individual Score(int experiment, const IndividualRecord& ind) const;
 
   Ledger& ledger_;
   const ResolvedSweep& sweep_;
@@ -124,6 +138,7 @@ class SweepBoard final : public JobBoard {
   bool resumed_ = false;
   std::vector<ExperimentState> experiments_;
   std::unordered_map<int64_t, JobInfo> jobs_;
+  std::map<ScenarioKey, std::vector<int64_t>> scenario_jobs_;
   std::deque<int64_t> pending_;
   int experiments_done_ = 0;
   int replayed_experiments_ = 0;  // stateful strategies rebuilt at Load

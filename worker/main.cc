@@ -24,9 +24,11 @@ namespace {
 constexpr const char* kUsage =
     "usage: ercs-worker describe --morphology NAME|PATH\n"
     "       ercs-worker eval --morphology NAME|PATH --task 0..5|NAME --genes g1,g2,... [--seed N]\n"
+    "                        [--sweep FILE --scenario N [--experiment E --generation G | --panel-seed S]]\n"
+    "       ercs-worker scenario --sweep FILE --scenario N [--experiment E --generation G | --panel-seed S --task T]\n"
     "       ercs-worker serve ...   (see ercs-worker serve --help)\n"
     "       ercs-worker fingerprint   (the physics fingerprint this worker sends in Hello)\n"
-    "       ercs-worker replay --db FILE --experiment ID [--generation G [--index I]] --out PATH\n";
+    "       ercs-worker replay --db FILE --experiment ID [--generation G [--index I]] [--scenario N] --out PATH\n";
 
 constexpr int kExitFailed = 1;  // serve: the socket or the CURVE keys could not be set up
 

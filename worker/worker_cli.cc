@@ -10,6 +10,8 @@
 
 #include "common/body_plan.h"
 #include "common/genes.h"
+#include "common/perturbation.h"
+#include "common/sweep_config.h"
 #include "common/os/file.h"
 #include "common/task.h"
 #include "worker/evaluate.h"
@@ -70,6 +72,74 @@ int Fail(const CLI::App& app, const std::string& message, std::ostream& err) {
   return kExitBadInput;
 }
 
+// --sweep/--experiment/--generation/--scenario (or --panel-seed): one
+// scenario of a sweep (common/perturbation.h).
+struct ScenarioFlags {
+  std::string sweep;
+  int experiment = 0;
+  int generation = 0;
+  std::optional<int> scenario;
+  std::optional<uint64_t> panel_seed;
+};
+
+void AddScenarioFlags(CLI::App& app, ScenarioFlags& f) {
+  app.add_option("--sweep", f.sweep, "sweep file whose [perturbation], [simulation] and [controller] apply");
+  app.add_option("--experiment", f.experiment, "experiment index of the training draw")->check(CLI::NonNegativeNumber);
+  app.add_option("--generation", f.generation, "generation of the training draw")->check(CLI::NonNegativeNumber);
+  app.add_option("--scenario", f.scenario, "scenario index: evaluate under this perturbation draw")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--panel-seed", f.panel_seed, "a held-out panel's draw (ercs-master panel --seed) instead");
+}
+
+struct Scenario {
+  SweepConfig config;
+  std::string kind;  // "training" or "panel"
+  ScenarioDraw draw;
+  int experiment = 0, generation = 0, index = 0;
+  uint64_t panel_seed = 0;
+};
+
+StatusOr<std::optional<Scenario>> ResolveScenario(const ScenarioFlags& f, Task task) {
+  if (!f.scenario) {
+    if (!f.sweep.empty()) return Status::InvalidArgument("--sweep needs --scenario");
+    return std::optional<Scenario>();
+  }
+  if (f.sweep.empty()) return Status::InvalidArgument("--scenario needs --sweep FILE (its [perturbation] ranges)");
+  StatusOr<std::string> text = ReadFile(f.sweep);
+  if (!text.ok()) return Status::InvalidArgument("cannot read --sweep '" + f.sweep + "': " + text.status().message());
+  StatusOr<SweepConfig> config = ParseSweepConfig(*text, f.sweep);
+  if (!config.ok()) return config.status();
+  Scenario s;
+  s.config = *config;
+  s.index = *f.scenario;
+  s.experiment = f.experiment;
+  s.generation = f.generation;
+  if (f.panel_seed) {
+    s.kind = "panel";
+    s.panel_seed = *f.panel_seed;
+    s.draw = DrawPanelScenario(s.config.perturbation, s.panel_seed, task, s.index);
+  } else {
+    s.kind = "training";
+    s.draw = DrawTrainingScenario(s.config.perturbation, s.config.seed, s.experiment, s.generation, s.index);
+  }
+  return std::optional<Scenario>(std::move(s));
+}
+
+Json ScenarioJson(const Scenario& s) {
+  Json j;
+  j["kind"] = s.kind;
+  if (s.kind == "panel") {
+    j["panel_seed"] = std::to_string(s.panel_seed);
+  } else {
+    j["sweep_seed"] = std::to_string(s.config.seed);
+    j["experiment"] = s.experiment;
+    j["generation"] = s.generation;
+  }
+  j["scenario"] = s.index;
+  j["draw"] = Json::parse(DescribeDraw(s.draw));
+  return j;
+}
+
 int Describe(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
   CLI::App app("Prints the parts, joints, spines and gene count of a morphology.",
                "ercs-worker describe");
@@ -106,6 +176,8 @@ int Eval(const std::vector<std::string>& args, std::ostream& out, std::ostream& 
   app.add_option("--solver-iterations", sim.solver_iterations, "constraint solver iterations")
       ->capture_default_str();
   app.add_option("--duration", duration, "simulated seconds (overrides the task's duration)");
+  ScenarioFlags scenario_flags;
+  AddScenarioFlags(app, scenario_flags);
   if (auto exit = Parse(app, args, out, err)) return *exit;
 
   uint64_t seed = 0;
@@ -121,10 +193,19 @@ int Eval(const std::vector<std::string>& args, std::ostream& out, std::ostream& 
   if (!genes.ok()) return Fail(app, genes.status().message(), err);
   if (Status s = ValidateGenes(*genes, static_cast<int>(plan->spines.size())); !s.ok())
     return Fail(app, s.message(), err);
+  StatusOr<std::optional<Scenario>> scenario = ResolveScenario(scenario_flags, *task);
+  if (!scenario.ok()) return Fail(app, scenario.status().message(), err);
+  ControllerSettings controller;
+  if (*scenario) {  // the sweep's settings, as its jobs carry them
+    sim = (*scenario)->config.simulation;
+    controller = (*scenario)->config.controller;
+  }
   if (duration) sim.locomotion_seconds = sim.rotation_seconds = *duration;
   if (Status s = ValidateSimulationSettings(sim); !s.ok()) return Fail(app, s.message(), err);
 
   EvaluationInput input;
+  input.controller = controller;
+  if (*scenario) input.perturbation = (*scenario)->draw;
   input.plan = &*plan;
   input.task = *task;
   input.genes = *genes;
@@ -138,7 +219,25 @@ int Eval(const std::vector<std::string>& args, std::ostream& out, std::ostream& 
   j["steps"] = result.steps;
   j["wall_s"] = result.wall_s;
   if (!result.valid) j["invalid_reason"] = result.invalid_reason;
+  if (*scenario) j["scenario"] = ScenarioJson(**scenario);
   out << j.dump() << "\n";
+  return kExitOk;
+}
+
+// `ercs-worker scenario`: what a scenario's draw is, without simulating.
+int DescribeScenario(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  CLI::App app("Prints a scenario's perturbation draw as JSON.", "ercs-worker scenario");
+  std::string task_text = "level";
+  app.add_option("--task", task_text, "the task (panel draws depend on it)");
+  ScenarioFlags flags;
+  AddScenarioFlags(app, flags);
+  if (auto exit = Parse(app, args, out, err)) return *exit;
+  StatusOr<Task> task = ParseTask(task_text);
+  if (!task.ok()) return Fail(app, task.status().message(), err);
+  if (!flags.scenario) return Fail(app, "--scenario is required", err);
+  StatusOr<std::optional<Scenario>> scenario = ResolveScenario(flags, *task);
+  if (!scenario.ok()) return Fail(app, scenario.status().message(), err);
+  out << ScenarioJson(**scenario).dump() << "\n";
   return kExitOk;
 }
 
@@ -169,6 +268,8 @@ int RunWorkerCommand(const std::vector<std::string>& args, std::ostream& out, st
       status = Describe(args, buffer, err);
     } else if (args[0] == "eval") {
       status = Eval(args, buffer, err);
+    } else if (args[0] == "scenario") {
+      status = DescribeScenario(args, buffer, err);
     } else {
       err << "ercs-worker: unknown command '" << args[0] << "' (expected describe, eval or serve)\n";
       return kExitBadInput;
