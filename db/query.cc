@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <map>
 #include <optional>
+#include <tuple>
 
 #include "common/format.h"
 #include "common/task.h"
@@ -230,23 +231,61 @@ class QueryRunner {
     return OkStatus();
   }
 
+  // Per-scenario results of a sweep trained on K > 0 scenarios: (experiment,
+  // generation, genes) -> fitness per scenario ("" while not done; an invalid
+  // one as stored, kInvalidFitness). Empty for a nominal sweep.
+  using ScenarioKey = std::tuple<int, int, std::vector<double>>;
+  StatusOr<std::map<ScenarioKey, std::vector<std::string>>> TrainingScenarios() {
+    StatusOr<std::vector<ScenarioResultRecord>> results = ledger_->ScenarioResults(sweep_.id);
+    if (!results.ok()) return results.status();
+    std::map<ScenarioKey, std::vector<std::string>> out;
+    for (const ScenarioResultRecord& r : *results) {
+      if (r.panel_id != 0 || r.scenario < 0) continue;
+      std::vector<std::string>& row = out[ScenarioKey{r.experiment, r.draw, r.genes}];
+      if (static_cast<int>(row.size()) <= r.scenario) row.resize(static_cast<size_t>(r.scenario) + 1);
+      row[static_cast<size_t>(r.scenario)] = r.fitness ? FormatExact(*r.fitness) : "";
+    }
+    return out;
+  }
+
   Status Export() {
     json j = json::array();
-    // `optimizer` is the last column, so readers of the older export keep working
+    StatusOr<std::map<ScenarioKey, std::vector<std::string>>> scenarios = TrainingScenarios();
+    if (!scenarios.ok()) return scenarios.status();
+    // `optimizer` is the last column of a nominal sweep, so readers of the
+    // older export keep working; a robust sweep appends `scenario_fitness`
+    const bool robust = !scenarios->empty();
     if (!opts_.json) {
-      out_ << "experiment,morphology,task,task_name,replicate,generation,index,genes,fitness,valid,optimizer\n";
+      out_ << "experiment,morphology,task,task_name,replicate,generation,index,genes,fitness,valid,optimizer"
+           << (robust ? ",scenario_fitness" : "") << "\n";
     }
     Status s = ledger_->ForEachEvaluatedIndividual(sweep_.id, [&](const EvaluatedIndividualRecord& r) {
+      std::vector<std::string> per_scenario;
+      if (r.robust) {
+        auto it = scenarios->find(ScenarioKey{r.experiment, r.generation, r.genes});
+        if (it != scenarios->end()) per_scenario = it->second;
+      }
       if (opts_.json) {
-        j.push_back({{"experiment", r.experiment}, {"morphology", r.morphology}, {"task", r.task},
+        json row = {{"experiment", r.experiment}, {"morphology", r.morphology}, {"task", r.task},
                      {"task_name", TaskLabel(r.task)}, {"replicate", r.replicate}, {"generation", r.generation}, {"index", r.index},
                      {"genes", GenesJson(r.genes)}, {"fitness", r.fitness}, {"valid", r.valid},
-                     {"optimizer", r.optimizer}});
+                     {"optimizer", r.optimizer}};
+        if (robust) {
+          json values = json::array();
+          for (const std::string& v : per_scenario) values.push_back(v.empty() ? json(nullptr) : json(std::stod(v)));
+          row["scenario_fitness"] = values;
+        }
+        j.push_back(std::move(row));
       } else {
         out_ << r.experiment << ',' << CsvField(r.morphology) << ',' << r.task << ',' << CsvField(TaskLabel(r.task))
              << ',' << r.replicate << ','
              << r.generation << ',' << r.index << ',' << FormatGenes(r.genes) << ',' << FormatExact(r.fitness) << ','
-             << (r.valid ? 1 : 0) << ',' << CsvField(r.optimizer) << '\n';
+             << (r.valid ? 1 : 0) << ',' << CsvField(r.optimizer);
+        if (robust) {
+          out_ << ',';
+          for (size_t k = 0; k < per_scenario.size(); ++k) out_ << (k ? ";" : "") << per_scenario[k];
+        }
+        out_ << '\n';
       }
       return OkStatus();
     });

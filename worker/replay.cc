@@ -19,6 +19,7 @@
 #include "common/body_plan.h"
 #include "common/genes.h"
 #include "common/job_seed.h"
+#include "common/perturbation.h"
 #include "common/morphology.h"
 #include "common/status.h"
 #include "common/sweep_config.h"
@@ -39,6 +40,7 @@ struct ReplayFlags {
   int experiment = -1;
   std::optional<int> generation;
   std::optional<int> index;
+  std::optional<int> scenario;  // a robust sweep's training scenario (default 0)
   double fps = 30;
   std::string out;
   std::string viewer_script;  // empty: the page carries its own copy of the viewer
@@ -141,6 +143,7 @@ struct Target {
   IndividualRecord individual;
   JobRecord job;
   EvaluationRecord stored;
+  std::optional<ScenarioDraw> draw;  // the scenario's perturbation, for a scenario job
 };
 
 SweepRecord PickSweep(Ledger& ledger, const std::string& db, const std::string& name) {
@@ -158,6 +161,31 @@ SweepRecord PickSweep(Ledger& ledger, const std::string& db, const std::string& 
     throw BadInput{db + " holds " + std::to_string(sweeps.size()) + " sweeps (" + names +
                    "); pick one with --sweep NAME"};
   return sweeps.front();
+}
+
+// A sweep trained on K > 0 scenarios: the individual's scenario --scenario
+// (default 0) of its generation's draws, and the draw to apply.
+void PickScenario(Target& t, const std::vector<JobRecord>& jobs, const ReplayFlags& f) {
+  if (t.job.scenario < 0) {
+    if (f.scenario) {
+      throw BadInput{"--scenario " + std::to_string(*f.scenario) + ": sweep '" + t.sweep.name +
+                     "' was trained on the nominal evaluation ([robustness] scenarios = 0)"};
+    }
+    return;
+  }
+  const int k = f.scenario.value_or(0);
+  const int scenarios = t.config.robustness.scenarios;
+  if (k < 0 || k >= scenarios) {
+    throw BadInput{"--scenario " + std::to_string(k) + " not found (sweep '" + t.sweep.name + "' has scenarios 0.." +
+                   std::to_string(scenarios - 1) + ")"};
+  }
+  auto job = std::find_if(jobs.begin(), jobs.end(), [&](const JobRecord& j) {
+    return j.experiment == t.experiment.index && j.draw == t.individual.generation && j.panel_id == 0 &&
+           j.scenario == k && j.genes == t.individual.genes;
+  });
+  if (job == jobs.end()) throw BadInput{"scenario " + std::to_string(k) + " of the individual has no job"};
+  t.job = *job;
+  t.draw = DrawTrainingScenario(t.config.perturbation, t.config.seed, t.experiment.index, t.individual.generation, k);
 }
 
 Target LoadTarget(Ledger& ledger, const ReplayFlags& f) {
@@ -231,6 +259,7 @@ Target LoadTarget(Ledger& ledger, const ReplayFlags& f) {
     throw BadInput{"individual " + std::to_string(generation) + "/" + std::to_string(index) +
                    " refers to job " + std::to_string(t.individual.job_id) + ", which is not in the ledger"};
   t.job = *job;
+  PickScenario(t, jobs, f);
   std::optional<EvaluationRecord> ev = Unwrap(ledger.Evaluation(t.job.id), "reading the evaluation");
   if (!ev) {
     throw BadInput{"individual " + std::to_string(generation) + "/" + std::to_string(index) + " (job " +
@@ -368,6 +397,7 @@ EvaluationResult Resimulate(const Target& t, const ReplayJob& job, std::vector<F
   input.seed = job.seed;
   input.simulation = t.config.simulation;
   input.controller = t.config.controller;
+  if (t.draw) input.perturbation = *t.draw;
   return Evaluate(input, [&](const Frame& frame) { frames.push_back(frame); });
 }
 
@@ -385,6 +415,7 @@ void PrintJob(std::ostream& out, const Target& t, const ReplayJob& job) {
       << TaskName(job.task) << ", replicate " << e.replicate << "): generation " << t.individual.generation
       << ", individual " << t.individual.index << ", job " << t.job.id << " (first needed in generation "
       << t.job.generation << "), seed " << job.seed << "\n";
+  if (t.draw) out << "scenario " << t.job.scenario << " of generation " << t.job.draw << ": " << DescribeDraw(*t.draw) << "\n";
   out.flush();
 }
 
@@ -497,7 +528,8 @@ int Replay(const ReplayFlags& f, std::ostream& out, std::ostream& err) {
   PrintFitness(out, outcome);
 
   // the files, whether or not the fitness matched: they show what happened
-  const TaskScene scene = SceneForTask(job.task, t.config.simulation);
+  const ScenarioDraw draw = t.draw.value_or(ScenarioDraw{});
+  const TaskScene scene = SceneForTask(job.task, PerturbedSettings(t.config.simulation, draw), draw.terrain);
   GltfReplay replay;
   replay.plan = &job.plan;
   replay.scene = &scene;
@@ -527,6 +559,8 @@ int RunReplayCommand(const std::vector<std::string>& args, std::ostream& out, st
   app.add_option("--experiment", f.experiment, "experiment index (ercs-query experiments)")->required();
   auto* gen_opt = app.add_option("--generation", generation, "replay the best of this generation");
   app.add_option("--index", index, "with --generation: replay this individual of it")->needs(gen_opt);
+  int scenario = -1;
+  app.add_option("--scenario", scenario, "a robust sweep's training scenario N of the individual's generation");
   app.add_option("--fps", f.fps, "animation frames per second (0: every control tick)")
       ->capture_default_str();
   app.add_option("--out", f.out, "PATH: writes PATH.gltf and PATH.html (or PATH if it ends in .gltf/.glb)")
@@ -546,6 +580,7 @@ int RunReplayCommand(const std::vector<std::string>& args, std::ostream& out, st
   }
   if (app.count("--generation")) f.generation = generation;
   if (app.count("--index")) f.index = index;
+  if (app.count("--scenario")) f.scenario = scenario;
   try {
     return Replay(f, out, err);
   } catch (const BadInput& bad) {
