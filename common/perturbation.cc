@@ -212,4 +212,33 @@ double AggregateFitness(const Aggregate& a, std::vector<double> values) {
   return mean_of_first(n);
 }
 
+ScenarioSummary SummarizeScenarios(std::vector<double> values) {
+  ScenarioSummary out;
+  out.scenarios = static_cast<int>(values.size());
+  if (values.empty()) return out;
+  std::sort(values.begin(), values.end());
+  const size_t n = values.size();
+  auto mean_of = [&](size_t from, size_t to) {
+    double sum = 0;
+    for (size_t i = from; i < to; ++i) sum += values[i];
+    return sum / static_cast<double>(to - from);
+  };
+  out.mean = mean_of(0, n);
+  out.worst = values.front();
+  const size_t cut = n / 4;
+  out.iqm = mean_of(cut, n - cut);
+  out.cvar10 = mean_of(0, std::max<size_t>(1, static_cast<size_t>(std::ceil(0.1 * static_cast<double>(n) - 1e-9))));
+  Rng rng(MixSeed({0x626f6f74ULL /* "boot" */, n}));
+  std::vector<double> means(kBootstrapResamples);
+  for (double& m : means) {
+    double sum = 0;
+    for (size_t i = 0; i < n; ++i) sum += values[static_cast<size_t>(rng.UniformInt(static_cast<int>(n)))];
+    m = sum / static_cast<double>(n);
+  }
+  std::sort(means.begin(), means.end());
+  out.ci_low = means[static_cast<size_t>(0.025 * (kBootstrapResamples - 1))];
+  out.ci_high = means[static_cast<size_t>(std::ceil(0.975 * (kBootstrapResamples - 1)))];
+  return out;
+}
+
 }  // namespace ercs

@@ -87,6 +87,19 @@ std::string AggregateName(const Aggregate& aggregate);
 // Over `values` (non-empty); invalid evaluations enter with kInvalidFitness.
 double AggregateFitness(const Aggregate& aggregate, std::vector<double> values);
 
+// A panel's statistics of one champion on one task over its M held-out
+// scenarios: mean, interquartile mean (the middle half after dropping
+// floor(M/4) at each end), worst, CVaR at 10 % (the mean of the worst
+// ceil(M/10)), and a 95 % percentile-bootstrap interval of the mean
+// (kBootstrapResamples resamples from a fixed seed: the same numbers every
+// time).
+inline constexpr int kBootstrapResamples = 2000;  // ours: the interval's ends move < 1 % of its width beyond it
+struct ScenarioSummary {
+  int scenarios = 0;
+  double mean = 0, iqm = 0, worst = 0, cvar10 = 0, ci_low = 0, ci_high = 0;
+};
+ScenarioSummary SummarizeScenarios(std::vector<double> values);
+
 // [robustness] of a sweep file: scenarios = 0 is today's nominal evaluation.
 struct RobustnessSettings {
   int scenarios = 0;

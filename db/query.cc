@@ -10,6 +10,7 @@
 #include <tuple>
 
 #include "common/format.h"
+#include "common/perturbation.h"
 #include "common/task.h"
 #include "db/csv.h"
 #include "db/gene_blob.h"
@@ -294,6 +295,67 @@ class QueryRunner {
     return OkStatus();
   }
 
+  // The newest panel of the sweep (ercs-master panel): per (experiment,
+  // task) the nominal score and the held-out scenarios' statistics.
+  Status Robustness() {
+    StatusOr<std::vector<PanelRecord>> panels = ledger_->Panels(sweep_.id);
+    if (!panels.ok()) return panels.status();
+    if (panels->empty()) {
+      return Status::NotFound("sweep '" + sweep_.name + "' has no panel yet (run ercs-master panel --db " + opts_.db +
+                              ")");
+    }
+    const PanelRecord& panel = panels->back();
+    StatusOr<std::vector<ExperimentRecord>> experiments = ledger_->Experiments(sweep_.id);
+    if (!experiments.ok()) return experiments.status();
+    StatusOr<std::vector<ScenarioResultRecord>> results = ledger_->ScenarioResults(sweep_.id);
+    if (!results.ok()) return results.status();
+    struct Cell {
+      std::optional<double> nominal;
+      std::vector<double> values;
+    };
+    std::map<std::pair<int, int>, Cell> cells;  // (experiment, task)
+    for (const ScenarioResultRecord& r : *results) {
+      if (r.panel_id != panel.id || !r.fitness) continue;
+      Cell& c = cells[{r.experiment, r.task}];
+      if (r.scenario < 0) {
+        c.nominal = *r.fitness;
+      } else {
+        c.values.push_back(*r.fitness);
+      }
+    }
+    json j = json::array();
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& [key, c] : cells) {
+      const ExperimentRecord& e = (*experiments)[static_cast<size_t>(key.first)];
+      const ScenarioSummary sum = SummarizeScenarios(c.values);
+      if (opts_.json) {
+        j.push_back({{"experiment", key.first}, {"morphology", e.morphology}, {"trained_task", TaskLabel(e.task)},
+                     {"task", TaskLabel(key.second)}, {"nominal", c.nominal ? json(*c.nominal) : json(nullptr)},
+                     {"mean", sum.mean}, {"iqm", sum.iqm}, {"worst", sum.worst}, {"cvar10", sum.cvar10},
+                     {"ci_low", sum.ci_low}, {"ci_high", sum.ci_high}, {"scenarios", sum.scenarios}});
+      } else {
+        auto g = [](double x) { return FormatExact(x); };
+        rows.push_back({std::to_string(key.first), e.morphology, TaskLabel(e.task), TaskLabel(key.second),
+                        c.nominal ? g(*c.nominal) : "", g(sum.mean), g(sum.iqm), g(sum.worst), g(sum.cvar10),
+                        g(sum.ci_low), g(sum.ci_high), std::to_string(sum.scenarios)});
+      }
+    }
+    if (opts_.json) {
+      out_ << json{{"sweep", sweep_.name}, {"panel", panel.id}, {"seed", std::to_string(panel.seed)},
+                   {"scenarios", panel.scenarios}, {"tasks", panel.tasks}, {"perturbation", panel.perturbation},
+                   {"finished", panel.finished}, {"rows", j}}
+                  .dump(2)
+           << '\n';
+    } else {
+      out_ << "panel " << panel.id << " of sweep '" << sweep_.name << "': " << panel.scenarios
+           << " held-out scenarios, tasks " << panel.tasks << (panel.finished ? "" : " (unfinished)") << '\n';
+      PrintTable(out_, {"experiment", "morphology", "trained_task", "task", "nominal", "mean", "iqm", "worst",
+                        "cvar10", "ci_low", "ci_high", "scenarios"},
+                 rows);
+    }
+    return OkStatus();
+  }
+
   Status Stats() {
     StatusOr<LedgerStats> st = ledger_->Stats(sweep_.id);
     if (!st.ok()) return st.status();
@@ -402,6 +464,8 @@ int RunQuery(const std::vector<std::string>& args, std::ostream& out, std::ostre
   bool csv = false;
   exporter->add_flag("--csv", csv, "CSV output (the default)");
   CLI::App* stats = app.add_subcommand("stats", "counts of individuals, evaluations, requeues, ...");
+  CLI::App* robustness = app.add_subcommand(
+      "robustness", "per (experiment, task): the champion's nominal score and held-out panel statistics");
   CLI::App* report = app.add_subcommand("report", "the report's Chapter 4 as HTML, CSV tables and plots");
   report->add_option("--out", opts.report_dir, "output directory (created if missing)")->required();
   report->add_option("--gnuplot", opts.gnuplot, "gnuplot executable (default: gnuplot in PATH; empty: no plots)");
@@ -438,6 +502,7 @@ int RunQuery(const std::vector<std::string>& args, std::ostream& out, std::ostre
     if (s.ok() && best->parsed()) s = runner.Best();
     if (s.ok() && history->parsed()) s = runner.History();
     if (s.ok() && exporter->parsed()) s = runner.Export();
+    if (s.ok() && robustness->parsed()) s = runner.Robustness();
     if (s.ok() && stats->parsed()) s = runner.Stats();
     if (s.ok() && report->parsed()) s = runner.Report();
   }

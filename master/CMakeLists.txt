@@ -7,6 +7,8 @@ set(ERCS_MASTER_SOURCES
   lease_table.cc
   local_worker_keys.cc
   master_access.cc
+  panel_board.cc
+  panel_runner.cc
   sweep_board.cc
   sweep_runner.cc
   zap_handler.cc)

@@ -124,6 +124,27 @@ int main(int argc, char** argv) {
   check->add_option("--sweep", check_sweep, "sweep file (TOML)")->required();
   check->add_option("--db", check_db, "results database to check it against (opened read-only)");
 
+  ercs::PanelRunOptions panel;
+  double panel_heartbeat_ms = 1000;
+  CLI::App* panel_cmd = app.add_subcommand(
+      "panel", "evaluate every finished experiment's champion on M held-out perturbed scenarios (resumable)");
+  panel_cmd->add_option("--db", panel.run.db_path, "the sweep's results database")->required();
+  panel_cmd->add_option("--sweep", panel.sweep, "sweep name (needed when the database holds several)");
+  panel_cmd->add_option("--scenarios", panel.scenarios, "held-out scenarios per champion and task")
+      ->capture_default_str();
+  panel_cmd->add_option("--tasks", panel.tasks, "own: the champion's task; all: every task of the sweep")
+      ->capture_default_str();
+  panel_cmd->add_option("--seed", panel.seed, "the panel's draws (the same seed: the same panel for any sweep)");
+  panel_cmd->add_option("--perturbation", panel.perturbation_file,
+                        "a sweep file whose [perturbation] ranges to draw from (default: the sweep's own)");
+  panel_cmd->add_option("--bind", panel.run.broker.bind, "endpoint the master binds")->capture_default_str();
+  panel_cmd->add_option("--local-workers", panel.run.local_workers, "worker processes to start on this machine")
+      ->check(CLI::Range(0, 1024));
+  panel_cmd->add_option("--worker-binary", panel.run.worker_binary, "ercs-worker to start (default: beside ercs-master)");
+  panel_cmd->add_option("--heartbeat-ms", panel_heartbeat_ms, "heartbeat interval")->check(CLI::Range(10.0, 60000.0));
+  panel_cmd->add_option("--curve-secret-key", panel.run.curve_secret_key_file, "CURVE: as for run");
+  panel_cmd->add_option("--curve-allow", panel.run.curve_allow, "CURVE: as for run");
+
   std::string keygen_out;
   CLI::App* keygen = app.add_subcommand("keygen", "write a CURVE key pair: PREFIX.key (secret, 0600) and PREFIX.pub");
   keygen->add_option("--out", keygen_out, "path prefix of the two files")->required();
@@ -137,5 +158,14 @@ int main(int argc, char** argv) {
   }
   if (keygen->parsed()) return Keygen(keygen_out);
   if (check->parsed()) return Check(check_sweep, check_db);
+  if (panel_cmd->parsed()) {
+    panel.run.broker.heartbeat_interval_s = panel_heartbeat_ms / 1000.0;
+    std::signal(SIGINT, OnSignal);
+    std::signal(SIGTERM, OnSignal);
+    std::signal(SIGPIPE, SIG_IGN);
+    ercs::StatusOr<ercs::RunEnd> end = ercs::RunPanel(panel, g_stop, std::cout);
+    if (!end.ok()) return ReportFailure(end.status());
+    return *end == ercs::RunEnd::kInterrupted ? 130 : 0;
+  }
   return Run(run);
 }

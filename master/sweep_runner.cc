@@ -102,8 +102,9 @@ StatusOr<std::unique_ptr<LocalWorkerPool>> StartPool(const PoolArgs& a, Clock& c
   return started;
 }
 
-// Runs the broker (and the local pool) until the board is finished or `stop`.
-Status RunBroker(const RunOptions& options, const MasterAccess& access, SweepBoard& board,
+}  // namespace
+
+Status RunBroker(const RunOptions& options, const MasterAccess& access, JobBoard& board,
                  const std::atomic<bool>& stop) {
   SteadyClock clock;
   BrokerOptions broker_options = options.broker;
@@ -141,8 +142,6 @@ Status RunBroker(const RunOptions& options, const MasterAccess& access, SweepBoa
   if (!run.ok() && !run.IsIOError()) run = Status::Internal(run.message());
   return run;
 }
-
-}  // namespace
 
 StatusOr<RunEnd> RunSweep(const RunOptions& options, const std::atomic<bool>& stop, std::ostream& out) {
   // Everything that can be refused is checked before the database is touched.

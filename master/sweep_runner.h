@@ -8,6 +8,7 @@
 #include <string>
 
 #include "master/broker.h"
+#include "master/job_board.h"
 
 namespace ercs {
 
@@ -47,6 +48,24 @@ enum class RunEnd { kFinished, kInterrupted };
 // Corruption or Internal when it fails on the way (a full disk: the database
 // stays intact). main() turns these into exit codes (README).
 StatusOr<RunEnd> RunSweep(const RunOptions& options, const std::atomic<bool>& stop, std::ostream& out);
+
+// Runs the broker (and `options.local_workers` local workers) until `board`
+// is finished or `stop` is set; `run` and `panel` share it.
+struct MasterAccess;
+Status RunBroker(const RunOptions& options, const MasterAccess& access, JobBoard& board,
+                 const std::atomic<bool>& stop);
+
+// `ercs-master panel` (issue 15): the champions of a finished sweep on M
+// held-out scenarios (master/panel_board.h); resumable, exit codes as `run`.
+struct PanelRunOptions {
+  RunOptions run;            // db_path, broker, local workers (sweep_path unused)
+  std::string sweep;         // empty: the ledger's only sweep
+  int scenarios = 20;
+  std::string tasks = "own";  // "own" | "all"
+  uint64_t seed = 0x50414e454cULL;
+  std::string perturbation_file;
+};
+StatusOr<RunEnd> RunPanel(const PanelRunOptions& options, const std::atomic<bool>& stop, std::ostream& out);
 
 // `ercs-master check`: parses the sweep file and every morphology it names,
 // and, given a database (opened read-only), says whether `run` would start the
