@@ -11,12 +11,12 @@
 #include <spdlog/spdlog.h>
 
 #include "common/body_plan.h"
+#include "common/check.h"
 #include "common/eval_limit.h"
 #include "common/fitness.h"
 #include "common/job_seed.h"
 #include "common/morphology.h"
 #include "common/perturbation.h"
-#include "common/check.h"
 #include "common/rng.h"
 
 namespace ercs {

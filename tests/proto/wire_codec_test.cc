@@ -91,5 +91,21 @@ TEST(WireCodec, SettingsRoundTripThroughTheWire) {
   EXPECT_EQ(FromWire(ToWire(c)).raise_amount, c.raise_amount);
 }
 
+TEST(WireCodec, PerturbationDrawRoundTripsBitForBit) {
+  PerturbationSettings p;
+  p.friction = 0.3;
+  p.motor_failure = 1;
+  p.offset = 1;
+  p.block_shift = 0.5;
+  p.servo_noise_degrees = 2;
+  const ScenarioDraw d = DrawTrainingScenario(p, 7, 1, 2, 3);
+  StatusOr<ScenarioDraw> back = FromWire(ToWire(d));
+  ASSERT_TRUE(back.ok()) << back.status().message();
+  EXPECT_EQ(*back, d);
+  wire::Perturbation short_arrays = ToWire(d);
+  short_arrays.clear_block_dx();
+  EXPECT_FALSE(FromWire(short_arrays).ok());
+}
+
 }  // namespace
 }  // namespace ercs
