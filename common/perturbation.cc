@@ -98,10 +98,10 @@ bool PerturbationSettings::any() const {
 
 bool ScenarioDraw::nominal() const { return *this == ScenarioDraw{}; }
 
-ScenarioDraw DrawTrainingScenario(const PerturbationSettings& settings, uint64_t sweep_seed, int experiment,
-                                  int generation, int scenario) {
-  ERCS_CHECK(experiment >= 0 && generation >= 0 && scenario >= 0);
-  return Draw(settings, MixSeed({sweep_seed, static_cast<uint64_t>(experiment), static_cast<uint64_t>(generation),
+ScenarioDraw DrawTrainingScenario(const PerturbationSettings& settings, uint64_t sweep_seed,
+                                  uint64_t experiment_key, int generation, int scenario) {
+  ERCS_CHECK(generation >= 0 && scenario >= 0);
+  return Draw(settings, MixSeed({sweep_seed, experiment_key, static_cast<uint64_t>(generation),
                                  static_cast<uint64_t>(scenario), kTrainingSalt}));
 }
 

@@ -53,9 +53,11 @@ struct ScenarioDraw {
 };
 
 // Training draw `scenario` of `generation`: every individual of that
-// generation meets the same draws; each generation draws anew.
-ScenarioDraw DrawTrainingScenario(const PerturbationSettings& settings, uint64_t sweep_seed, int experiment,
-                                  int generation, int scenario);
+// generation meets the same draws; each generation draws anew. The
+// experiment is named by its seed key (ExperimentSeedKey, as JobSeed is), so
+// the draws follow an experiment when an extended sweep renumbers it.
+ScenarioDraw DrawTrainingScenario(const PerturbationSettings& settings, uint64_t sweep_seed,
+                                  uint64_t experiment_key, int generation, int scenario);
 // Held-out draw `scenario` of a panel: independent of the sweep seed and of
 // the experiment (so two sweeps meet the same panel) and drawn from streams
 // no training draw uses (another salt), hence disjoint from them.

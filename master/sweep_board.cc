@@ -505,7 +505,8 @@ Job SweepBoard::MakeJob(int64_t job_id, const JobInfo& info) const {
   if (!fault_.empty() && info.genes == fault_genes_) job.fault = fault_;
   job.time_limit_s = c.limits.evaluation_seconds;
   if (info.scenario >= 0) {
-    job.perturbation = DrawTrainingScenario(c.perturbation, c.seed, info.experiment, info.draw, info.scenario);
+    job.perturbation = DrawTrainingScenario(c.perturbation, c.seed, experiments_[info.experiment].seed_key, info.draw,
+                                            info.scenario);
   }
   return job;
 }
@@ -562,7 +563,8 @@ StatusOr<ResultDisposition> SweepBoard::CommitResult(const JobResult& result, st
       job.scenario < 0 ? sweep_.config.simulation
                        : BoundingSettings(sweep_.config.simulation,
                                           DrawTrainingScenario(sweep_.config.perturbation, sweep_.config.seed,
-                                                               job.experiment, job.draw, job.scenario));
+                                                               experiments_[job.experiment].seed_key, job.draw,
+                                                               job.scenario));
   if (Status plausible = CheckResultPlausible(task, sim, ExpectedSteps(task, sim), result.fitness, result.valid,
                                               result.energy, static_cast<int64_t>(result.steps));
       !plausible.ok()) {

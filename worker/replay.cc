@@ -185,7 +185,10 @@ void PickScenario(Target& t, const std::vector<JobRecord>& jobs, const ReplayFla
   });
   if (job == jobs.end()) throw BadInput{"scenario " + std::to_string(k) + " of the individual has no job"};
   t.job = *job;
-  t.draw = DrawTrainingScenario(t.config.perturbation, t.config.seed, t.experiment.index, t.individual.generation, k);
+  const ExperimentRecord& e = t.experiment;
+  const uint64_t key =
+      ExperimentSeedKey(t.config.experiment_seeds, e.index, e.morphology, e.task, e.optimizer, e.replicate);
+  t.draw = DrawTrainingScenario(t.config.perturbation, t.config.seed, key, t.individual.generation, k);
 }
 
 Target LoadTarget(Ledger& ledger, const ReplayFlags& f) {

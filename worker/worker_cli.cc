@@ -120,7 +120,17 @@ StatusOr<std::optional<Scenario>> ResolveScenario(const ScenarioFlags& f, Task t
     s.draw = DrawPanelScenario(s.config.perturbation, s.panel_seed, task, s.index);
   } else {
     s.kind = "training";
-    s.draw = DrawTrainingScenario(s.config.perturbation, s.config.seed, s.experiment, s.generation, s.index);
+    // The draw is keyed as the master keys it (ExperimentSeedKey of the
+    // sweep file's experiment `--experiment`).
+    const std::vector<ExperimentSpec> specs = ExpandExperiments(s.config);
+    if (s.experiment >= static_cast<int>(specs.size()))
+      return Status::InvalidArgument("--experiment " + std::to_string(s.experiment) + " not found (sweep file '" +
+                                     f.sweep + "' has experiments 0.." + std::to_string(specs.size() - 1) + ")");
+    const ExperimentSpec& e = specs[static_cast<size_t>(s.experiment)];
+    const uint64_t key =
+        ExperimentSeedKey(s.config.experiment_seeds, e.index, e.morphology, static_cast<int>(e.task),
+                          OptimizerName(s.config.optimizers[static_cast<size_t>(e.optimizer)].kind), e.replicate);
+    s.draw = DrawTrainingScenario(s.config.perturbation, s.config.seed, key, s.generation, s.index);
   }
   return std::optional<Scenario>(std::move(s));
 }
