@@ -31,6 +31,7 @@ add_library(ercs_common
   spine_controller.cc
   sweep_config.cc
   task.cc
+  verification.cc
   ${ERCS_BUILTINS_CC})
 ercs_include_root(ercs_common common)
 target_link_libraries(ercs_common PUBLIC Eigen3::Eigen spdlog::spdlog PRIVATE PkgConfig::TOMLPP)

@@ -286,6 +286,10 @@ std::vector<Field> LimitFields(const Parser& p, LimitSettings& limits) {
   return {{"evaluation_seconds", NumIn(p, 0, 7 * 86400, limits.evaluation_seconds)}};
 }
 
+std::vector<Field> VerificationFields(const Parser& p, VerificationSettings& v) {
+  return {{"fraction", NumIn(p, 0, 1, v.fraction)}};
+}
+
 // The nodes of the fields that were written, so that the final checks can
 // tell a missing field from a default and point at the right line.
 struct WrittenFields {
@@ -401,6 +405,9 @@ Status ReadTopLevelField(const Parser& p, std::string_view k, const toml::node& 
   }
   if (k == "controller") return ReadSection(p, value, "controller", ControllerFields(p, config.controller));
   if (k == "limits") return ReadSection(p, value, "limits", LimitFields(p, config.limits));
+  if (k == "verification") {
+    return ReadSection(p, value, "verification", VerificationFields(p, config.verification));
+  }
   return p.At(value, "unknown field '" + std::string(k) + "'");
 }
 

@@ -13,6 +13,7 @@
 //   [simulation]  physics_hz = 240, ...                  (SimulationSettings)
 //   [controller]  raise_amount = 50, ...                 (ControllerSettings)
 //   [limits]      evaluation_seconds = 600               (LimitSettings)
+//   [verification] fraction = 0.02                       (VerificationSettings)
 //
 // Parsing is pure: the caller reads the file and resolves morphology paths.
 #pragma once
@@ -27,6 +28,7 @@
 #include "common/spine_controller.h"
 #include "common/status.h"
 #include "common/task.h"
+#include "common/verification.h"
 
 namespace ercs {
 
@@ -50,6 +52,9 @@ struct SweepConfig {
   SimulationSettings simulation;
   ControllerSettings controller;
   LimitSettings limits;
+  // Not in the settings hash either: verification never changes a result
+  // that is exported (docs/guarantees.md), so a resume may change it.
+  VerificationSettings verification;
 };
 
 // Errors name the source, the line and the field: "demo.toml:7: field

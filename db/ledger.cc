@@ -649,6 +649,99 @@ Status Ledger::RecordWorkerEvent(int64_t sweep_id, std::string_view kind, std::s
                             [&]() -> Status { return impl_->AddEvent(sweep_id, std::nullopt, k.c_str(), detail); });
 }
 
+Status Ledger::RecordVerification(int64_t sweep_id, const VerificationRecord& v) {
+  return impl_->Transaction("record verification of job " + std::to_string(v.job_id), [&]() -> Status {
+    return impl_->Run(
+        "INSERT INTO verifications (sweep_id, job_id, purpose, outcome, first_worker, first_fitness, workers, "
+        "fitness, corrected, detail, at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+        [&](Binder& b) {
+          b.Bind(1, sweep_id)
+              .Bind(2, v.job_id)
+              .Bind(3, std::string_view(v.purpose))
+              .Bind(4, std::string_view(v.outcome))
+              .Bind(5, std::string_view(v.first_worker))
+              .Bind(6, v.first_fitness)
+              .Bind(7, std::string_view(v.workers));
+          if (v.fitness) {
+            b.Bind(8, *v.fitness);
+          } else {
+            b.BindNull(8);
+          }
+          b.Bind(9, v.corrected ? 1 : 0).Bind(10, std::string_view(v.detail)).Bind(11, std::string_view(NowUtc()));
+        });
+  });
+}
+
+Status Ledger::ReplaceEvaluation(const EvaluationRecord& e) {
+  return impl_->Transaction("replace the result of job " + std::to_string(e.job_id), [&]() -> Status {
+    Status u = impl_->Run(
+        "UPDATE evaluations SET fitness = ?, valid = ?, energy = ?, steps = ?, wall_s = ?, worker = ?, attempt = ?, "
+        "invalid_reason = ?, committed_at = ?, physics_id = NULLIF(?, 0) WHERE job_id = ?",
+        [&](Binder& b) {
+          b.Bind(1, e.fitness)
+              .Bind(2, e.valid ? 1 : 0)
+              .Bind(3, e.energy)
+              .Bind(4, e.steps)
+              .Bind(5, e.wall_s)
+              .Bind(6, std::string_view(e.worker))
+              .Bind(7, e.attempt)
+              .Bind(8, std::string_view(e.invalid_reason))
+              .Bind(9, std::string_view(NowUtc()))
+              .Bind(10, e.physics_id)
+              .Bind(11, e.job_id);
+        });
+    if (!u.ok()) return u;
+    if (sqlite3_changes(impl_->db.get()) != 1) {
+      return Status::NotFound("job " + std::to_string(e.job_id) + " has no stored result to replace");
+    }
+    return OkStatus();
+  });
+}
+
+Status Ledger::QuarantineWorker(int64_t sweep_id, std::string_view worker, std::string_view reason) {
+  return impl_->Transaction("quarantine worker " + std::string(worker), [&]() -> Status {
+    return impl_->Run("INSERT OR IGNORE INTO quarantined_workers (sweep_id, worker, reason, at) VALUES (?, ?, ?, ?)",
+                      [&](Binder& b) {
+                        b.Bind(1, sweep_id).Bind(2, worker).Bind(3, reason).Bind(4, std::string_view(NowUtc()));
+                      });
+  });
+}
+
+StatusOr<std::vector<std::string>> Ledger::QuarantinedWorkers(int64_t sweep_id) {
+  std::vector<std::string> out;
+  Status s = impl_->Read("read quarantined workers", [&] {
+    return impl_->Query("SELECT worker FROM quarantined_workers WHERE sweep_id = ? ORDER BY worker",
+                        [&](Binder& b) { b.Bind(1, sweep_id); }, [&](const Binder& r) { out.push_back(r.Text(0)); });
+  });
+  if (!s.ok()) return s;
+  return out;
+}
+
+StatusOr<std::vector<VerificationRecord>> Ledger::Verifications(int64_t sweep_id) {
+  std::vector<VerificationRecord> out;
+  Status s = impl_->Read("read verifications", [&] {
+    return impl_->Query(
+        "SELECT job_id, purpose, outcome, first_worker, first_fitness, workers, fitness, corrected, detail "
+        "FROM verifications WHERE sweep_id = ? ORDER BY id",
+        [&](Binder& b) { b.Bind(1, sweep_id); },
+        [&](const Binder& r) {
+          VerificationRecord v;
+          v.job_id = r.Int(0);
+          v.purpose = r.Text(1);
+          v.outcome = r.Text(2);
+          v.first_worker = r.Text(3);
+          v.first_fitness = r.Real(4);
+          v.workers = r.Text(5);
+          if (!r.IsNull(6)) v.fitness = r.Real(6);
+          v.corrected = r.Int(7) != 0;
+          v.detail = r.Text(8);
+          out.push_back(std::move(v));
+        });
+  });
+  if (!s.ok()) return s;
+  return out;
+}
+
 StatusOr<int64_t> Ledger::PhysicsId(std::string_view fingerprint) {
   int64_t id = 0;
   Status s = impl_->Transaction("record a physics fingerprint", [&]() -> Status {
@@ -879,6 +972,23 @@ StatusOr<LedgerStats> Ledger::Stats(int64_t sweep_id) {
                           if (kind == "worker_barred") st.workers_barred = r.Int(1);
                           if (kind == "worker_refused") st.workers_refused = r.Int(1);
                         });
+    if (!q.ok()) return q;
+    q = impl_->Query(
+        "SELECT COALESCE(SUM(outcome = 'match'), 0), COALESCE(SUM(outcome IN ('mismatch', 'unresolved')), 0), "
+        "COALESCE(SUM(outcome = 'unverified'), 0), COALESCE(SUM(outcome = 'rerun'), 0), "
+        "COALESCE(SUM(corrected), 0) FROM verifications WHERE sweep_id = ?",
+        [&](Binder& b) { b.Bind(1, sweep_id); },
+        [&](const Binder& r) {
+          st.verified = r.Int(0);
+          st.verification_mismatches = r.Int(1);
+          st.unverified = r.Int(2);
+          st.reruns = r.Int(3);
+          st.results_corrected = r.Int(4);
+        });
+    if (!q.ok()) return q;
+    q = impl_->Query("SELECT COUNT(*) FROM quarantined_workers WHERE sweep_id = ?",
+                     [&](Binder& b) { b.Bind(1, sweep_id); },
+                     [&](const Binder& r) { st.workers_quarantined = r.Int(0); });
     if (!q.ok()) return q;
     // releases are events of kind requeue or quarantine; their detail starts
     // with the broker's reason

@@ -21,7 +21,7 @@
 
 namespace ercs {
 
-inline constexpr int kSchemaVersion = 3;
+inline constexpr int kSchemaVersion = 4;
 
 enum class OpenMode { kReadOnly, kMaster };
 
@@ -93,6 +93,19 @@ struct EvaluationRecord {
   int64_t physics_id = 0;       // the worker's physics fingerprint (PhysicsId); 0: unknown
 };
 
+// A concluded verification (docs/guarantees.md, "Results are verified").
+struct VerificationRecord {
+  int64_t job_id = 0;
+  std::string purpose;          // "sample", "champion", "rerun"
+  std::string outcome;          // "match", "mismatch", "unresolved", "unverified", "rerun"
+  std::string first_worker;     // whose stored result was checked
+  double first_fitness = 0;
+  std::string workers;          // who re-ran it, comma-separated
+  std::optional<double> fitness;  // the result that stands, if any agreed
+  bool corrected = false;       // the stored result was replaced
+  std::string detail;
+};
+
 enum class CommitOutcome { kAccepted, kDuplicate, kUnknownJob };
 
 struct LedgerStats {
@@ -113,6 +126,17 @@ struct LedgerStats {
   int64_t workers_drained = 0;
   int64_t workers_barred = 0;
   int64_t workers_refused = 0;   // Hellos refused for other physics
+  // verification (schema 4): results reproduced bit for bit by another
+  // worker; verifications where the results differed (mismatch or
+  // unresolved); results no other worker could check; results of
+  // quarantined workers run again; stored results replaced; workers
+  // quarantined
+  int64_t verified = 0;
+  int64_t verification_mismatches = 0;
+  int64_t unverified = 0;
+  int64_t reruns = 0;
+  int64_t results_corrected = 0;
+  int64_t workers_quarantined = 0;
 };
 
 // --- read models for reports (additions to the lead's contract) ---
@@ -198,6 +222,15 @@ class Ledger {
   // An event about a worker, not a job ("worker_drained", "worker_barred",
   // "worker_refused", "mixed_physics").
   Status RecordWorkerEvent(int64_t sweep_id, std::string_view kind, std::string_view detail);
+  // --- verification (master) ---
+  Status RecordVerification(int64_t sweep_id, const VerificationRecord& record);
+  // Rewrites the stored result of a done job with one another worker
+  // reproduced (NotFound without a stored result).
+  Status ReplaceEvaluation(const EvaluationRecord& result);
+  // A worker (host:pid) whose result another could not reproduce; idempotent.
+  Status QuarantineWorker(int64_t sweep_id, std::string_view worker, std::string_view reason);
+  StatusOr<std::vector<std::string>> QuarantinedWorkers(int64_t sweep_id);
+  StatusOr<std::vector<VerificationRecord>> Verifications(int64_t sweep_id);
   // --- physics fingerprints (master) ---
   // The id of `fingerprint` in the physics table, added if new.
   StatusOr<int64_t> PhysicsId(std::string_view fingerprint);

@@ -232,9 +232,43 @@ FROM events ev JOIN sweeps s ON s.id = ev.sweep_id
 GROUP BY ev.sweep_id, ev.kind;
 )sql";
 
+// Version 4 (issue 19, verification): one row per concluded verification
+// of a job's result by other workers (purpose 'sample': the sweep's
+// [verification] fraction; 'champion': an experiment's final best; 'rerun':
+// a result of a quarantined worker run again), and the workers quarantined
+// for a result another worker could not reproduce. A corrected result is
+// rewritten in place in `evaluations`, so the export never holds two rows
+// for a job.
+constexpr const char* kSchemaV4Verification = R"sql(
+CREATE TABLE verifications (
+  id              INTEGER PRIMARY KEY,
+  sweep_id        INTEGER NOT NULL REFERENCES sweeps(id),
+  job_id          INTEGER NOT NULL REFERENCES jobs(id),
+  purpose         TEXT    NOT NULL CHECK (purpose IN ('sample', 'champion', 'rerun')),
+  outcome         TEXT    NOT NULL
+                  CHECK (outcome IN ('match', 'mismatch', 'unresolved', 'unverified', 'rerun')),
+  first_worker    TEXT    NOT NULL,          -- whose stored result was checked
+  first_fitness   REAL    NOT NULL,
+  workers         TEXT    NOT NULL DEFAULT '',  -- the workers that re-ran it, in order
+  fitness         REAL,                      -- the result that stands (NULL: none agreed)
+  corrected       INTEGER NOT NULL DEFAULT 0 CHECK (corrected IN (0, 1)),
+  detail          TEXT    NOT NULL DEFAULT '',
+  at              TEXT    NOT NULL
+);
+CREATE INDEX verifications_by_job ON verifications(sweep_id, job_id);
+CREATE TABLE quarantined_workers (
+  sweep_id        INTEGER NOT NULL REFERENCES sweeps(id),
+  worker          TEXT    NOT NULL,          -- host:pid
+  reason          TEXT    NOT NULL,
+  at              TEXT    NOT NULL,
+  PRIMARY KEY (sweep_id, worker)
+);
+)sql";
+
 // migrations[i] takes user_version i to i + 1.
 const std::vector<const char*>& Migrations() {
-  static const std::vector<const char*> steps = {kSchemaV1, kSchemaV2Optimizer, kSchemaV3Workers};
+  static const std::vector<const char*> steps = {kSchemaV1, kSchemaV2Optimizer, kSchemaV3Workers,
+                                                     kSchemaV4Verification};
   return steps;
 }
 

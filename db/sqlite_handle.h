@@ -83,6 +83,7 @@ class Binder {
     Check(sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT));
     return *this;
   }
+  Binder& BindNull(int i) { Check(sqlite3_bind_null(stmt_, i)); return *this; }
   Binder& BindBlob(int i, const std::vector<unsigned char>& v) {
     // A zero-length blob is still a blob, not NULL.
     Check(sqlite3_bind_blob(stmt_, i, v.empty() ? "" : static_cast<const void*>(v.data()),

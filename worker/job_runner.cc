@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <string>
 #include <thread>
 #include <tuple>
@@ -115,7 +116,11 @@ StatusOr<wire::Result> RunJob(const wire::Job& job, std::string_view host, const
   if (Status s = ValidateGenes(input.genes, static_cast<int>(plan->spines.size())); !s.ok()) return s;
   if (Status s = CheckSettings(input.simulation, input.controller); !s.ok()) return s;
   if (Status s = ApplyFaultHook(job.fault(), options); !s.ok()) return s;
-  return ToWireResult(job, Evaluate(input), host);
+  wire::Result result = ToWireResult(job, Evaluate(input), host);
+  if (options.enable_test_faults && options.perturb_fitness && result.valid()) {
+    result.set_fitness(std::nextafter(result.fitness(), std::numeric_limits<double>::infinity()));
+  }
+  return result;
 }
 
 wire::Result RunNullJob(const wire::Job& job, std::string_view host) {

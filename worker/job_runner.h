@@ -21,6 +21,11 @@ struct JobRunOptions {
   // the quarantine and deadline tests. Off in production: a job asking for a
   // fault is then refused like any other bad job.
   bool enable_test_faults = false;
+  // Test only (needs enable_test_faults): every valid result's fitness is
+  // moved by one ulp (std::nextafter towards +inf), a worker that is wrong
+  // by one bit, for the verification test (docs/guarantees.md). Invalid
+  // results keep kInvalidFitness, so plausibility checks pass them.
+  bool perturb_fitness = false;
 };
 
 // Builds the plan (ParseMorphology, BuildBodyPlan, ValidateGenes, settings

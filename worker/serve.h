@@ -55,6 +55,9 @@ struct ServeOptions {
   // Test only (--enable-test-faults): honour Job.fault ("crash" aborts the
   // process, "hang" never returns). Without it such a job is refused.
   bool enable_test_faults = false;
+  // Test only (with enable_test_faults): move every valid fitness by one
+  // ulp (JobRunOptions::perturb_fitness), for the verification test.
+  bool perturb_fitness = false;
 };
 
 struct ServeOutcome {

@@ -47,6 +47,9 @@ void AddOptions(CLI::App& app, ServeOptions& options) {
   app.add_flag("--enable-test-faults", options.enable_test_faults,
                "test only: honour the fault hooks of jobs (crash, hang); without it such jobs are refused")
       ->group("");
+  app.add_flag("--fault-perturb-fitness", options.perturb_fitness,
+               "test only (with --enable-test-faults): move every valid fitness by one ulp, a worker wrong by one bit")
+      ->group("");
 }
 
 }  // namespace
@@ -81,6 +84,13 @@ ServeCommand ParseServeCommand(int argc, char** argv) {
   } else if (!IsLocalOnlyMasterEndpoint(options.connect)) {
     Logger("ercs.worker")->warn("connecting to {} without CURVE keys: a master off this host refuses plain workers",
                                 options.connect);
+  }
+  if (options.perturb_fitness && !options.enable_test_faults) {
+    std::cerr << "ercs-worker serve: --fault-perturb-fitness needs --enable-test-faults\n";
+    return {std::nullopt, kExitBadFlags};
+  }
+  if (options.perturb_fitness) {
+    Logger("ercs.worker")->warn("test fault hook enabled: every valid fitness is moved by one ulp");
   }
   if (options.enable_test_faults) {
     Logger("ercs.worker")->warn("test fault hooks enabled: a job may crash or hang this worker on request");

@@ -160,6 +160,23 @@ TEST(ParseSweepConfig, RejectsOutOfRangeNumbers) {
             "t.toml:5: field 'replicates' must be an integer in [1, 10000], got 0");
 }
 
+TEST(ParseSweepConfig, VerificationFractionDefaultsAndIsRead) {
+  StatusOr<SweepConfig> d = ParseSweepConfig(kMinimal, "t.toml");
+  ASSERT_TRUE(d.ok()) << d.status().message();
+  EXPECT_EQ(d->verification.fraction, 0.02);
+  StatusOr<SweepConfig> c = ParseSweepConfig(std::string(kMinimal) + "[verification]\nfraction = 0.25\n", "t.toml");
+  ASSERT_TRUE(c.ok()) << c.status().message();
+  EXPECT_EQ(c->verification.fraction, 0.25);
+}
+
+TEST(ParseSweepConfig, RejectsVerificationFractionOutsideZeroOne) {
+  EXPECT_EQ(ErrorWith("[verification]\nfraction = 1.5\n"),
+            "t.toml:6: field 'verification.fraction' must be a number in [0, 1], got 1.5");
+  EXPECT_EQ(ErrorWith("[verification]\nfraction = -0.1\n"),
+            "t.toml:6: field 'verification.fraction' must be a number in [0, 1], got -0.1");
+  EXPECT_EQ(ErrorWith("[verification]\nshare = 0.1\n"), "t.toml:6: unknown field 'verification.share'");
+}
+
 TEST(ParseSweepConfig, RejectsNegativeSeed) {
   EXPECT_EQ(Error("seed = -1\n"),
             "t.toml:1: field 'seed' must be an integer in [0, 9223372036854775807], got -1");
