@@ -265,7 +265,10 @@ class QueryRunner {
         {"done", st->done},
         {"lease_expiries", st->lease_expiries}, {"timeouts", st->timeouts},
         {"workers_drained", st->workers_drained}, {"workers_barred", st->workers_barred},
-        {"workers_refused", st->workers_refused}};
+        {"workers_refused", st->workers_refused},
+        {"verified", st->verified}, {"verification_mismatches", st->verification_mismatches},
+        {"unverified", st->unverified}, {"reruns", st->reruns}, {"results_corrected", st->results_corrected},
+        {"workers_quarantined", st->workers_quarantined}};
     if (opts_.json) {
       json j = {{"sweep", sweep_.name}};
       for (const auto& [k, v] : items) j[k] = v;

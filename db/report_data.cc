@@ -400,6 +400,9 @@ StatusOr<Model> LoadModel(Ledger& ledger, const SweepRecord& sweep, const std::s
   Model m;
   m.sweep = sweep;
   if (Status s = ReadSweep(ledger, m); !s.ok()) return s;
+  StatusOr<LedgerStats> stats = ledger.Stats(sweep.id);
+  if (!stats.ok()) return stats.status();
+  m.stats = *stats;
   if (Status s = SelectOptimizer(m, optimizer); !s.ok()) return s;
   const std::map<std::string, int> instance_of = ArrangeInstances(m);
   FillCells(m, instance_of);

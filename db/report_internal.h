@@ -123,6 +123,7 @@ struct Model {
   std::vector<std::vector<Cell>> cells;  // [instance][task position]
   int max_replicates = 0;                // per (morphology, task) in the sweep
   int finished = 0, running = 0, not_started = 0;
+  LedgerStats stats;                     // the sweep's counters (verification)
   bool Unfinished() const { return !sweep.finished || finished < static_cast<int>(experiments.size()); }
 };
 

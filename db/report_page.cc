@@ -153,9 +153,28 @@ void Introduction(const PageInput& in, const std::string& db_name, Page& pg) {
   }
 }
 
+// What verification found (docs/guarantees.md, "Results are verified").
+void Verification(const Model& m, Page& pg) {
+  const LedgerStats& st = m.stats;
+  const std::string counts = std::to_string(st.verified) + " results reproduced bit for bit by a second worker, " +
+                             std::to_string(st.unverified) + " left unverified (no other worker to run them on), " +
+                             std::to_string(st.verification_mismatches) + " not reproduced; " +
+                             std::to_string(st.workers_quarantined) + " worker(s) quarantined, " +
+                             std::to_string(st.reruns) + " of their results run again, " +
+                             std::to_string(st.results_corrected) + " stored result(s) corrected.";
+  if (st.verification_mismatches > 0 || st.workers_quarantined > 0) {
+    pg.Raw("<div class=\"banner failure\"><b>VERIFICATION MISMATCH:</b> " + Html(counts) +
+           " The tables use the results two workers agreed on; the table <code>verifications</code> of the ledger "
+           "says which jobs and workers (docs/guarantees.md).</div>\n");
+  } else {
+    pg.P("<b>Verification:</b> " + Html(counts));
+  }
+}
+
 // Replays that went wrong, and why gaits or plots are missing.
 void Alarms(const PageInput& in, Page& pg) {
   const ReportSummary& summary = in.summary;
+  Verification(in.m, pg);
   if (summary.gaits_not_reproduced > 0) {
     pg.Raw("<div class=\"banner failure\"><b>DETERMINISM FAILURE: the replays of " +
            std::to_string(summary.gaits_not_reproduced) + " of " + std::to_string(summary.gaits.size()) +

@@ -8,6 +8,7 @@ set(ERCS_MASTER_SOURCES
   local_worker_keys.cc
   master_access.cc
   sweep_board.cc
+  sweep_board_verification.cc
   sweep_runner.cc
   zap_handler.cc)
 

@@ -385,6 +385,7 @@ class Broker::Impl {
     ++stats_.results_committed;
     const StatusOr<ResultDisposition> d = board_.CommitResult(JobResultFromWire(result), name);
     if (!d.ok()) return BoardFailed(d.status());
+    if (Status s = BarQuarantined(); !s.ok()) return s;
     switch (*d) {
       case ResultDisposition::kAccepted:
         table_.DropSuspect(result.job_id());
@@ -429,6 +430,27 @@ class Broker::Impl {
     if (Status s = BoardFailed(board_.RecordWorkerEvent("worker_barred", name + ": " + why)); !s.ok()) return s;
     for (const Lease& lease : leases) {
       if (Status s = Release(lease, "its worker was barred for bad results", false); !s.ok()) return s;
+    }
+    return OkStatus();
+  }
+
+  // Workers the board quarantined (a result of theirs was not reproduced by
+  // other workers): barred for the rest of the run, their leases go to
+  // other workers without a strike.
+  Status BarQuarantined() {
+    for (const std::string& name : board_.TakeQuarantinedWorkers()) {
+      if (!table_.Bar(name)) continue;
+      ++stats_.workers_quarantined;
+      for (const std::string& peer : table_.Peers()) {
+        if (table_.WorkerName(peer) != name) continue;
+        std::vector<Lease> leases = table_.TakeLeases(peer);
+        Log()->error("worker {} is barred for the rest of this run: quarantined by verification; {} lease(s) it "
+                     "held go to other workers",
+                     name, leases.size());
+        for (const Lease& lease : leases) {
+          if (Status s = Release(lease, "its worker was quarantined by verification", false); !s.ok()) return s;
+        }
+      }
     }
     return OkStatus();
   }
@@ -492,6 +514,13 @@ class Broker::Impl {
                   dead.silent_s, dead.leases.size());
       if (Status s = ReleaseOfDead(dead.leases, "worker silent (dead)"); !s.ok()) return s;
     }
+    // the board gives up on what no present worker may do (verification
+    // with one worker)
+    std::vector<std::string> present;
+    for (const std::string& peer : table_.Peers()) {
+      if (!table_.Barred(peer)) present.push_back(table_.WorkerName(peer));
+    }
+    if (Status s = BoardFailed(board_.WorkersPresent(present, now)); !s.ok()) return s;
     if (now - last_tick_ >= 1.0) {
       last_tick_ = now;
       offences_.Prune(now);

@@ -85,6 +85,7 @@ struct BrokerStats {
   int64_t results_implausible = 0; // refused by the board (outside what the task can produce)
   int64_t workers_barred = 0;      // for bad results (lease_table.h)
   int64_t workers_refused = 0;     // Hellos refused by the board (other physics)
+  int64_t workers_quarantined = 0; // by the board's verification (a result not reproduced)
 };
 
 class Broker {

@@ -14,6 +14,7 @@
 #include <set>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "common/status.h"
 #include "master/job.h"
@@ -92,6 +93,22 @@ class JobBoard {
   [[nodiscard]] virtual Status RecordWorkerEvent(std::string_view kind, std::string_view detail) {
     (void)kind;
     (void)detail;
+    return OkStatus();
+  }
+
+  // Workers (host:pid) the board quarantined since the last call, because
+  // a result of theirs was not reproduced by other workers (docs/guarantees.md,
+  // "Results are verified"): the broker bars them for the rest of the run
+  // and releases their leases. Each name is returned once.
+  virtual std::vector<std::string> TakeQuarantinedWorkers() { return {}; }
+
+  // The workers that may be leased jobs now (registered, not barred), once
+  // per broker iteration, on the broker's clock: the board gives up on
+  // what none of them may do (a verification with one worker). Error if
+  // the ledger fails.
+  [[nodiscard]] virtual Status WorkersPresent(const std::vector<std::string>& workers, double now) {
+    (void)workers;
+    (void)now;
     return OkStatus();
   }
 

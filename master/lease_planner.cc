@@ -52,8 +52,8 @@ StatusOr<bool> LeasePlanner::Pass(bool queues, std::vector<PlannedLease>& out) {
         job = std::move(leased).value();
       }
       if (!job) {
-        // nothing pending for anyone, unless a suspect waits for an empty worker
-        if (!table_.SuspectWaiting()) return false;
+        // nothing for this worker; another may still get something (a
+        // verification is never leased to a worker that ran the job)
         break;
       }
       if (table_.Find(job->id)) {

@@ -87,6 +87,8 @@ bool LeaseTable::BadResult(std::string_view peer, uint64_t job_id) {
   return true;
 }
 
+bool LeaseTable::Bar(std::string_view name) { return barred_.insert(std::string(name)).second; }
+
 bool LeaseTable::Barred(std::string_view peer) const { return barred_.count(WorkerName(peer)) != 0; }
 
 std::vector<Lease> LeaseTable::TakeLeases(std::string_view peer) {

@@ -101,6 +101,10 @@ class LeaseTable {
   // worker (kBadResultsToBar distinct jobs), once.
   bool BadResult(std::string_view peer, uint64_t job_id);
   bool Barred(std::string_view peer) const;
+  // Bars the worker named `name` (host:pid) for the rest of the run, for a
+  // reason of the board's (a result not reproduced); true if it was not
+  // barred already.
+  bool Bar(std::string_view name);
   // Removes and returns every lease `peer` holds, oldest first, keeping the
   // worker registered (it hung, or is barred).
   [[nodiscard]] std::vector<Lease> TakeLeases(std::string_view peer);

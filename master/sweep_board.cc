@@ -16,6 +16,7 @@
 #include "common/job_seed.h"
 #include "common/morphology.h"
 #include "common/rng.h"
+#include "common/verification.h"
 
 namespace ercs {
 namespace {
@@ -145,6 +146,7 @@ Status SweepBoard::Load() {
                            sweep_.settings_hash + "); rename the sweep or use another database");
     sweep_id_ = rec.id;
     resumed_ = true;
+    sweep_marked_ = rec.finished;
   } else {
     SweepRecord rec;
     rec.name = c.name;
@@ -181,13 +183,23 @@ Status SweepBoard::Load() {
   auto jobs = ledger_.Jobs(sweep_id_);
   if (!jobs.ok()) return jobs.status();
   for (const JobRecord& j : *jobs) {
-    JobInfo info{j.experiment, j.generation, j.genes, j.state, j.attempts, kInvalidFitness, false};
+    JobInfo info;
+    info.experiment = j.experiment;
+    info.generation = j.generation;
+    info.genes = j.genes;
+    info.state = j.state;
+    info.attempts = j.attempts;
+    info.fitness = kInvalidFitness;
     if (j.state == JobState::kDone) {
       auto ev = ledger_.Evaluation(j.id);
       if (!ev.ok()) return ev.status();
       if (!ev->has_value()) return Status::Corruption("ledger: job " + std::to_string(j.id) + " is done but has no evaluation");
       info.fitness = (*ev)->fitness;
       info.valid = (*ev)->valid;
+      info.energy = (*ev)->energy;
+      info.steps = (*ev)->steps;
+      info.invalid_reason = (*ev)->invalid_reason;
+      info.worker = (*ev)->worker;
     }
     if (j.state == JobState::kDone || j.state == JobState::kQuarantined) ++jobs_resolved_;
     if (j.state == JobState::kPending) pending_.push_back(j.id);
@@ -197,8 +209,11 @@ Status SweepBoard::Load() {
   auto experiments = ledger_.Experiments(sweep_id_);
   if (!experiments.ok()) return experiments.status();
   for (const ExperimentRecord& rec : *experiments) {
-    experiments_.push_back(ExperimentState{rec, {}, 0, rec.finished, nullptr, 0});
+    experiments_.push_back(ExperimentState{rec, {}, 0, rec.finished, nullptr, 0, false});
   }
+  // verifications not concluded by the previous run start again (before
+  // the experiments, whose finish waits for them)
+  if (Status s = LoadChecks(); !s.ok()) return s;
   // Every generation created or bred here is stored in one transaction (one
   // fsync, not one per experiment); a crash before it commits leaves none,
   // and the next start creates them again, identically.
@@ -329,9 +344,12 @@ Status SweepBoard::StartGeneration(int experiment, int generation, std::vector<I
   for (const IndividualRecord& ind : individuals) {
     auto it = jobs_.find(ind.job_id);
     if (it == jobs_.end()) {
-      it = jobs_.emplace(ind.job_id, JobInfo{experiment, generation, ind.genes, JobState::kPending, 0, kInvalidFitness,
-                                             false})
-               .first;
+      JobInfo info;
+      info.experiment = experiment;
+      info.generation = generation;
+      info.genes = ind.genes;
+      info.fitness = kInvalidFitness;
+      it = jobs_.emplace(ind.job_id, std::move(info)).first;
       pending_.push_back(ind.job_id);
     }
     if (it->second.state == JobState::kPending || it->second.state == JobState::kLeased) open.insert(ind.job_id);
@@ -347,14 +365,27 @@ Status SweepBoard::AdvanceIfComplete(int experiment) {
   return StartGeneration(experiment, e.record.generation + 1, {});
 }
 
+// The strategy has spent its budget: the experiment is finished once its
+// verifications are concluded and its champion verified (TryFinish).
 Status SweepBoard::FinishExperiment(int experiment) {
   ExperimentState& e = experiments_[experiment];
-  Status s = ledger_.MarkExperimentFinished(sweep_id_, experiment);
-  if (!s.ok()) return s;
-  e.finished = true;
+  e.finishing = true;
   e.strategy.reset();
-  ++experiments_done_;
-  if (Finished()) return ledger_.MarkSweepFinished(sweep_id_);
+  return TryFinish(experiment);
+}
+
+Status SweepBoard::MarkFinished(int experiment) {
+  ExperimentState& e = experiments_[experiment];
+  if (!e.finished) {
+    Status s = ledger_.MarkExperimentFinished(sweep_id_, experiment);
+    if (!s.ok()) return s;
+    e.finished = true;
+    ++experiments_done_;
+  }
+  if (Finished() && !sweep_marked_) {
+    if (Status s = ledger_.MarkSweepFinished(sweep_id_); !s.ok()) return s;
+    sweep_marked_ = true;
+  }
   return OkStatus();
 }
 
@@ -405,6 +436,8 @@ StatusOr<std::optional<Job>> SweepBoard::LeaseJob(std::string_view worker, doubl
     std::erase(pending_, id);
     return lease(id, it->second);
   }
+  // verifications first: a wrong worker is caught sooner, and they are few
+  if (std::optional<Job> check = LeaseCheck(worker, choice)) return check;
   for (auto it = pending_.begin(); it != pending_.end();) {
     const int64_t id = *it;
     JobInfo& info = jobs_.at(id);
@@ -426,6 +459,12 @@ StatusOr<ResultDisposition> SweepBoard::CommitResult(const JobResult& result, st
   const int64_t id = static_cast<int64_t>(result.job_id);
   auto it = jobs_.find(id);
   if (it == jobs_.end()) return ResultDisposition::kUnknown;
+  if (quarantined_.count(worker) != 0) {
+    // a late answer of a quarantined worker: never stored
+    last_rejection_ = "job " + std::to_string(id) + ": its worker is quarantined (a result it sent was not reproduced)";
+    if (Status s = ledger_.CountRejected(id, last_rejection_); !s.ok()) return Fail(s);
+    return ResultDisposition::kRejected;
+  }
   if (!std::isfinite(result.fitness) || !std::isfinite(result.energy) || !std::isfinite(result.wall_s)) {
     last_rejection_ = "non-finite fitness, energy or wall time";
     Status s = ledger_.CountRejected(id, last_rejection_);
@@ -443,6 +482,11 @@ StatusOr<ResultDisposition> SweepBoard::CommitResult(const JobResult& result, st
     Status s = ledger_.CountRejected(id, plausible.message() + " (from " + std::string(worker) + ")");
     if (!s.ok()) return Fail(s);
     return ResultDisposition::kRejected;
+  }
+  if (auto c = checks_.find(id); c != checks_.end() && c->second.leased_attempt == static_cast<int>(result.attempt) &&
+                                  c->second.leased_to == worker) {
+    if (Status s = CheckResult(id, result, worker); !s.ok()) return Fail(s);
+    return ResultDisposition::kAccepted;
   }
   EvaluationRecord ev;
   ev.job_id = id;
@@ -466,7 +510,15 @@ StatusOr<ResultDisposition> SweepBoard::CommitResult(const JobResult& result, st
   info.state = JobState::kDone;
   info.fitness = ev.fitness;
   info.valid = ev.valid;
+  info.energy = ev.energy;
+  info.steps = ev.steps;
+  info.invalid_reason = ev.invalid_reason;
+  info.worker = ev.worker;
   ++evaluations_;
+  if (SelectedForVerification(sweep_.config.seed, info.experiment, info.generation, info.genes,
+                              sweep_.config.verification.fraction)) {
+    QueueCheck(id, "sample");
+  }
   if (was_open) {
     if (Status s = Resolved(id); !s.ok()) return s;
   }
@@ -474,6 +526,10 @@ StatusOr<ResultDisposition> SweepBoard::CommitResult(const JobResult& result, st
 }
 
 Status SweepBoard::ReleaseJob(uint64_t job_id, uint32_t attempt, std::string_view reason, bool worker_died) {
+  if (auto c = checks_.find(static_cast<int64_t>(job_id));
+      c != checks_.end() && c->second.leased_attempt == static_cast<int>(attempt)) {
+    return ReleaseCheck(static_cast<int64_t>(job_id), attempt, reason, worker_died);
+  }
   auto it = jobs_.find(static_cast<int64_t>(job_id));
   if (it == jobs_.end() || it->second.state != JobState::kLeased) return OkStatus();
   if (static_cast<int>(attempt) != it->second.attempts) return OkStatus();  // an older lease
@@ -490,6 +546,16 @@ Status SweepBoard::ReleaseJob(uint64_t job_id, uint32_t attempt, std::string_vie
 }
 
 Status SweepBoard::FailJob(uint64_t job_id, uint32_t attempt, std::string_view message) {
+  if (auto c = checks_.find(static_cast<int64_t>(job_id));
+      c != checks_.end() && c->second.leased_attempt == static_cast<int>(attempt)) {
+    // a verifier that cannot run what another ran: another worker checks it
+    spdlog::warn("job {}: verifier {} cannot run it ({}); another worker verifies it", job_id, c->second.leased_to,
+                 message);
+    c->second.ran.insert(c->second.leased_to);
+    c->second.leased_attempt = 0;
+    check_queue_.push_front(static_cast<int64_t>(job_id));
+    return OkStatus();
+  }
   auto it = jobs_.find(static_cast<int64_t>(job_id));
   if (it == jobs_.end()) return OkStatus();
   if (it->second.state != JobState::kPending && it->second.state != JobState::kLeased) return OkStatus();
@@ -502,6 +568,10 @@ Status SweepBoard::FailJob(uint64_t job_id, uint32_t attempt, std::string_view m
 }
 
 StatusOr<std::string> SweepBoard::AdmitWorker(std::string_view worker, std::string_view fingerprint) {
+  if (quarantined_.count(worker) != 0) {
+    return "worker " + std::string(worker) + " is quarantined for this sweep: a result it sent was not reproduced "
+           "by other workers (ercs-query stats, verifications)";
+  }
   const std::string print = fingerprint.empty() ? std::string("(none: a worker older than fingerprints)")
                                                 : std::string(fingerprint);
   if (!physics_loaded_) {

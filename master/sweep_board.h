@@ -8,14 +8,23 @@
 // (CMA-ES) is rebuilt on resume by replaying the stored generations. So
 // results do not depend on how many workers ran, on arrival order, on
 // crashes or on resumes. Single-threaded (the broker's thread).
+//
+// Verification (docs/guarantees.md, "Results are verified"): a share of the
+// jobs, chosen by common/verification.h, and every experiment's final
+// champion are run again on other workers and compared bit for bit. Two
+// workers that agree decide; a worker whose result differs from theirs is
+// quarantined for the rest of the sweep and every result it committed is
+// run again elsewhere. A corrected result replaces the stored one, so the
+// export is the same with or without verification.
 #pragma once
 
 #include <cstdint>
 #include <deque>
 #include <functional>
 #include <map>
-#include <optional>
 #include <memory>
+#include <optional>
+#include <set>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -73,7 +82,12 @@ class SweepBoard final : public JobBoard {
   StatusOr<std::string> AdmitWorker(std::string_view worker, std::string_view fingerprint) override;
   std::string LastRejection() const override { return last_rejection_; }
   Status RecordWorkerEvent(std::string_view kind, std::string_view detail) override;
-  bool Finished() const override { return experiments_done_ == static_cast<int>(experiments_.size()); }
+  std::vector<std::string> TakeQuarantinedWorkers() override;
+  Status WorkersPresent(const std::vector<std::string>& workers, double now) override;
+  // Every experiment finished and every verification concluded.
+  bool Finished() const override {
+    return experiments_done_ == static_cast<int>(experiments_.size()) && checks_.empty();
+  }
   void Tick(double now) override;
 
   SweepProgress Progress() const;
@@ -95,6 +109,31 @@ class SweepBoard final : public JobBoard {
     int attempts = 0;
     double fitness = 0;
     bool valid = false;
+    // the rest of the stored result, compared bit for bit by verification
+    double energy = 0;
+    int64_t steps = 0;
+    std::string invalid_reason;
+    std::string worker;           // who the stored result came from
+    bool trusted = false;         // reproduced by a second worker
+    bool champion_checked = false;  // a champion verification concluded on it
+  };
+  // One result of a job by one worker.
+  struct Run {
+    std::string worker;
+    EvaluationRecord result;
+  };
+  // A verification in progress (sweep_board_verification.cc).
+  struct Check {
+    std::string purpose;          // "sample", "champion", "rerun"
+    std::string first_worker;     // whose stored result is checked
+    double first_fitness = 0;
+    std::vector<Run> runs;        // results by distinct workers; empty: adopt the next one
+    std::set<std::string, std::less<>> ran;  // never leased to these again
+    std::string workers;          // who re-ran it, for the record
+    int leased_attempt = 0;       // while leased
+    std::string leased_to;
+    int deaths = 0;               // its verifiers lost
+    double stuck_since = -1;      // no present worker may run it, since
   };
   struct ExperimentState {
     ExperimentRecord record;
@@ -103,6 +142,7 @@ class SweepBoard final : public JobBoard {
     bool finished = false;
     std::unique_ptr<SearchStrategy> strategy;  // unfinished experiments only
     int64_t individuals_before = 0;            // in the generations before the current one
+    bool finishing = false;                    // bred its last generation; waits for its checks
   };
 
   SweepBoard(Ledger& ledger, const ResolvedSweep& sweep) : ledger_(ledger), sweep_(sweep) {}
@@ -113,6 +153,21 @@ class SweepBoard final : public JobBoard {
   Status StartGeneration(int experiment, int generation, std::vector<IndividualRecord> individuals);
   Status AdvanceIfComplete(int experiment);
   Status FinishExperiment(int experiment);
+  // --- verification (sweep_board_verification.cc) ---
+  Status LoadChecks();  // at Load: quarantined workers, checks not concluded
+  void QueueCheck(int64_t job_id, std::string purpose);
+  // Finishes `experiment` once its checks are concluded and its champion verified.
+  Status TryFinish(int experiment);
+  Status MarkFinished(int experiment);
+  std::optional<Job> LeaseCheck(std::string_view worker, const JobChoice& choice);
+  Status CheckResult(int64_t job_id, const JobResult& result, std::string_view worker);
+  Status Conclude(int64_t job_id, const std::string& outcome, const Run* agreed, const std::string& detail);
+  Status QuarantineWorker(const std::string& worker, const std::string& why);
+  Status ReleaseCheck(int64_t job_id, uint32_t attempt, std::string_view reason, bool worker_died);
+  // True if replaying `experiment` with its current results no longer
+  // reproduces its stored generations (a corrected result was bred from).
+  StatusOr<bool> Diverged(int experiment);
+  EvaluationRecord StoredResult(int64_t job_id) const;
   Status Resolved(int64_t job_id);
   // Logs a ledger failure and rolls the open batch back; returns `status`.
   Status Fail(const Status& status);
@@ -138,6 +193,11 @@ class SweepBoard final : public JobBoard {
   std::map<std::string, int64_t, std::less<>> worker_physics_;  // host:pid -> physics id
   std::string fault_;
   std::vector<double> fault_genes_;
+  std::map<int64_t, Check> checks_;             // verifications not concluded, by job
+  std::deque<int64_t> check_queue_;             // those waiting for a worker
+  std::set<std::string, std::less<>> quarantined_;  // host:pid
+  std::vector<std::string> newly_quarantined_;  // for TakeQuarantinedWorkers
+  bool sweep_marked_ = false;
   double last_progress_ = 0;
   double started_ = -1;
 };

@@ -1,0 +1,364 @@
+// SweepBoard's verification: results run again on other workers and
+// compared bit for bit (sweep_board.h; docs/guarantees.md, "Results are
+// verified").
+//
+// A check holds the results of one job by distinct workers, the stored one
+// first. It is leased, like a job, to a worker that has not run it (and is
+// not quarantined); it is concluded when two workers agree bit for bit (the
+// workers that disagree are quarantined and the agreed result replaces the
+// stored one if they differ), when kMaxRuns workers all disagree
+// (unresolved: the stored result stays, nobody is quarantined), or when no
+// present worker may run it (unverified). A check of a quarantined
+// worker's result ("rerun") adopts the next result: one trusted run, like
+// any result not verified. Nothing of a check is durable until it is
+// concluded; a master that restarts starts the open ones again.
+#include <algorithm>
+#include <bit>
+#include <cinttypes>
+#include <cstdio>
+#include <tuple>
+
+#include <spdlog/spdlog.h>
+
+#include "common/verification.h"
+#include "master/sweep_board.h"
+
+namespace ercs {
+namespace {
+
+// Ours: how long no present worker may run a waiting check before it is
+// recorded as unverified. Longer than a restarted local worker takes to say
+// Hello again (well under a second here); a sweep with one worker ends this
+// long after its last result.
+constexpr double kUnverifiableGraceS = 2.0;
+
+// Ours: verifiers lost (died, timed out, let the deadline pass) before a
+// check gives up as unverified; as the strikes of a job (ledger.h).
+constexpr int kMaxCheckDeaths = 3;
+
+// Ours: distinct workers whose results may all differ before a check is
+// unresolved; three is the least that can outvote one wrong worker.
+constexpr size_t kMaxRuns = 3;
+
+bool SameBits(double a, double b) { return std::bit_cast<uint64_t>(a) == std::bit_cast<uint64_t>(b); }
+
+// Bit for bit: fitness, validity, energy, steps and the invalid reason (the
+// wall time differs between any two runs).
+bool SameResult(const EvaluationRecord& a, const EvaluationRecord& b) {
+  return SameBits(a.fitness, b.fitness) && a.valid == b.valid && SameBits(a.energy, b.energy) &&
+         a.steps == b.steps && a.invalid_reason == b.invalid_reason;
+}
+
+std::string Describe(const EvaluationRecord& r) {
+  char buf[128];
+  std::snprintf(buf, sizeof buf, "fitness %.17g, energy %.17g, %" PRId64 " steps%s", r.fitness, r.energy, r.steps,
+                r.valid ? "" : ", invalid");
+  return buf;
+}
+
+}  // namespace
+
+EvaluationRecord SweepBoard::StoredResult(int64_t job_id) const {
+  const JobInfo& j = jobs_.at(job_id);
+  EvaluationRecord r;
+  r.job_id = job_id;
+  r.fitness = j.fitness;
+  r.valid = j.valid;
+  r.energy = j.energy;
+  r.steps = j.steps;
+  r.invalid_reason = j.invalid_reason;
+  r.worker = j.worker;
+  return r;
+}
+
+void SweepBoard::QueueCheck(int64_t job_id, std::string purpose) {
+  if (checks_.count(job_id) != 0) return;
+  const JobInfo& j = jobs_.at(job_id);
+  Check c;
+  c.purpose = std::move(purpose);
+  c.first_worker = j.worker;
+  c.first_fitness = j.fitness;
+  c.ran.insert(j.worker);
+  // a quarantined worker's result does not count: the next result is adopted
+  if (quarantined_.count(j.worker) == 0) c.runs.push_back(Run{j.worker, StoredResult(job_id)});
+  checks_.emplace(job_id, std::move(c));
+  check_queue_.push_back(job_id);
+}
+
+Status SweepBoard::LoadChecks() {
+  auto quarantined = ledger_.QuarantinedWorkers(sweep_id_);
+  if (!quarantined.ok()) return quarantined.status();
+  quarantined_.insert(quarantined->begin(), quarantined->end());
+  auto concluded = ledger_.Verifications(sweep_id_);
+  if (!concluded.ok()) return concluded.status();
+  std::set<int64_t> done;
+  for (const VerificationRecord& v : *concluded) {
+    auto it = jobs_.find(v.job_id);
+    if (it == jobs_.end()) continue;
+    done.insert(v.job_id);
+    if (v.outcome == "match" || (v.outcome == "mismatch" && v.fitness)) it->second.trusted = true;
+    if (v.purpose == "champion") it->second.champion_checked = true;
+  }
+  // a finished sweep (perhaps from before verification) is left as it is
+  if (sweep_marked_) return OkStatus();
+  std::vector<int64_t> ids;
+  for (const auto& [id, j] : jobs_) {
+    if (j.state == JobState::kDone) ids.push_back(id);
+  }
+  std::sort(ids.begin(), ids.end());
+  for (int64_t id : ids) {
+    const JobInfo& j = jobs_.at(id);
+    if (quarantined_.count(j.worker) != 0) {
+      QueueCheck(id, "rerun");
+    } else if (done.count(id) == 0 && SelectedForVerification(sweep_.config.seed, j.experiment, j.generation, j.genes,
+                                                              sweep_.config.verification.fraction)) {
+      QueueCheck(id, "sample");
+    }
+  }
+  if (!checks_.empty()) spdlog::info("{} verification(s) of the previous run start again", checks_.size());
+  return OkStatus();
+}
+
+std::optional<Job> SweepBoard::LeaseCheck(std::string_view worker, const JobChoice& choice) {
+  if (choice.only || quarantined_.count(worker) != 0) return std::nullopt;
+  for (auto it = check_queue_.begin(); it != check_queue_.end();) {
+    const int64_t id = *it;
+    auto c = checks_.find(id);
+    if (c == checks_.end() || c->second.leased_attempt != 0) {  // stale entry
+      it = check_queue_.erase(it);
+      continue;
+    }
+    if (c->second.ran.count(worker) != 0 ||
+        (choice.skip != nullptr && choice.skip->count(static_cast<uint64_t>(id)) != 0)) {
+      ++it;
+      continue;
+    }
+    check_queue_.erase(it);
+    JobInfo& info = jobs_.at(id);
+    // an attempt of its own, so that a late answer of an earlier lease is a duplicate
+    info.attempts += 1;
+    c->second.leased_attempt = info.attempts;
+    c->second.leased_to = std::string(worker);
+    c->second.stuck_since = -1;
+    return MakeJob(id, info);
+  }
+  return std::nullopt;
+}
+
+Status SweepBoard::CheckResult(int64_t id, const JobResult& result, std::string_view worker) {
+  Check& c = checks_.at(id);
+  c.leased_attempt = 0;
+  c.ran.insert(std::string(worker));
+  c.workers += (c.workers.empty() ? "" : ",") + std::string(worker);
+  Run run{std::string(worker), {}};
+  EvaluationRecord& ev = run.result;
+  ev.job_id = id;
+  ev.fitness = result.fitness;
+  ev.valid = result.valid;
+  ev.energy = result.energy;
+  ev.steps = static_cast<int64_t>(result.steps);
+  ev.wall_s = result.wall_s;
+  ev.worker = std::string(worker);
+  ev.attempt = static_cast<int>(result.attempt);
+  ev.invalid_reason = result.invalid_reason;
+  if (auto p = worker_physics_.find(worker); p != worker_physics_.end()) ev.physics_id = p->second;
+  if (c.runs.empty()) return Conclude(id, "rerun", &run, "");
+  for (const Run& r : c.runs) {
+    if (!SameResult(r.result, ev)) continue;
+    // two workers agree: every other result is wrong
+    std::vector<std::string> dissent;
+    for (const Run& other : c.runs) {
+      if (!SameResult(other.result, ev)) dissent.push_back(other.worker);
+    }
+    const std::string outcome = dissent.empty() ? "match" : "mismatch";
+    std::string detail;
+    for (const Run& other : c.runs) {
+      detail += (detail.empty() ? "" : "; ") + other.worker + ": " + Describe(other.result);
+    }
+    detail += "; " + std::string(worker) + ": " + Describe(ev);
+    if (Status s = Conclude(id, outcome, &run, dissent.empty() ? "" : detail); !s.ok()) return s;
+    for (const std::string& w : dissent) {
+      const std::string why = "its result for job " + std::to_string(id) + " was not reproduced: " + detail;
+      if (Status s = QuarantineWorker(w, why); !s.ok()) return s;
+    }
+    return OkStatus();
+  }
+  spdlog::warn("verification of job {}: {} from {} differs from {} from {}; another worker decides", id,
+               Describe(ev), worker, Describe(c.runs.front().result), c.runs.front().worker);
+  c.runs.push_back(std::move(run));
+  if (c.runs.size() >= kMaxRuns) {
+    std::string detail = "no two of " + std::to_string(c.runs.size()) + " workers agree:";
+    for (const Run& r : c.runs) detail += " " + r.worker + ": " + Describe(r.result) + ";";
+    return Conclude(id, "unresolved", nullptr, detail);
+  }
+  check_queue_.push_front(id);
+  return OkStatus();
+}
+
+Status SweepBoard::Conclude(int64_t job_id, const std::string& outcome, const Run* agreed, const std::string& detail) {
+  auto node = checks_.extract(job_id);
+  Check& c = node.mapped();
+  JobInfo& j = jobs_.at(job_id);
+  VerificationRecord v;
+  v.job_id = job_id;
+  v.purpose = c.purpose;
+  v.outcome = outcome;
+  v.first_worker = c.first_worker;
+  v.first_fitness = c.first_fitness;
+  v.workers = c.workers;
+  v.detail = detail;
+  const int experiment = j.experiment;
+  const std::string before = Describe(StoredResult(job_id));
+  if (agreed != nullptr) {
+    v.fitness = agreed->result.fitness;
+    const bool differs = !SameResult(StoredResult(job_id), agreed->result);
+    // a result not reproduced, or from a quarantined worker, is replaced
+    // in place: the export never holds two rows for a job
+    if (differs || quarantined_.count(j.worker) != 0) {
+      if (Status s = ledger_.ReplaceEvaluation(agreed->result); !s.ok()) return s;
+      j.fitness = agreed->result.fitness;
+      j.valid = agreed->result.valid;
+      j.energy = agreed->result.energy;
+      j.steps = agreed->result.steps;
+      j.invalid_reason = agreed->result.invalid_reason;
+      j.worker = agreed->worker;
+      v.corrected = differs;
+    }
+    if (outcome != "rerun") j.trusted = true;
+  }
+  if (v.corrected) {
+    spdlog::error("job {}: stored result {} from {} replaced by {} (verification: {})", job_id,
+                  before, c.first_worker, Describe(agreed->result), outcome);
+    const ExperimentState& e = experiments_[experiment];
+    if (e.record.generation > j.generation) {
+      auto diverged = Diverged(experiment);
+      if (!diverged.ok()) return diverged.status();
+      if (*diverged) {
+        const std::string why = "experiment " + std::to_string(experiment) + " was bred from the wrong result: its "
+                                "generations after " + std::to_string(j.generation) +
+                                " differ from a clean run's (run the experiment again for an exact export)";
+        spdlog::error("job {}: {}", job_id, why);
+        v.detail += (v.detail.empty() ? "" : "; ") + why;
+      }
+    }
+  }
+  if (c.purpose == "champion") j.champion_checked = true;
+  if (Status s = ledger_.RecordVerification(sweep_id_, v); !s.ok()) return s;
+  if (outcome == "unverified" || outcome == "unresolved") {
+    spdlog::warn("job {} is {}: {}", job_id, outcome, detail);
+  }
+  const ExperimentState& e = experiments_[experiment];
+  if (e.finishing || e.finished) return TryFinish(experiment);
+  return OkStatus();
+}
+
+Status SweepBoard::TryFinish(int experiment) {
+  for (const auto& [id, c] : checks_) {
+    if (jobs_.at(id).experiment == experiment) return OkStatus();  // a check may still change a result
+  }
+  // the champion: the best valid result, ties to the earliest generation, then the lowest job id
+  int64_t champion = -1;
+  for (const auto& [id, j] : jobs_) {
+    if (j.experiment != experiment || j.state != JobState::kDone || !j.valid) continue;
+    if (champion >= 0) {
+      const JobInfo& b = jobs_.at(champion);
+      if (j.fitness < b.fitness) continue;
+      if (j.fitness == b.fitness && std::tie(j.generation, id) > std::tie(b.generation, champion)) continue;
+    }
+    champion = id;
+  }
+  if (champion >= 0 && !jobs_.at(champion).trusted && !jobs_.at(champion).champion_checked) {
+    QueueCheck(champion, "champion");
+    return OkStatus();
+  }
+  return MarkFinished(experiment);
+}
+
+Status SweepBoard::QuarantineWorker(const std::string& worker, const std::string& why) {
+  if (!quarantined_.insert(worker).second) return OkStatus();
+  newly_quarantined_.push_back(worker);
+  if (Status s = ledger_.QuarantineWorker(sweep_id_, worker, why); !s.ok()) return s;
+  // its results in checks no longer count; its stored results run again
+  for (auto& [id, c] : checks_) {
+    std::erase_if(c.runs, [&](const Run& r) { return r.worker == worker; });
+  }
+  std::vector<int64_t> ids;
+  for (const auto& [id, j] : jobs_) {
+    if (j.state == JobState::kDone && j.worker == worker) ids.push_back(id);
+  }
+  std::sort(ids.begin(), ids.end());
+  for (int64_t id : ids) QueueCheck(id, "rerun");
+  spdlog::error("worker {} is quarantined for the rest of this sweep: {}; its {} stored result(s) run again elsewhere",
+                worker, why, ids.size());
+  return OkStatus();
+}
+
+Status SweepBoard::ReleaseCheck(int64_t job_id, uint32_t attempt, std::string_view reason, bool worker_died) {
+  (void)attempt;
+  Check& c = checks_.at(job_id);
+  c.leased_attempt = 0;
+  if (worker_died && ++c.deaths >= kMaxCheckDeaths) {
+    return Conclude(job_id, "unverified", nullptr,
+                    "its verifiers were lost " + std::to_string(c.deaths) + " times (last: " + std::string(reason) + ")");
+  }
+  check_queue_.push_front(job_id);
+  return OkStatus();
+}
+
+std::vector<std::string> SweepBoard::TakeQuarantinedWorkers() {
+  std::vector<std::string> out;
+  out.swap(newly_quarantined_);
+  return out;
+}
+
+Status SweepBoard::WorkersPresent(const std::vector<std::string>& workers, double now) {
+  if (check_queue_.empty() || workers.empty()) return OkStatus();  // nobody at all: wait for one
+  std::vector<int64_t> stuck;
+  for (int64_t id : check_queue_) {
+    auto it = checks_.find(id);
+    if (it == checks_.end() || it->second.leased_attempt != 0) continue;
+    Check& c = it->second;
+    const bool someone = std::any_of(workers.begin(), workers.end(), [&](const std::string& w) {
+      return c.ran.count(w) == 0 && quarantined_.count(w) == 0;
+    });
+    if (someone) {
+      c.stuck_since = -1;
+    } else if (c.stuck_since < 0) {
+      c.stuck_since = now;
+    } else if (now - c.stuck_since >= kUnverifiableGraceS &&
+               std::find(stuck.begin(), stuck.end(), id) == stuck.end()) {
+      stuck.push_back(id);
+    }
+  }
+  for (int64_t id : stuck) {
+    const Check& c = checks_.at(id);
+    const std::string outcome = c.runs.size() >= 2 ? "unresolved" : "unverified";
+    const std::string detail = "no other worker to run it on (" + std::to_string(workers.size()) +
+                               " present, every one has run it)";
+    if (Status s = Conclude(id, outcome, nullptr, detail); !s.ok()) return Fail(s);
+  }
+  return OkStatus();
+}
+
+StatusOr<bool> SweepBoard::Diverged(int experiment) {
+  const ExperimentState& e = experiments_[experiment];
+  const SweepConfig& c = sweep_.config;
+  const ExperimentSpec spec = ExpandExperiments(c).at(static_cast<size_t>(experiment));
+  std::unique_ptr<SearchStrategy> strategy =
+      MakeStrategy(c.optimizers.at(static_cast<size_t>(spec.optimizer)), c.ga, e.record.gene_count);
+  std::vector<std::vector<Individual>> stored;
+  for (int k = 0; k <= e.record.generation; ++k) {
+    auto individuals = ledger_.Individuals(sweep_id_, experiment, k);
+    if (!individuals.ok()) return individuals.status();
+    std::vector<Individual> scored;
+    for (const IndividualRecord& p : *individuals) {
+      const JobInfo& j = jobs_.at(p.job_id);
+      scored.push_back(Individual{p.genes, j.fitness, j.state == JobState::kDone && j.valid});
+    }
+    stored.push_back(std::move(scored));
+  }
+  const uint64_t seed = c.seed;
+  return !ReplayStrategy(*strategy, stored, [&](int k) { return GenerationRng(seed, experiment, k); }).ok();
+}
+
+}  // namespace ercs
