@@ -198,6 +198,7 @@ class SweepBoard final : public JobBoard {
   std::set<std::string, std::less<>> quarantined_;  // host:pid
   std::vector<std::string> newly_quarantined_;  // for TakeQuarantinedWorkers
   bool sweep_marked_ = false;
+  int64_t unverified_ = 0;  // this run
   double last_progress_ = 0;
   double started_ = -1;
 };

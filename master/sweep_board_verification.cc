@@ -244,8 +244,12 @@ Status SweepBoard::Conclude(int64_t job_id, const std::string& outcome, const Ru
   }
   if (c.purpose == "champion") j.champion_checked = true;
   if (Status s = ledger_.RecordVerification(sweep_id_, v); !s.ok()) return s;
-  if (outcome == "unverified" || outcome == "unresolved") {
-    spdlog::warn("job {} is {}: {}", job_id, outcome, detail);
+  if (outcome == "unresolved") spdlog::error("job {} is unresolved: {}", job_id, detail);
+  if (outcome == "unverified") {
+    // with one worker every check ends so: say it once, count the rest
+    if (unverified_++ == 0) {
+      spdlog::warn("job {} is unverified: {} (further ones are counted in ercs-query stats)", job_id, detail);
+    }
   }
   const ExperimentState& e = experiments_[experiment];
   if (e.finishing || e.finished) return TryFinish(experiment);
