@@ -488,6 +488,12 @@ StatusOr<ResultDisposition> SweepBoard::CommitResult(const JobResult& result, st
     if (Status s = CheckResult(id, result, worker); !s.ok()) return Fail(s);
     return ResultDisposition::kAccepted;
   }
+  if (check_attempts_.count({id, static_cast<int>(result.attempt)}) != 0) {
+    // a verification lease's answer after it was released: the job's own
+    // result stands; not a duplicate of it either
+    spdlog::info("job {} attempt {} from {}: a late verification answer; ignored", id, result.attempt, worker);
+    return ResultDisposition::kDuplicate;
+  }
   EvaluationRecord ev;
   ev.job_id = id;
   ev.fitness = result.fitness;

@@ -27,6 +27,7 @@
 #include <set>
 #include <string>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "common/ga.h"
@@ -195,6 +196,7 @@ class SweepBoard final : public JobBoard {
   std::vector<double> fault_genes_;
   std::map<int64_t, Check> checks_;             // verifications not concluded, by job
   std::deque<int64_t> check_queue_;             // those waiting for a worker
+  std::set<std::pair<int64_t, int>> check_attempts_;  // (job, attempt) of every verification lease
   std::set<std::string, std::less<>> quarantined_;  // host:pid
   std::vector<std::string> newly_quarantined_;  // for TakeQuarantinedWorkers
   bool sweep_marked_ = false;

@@ -138,6 +138,7 @@ std::optional<Job> SweepBoard::LeaseCheck(std::string_view worker, const JobChoi
     // an attempt of its own, so that a late answer of an earlier lease is a duplicate
     info.attempts += 1;
     c->second.leased_attempt = info.attempts;
+    check_attempts_.insert({id, info.attempts});
     c->second.leased_to = std::string(worker);
     c->second.stuck_since = -1;
     return MakeJob(id, info);

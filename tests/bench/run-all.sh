@@ -20,7 +20,7 @@ while [ $# -gt 0 ]; do
     --quick) QUICK=1; shift ;;
     --out) OUT=$2; shift 2 ;;
     --skip) SKIP=$2; shift 2 ;;
-    *) echo "usage: $0 [--quick] [--out DIR] [--skip physics,distribution,distribution-prefetch,latency,latency-1-worker,load,paper,growth]" >&2; exit 2 ;;
+    *) echo "usage: $0 [--quick] [--out DIR] [--skip physics,distribution,distribution-prefetch,latency,latency-1-worker,load,paper,growth,verification]" >&2; exit 2 ;;
   esac
 done
 OUT=${OUT:-$(mktemp -d /tmp/ercs-bench-all.XXXXXX)}
@@ -45,6 +45,7 @@ if [ $QUICK = 1 ]; then
   step paper "$HERE/paper_bench.sh" --population 6 --generations 2 --seconds 2 --out "$OUT/paper"
   step growth "$HERE/growth_bench.sh" --parts 2,10,50,200 --repetitions 1 --min-time 0.05 \
     --populations "10 20 40" --generations 2 --out "$OUT/growth"
+  step verification "$HERE/verification_bench.sh" --rounds 1 --population 10 --generations 3 --out "$OUT/verification"
 else
   step physics "$BIN/ercs-bench-physics" --reps 3
   step distribution "$HERE/distribution_bench.sh" --rounds 3 "$HERE/distribution.toml" "$OUT/distribution"
@@ -55,5 +56,6 @@ else
   step load "$HERE/load_bench.sh" --bin "${ERCS_BIN_DIR:-$HERE/../../build/bin}"
   step paper "$HERE/paper_bench.sh" --out "$OUT/paper"
   step growth "$HERE/growth_bench.sh" --out "$OUT/growth"
+  step verification "$HERE/verification_bench.sh" --out "$OUT/verification"
 fi
 echo "all done: summaries in $OUT/*.txt"

@@ -571,6 +571,57 @@ TEST_F(LedgerJobsTest, StatsCountEverything) {
   EXPECT_EQ(st->done, 1);
 }
 
+TEST_F(LedgerJobsTest, VerificationReplacesTheStoredResultInPlaceAndIsCounted) {
+  ASSERT_EQ(*ledger_->CommitResult(Result(job_, 3.25)), CommitOutcome::kAccepted);
+  EvaluationRecord agreed = Result(job_, 3.5);
+  agreed.worker = "host:9";
+  agreed.attempt = 3;
+  ASSERT_TRUE(ledger_->ReplaceEvaluation(agreed).ok());
+  auto e = ledger_->Evaluation(job_);
+  ASSERT_TRUE(e.ok() && e->has_value());
+  EXPECT_EQ((*e)->fitness, 3.5);
+  EXPECT_EQ((*e)->worker, "host:9");
+  // one row per job: the export never holds the verification as a second result
+  auto st = ledger_->Stats(sweep_);
+  ASSERT_TRUE(st.ok());
+  EXPECT_EQ(st->evaluations, 1);
+  EXPECT_EQ(ledger_->ReplaceEvaluation(Result(gen0_[1].job_id, 1)).message(),
+            "replace the result of job " + std::to_string(gen0_[1].job_id) + ": job " +
+                std::to_string(gen0_[1].job_id) + " has no stored result to replace");
+
+  VerificationRecord v;
+  v.job_id = job_;
+  v.purpose = "sample";
+  v.outcome = "mismatch";
+  v.first_worker = "host:1";
+  v.first_fitness = 3.25;
+  v.workers = "host:2,host:9";
+  v.fitness = 3.5;
+  v.corrected = true;
+  ASSERT_TRUE(ledger_->RecordVerification(sweep_, v).ok());
+  v.outcome = "unverified";
+  v.fitness.reset();
+  v.corrected = false;
+  ASSERT_TRUE(ledger_->RecordVerification(sweep_, v).ok());
+  ASSERT_TRUE(ledger_->QuarantineWorker(sweep_, "host:1", "not reproduced").ok());
+  ASSERT_TRUE(ledger_->QuarantineWorker(sweep_, "host:1", "again").ok());  // idempotent
+  auto all = ledger_->Verifications(sweep_);
+  ASSERT_TRUE(all.ok()) << all.status().message();
+  ASSERT_EQ(all->size(), 2u);
+  EXPECT_EQ((*all)[0].fitness, 3.5);
+  EXPECT_FALSE((*all)[1].fitness.has_value());
+  EXPECT_EQ(*ledger_->QuarantinedWorkers(sweep_), std::vector<std::string>{"host:1"});
+  st = ledger_->Stats(sweep_);
+  EXPECT_EQ(st->verification_mismatches, 1);
+  EXPECT_EQ(st->unverified, 1);
+  EXPECT_EQ(st->results_corrected, 1);
+  EXPECT_EQ(st->workers_quarantined, 1);
+  EXPECT_EQ(st->verified, 0);
+  // the schema refuses an outcome it does not know
+  v.outcome = "maybe";
+  EXPECT_FALSE(ledger_->RecordVerification(sweep_, v).ok());
+}
+
 TEST_F(LedgerJobsTest, GenerationStatsAndBestFollowResults) {
   std::vector<IndividualRecord> gen1 = {Individual(0, {0.5, 0.6, 0.7, 0.8}, 1), Individual(1, {0.9, 0.9, 0.9, 0.9}, 2)};
   ASSERT_TRUE(ledger_->InsertGeneration(sweep_, 0, 1, gen1).ok());

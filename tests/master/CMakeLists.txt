@@ -23,3 +23,6 @@ endforeach()
 # SweepBoard alone over a real ledger (elite cache, resume, quarantine, failed
 # batches): no sockets, a few seconds.
 ercs_add_test(ercs_sweep_board_unit_test SOURCES sweep_board_unit_test.cc LIBS ercs_master LABELS unit)
+# SweepBoard's verification (sweep_board_verification.cc) with workers played
+# by the test: champion checks, quarantine by two agreeing workers, one worker.
+ercs_add_test(ercs_sweep_board_verification_test SOURCES sweep_board_verification_test.cc LIBS ercs_master LABELS unit)

@@ -56,7 +56,10 @@ std::optional<Job> LeaseJob(SweepBoard& board, const JobChoice& choice = {}) {
 std::string SweepText(int generations, int population) {
   return "name = \"unit\"\nseed = 11\nmorphologies = [\"snake-0\"]\ntasks = [\"rotation\"]\nreplicates = 1\n"
          "\n[ga]\npopulation = " +
-         std::to_string(population) + "\ngenerations = " + std::to_string(generations) + "\nelitism = 2\n";
+         std::to_string(population) + "\ngenerations = " + std::to_string(generations) + "\nelitism = 2\n"
+         // only the champion is verified (sweep_board_verification_test.cc
+         // covers the rest)
+         "\n[verification]\nfraction = 0\n";
 }
 
 std::vector<double> GenesOf(const Job& job) { return job.genes; }
@@ -131,12 +134,27 @@ class BoardRun {
     EXPECT_EQ(d, ResultDisposition::kAccepted) << "job " << job.id;
   }
 
+  // A second worker re-runs what waits for one (the experiments' champions,
+  // verified before they finish); not counted as leases. False if none.
+  bool VerifyChampions() {
+    bool any = false;
+    for (;;) {
+      StatusOr<std::optional<Job>> job = board_->LeaseJob("host:2", 1000, {});
+      EXPECT_TRUE(job.ok()) << job.status().ToString();
+      if (!job.ok() || !job->has_value()) return any;
+      StatusOr<ResultDisposition> d = board_->CommitResult(ResultFor(**job), "host:2");
+      EXPECT_TRUE(d.ok() && *d == ResultDisposition::kAccepted);
+      any = true;
+    }
+  }
+
   // Answers every job until the sweep is finished; returns the job ids
   // leased, in order (a job leased twice appears twice).
   std::vector<uint64_t> Finish() {
     std::vector<uint64_t> leased;
     for (int round = 0; round < 100 && !board_->Finished(); ++round) {
       const std::vector<Job> jobs = LeaseAll();
+      if (jobs.empty() && VerifyChampions()) continue;
       EXPECT_FALSE(jobs.empty()) << "nothing to lease in an unfinished sweep";
       if (jobs.empty()) break;
       for (const Job& job : jobs) {
@@ -370,6 +388,9 @@ TEST_F(SweepBoardUnitTest, WorkerReportedFailureQuarantinesAtOnce) {
   ASSERT_TRUE(run.board().FailJob(jobs[0].id, jobs[0].attempt, "cannot build the body").ok());
   EXPECT_EQ(run.Jobs().at(static_cast<int64_t>(jobs[0].id)).state, JobState::kQuarantined);
   for (size_t i = 1; i < jobs.size(); ++i) run.Answer(jobs[i]);
+  // the champion waits for a second worker's check, then the sweep is done
+  EXPECT_FALSE(run.board().Finished());
+  EXPECT_TRUE(run.VerifyChampions());
   EXPECT_TRUE(run.board().Finished());
 }
 

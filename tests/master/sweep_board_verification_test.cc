@@ -1,0 +1,203 @@
+// SweepBoard's verification over a real ledger, with workers played by the
+// test: a champion is verified on another worker before the sweep ends, a
+// worker outvoted by two others is quarantined and its results replaced,
+// and one worker alone leaves checks unverified and still finishes.
+#include "master/sweep_board.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "common/eval_limit.h"
+#include "common/fitness.h"
+#include "db/ledger.h"
+
+namespace ercs {
+namespace {
+
+std::string SweepText(double fraction) {
+  return R"(name = "verify"
+seed = 3
+morphologies = ["snake-0"]
+tasks = ["rotation"]
+replicates = 1
+
+[ga]
+population = 4
+generations = 2
+elitism = 1
+
+[verification]
+fraction = )" + std::to_string(fraction) + "\n";
+}
+
+class SweepBoardVerificationTest : public ::testing::Test {
+ protected:
+  void Open(double fraction) {
+    std::string pattern = (std::filesystem::temp_directory_path() / "ercs-verify-test-XXXXXX").string();
+    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
+    dir_ = pattern;
+    auto sweep = ResolveSweep(SweepText(fraction), "verify.toml", [](const std::string& path) -> StatusOr<std::string> {
+      return Status::InvalidArgument("no files here: " + path);
+    });
+    ASSERT_TRUE(sweep.ok()) << sweep.status().message();
+    sweep_ = std::move(sweep).value();
+    auto ledger = Ledger::Open((dir_ / "sweep.db").string(), OpenMode::kMaster);
+    ASSERT_TRUE(ledger.ok()) << ledger.status().message();
+    ledger_ = std::move(ledger).value();
+    auto board = SweepBoard::Open(*ledger_, sweep_);
+    ASSERT_TRUE(board.ok()) << board.status().message();
+    board_ = std::move(board).value();
+  }
+  void TearDown() override {
+    board_.reset();
+    ledger_.reset();
+    if (!dir_.empty()) std::filesystem::remove_all(dir_);
+  }
+
+  // The one true result of a job: a function of its genes, inside what the
+  // rotation task can score.
+  static JobResult Truth(const Job& job) {
+    JobResult r;
+    r.job_id = job.id;
+    r.attempt = job.attempt;
+    double sum = 0;
+    for (double g : job.genes) sum += g * g;
+    r.fitness = 80 / (1 + sum);
+    r.valid = true;
+    r.energy = sum;
+    r.steps = static_cast<uint64_t>(ExpectedSteps(static_cast<Task>(job.task), job.simulation));
+    return r;
+  }
+
+  // `worker` takes one job and answers it (one ulp off if `liar`); false if
+  // it was offered nothing.
+  bool Work(const std::string& worker, bool liar = false) {
+    auto job = board_->LeaseJob(worker, 100, {});
+    EXPECT_TRUE(job.ok()) << job.status().message();
+    if (!job.ok() || !job->has_value()) return false;
+    JobResult r = Truth(**job);
+    if (liar) r.fitness = std::nextafter(r.fitness, std::numeric_limits<double>::infinity());
+    leased_by_[(*job)->id].push_back(worker);
+    auto d = board_->CommitResult(r, worker);
+    EXPECT_TRUE(d.ok()) << d.status().message();
+    EXPECT_EQ(*d, ResultDisposition::kAccepted) << board_->LastRejection();
+    return true;
+  }
+
+  std::filesystem::path dir_;
+  ResolvedSweep sweep_;
+  std::unique_ptr<Ledger> ledger_;
+  std::unique_ptr<SweepBoard> board_;
+  std::map<uint64_t, std::vector<std::string>> leased_by_;
+};
+
+TEST_F(SweepBoardVerificationTest, ChampionIsVerifiedOnAnotherWorkerBeforeTheSweepFinishes) {
+  Open(0);
+  while (Work("w:1")) {
+  }
+  // every job is done, but the champion waits for a second worker
+  EXPECT_FALSE(board_->Finished());
+  ASSERT_TRUE(Work("w:2"));
+  EXPECT_FALSE(Work("w:2"));
+  EXPECT_TRUE(board_->Finished());
+  auto v = ledger_->Verifications(board_->sweep_id());
+  ASSERT_TRUE(v.ok());
+  ASSERT_EQ(v->size(), 1u);
+  EXPECT_EQ((*v)[0].purpose, "champion");
+  EXPECT_EQ((*v)[0].outcome, "match");
+  EXPECT_EQ((*v)[0].first_worker, "w:1");
+  EXPECT_EQ((*v)[0].workers, "w:2");
+  EXPECT_TRUE(ledger_->Sweeps()->front().finished);
+}
+
+TEST_F(SweepBoardVerificationTest, WorkerOutvotedByTwoOthersIsQuarantinedAndItsResultsReplaced) {
+  Open(1);  // every job verified
+  // the liar runs all of generation 0 first
+  for (int i = 0; i < 4; ++i) ASSERT_TRUE(Work("w:1", /*liar=*/true));
+  // two honest workers do the rest; the first check each of them runs
+  // disagrees with the liar, the second worker's agreement decides
+  for (int round = 0; round < 200 && !board_->Finished(); ++round) {
+    const bool a = Work("w:2");
+    const bool b = Work("w:3");
+    if (!a && !b) break;
+  }
+  ASSERT_TRUE(board_->Finished());
+  EXPECT_EQ(board_->TakeQuarantinedWorkers(), std::vector<std::string>{"w:1"});
+  EXPECT_TRUE(board_->TakeQuarantinedWorkers().empty());  // once
+  EXPECT_EQ(*ledger_->QuarantinedWorkers(board_->sweep_id()), std::vector<std::string>{"w:1"});
+  // every stored result is the true one, from an honest worker
+  auto jobs = ledger_->Jobs(board_->sweep_id());
+  ASSERT_TRUE(jobs.ok());
+  for (const JobRecord& j : *jobs) {
+    auto ev = ledger_->Evaluation(j.id);
+    ASSERT_TRUE(ev.ok() && ev->has_value());
+    Job job;
+    job.genes = j.genes;
+    job.task = static_cast<uint32_t>(Task::kRotation);
+    job.simulation = sweep_.config.simulation;
+    EXPECT_EQ((*ev)->fitness, Truth(job).fitness) << "job " << j.id;
+    EXPECT_NE((*ev)->worker, "w:1");
+  }
+  auto st = ledger_->Stats(board_->sweep_id());
+  EXPECT_GE(st->verification_mismatches, 1);
+  EXPECT_EQ(st->results_corrected, 4);
+  EXPECT_EQ(st->workers_quarantined, 1);
+  // a quarantined worker gets nothing and its answers are refused
+  EXPECT_FALSE(board_->LeaseJob("w:1", 100, {})->has_value());
+  EXPECT_EQ(*board_->AdmitWorker("w:1", ""),
+            "worker w:1 is quarantined for this sweep: a result it sent was not reproduced by other workers "
+            "(ercs-query stats, verifications)");
+}
+
+TEST_F(SweepBoardVerificationTest, OneWorkerAloneLeavesChecksUnverifiedAndFinishes) {
+  Open(0.5);
+  while (Work("w:1")) {
+  }
+  EXPECT_FALSE(board_->Finished());
+  // nobody may run them: after the grace they are recorded as unverified
+  ASSERT_TRUE(board_->WorkersPresent({"w:1"}, 10).ok());
+  EXPECT_FALSE(board_->Finished());
+  ASSERT_TRUE(board_->WorkersPresent({"w:1"}, 11).ok());
+  EXPECT_FALSE(board_->Finished());  // within the grace
+  ASSERT_TRUE(board_->WorkersPresent({"w:1"}, 12.5).ok());
+  // then the champion, checked once its experiment's other checks are done
+  for (double t = 13; t < 30 && !board_->Finished(); t += 1) ASSERT_TRUE(board_->WorkersPresent({"w:1"}, t).ok());
+  EXPECT_TRUE(board_->Finished());
+  auto v = ledger_->Verifications(board_->sweep_id());
+  ASSERT_TRUE(v.ok());
+  ASSERT_FALSE(v->empty());
+  for (const VerificationRecord& r : *v) EXPECT_EQ(r.outcome, "unverified");
+  EXPECT_EQ(v->back().purpose, "champion");
+  EXPECT_EQ(ledger_->Stats(board_->sweep_id())->unverified, static_cast<int64_t>(v->size()));
+}
+
+TEST_F(SweepBoardVerificationTest, ResumedBoardRunsTheOpenChecksAgain) {
+  Open(1);
+  while (Work("w:1")) {
+  }
+  const std::string db = (dir_ / "sweep.db").string();
+  board_.reset();
+  ledger_.reset();
+  auto ledger = Ledger::Open(db, OpenMode::kMaster);
+  ASSERT_TRUE(ledger.ok());
+  ledger_ = std::move(ledger).value();
+  auto board = SweepBoard::Open(*ledger_, sweep_);
+  ASSERT_TRUE(board.ok()) << board.status().message();
+  board_ = std::move(board).value();
+  EXPECT_FALSE(board_->Finished());
+  int checks = 0;
+  while (Work("w:2")) ++checks;
+  EXPECT_TRUE(board_->Finished());
+  EXPECT_EQ(checks, static_cast<int>(ledger_->Jobs(board_->sweep_id())->size()));
+  EXPECT_EQ(ledger_->Stats(board_->sweep_id())->verified, checks);
+}
+
+}  // namespace
+}  // namespace ercs
