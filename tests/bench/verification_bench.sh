@@ -9,22 +9,22 @@
 #   tests/bench/verification_bench.sh [--workers N] [--rounds R] [--fraction F]
 #       [--replicates R] [--population P] [--generations G] [--seconds S] [--out DIR]
 #
-# Defaults: 2 workers, 3 rounds, fraction 0.02, snake-1 and starfish-0 on
+# Defaults: 2 workers, 5 rounds, fraction 0.02, snake-1 and starfish-0 on
 # level and rotation, 1 replicate, the paper's GA (population 50, 10
 # generations: about 300 distinct evaluations per experiment, so the four
-# champion checks are about 0.3% as in the paper sweep), 2 s simulations:
-# about 20 s per run, 2-3 minutes in all.
+# champion checks are about 0.3% as in the paper sweep), 4 s simulations:
+# about 15 s per run, 3 minutes in all.
 set -euo pipefail
 HERE=$(cd "$(dirname "$0")" && pwd)
 ROOT=$(cd "$HERE/../.." && pwd)
 BIN=${ERCS_BIN_DIR:-$ROOT/build/bin}
 WORKERS=2
-ROUNDS=3
+ROUNDS=5
 FRACTION=0.02
 REPLICATES=1
 POPULATION=50
 GENERATIONS=10
-SECONDS_SIM=2
+SECONDS_SIM=4
 OUT=""
 while [ $# -gt 0 ]; do
   case $1 in
