@@ -518,8 +518,11 @@ class Broker::Impl {
     // with one worker)
     std::vector<std::string> present;
     for (const std::string& peer : table_.Peers()) {
-      // a drained worker has not answered its last lease: it may never
-      if (!table_.Barred(peer) && !table_.Drained(peer)) present.push_back(table_.WorkerName(peer));
+      // a drained worker has not answered its last lease, and one that never
+      // sent Ready takes no work: either may never
+      if (!table_.Barred(peer) && !table_.Drained(peer) && table_.EverReady(peer)) {
+        present.push_back(table_.WorkerName(peer));
+      }
     }
     if (Status s = BoardFailed(board_.WorkersPresent(present, now)); !s.ok()) return s;
     if (now - last_tick_ >= 1.0) {

@@ -35,6 +35,7 @@ std::vector<Lease> LeaseTable::Hello(std::string_view peer, std::string_view hos
   w.capacity = std::clamp<uint32_t>(capacity, 1, options_.max_capacity);
   w.threads = threads == 0 ? w.capacity : std::min(threads, w.capacity);
   w.credits = 0;
+  w.ready = false;
   w.leases = 0;
   w.solo = false;
   w.host = std::string(host);
@@ -119,9 +120,15 @@ uint32_t LeaseTable::Grant(std::string_view peer, uint32_t credits) {
   auto it = workers_.find(peer);
   if (it == workers_.end()) return 0;
   Worker& w = it->second;
+  if (credits > 0) w.ready = true;
   const uint64_t room = w.capacity - std::min<uint64_t>(w.capacity, w.leases);
   w.credits = static_cast<uint32_t>(std::min<uint64_t>(uint64_t{w.credits} + credits, room));
   return w.credits;
+}
+
+bool LeaseTable::EverReady(std::string_view peer) const {
+  auto it = workers_.find(peer);
+  return it != workers_.end() && it->second.ready;
 }
 
 uint32_t LeaseTable::Credits(std::string_view peer) const {

@@ -120,6 +120,9 @@ class LeaseTable {
   // Returns the credits the worker now has; 0 for an unknown peer.
   uint32_t Grant(std::string_view peer, uint32_t credits);
   uint32_t Credits(std::string_view peer) const;
+  // It has granted credit since its Hello: it takes work (a worker that
+  // never sends Ready does not).
+  bool EverReady(std::string_view peer) const;
   int LeaseCount(std::string_view peer) const;
   // Jobs the peer runs at once; leases beyond them are queued there.
   uint32_t Threads(std::string_view peer) const;
@@ -186,6 +189,7 @@ class LeaseTable {
     uint32_t capacity = 1;
     uint32_t threads = 1;
     uint32_t credits = 0;
+    bool ready = false;  // granted credit since its Hello
     int leases = 0;
     bool solo = false;  // holds a suspect's solo lease
     double last_heard = 0;
