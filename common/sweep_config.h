@@ -16,6 +16,7 @@
 //   [limits]      evaluation_seconds = 600               (LimitSettings)
 //   [perturbation] friction = 0.2, ...                   (PerturbationSettings, common/perturbation.h)
 //   [robustness]  scenarios = 4, aggregate = "mean"      (RobustnessSettings)
+//   [verification] fraction = 0.02                       (VerificationSettings)
 //
 // Parsing is pure: the caller reads the file and resolves morphology paths.
 #pragma once
@@ -31,6 +32,7 @@
 #include "common/spine_controller.h"
 #include "common/status.h"
 #include "common/task.h"
+#include "common/verification.h"
 
 namespace ercs {
 
@@ -66,6 +68,9 @@ struct SweepConfig {
   LimitSettings limits;
   PerturbationSettings perturbation;  // ranges of the scenarios' draws (all 0: none)
   RobustnessSettings robustness;      // scenarios = 0: the nominal evaluation
+  // Not in the settings hash either: verification never changes a result
+  // that is exported (docs/guarantees.md), so a resume may change it.
+  VerificationSettings verification;
 };
 
 // Errors name the source, the line and the field: "demo.toml:7: field

@@ -11,6 +11,7 @@ set(ERCS_MASTER_SOURCES
   panel_runner.cc
   sweep_board.cc
   sweep_extension.cc
+  sweep_board_verification.cc
   sweep_runner.cc
   zap_handler.cc)
 

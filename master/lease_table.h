@@ -101,6 +101,10 @@ class LeaseTable {
   // worker (kBadResultsToBar distinct jobs), once.
   bool BadResult(std::string_view peer, uint64_t job_id);
   bool Barred(std::string_view peer) const;
+  // Bars the worker named `name` (host:pid) for the rest of the run, for a
+  // reason of the board's (a result not reproduced); true if it was not
+  // barred already.
+  bool Bar(std::string_view name);
   // Removes and returns every lease `peer` holds, oldest first, keeping the
   // worker registered (it hung, or is barred).
   [[nodiscard]] std::vector<Lease> TakeLeases(std::string_view peer);
@@ -116,6 +120,9 @@ class LeaseTable {
   // Returns the credits the worker now has; 0 for an unknown peer.
   uint32_t Grant(std::string_view peer, uint32_t credits);
   uint32_t Credits(std::string_view peer) const;
+  // It has granted credit since its Hello: it takes work (a worker that
+  // never sends Ready does not).
+  bool EverReady(std::string_view peer) const;
   int LeaseCount(std::string_view peer) const;
   // Jobs the peer runs at once; leases beyond them are queued there.
   uint32_t Threads(std::string_view peer) const;
@@ -182,6 +189,7 @@ class LeaseTable {
     uint32_t capacity = 1;
     uint32_t threads = 1;
     uint32_t credits = 0;
+    bool ready = false;  // granted credit since its Hello
     int leases = 0;
     bool solo = false;  // holds a suspect's solo lease
     double last_heard = 0;

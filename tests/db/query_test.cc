@@ -100,7 +100,13 @@ TEST_F(QueryTest, StatsCounts) {
             "timeouts: 0\n"
             "workers_drained: 0\n"
             "workers_barred: 0\n"
-            "workers_refused: 0\n");
+            "workers_refused: 0\n"
+            "verified: 0\n"
+            "verification_mismatches: 0\n"
+            "unverified: 0\n"
+            "reruns: 0\n"
+            "results_corrected: 0\n"
+            "workers_quarantined: 0\n");
   ASSERT_EQ(Run({"stats", "--json"}), 0) << err_.str();
   json j = json::parse(out_.str());
   EXPECT_EQ(j["evaluations"], 3);
