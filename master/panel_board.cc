@@ -10,6 +10,7 @@
 #include "common/eval_limit.h"
 #include "common/fitness.h"
 #include "common/job_seed.h"
+#include "master/result_record.h"
 
 namespace ercs {
 namespace {
@@ -169,16 +170,7 @@ StatusOr<ResultDisposition> PanelBoard::CommitResult(const JobResult& result, st
     if (Status s = ledger_.CountRejected(info.record.id, plausible.message()); !s.ok()) return s;
     return ResultDisposition::kRejected;
   }
-  EvaluationRecord ev;
-  ev.job_id = info.record.id;
-  ev.fitness = result.fitness;
-  ev.valid = result.valid;
-  ev.energy = result.energy;
-  ev.steps = static_cast<int64_t>(result.steps);
-  ev.wall_s = result.wall_s;
-  ev.worker = std::string(worker);
-  ev.attempt = static_cast<int>(result.attempt);
-  ev.invalid_reason = result.invalid_reason;
+  EvaluationRecord ev = ResultRecord(info.record.id, result, std::string(worker));
   StatusOr<CommitOutcome> outcome = ledger_.CommitResult(ev);
   if (!outcome.ok()) return outcome.status();
   if (*outcome == CommitOutcome::kDuplicate) return ResultDisposition::kDuplicate;

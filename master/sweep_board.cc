@@ -19,6 +19,7 @@
 #include "common/perturbation.h"
 #include "common/rng.h"
 #include "common/verification.h"
+#include "master/result_record.h"
 #include "master/sweep_extension.h"
 
 namespace ercs {
@@ -627,18 +628,10 @@ StatusOr<ResultDisposition> SweepBoard::CommitResult(const JobResult& result, st
     spdlog::info("job {} attempt {} from {}: a late verification answer; ignored", id, result.attempt, worker);
     return ResultDisposition::kDuplicate;
   }
-  EvaluationRecord ev;
-  ev.job_id = id;
-  ev.fitness = result.fitness;
-  ev.valid = result.valid;
-  ev.energy = result.energy;
-  ev.steps = static_cast<int64_t>(result.steps);
-  ev.wall_s = result.wall_s;
   // the registered host:pid; what the result says only for unregistered peers
   const bool registered = worker.rfind("unknown:", 0) != 0;
-  ev.worker = registered || result.host.empty() ? std::string(worker) : result.host;
-  ev.attempt = static_cast<int>(result.attempt);
-  ev.invalid_reason = result.invalid_reason;
+  EvaluationRecord ev =
+      ResultRecord(id, result, registered || result.host.empty() ? std::string(worker) : result.host);
   if (auto p = worker_physics_.find(worker); p != worker_physics_.end()) ev.physics_id = p->second;
   auto outcome = ledger_.CommitResult(ev);
   if (!outcome.ok()) return Fail(outcome.status());

@@ -21,6 +21,7 @@
 #include <spdlog/spdlog.h>
 
 #include "common/verification.h"
+#include "master/result_record.h"
 #include "master/sweep_board.h"
 
 namespace ercs {
@@ -151,17 +152,8 @@ Status SweepBoard::CheckResult(int64_t id, const JobResult& result, std::string_
   c.leased_attempt = 0;
   c.ran.insert(std::string(worker));
   c.workers += (c.workers.empty() ? "" : ",") + std::string(worker);
-  Run run{std::string(worker), {}};
+  Run run{std::string(worker), ResultRecord(id, result, std::string(worker))};
   EvaluationRecord& ev = run.result;
-  ev.job_id = id;
-  ev.fitness = result.fitness;
-  ev.valid = result.valid;
-  ev.energy = result.energy;
-  ev.steps = static_cast<int64_t>(result.steps);
-  ev.wall_s = result.wall_s;
-  ev.worker = std::string(worker);
-  ev.attempt = static_cast<int>(result.attempt);
-  ev.invalid_reason = result.invalid_reason;
   if (auto p = worker_physics_.find(worker); p != worker_physics_.end()) ev.physics_id = p->second;
   if (c.runs.empty()) return Conclude(id, "rerun", &run, "");
   for (const Run& r : c.runs) {
