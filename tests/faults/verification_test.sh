@@ -17,17 +17,27 @@ grep -q "^fraction = 0.3" "$TMP/faults.toml" || fail "could not add [verificatio
 SWEEP=$TMP/faults.toml
 
 db=$TMP/verify.db
-start_sweep "$db" 2
+# The liar works alone first, so that it has stored results before anyone
+# can check it (a result chosen for verification waits for another worker):
+# without this, under a sanitizer the honest workers could outrun it and
+# catch its first result before it had stored any.
+start_sweep "$db" 0
 "$BIN/ercs-worker" serve --connect "tcp://127.0.0.1:$PORT" --enable-test-faults --fault-perturb-fitness \
   >"$TMP/liar.log" 2>&1 &
 LIAR=$!
 PIDS+=("$LIAR")
+liar=$(worker_name "$LIAR")
+liar_stored() { [ "$(sql "$db" "SELECT count(*) FROM evaluations WHERE worker = '$liar'" 2>/dev/null || echo 0)" -ge 5 ]; }
+wait_until 120 "the liar to store 5 results" liar_stored
+for i in 1 2; do
+  "$BIN/ercs-worker" serve --connect "tcp://127.0.0.1:$PORT" >"$TMP/honest$i.log" 2>&1 &
+  PIDS+=("$!")
+done
 wait_exit "$MASTER" 300
 [ "$RC" -eq 0 ] || fail "master exited with $RC"
 kill "$LIAR" 2>/dev/null || true
 
 finish_against_reference "$db"
-liar=$(worker_name "$LIAR")
 [ "$(sql "$db" "SELECT group_concat(worker) FROM quarantined_workers")" = "$liar" ] ||
   fail "quarantined: '$(sql "$db" "SELECT group_concat(worker) FROM quarantined_workers")', expected the liar $liar"
 [ "$(sql "$db" "SELECT count(*) FROM evaluations WHERE worker = '$liar'")" -eq 0 ] ||
