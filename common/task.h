@@ -57,7 +57,7 @@ inline constexpr int kSceneVersion = 2;
 // with every job so that any worker computes the same bits. The sources of
 // the defaults are in docs/simulation.md, "Scene constants".
 struct SimulationSettings {
-  double physics_hz = 120;        // fixed physics step rate (docs/simulation.md)
+  double physics_hz = 240;        // ours: fixed step rate; the cheapest rate with mean fidelity rho >= 0.95 (docs/fidelity-and-sensitivity.md)
   int solver_iterations = 20;     // constraint solver iterations per step
   double control_hz = 60;         // spine controller tick rate
   double locomotion_seconds = 15; // tasks 0, 2, 3, 4, 5

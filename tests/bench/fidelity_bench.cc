@@ -65,9 +65,10 @@ struct Builtin {
 };
 const std::vector<Builtin>& BuiltinVariants() {
   static const std::vector<Builtin> v = {
-      {"default", "default", true},                 // today's 120/20, lazy rows
-      {"120/10", "iters=10", true},
-      {"120/15", "iters=15", true},
+      {"default", "default", true},                 // today's 240/20, lazy rows
+      {"120/20", "hz=120", true},                    // the default until 2026-12-17
+      {"120/10", "hz=120,iters=10", true},
+      {"120/15", "hz=120,iters=15", true},
       {"60/20", "hz=60", true},                      // one step per control tick at 60 Hz
       {"180/10", "hz=180,iters=10", true},
       {"240/10", "hz=240,iters=10", true},
@@ -79,8 +80,8 @@ const std::vector<Builtin>& BuiltinVariants() {
       {"residual-1e-2", "residual=1e-2", false},
       {"margin-10", "margin=10", false},             // a wider limit-row margin
       {"eager", "lazy=0", false},                    // every limit row every step
-      {"120/10-split-off", "iters=10,split=0", false},
-      {"120/10-2fric", "iters=10,mode=warm+simd+2fric", false},
+      {"120/10-split-off", "hz=120,iters=10,split=0", false},
+      {"120/10-2fric", "hz=120,iters=10,mode=warm+simd+2fric", false},
   };
   return v;
 }

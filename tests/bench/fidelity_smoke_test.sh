@@ -23,7 +23,7 @@ expect_refusal --bogus --bogus 1
 "$B" --n 4 --seconds 1 --pairs snake-0:level,starfish-0:rotation --reference ref:default \
   --variant default --variant 120/10 --csv "$TMP/f.csv" >"$TMP/f.md" 2>"$TMP/f.log" ||
   fail "ercs-bench-fidelity failed: $(cat "$TMP/f.log")"
-grep -q '^| default | 120/20 c60 default | 1.000 | 1.000 | 2/2 | 0.0% |' "$TMP/f.md" ||
+grep -q '^| default | 240/20 c60 default | 1.000 | 1.000 | 2/2 | 0.0% |' "$TMP/f.md" ||
   fail "the default against itself is not rho 1 with nothing invalid: $(cat "$TMP/f.md")"
 python3 - "$TMP/f.csv" <<'PY' || fail "bad CSV: $(cat "$TMP/f.csv")"
 import csv, sys

@@ -76,7 +76,7 @@ std::string FamilyText(const std::string& family, int parts) {
 }
 
 SimulationSettings Chosen() {
-  SimulationSettings s;  // the production defaults: 120 Hz, 20 iterations
+  SimulationSettings s;  // the production defaults: 240 Hz, 20 iterations
   return s;
 }
 

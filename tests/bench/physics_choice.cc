@@ -53,7 +53,8 @@ std::vector<Variant> AllVariants() {
   auto lazy = [](double margin) { return [margin](WorldOptions& o) { o.limit_row_margin_deg = margin; }; };
   return {
       {"eager-120/20", 120, 20, eager},  // every limit row every step (session 1's choice)
-      {"lazy-120/20", 120, 20, lazy(2)}, // the default
+      {"lazy-120/20", 120, 20, lazy(2)}, // the default until 2026-12-17
+      {"lazy-240/20", 240, 20, lazy(2)}, // the default (docs/fidelity-and-sensitivity.md)
       {"lazy-m5-120/20", 120, 20, lazy(5)},
       {"lazy-m10-120/20", 120, 20, lazy(10)},
       {"lazy-120/15", 120, 15, lazy(2)},

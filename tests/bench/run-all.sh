@@ -38,7 +38,7 @@ step() {
 echo "ercs benchmarks -> $OUT ($([ $QUICK = 1 ] && echo quick || echo full size)), $(nproc) cores"
 BIN=${ERCS_BIN_DIR:-$HERE/../../build/bin}
 if [ $QUICK = 1 ]; then
-  step physics "$BIN/ercs-bench-physics" --reps 1 lazy-120/20
+  step physics "$BIN/ercs-bench-physics" --reps 1 lazy-240/20
   step distribution "$HERE/distribution_bench.sh" "$HERE/quick.toml" "$OUT/distribution"
   step latency "$HERE/latency_bench.sh" --replicates 4 --generations 4 --out "$OUT/latency"
   step load "$HERE/load_bench.sh" --workers 16 --population 40 --generations 3 --bin "${ERCS_BIN_DIR:-$HERE/../../build/bin}"

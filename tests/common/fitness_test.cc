@@ -153,7 +153,7 @@ TEST(FitnessBounds, FollowTheProbeDistanceAndTheRotationRange) {
 TEST(FitnessBounds, AStationaryAnimatIsInsideAndAnImpossibleScoreIsNot) {
   SimulationSettings s;
   const int64_t steps = ExpectedSteps(Task::kLevel, s);
-  EXPECT_EQ(steps, 15 * 120);
+  EXPECT_EQ(steps, 15 * 240);
   EXPECT_TRUE(CheckResultPlausible(Task::kLevel, s, steps, 0.0, true, 3.5, steps).ok());
   EXPECT_FALSE(CheckResultPlausible(Task::kLevel, s, steps, -1e300, true, 3.5, steps).ok());
   const Status far = CheckResultPlausible(Task::kLevel, s, steps, 1e300, true, 3.5, steps);

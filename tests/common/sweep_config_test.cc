@@ -237,7 +237,7 @@ TEST(ParseSweepConfig, RejectsElitismAbovePopulation) {
 
 TEST(ParseSweepConfig, RejectsControlFasterThanPhysics) {
   EXPECT_EQ(ErrorWith("[simulation]\ncontrol_hz = 300\n"),
-            "t.toml:6: field 'simulation.control_hz' is 300 but 'simulation.physics_hz' is 120; "
+            "t.toml:6: field 'simulation.control_hz' is 300 but 'simulation.physics_hz' is 240; "
             "control must not tick faster than physics");
 }
 

@@ -41,9 +41,15 @@ row=$(sqlite3 -readonly "$TMP/reference.db" \
   "SELECT j.genes_text, v.fitness FROM jobs j JOIN evaluations v ON v.job_id = j.id
    WHERE j.experiment = 0 AND j.draw = 1 AND j.scenario = 2 ORDER BY j.id LIMIT 1")
 genes=$(echo "${row%%|*}" | tr ';' ',')
-stored=$(sqlite3 -readonly "$TMP/reference.db" \
-  "SELECT printf('%.17g', v.fitness) FROM jobs j JOIN evaluations v ON v.job_id = j.id
-   WHERE j.experiment = 0 AND j.draw = 1 AND j.scenario = 2 ORDER BY j.id LIMIT 1")
+# (python, not sqlite3's printf: SQLite prints at most 16 significant digits)
+stored=$(python3 - "$TMP/reference.db" <<'PY'
+import sqlite3, sys
+db = sqlite3.connect("file:" + sys.argv[1] + "?mode=ro", uri=True)
+(f,) = db.execute("""SELECT v.fitness FROM jobs j JOIN evaluations v ON v.job_id = j.id
+   WHERE j.experiment = 0 AND j.draw = 1 AND j.scenario = 2 ORDER BY j.id LIMIT 1""").fetchone()
+print("%.17g" % f)
+PY
+)
 eval_fitness() {
   "$BIN/ercs-worker" eval --morphology snake-1 --task level --genes "$genes" --sweep "$SWEEP" \
     --experiment 0 --generation 1 --scenario 2 | python3 -c 'import json,sys; print("%.17g" % json.load(sys.stdin)["fitness"])'

@@ -28,7 +28,7 @@ TEST(RunJob, EvaluatesAndEchoesJobAttemptAndHost) {
   EXPECT_EQ(r->attempt(), 3u);
   EXPECT_EQ(r->host(), "host-a");
   EXPECT_TRUE(r->valid());
-  EXPECT_EQ(r->steps(), 24u);  // 0.2 s at the default 120 Hz
+  EXPECT_EQ(r->steps(), 48u);  // 0.2 s at the default 240 Hz
   EXPECT_TRUE(r->invalid_reason().empty());
 }
 

@@ -111,7 +111,7 @@ TEST_F(ServeTest, AJobIsAnsweredWithItsResultAndOneCredit) {
   EXPECT_EQ(result->second.result().job_id(), 7u);
   EXPECT_EQ(result->second.result().attempt(), 1u);
   EXPECT_EQ(result->second.result().host(), HostName());
-  EXPECT_EQ(result->second.result().steps(), 24u);
+  EXPECT_EQ(result->second.result().steps(), 48u);  // 0.2 s at 240 Hz
   auto ready = master_.Next(5);
   ASSERT_TRUE(ready && ready->second.has_ready());
   EXPECT_EQ(ready->second.ready().credits(), 1u);
