@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <memory>
 #include <string>
 #include <thread>
 #include <tuple>
@@ -121,7 +122,7 @@ wire::Result ToWireResult(const wire::Job& job, const EvaluationResult& r, std::
 
 }  // namespace
 
-StatusOr<wire::Result> RunJob(const wire::Job& job, std::string_view host, const JobRunOptions& options) {
+StatusOr<PreparedJob> PrepareJob(const wire::Job& job) {
   StatusOr<MorphologyGraph> graph = ParseMorphology(job.morphology_text(), "job " + std::to_string(job.job_id()));
   if (!graph.ok()) return graph.status();
   StatusOr<BodyPlan> plan = BuildBodyPlan(*graph);
@@ -134,8 +135,10 @@ StatusOr<wire::Result> RunJob(const wire::Job& job, std::string_view host, const
     return Status::InvalidArgument("job asks for scene version " + std::to_string(job.simulation().scene_version()) +
                                    ", this worker implements scene version " + std::to_string(kSceneVersion));
   }
-  EvaluationInput input;
-  input.plan = &*plan;
+  PreparedJob prepared;
+  prepared.plan = std::make_unique<BodyPlan>(std::move(*plan));
+  EvaluationInput& input = prepared.input;
+  input.plan = prepared.plan.get();
   input.task = static_cast<Task>(job.task());
   input.genes.assign(job.genes().begin(), job.genes().end());
   input.seed = job.seed();
@@ -147,10 +150,16 @@ StatusOr<wire::Result> RunJob(const wire::Job& job, std::string_view host, const
     if (Status s = CheckDraw(*draw); !s.ok()) return s;
     input.perturbation = *draw;
   }
-  if (Status s = ValidateGenes(input.genes, static_cast<int>(plan->spines.size())); !s.ok()) return s;
+  if (Status s = ValidateGenes(input.genes, static_cast<int>(prepared.plan->spines.size())); !s.ok()) return s;
   if (Status s = CheckSettings(input.simulation, input.controller); !s.ok()) return s;
+  return prepared;
+}
+
+StatusOr<wire::Result> RunJob(const wire::Job& job, std::string_view host, const JobRunOptions& options) {
+  StatusOr<PreparedJob> prepared = PrepareJob(job);
+  if (!prepared.ok()) return prepared.status();
   if (Status s = ApplyFaultHook(job.fault(), options); !s.ok()) return s;
-  wire::Result result = ToWireResult(job, Evaluate(input), host);
+  wire::Result result = ToWireResult(job, Evaluate(prepared->input), host);
   if (options.enable_test_faults && options.perturb_fitness && result.valid()) {
     result.set_fitness(std::nextafter(result.fitness(), std::numeric_limits<double>::infinity()));
   }

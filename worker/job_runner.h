@@ -9,10 +9,13 @@
 // threads call it concurrently.
 #pragma once
 
+#include <memory>
 #include <string_view>
 
+#include "common/body_plan.h"
 #include "common/status.h"
 #include "proto/ercs.pb.h"
+#include "worker/evaluate.h"
 
 namespace ercs {
 
@@ -28,8 +31,21 @@ struct JobRunOptions {
   bool perturb_fitness = false;
 };
 
-// Builds the plan (ParseMorphology, BuildBodyPlan, ValidateGenes, settings
-// checks), applies the fault hook if allowed, evaluates and fills a Result
+// A job that passed every check, ready for Evaluate: `input.plan` points at
+// `plan`, which it owns (so a PreparedJob may be moved).
+struct PreparedJob {
+  std::unique_ptr<BodyPlan> plan;
+  EvaluationInput input;
+};
+
+// Every check of RunJob, without evaluating: builds the plan
+// (ParseMorphology, BuildBodyPlan), checks the task, the scene version, the
+// scenario draw, the genes (ValidateGenes) and the settings. Error
+// (InvalidArgument): the job is bad, and the text says why. The fault hook
+// is not looked at. tests/fuzz/job_fuzzer.cc holds it to its contract.
+[[nodiscard]] StatusOr<PreparedJob> PrepareJob(const wire::Job& job);
+
+// PrepareJob, then the fault hook if allowed, then Evaluate; fills a Result
 // (job id and attempt echoed, `host`). Error (InvalidArgument): the job is bad.
 [[nodiscard]] StatusOr<wire::Result> RunJob(const wire::Job& job, std::string_view host,
                                             const JobRunOptions& options = {});

@@ -70,7 +70,7 @@ const std::vector<Builtin>& BuiltinVariants() {
       {"servo-x0.5", "servo=x0.5"},     {"servo-x2", "servo=x2"},       // SimulationSettings::servo_speed
       {"control-30", "control=30"},     {"control-120", "control=120"}, // control_hz (physics_hz a multiple)
       {"iters-10", "iters=10"},         {"iters-40", "iters=40"},       // solver_iterations
-      {"physics-240", "hz=240"},                                        // physics_hz
+      {"physics-120", "hz=120"},        {"physics-480", "hz=480"},      // physics_hz (240 the default)
   };
   return v;
 }

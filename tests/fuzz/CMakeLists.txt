@@ -15,7 +15,10 @@ endfunction()
 ercs_add_fuzzer(ercs_fuzz_morphology SOURCES morphology_fuzzer.cc LIBS ercs_common)
 ercs_add_fuzzer(ercs_fuzz_sweep_config SOURCES sweep_config_fuzzer.cc LIBS ercs_common)
 ercs_add_fuzzer(ercs_fuzz_broker SOURCES broker_fuzzer.cc LIBS ercs_master)
+ercs_add_fuzzer(ercs_fuzz_job SOURCES job_fuzzer.cc LIBS ercs_serve)
 
-# Regenerates the broker seeds (a plain program, not a fuzzer).
+# Regenerate the broker's and the job's seeds (plain programs, not fuzzers).
 add_executable(ercs_fuzz_make_broker_seeds make_broker_seeds.cc)
 target_link_libraries(ercs_fuzz_make_broker_seeds PRIVATE ercs_master)
+add_executable(ercs_fuzz_make_job_seeds make_job_seeds.cc)
+target_link_libraries(ercs_fuzz_make_job_seeds PRIVATE ercs_common ercs_proto)

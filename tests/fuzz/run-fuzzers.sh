@@ -15,7 +15,7 @@ cd "$(dirname "$0")/../.."
 root=$PWD
 seconds=${ERCS_FUZZ_SECONDS:-60}
 out=${ERCS_FUZZ_OUT:-$root/build-fuzz/runs}
-harnesses=(morphology sweep_config broker)
+harnesses=(morphology sweep_config broker job)
 if (($#)); then harnesses=("$@"); fi
 
 command -v clang++ >/dev/null || { echo "run-fuzzers.sh: clang++ not found (deploy/install-deps.sh installs it)" >&2; exit 1; }
