@@ -212,6 +212,63 @@ double AggregateFitness(const Aggregate& a, std::vector<double> values) {
   return mean_of_first(n);
 }
 
+namespace {
+
+std::string Exact(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+// The fields in canonical order.
+const std::vector<std::pair<const char*, double PerturbationSettings::*>>& CanonicalFields() {
+  static const std::vector<std::pair<const char*, double PerturbationSettings::*>> fields = {
+      {"friction", &PerturbationSettings::friction},
+      {"mass", &PerturbationSettings::mass},
+      {"motor", &PerturbationSettings::motor},
+      {"motor_failure", &PerturbationSettings::motor_failure},
+      {"heading_degrees", &PerturbationSettings::heading_degrees},
+      {"offset", &PerturbationSettings::offset},
+      {"ramp_degrees", &PerturbationSettings::ramp_degrees},
+      {"block_shift", &PerturbationSettings::block_shift},
+      {"block_height", &PerturbationSettings::block_height},
+      {"servo_noise_degrees", &PerturbationSettings::servo_noise_degrees}};
+  return fields;
+}
+
+}  // namespace
+
+std::string CanonicalPerturbation(const PerturbationSettings& p) {
+  std::string out;
+  for (const auto& [name, field] : CanonicalFields()) out += (out.empty() ? "" : ",") + std::string(name) + "=" + Exact(p.*field);
+  return out;
+}
+
+StatusOr<PerturbationSettings> ParseCanonicalPerturbation(std::string_view text) {
+  PerturbationSettings p;
+  const auto& fields = CanonicalFields();
+  size_t at = 0;
+  for (size_t i = 0; i < fields.size(); ++i) {
+    const size_t end = std::min(text.find(',', at), text.size());
+    const std::string_view item = text.substr(at, end - at);
+    const std::string key = std::string(fields[i].first) + "=";
+    double v = 0;
+    const char* first = item.data() + std::min(key.size(), item.size());
+    const auto [ptr, ec] = std::from_chars(first, item.data() + item.size(), v);
+    if (item.substr(0, key.size()) != key || ec != std::errc() || ptr != item.data() + item.size()) {
+      return Status::InvalidArgument("perturbation ranges '" + std::string(text) + "': item " + std::to_string(i + 1) +
+                                     " is '" + std::string(item) + "', expected " + key + "NUMBER");
+    }
+    p.*fields[i].second = v;
+    at = end + 1;
+  }
+  if (at < text.size()) {
+    return Status::InvalidArgument("perturbation ranges '" + std::string(text) + "': unexpected '" +
+                                   std::string(text.substr(at)) + "' after the last field");
+  }
+  return p;
+}
+
 ScenarioSummary SummarizeScenarios(std::vector<double> values) {
   ScenarioSummary out;
   out.scenarios = static_cast<int>(values.size());

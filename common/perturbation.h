@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "common/status.h"
@@ -33,6 +34,13 @@ struct PerturbationSettings {
 
   bool any() const;
 };
+
+// The canonical text of a set of ranges ("friction=0.3,mass=0.2,...", every
+// field, %.17g): part of a panel's identity in the ledger (panels.perturbation).
+std::string CanonicalPerturbation(const PerturbationSettings& p);
+// Its inverse, for a replay of a panel's scenario. InvalidArgument naming the
+// item for text that CanonicalPerturbation did not write.
+StatusOr<PerturbationSettings> ParseCanonicalPerturbation(std::string_view text);
 
 // One draw: concrete values, carried to the worker in the job. The defaults
 // are the nominal evaluation (every factor neutral, so applying it changes

@@ -13,23 +13,6 @@
 #include "master/result_record.h"
 
 namespace ercs {
-namespace {
-
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
-}  // namespace
-
-std::string CanonicalPerturbation(const PerturbationSettings& p) {
-  return "friction=" + Num(p.friction) + ",mass=" + Num(p.mass) + ",motor=" + Num(p.motor) +
-         ",motor_failure=" + Num(p.motor_failure) + ",heading_degrees=" + Num(p.heading_degrees) +
-         ",offset=" + Num(p.offset) + ",ramp_degrees=" + Num(p.ramp_degrees) + ",block_shift=" +
-         Num(p.block_shift) + ",block_height=" + Num(p.block_height) +
-         ",servo_noise_degrees=" + Num(p.servo_noise_degrees);
-}
 
 StatusOr<std::unique_ptr<PanelBoard>> PanelBoard::Open(Ledger& ledger, const PanelOptions& options) {
   std::unique_ptr<PanelBoard> board(new PanelBoard(ledger));

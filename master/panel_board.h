@@ -79,7 +79,4 @@ class PanelBoard final : public JobBoard {
   double last_progress_ = 0;
 };
 
-// The canonical text of a set of ranges (part of a panel's identity).
-std::string CanonicalPerturbation(const PerturbationSettings& p);
-
 }  // namespace ercs

@@ -44,6 +44,7 @@ if(ERCS_TINYGLTF_INCLUDE_DIR)
   add_library(ercs_replay
     gltf_export.cc
     replay.cc
+    replay_target.cc
     ${ERCS_VIEWER_CC})
   target_include_directories(ercs_replay SYSTEM PUBLIC ${ERCS_TINYGLTF_INCLUDE_DIR})
   # consumers that include tiny_gltf.h (tests) see the same configuration

@@ -27,24 +27,18 @@
 #include "db/ledger.h"
 #include "worker/evaluate.h"
 #include "worker/gltf_export.h"
+#include "worker/replay_target.h"
 
 namespace ercs {
 namespace {
 
+using replay::BadInput;
+using replay::ReplayFlags;
+using replay::Target;
+using replay::Unwrap;
+
 constexpr std::string_view kDataMarker = "@@ERCS_REPLAY_DATA@@";
 constexpr std::string_view kScriptMarker = "<!--ERCS_VIEWER_SCRIPT-->";
-
-struct ReplayFlags {
-  std::string db;
-  std::string sweep;  // empty: the ledger's only sweep
-  int experiment = -1;
-  std::optional<int> generation;
-  std::optional<int> index;
-  std::optional<int> scenario;  // a robust sweep's training scenario (default 0)
-  double fps = 30;
-  std::string out;
-  std::string viewer_script;  // empty: the page carries its own copy of the viewer
-};
 
 // Where the files go: PATH.gltf + PATH.html, or PATH itself when it already
 // ends in .gltf or .glb (the page then replaces that suffix).
@@ -52,11 +46,6 @@ struct OutputPaths {
   std::filesystem::path model;
   std::filesystem::path html;
   GltfFormat format = GltfFormat::kGltf;
-};
-
-// A bad-input error: the message is the whole line after "ercs-worker replay: ".
-struct BadInput {
-  std::string message;
 };
 
 std::string G17(double value) {
@@ -127,150 +116,6 @@ std::string Base64(std::string_view bytes) {
     out += '=';
   }
   return out;
-}
-
-template <typename T>
-T Unwrap(StatusOr<T> value, const std::string& what) {
-  if (!value.ok()) throw BadInput{what + ": " + value.status().message()};
-  return std::move(value).value();
-}
-
-// Everything the replay needs, read from the ledger.
-struct Target {
-  SweepRecord sweep;
-  SweepConfig config;
-  ExperimentRecord experiment;
-  IndividualRecord individual;
-  JobRecord job;
-  EvaluationRecord stored;
-  std::optional<ScenarioDraw> draw;  // the scenario's perturbation, for a scenario job
-};
-
-SweepRecord PickSweep(Ledger& ledger, const std::string& db, const std::string& name) {
-  std::vector<SweepRecord> sweeps = Unwrap(ledger.Sweeps(), "reading sweeps of " + db);
-  std::string names;
-  for (const SweepRecord& s : sweeps) names += (names.empty() ? "'" : ", '") + s.name + "'";
-  if (!name.empty()) {
-    for (const SweepRecord& s : sweeps)
-      if (s.name == name) return s;
-    throw BadInput{"sweep '" + name + "' not found in " + db + " (it holds " +
-                   (names.empty() ? std::string("none") : names) + ")"};
-  }
-  if (sweeps.empty()) throw BadInput{db + " holds no sweep"};
-  if (sweeps.size() > 1)
-    throw BadInput{db + " holds " + std::to_string(sweeps.size()) + " sweeps (" + names +
-                   "); pick one with --sweep NAME"};
-  return sweeps.front();
-}
-
-// A sweep trained on K > 0 scenarios: the individual's scenario --scenario
-// (default 0) of its generation's draws, and the draw to apply.
-void PickScenario(Target& t, const std::vector<JobRecord>& jobs, const ReplayFlags& f) {
-  if (t.job.scenario < 0) {
-    if (f.scenario) {
-      throw BadInput{"--scenario " + std::to_string(*f.scenario) + ": sweep '" + t.sweep.name +
-                     "' was trained on the nominal evaluation ([robustness] scenarios = 0)"};
-    }
-    return;
-  }
-  const int k = f.scenario.value_or(0);
-  const int scenarios = t.config.robustness.scenarios;
-  if (k < 0 || k >= scenarios) {
-    throw BadInput{"--scenario " + std::to_string(k) + " not found (sweep '" + t.sweep.name + "' has scenarios 0.." +
-                   std::to_string(scenarios - 1) + ")"};
-  }
-  auto job = std::find_if(jobs.begin(), jobs.end(), [&](const JobRecord& j) {
-    return j.experiment == t.experiment.index && j.draw == t.individual.generation && j.panel_id == 0 &&
-           j.scenario == k && j.genes == t.individual.genes;
-  });
-  if (job == jobs.end()) throw BadInput{"scenario " + std::to_string(k) + " of the individual has no job"};
-  t.job = *job;
-  const ExperimentRecord& e = t.experiment;
-  const uint64_t key =
-      ExperimentSeedKey(t.config.experiment_seeds, e.index, e.morphology, e.task, e.optimizer, e.replicate);
-  t.draw = DrawTrainingScenario(t.config.perturbation, t.config.seed, key, t.individual.generation, k);
-}
-
-Target LoadTarget(Ledger& ledger, const ReplayFlags& f) {
-  Target t;
-  t.sweep = PickSweep(ledger, f.db, f.sweep);
-  const std::string sweep_name = "sweep '" + t.sweep.name + "'";
-  t.config = Unwrap(ParseSweepConfig(t.sweep.config_text, t.sweep.name + ".toml (stored in the ledger)"),
-                    "settings of " + sweep_name);
-
-  std::vector<ExperimentRecord> experiments = Unwrap(ledger.Experiments(t.sweep.id), "reading experiments");
-  auto exp = std::find_if(experiments.begin(), experiments.end(),
-                          [&](const ExperimentRecord& e) { return e.index == f.experiment; });
-  if (exp == experiments.end()) {
-    throw BadInput{"experiment " + std::to_string(f.experiment) + " not found in " + sweep_name +
-                   (experiments.empty()
-                        ? std::string(" (it has none)")
-                        : " (experiments 0.." + std::to_string(experiments.size() - 1) + ")")};
-  }
-  t.experiment = *exp;
-  const std::string exp_name = "experiment " + std::to_string(f.experiment);
-
-  // the individual: the experiment's best, the best of a generation, or G/I
-  int generation = 0, index = 0;
-  if (!f.generation) {
-    std::vector<BestRecord> best = Unwrap(ledger.BestPerExperiment(t.sweep.id), "reading best individuals");
-    auto b = std::find_if(best.begin(), best.end(),
-                          [&](const BestRecord& r) { return r.experiment == f.experiment; });
-    if (b == best.end()) throw BadInput{exp_name + " has no evaluated individual yet"};
-    generation = b->generation;
-    index = b->index;
-  } else {
-    generation = *f.generation;
-    const int newest = t.experiment.generation;
-    const std::string range =
-        newest < 0 ? " (it has none yet)" : " (generations 0.." + std::to_string(newest) + ")";
-    if (generation < 0 || generation > newest)
-      throw BadInput{"generation " + std::to_string(generation) + " not found in " + exp_name + range};
-  }
-  std::vector<IndividualRecord> population =
-      Unwrap(ledger.Individuals(t.sweep.id, f.experiment, generation), "reading generation");
-  if (population.empty())
-    throw BadInput{"generation " + std::to_string(generation) + " not found in " + exp_name};
-  const std::string gen_name = "generation " + std::to_string(generation) + " of " + exp_name;
-  if (f.generation && f.index) {
-    index = *f.index;
-    if (index < 0 || index >= static_cast<int>(population.size()))
-      throw BadInput{"individual " + std::to_string(index) + " not found in " + gen_name + " (indices 0.." +
-                     std::to_string(population.size() - 1) + ")"};
-  } else if (f.generation) {
-    // best evaluated individual of the generation; ties to the lowest index
-    std::optional<double> best;
-    for (const IndividualRecord& ind : population) {
-      std::optional<EvaluationRecord> ev = Unwrap(ledger.Evaluation(ind.job_id), "reading evaluations");
-      if (ev && (!best || ev->fitness > *best)) {
-        best = ev->fitness;
-        index = ind.index;
-      }
-    }
-    if (!best) throw BadInput{gen_name + " has no evaluated individual yet"};
-  }
-  auto ind = std::find_if(population.begin(), population.end(),
-                          [&](const IndividualRecord& r) { return r.index == index; });
-  if (ind == population.end())
-    throw BadInput{"individual " + std::to_string(index) + " not found in " + gen_name};
-  t.individual = *ind;
-
-  std::vector<JobRecord> jobs = Unwrap(ledger.Jobs(t.sweep.id), "reading jobs");
-  auto job =
-      std::find_if(jobs.begin(), jobs.end(), [&](const JobRecord& j) { return j.id == t.individual.job_id; });
-  if (job == jobs.end())
-    throw BadInput{"individual " + std::to_string(generation) + "/" + std::to_string(index) +
-                   " refers to job " + std::to_string(t.individual.job_id) + ", which is not in the ledger"};
-  t.job = *job;
-  PickScenario(t, jobs, f);
-  std::optional<EvaluationRecord> ev = Unwrap(ledger.Evaluation(t.job.id), "reading the evaluation");
-  if (!ev) {
-    throw BadInput{"individual " + std::to_string(generation) + "/" + std::to_string(index) + " (job " +
-                   std::to_string(t.job.id) + ") has no stored evaluation (job " + ToString(t.job.state) +
-                   (t.job.failure.empty() ? std::string() : ": " + t.job.failure) + ")"};
-  }
-  t.stored = *ev;
-  return t;
 }
 
 // `target` as a relative URL from the directory `from` (both made absolute):
@@ -373,20 +218,19 @@ struct ReplayJob {
   uint64_t seed;
 };
 
-// The job exactly as the master sent it (master/sweep_board.cc MakeJob).
+// The job exactly as the master sent it (master/sweep_board.cc MakeJob,
+// master/panel_board.cc MakeJob for a panel's job, which names its task).
 ReplayJob RebuildJob(const Target& t) {
   const ExperimentRecord& e = t.experiment;
-  if (e.task < 0 || e.task >= kNumTasks)
-    throw BadInput{"experiment " + std::to_string(e.index) + " has task " + std::to_string(e.task) +
+  const int task = t.panel ? t.job.task : e.task;
+  if (task < 0 || task >= kNumTasks)
+    throw BadInput{"experiment " + std::to_string(e.index) + " has task " + std::to_string(task) +
                    ", not one of 0.." + std::to_string(kNumTasks - 1)};
   MorphologyGraph graph = Unwrap(ParseMorphology(e.morphology_text, "experiment " + std::to_string(e.index) +
                                                                         " morphology (in the ledger)"),
                                  "morphology");
-  ReplayJob job{static_cast<Task>(e.task), Unwrap(BuildBodyPlan(graph), "morphology '" + e.morphology + "'"),
-                JobSeed(t.config.seed,
-                        ExperimentSeedKey(t.config.experiment_seeds, e.index, e.morphology, e.task, e.optimizer,
-                                          e.replicate),
-                        t.job.generation)};
+  ReplayJob job{static_cast<Task>(task), Unwrap(BuildBodyPlan(graph), "morphology '" + e.morphology + "'"),
+                JobSeed(t.config.seed, replay::TargetSeedKey(t), t.job.generation)};
   if (Status s = ValidateGenes(t.job.genes, static_cast<int>(job.plan.spines.size())); !s.ok())
     throw BadInput{"genes of job " + std::to_string(t.job.id) + ": " + s.message()};
   if (Status s = ValidateSimulationSettings(t.config.simulation); !s.ok())
@@ -421,7 +265,14 @@ void PrintJob(std::ostream& out, const Target& t, const ReplayJob& job) {
       << TaskName(job.task) << ", replicate " << e.replicate << "): generation " << t.individual.generation
       << ", individual " << t.individual.index << ", job " << t.job.id << " (first needed in generation "
       << t.job.generation << "), seed " << job.seed << "\n";
-  if (t.draw) out << "scenario " << t.job.scenario << " of generation " << t.job.draw << ": " << DescribeDraw(*t.draw) << "\n";
+  if (t.panel) {
+    out << "panel " << t.panel->id << " (seed " << t.panel->seed << "): "
+        << (t.draw ? "held-out scenario " + std::to_string(t.job.scenario) : std::string("nominal evaluation"))
+        << " on " << TaskName(job.task) << (t.draw ? ": " + DescribeDraw(*t.draw) : std::string()) << "\n";
+    if (t.job.genes != t.individual.genes) out << "(the panel scored an earlier champion: its genes are replayed)\n";
+  } else if (t.draw) {
+    out << "scenario " << t.job.scenario << " of generation " << t.job.draw << ": " << DescribeDraw(*t.draw) << "\n";
+  }
   out.flush();
 }
 
@@ -437,7 +288,10 @@ void PrintFitness(std::ostream& out, const Outcome& o) {
 std::string ReplayTitle(const Target& t, Task task) {
   return "ERCS replay: " + t.sweep.name + " experiment " + std::to_string(t.experiment.index) + " (" +
          t.experiment.morphology + ", " + std::string(TaskName(task)) + ") generation " +
-         std::to_string(t.individual.generation) + " individual " + std::to_string(t.individual.index);
+         std::to_string(t.individual.generation) + " individual " + std::to_string(t.individual.index) +
+         (t.panel ? ", panel " + std::to_string(t.panel->id) +
+                        (t.draw ? " scenario " + std::to_string(t.job.scenario) : std::string(" nominal"))
+                  : std::string());
 }
 
 nlohmann::ordered_json ReplayMeta(const Outcome& o, const GltfReplay& replay) {
@@ -452,6 +306,10 @@ nlohmann::ordered_json ReplayMeta(const Outcome& o, const GltfReplay& replay) {
   meta["generation"] = t.individual.generation;
   meta["index"] = t.individual.index;
   meta["job"] = t.job.id;
+  if (t.panel) {
+    meta["panel"] = t.panel->id;
+    meta["panel_scenario"] = t.job.scenario;
+  }
   meta["seed"] = std::to_string(o.job.seed);
   meta["stored_fitness"] = G17(t.stored.fitness);
   meta["replayed_fitness"] = G17(o.result.fitness);
@@ -566,7 +424,13 @@ int RunReplayCommand(const std::vector<std::string>& args, std::ostream& out, st
   auto* gen_opt = app.add_option("--generation", generation, "replay the best of this generation");
   app.add_option("--index", index, "with --generation: replay this individual of it")->needs(gen_opt);
   int scenario = -1;
-  app.add_option("--scenario", scenario, "a robust sweep's training scenario N of the individual's generation");
+  app.add_option("--scenario", scenario,
+                 "a robust sweep's training scenario N of the individual's generation; with --panel, the "
+                 "panel's held-out scenario N (default: its nominal evaluation)");
+  int64_t panel = 0;
+  auto* panel_opt = app.add_option("--panel", panel, "a held-out panel's evaluation of the champion (ercs-query "
+                                                      "robustness names the panel)");
+  app.add_option("--task", f.task, "with --panel: the task it scored (name or number)")->needs(panel_opt);
   app.add_option("--fps", f.fps, "animation frames per second (0: every control tick)")
       ->capture_default_str();
   app.add_option("--out", f.out, "PATH: writes PATH.gltf and PATH.html (or PATH if it ends in .gltf/.glb)")
@@ -587,6 +451,7 @@ int RunReplayCommand(const std::vector<std::string>& args, std::ostream& out, st
   if (app.count("--generation")) f.generation = generation;
   if (app.count("--index")) f.index = index;
   if (app.count("--scenario")) f.scenario = scenario;
+  if (app.count("--panel")) f.panel = panel;
   try {
     return Replay(f, out, err);
   } catch (const BadInput& bad) {

@@ -2,7 +2,12 @@
 // writes what it did as an animated glTF plus a self-contained HTML viewer.
 //
 //   ercs-worker replay --db FILE --experiment ID [--generation G [--index I]]
+//                      [--scenario N | --panel P --task T [--scenario N]]
 //                      [--sweep NAME] [--fps F] [--viewer-script FILE] --out PATH
+//
+// --scenario N: a robust sweep's training scenario N of the individual;
+// --panel P --task T: panel P's evaluation of the champion on task T (its
+// held-out scenario N, or without --scenario its nominal evaluation).
 //
 // Everything comes from the ledger, opened read-only (safe while a master
 // runs): the experiment's canonical morphology text and task, the sweep's

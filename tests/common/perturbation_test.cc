@@ -109,6 +109,22 @@ TEST(PerturbationTest, AggregatesOfKnownValues) {
   EXPECT_FALSE(ParseAggregate("max").ok());
 }
 
+TEST(PerturbationTest, CanonicalRangesReadBackBitForBit) {
+  PerturbationSettings p = All();
+  p.friction = 0.1 + 0.2;  // not a short decimal
+  const std::string text = CanonicalPerturbation(p);
+  EXPECT_EQ(text.rfind("friction=0.30000000000000004,mass=0.20000000000000001,", 0), 0u) << text;
+  StatusOr<PerturbationSettings> back = ParseCanonicalPerturbation(text);
+  ASSERT_TRUE(back.ok()) << back.status().message();
+  EXPECT_EQ(CanonicalPerturbation(*back), text);
+  EXPECT_EQ(back->friction, p.friction);
+  EXPECT_EQ(back->servo_noise_degrees, 3);
+  StatusOr<PerturbationSettings> bad = ParseCanonicalPerturbation("friction=0.3,mass=x");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.status().message(),
+            "perturbation ranges 'friction=0.3,mass=x': item 2 is 'mass=x', expected mass=NUMBER");
+}
+
 constexpr const char* kHead = "name = \"x\"\nseed = 1\nmorphologies = [\"snake-1\"]\ntasks = [\"level\"]\n";
 
 TEST(PerturbationTest, SweepFileReadsPerturbationAndRobustness) {
