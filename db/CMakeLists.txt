@@ -22,7 +22,9 @@ add_library(ercs_query
   report_gaits.cc
   report_page.cc
   report_plots.cc
-  report_tables.cc)
+  report_robustness.cc
+  report_tables.cc
+  robustness.cc)
 target_link_libraries(ercs_query
   PUBLIC ercs_ledger
   PRIVATE ercs_os CLI11::CLI11 nlohmann_json::nlohmann_json)

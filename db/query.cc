@@ -16,6 +16,7 @@
 #include "db/gene_blob.h"
 #include "db/ledger.h"
 #include "db/report.h"
+#include "db/robustness.h"
 
 namespace ercs {
 namespace {
@@ -298,46 +299,29 @@ class QueryRunner {
   // The newest panel of the sweep (ercs-master panel): per (experiment,
   // task) the nominal score and the held-out scenarios' statistics.
   Status Robustness() {
-    StatusOr<std::vector<PanelRecord>> panels = ledger_->Panels(sweep_.id);
-    if (!panels.ok()) return panels.status();
-    if (panels->empty()) {
+    StatusOr<SweepRobustness> data = LoadRobustness(*ledger_, sweep_);
+    if (!data.ok()) return data.status();
+    if (!data->panel) {
       return Status::NotFound("sweep '" + sweep_.name + "' has no panel yet (run ercs-master panel --db " + opts_.db +
                               ")");
     }
-    const PanelRecord& panel = panels->back();
-    StatusOr<std::vector<ExperimentRecord>> experiments = ledger_->Experiments(sweep_.id);
-    if (!experiments.ok()) return experiments.status();
-    StatusOr<std::vector<ScenarioResultRecord>> results = ledger_->ScenarioResults(sweep_.id);
-    if (!results.ok()) return results.status();
-    struct Cell {
-      std::optional<double> nominal;
-      std::vector<double> values;
-    };
-    std::map<std::pair<int, int>, Cell> cells;  // (experiment, task)
-    for (const ScenarioResultRecord& r : *results) {
-      if (r.panel_id != panel.id || !r.fitness) continue;
-      Cell& c = cells[{r.experiment, r.task}];
-      if (r.scenario < 0) {
-        c.nominal = *r.fitness;
-      } else {
-        c.values.push_back(*r.fitness);
-      }
-    }
+    const PanelRecord& panel = *data->panel;
     json j = json::array();
     std::vector<std::vector<std::string>> rows;
-    for (const auto& [key, c] : cells) {
-      const ExperimentRecord& e = (*experiments)[static_cast<size_t>(key.first)];
-      const ScenarioSummary sum = SummarizeScenarios(c.values);
+    for (const RobustnessRow& r : data->rows) {
+      const ScenarioSummary& sum = r.summary;
       if (opts_.json) {
-        j.push_back({{"experiment", key.first}, {"morphology", e.morphology}, {"trained_task", TaskLabel(e.task)},
-                     {"task", TaskLabel(key.second)}, {"nominal", c.nominal ? json(*c.nominal) : json(nullptr)},
+        j.push_back({{"experiment", r.experiment}, {"morphology", r.morphology}, {"trained_task", TaskLabel(r.trained_task)},
+                     {"task", TaskLabel(r.task)}, {"nominal", r.nominal ? json(*r.nominal) : json(nullptr)},
                      {"mean", sum.mean}, {"iqm", sum.iqm}, {"worst", sum.worst}, {"cvar10", sum.cvar10},
-                     {"ci_low", sum.ci_low}, {"ci_high", sum.ci_high}, {"scenarios", sum.scenarios}});
+                     {"ci_low", sum.ci_low}, {"ci_high", sum.ci_high}, {"scenarios", sum.scenarios},
+                     {"worst_scenario", r.worst_scenario}});
       } else {
         auto g = [](double x) { return FormatExact(x); };
-        rows.push_back({std::to_string(key.first), e.morphology, TaskLabel(e.task), TaskLabel(key.second),
-                        c.nominal ? g(*c.nominal) : "", g(sum.mean), g(sum.iqm), g(sum.worst), g(sum.cvar10),
-                        g(sum.ci_low), g(sum.ci_high), std::to_string(sum.scenarios)});
+        rows.push_back({std::to_string(r.experiment), r.morphology, TaskLabel(r.trained_task), TaskLabel(r.task),
+                        r.nominal ? g(*r.nominal) : "", g(sum.mean), g(sum.iqm), g(sum.worst), g(sum.cvar10),
+                        g(sum.ci_low), g(sum.ci_high), std::to_string(sum.scenarios),
+                        std::to_string(r.worst_scenario)});
       }
     }
     if (opts_.json) {
@@ -350,7 +334,7 @@ class QueryRunner {
       out_ << "panel " << panel.id << " of sweep '" << sweep_.name << "': " << panel.scenarios
            << " held-out scenarios, tasks " << panel.tasks << (panel.finished ? "" : " (unfinished)") << '\n';
       PrintTable(out_, {"experiment", "morphology", "trained_task", "task", "nominal", "mean", "iqm", "worst",
-                        "cvar10", "ci_low", "ci_high", "scenarios"},
+                        "cvar10", "ci_low", "ci_high", "scenarios", "worst_scenario"},
                  rows);
     }
     return OkStatus();
@@ -402,8 +386,14 @@ class QueryRunner {
         const char* check = g.check == GaitCheck::kReproduced      ? "reproduced"
                             : g.check == GaitCheck::kNotReproduced ? "not_reproduced"
                                                                    : "failed";
-        gaits.push_back({{"experiment", g.experiment}, {"check", check}, {"page", g.page}, {"gltf", g.model},
-                         {"log", g.log}, {"message", g.message}});
+        json gait = {{"experiment", g.experiment}, {"check", check}, {"page", g.page}, {"gltf", g.model},
+                     {"log", g.log}, {"message", g.message}};
+        if (g.panel) {
+          gait["panel"] = g.panel->panel;
+          gait["panel_task"] = TaskLabel(g.panel->task);
+          gait["panel_scenario"] = g.panel->scenario;
+        }
+        gaits.push_back(std::move(gait));
       }
       out_ << json{{"sweep", sweep_.name},      {"index", index},         {"tables", r->tables},
                    {"plots", r->plots},         {"plot_note", r->plot_note}, {"gaits", gaits},

@@ -10,9 +10,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Replays every experiment's best into out/gaits (or says why not).
-std::map<int, const Gait*> RenderReportGaits(const report::Model& m, const ReportOptions& options, ReportSummary& summary) {
-  std::map<int, const Gait*> gait_of;
+struct RenderedGaits {
+  std::map<int, const Gait*> best, worst;  // by experiment: its best, its worst held-out scenario
+};
+
+// Replays every experiment's best and, with a panel, each champion's worst
+// held-out scenario into out/gaits (or says why not).
+RenderedGaits RenderReportGaits(const report::Model& m, const ReportOptions& options, ReportSummary& summary) {
+  RenderedGaits gait_of;
   if (!options.gaits) {
     summary.gait_note = "gaits were not rendered (--no-gaits)";
     return gait_of;
@@ -21,8 +26,10 @@ std::map<int, const Gait*> RenderReportGaits(const report::Model& m, const Repor
   for (const ExperimentRecord& e : m.experiments) {
     auto b = m.best.find(e.index);
     if (b == m.best.end()) continue;
-    requests.push_back({e.index, b->second.generation, b->second.index, e.morphology + ", " + report::TaskLabel(e.task)});
+    requests.push_back(
+        {e.index, b->second.generation, b->second.index, e.morphology + ", " + report::TaskLabel(e.task), std::nullopt});
   }
+  for (GaitRequest& r : report::WorstScenarioGaitRequests(m)) requests.push_back(std::move(r));
   GaitOptions go;
   go.worker_binary = options.worker_binary;
   go.db_path = options.db_path;
@@ -34,7 +41,7 @@ std::map<int, const Gait*> RenderReportGaits(const report::Model& m, const Repor
   summary.gait_note = run.note;
   summary.gaits_not_reproduced = run.not_reproduced;
   summary.gaits_failed = run.failed;
-  for (const Gait& g : summary.gaits) gait_of[g.experiment] = &g;
+  for (const Gait& g : summary.gaits) (g.panel ? gait_of.worst : gait_of.best)[g.experiment] = &g;
   return gait_of;
 }
 
@@ -58,10 +65,10 @@ StatusOr<ReportSummary> WriteReport(Ledger& ledger, const SweepRecord& sweep, co
   ReportSummary summary;
   summary.unfinished = m.Unfinished();
   // the gaits first: the experiments table links them
-  const std::map<int, const Gait*> gait_of = RenderReportGaits(m, options, summary);
+  const RenderedGaits gait_of = RenderReportGaits(m, options, summary);
   // the files name the ledger by its file name: no local path in what is published
   const std::string db_name = fs::path(options.db_path).filename().string();
-  const report::Analysis a = report::Analyse(m, db_name, gait_of);
+  const report::Analysis a = report::Analyse(m, db_name, gait_of.best, gait_of.worst);
   if (Status s = report::WriteTables(out, a, summary.tables); !s.ok()) return s;
 
   const std::vector<report::Plot> plots = report::BuildPlots(m, a);

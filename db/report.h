@@ -31,8 +31,19 @@
 //   budgets.csv              generations, chromosomes bred, evaluations run
 //                            per experiment
 //
+// with a held-out panel (ercs-master panel; db/robustness.h), also
+//
+//   robustness.csv           per (experiment, task scored): nominal, held-out mean,
+//                            IQM, worst, CVaR10, 95% interval, worst scenario and
+//                            the command replaying it (= ercs-query robustness)
+//   transfer_matrix.csv      per (type, task trained on, task scored): mean over
+//                            the type's champions
+//   robustness_types.csv     per (type, task): held-out mean / nominal and
+//                            CVaR10 / nominal over instances, 95% bootstrap interval
+//
 // and, unless `gaits` is off, every experiment's best gait in DIR/gaits
-// (db/report_gaits.h): a glTF and a viewer page each, linked from the page.
+// (db/report_gaits.h): a glTF and a viewer page each, linked from the page;
+// with a panel, each champion's worst held-out scenario likewise.
 // The replays run as `ercs-worker replay` child processes; one that does not
 // reproduce the stored fitness is shown in red at the top of the page.
 //

@@ -421,12 +421,19 @@ StatusOr<Model> LoadModel(Ledger& ledger, const SweepRecord& sweep, const std::s
   if (!stats.ok()) return stats.status();
   m.stats = *stats;
   if (Status s = SelectOptimizer(m, optimizer); !s.ok()) return s;
+  StatusOr<SweepRobustness> robustness = LoadRobustness(ledger, sweep);
+  if (!robustness.ok()) return robustness.status();
+  m.robustness = std::move(*robustness);
+  std::set<int> kept;
+  for (const ExperimentRecord& e : m.experiments) kept.insert(e.index);
+  std::erase_if(m.robustness.rows, [&](const RobustnessRow& r) { return !kept.count(r.experiment); });
   const std::map<std::string, int> instance_of = ArrangeInstances(m);
   FillCells(m, instance_of);
   return m;
 }
 
-Analysis Analyse(const Model& m, const std::string& replay_db, const std::map<int, const Gait*>& gaits) {
+Analysis Analyse(const Model& m, const std::string& replay_db, const std::map<int, const Gait*>& gaits,
+                 const std::map<int, const Gait*>& worst_gaits) {
   Analysis a;
   AnalyseScores(m, a);
   AnalyseTypeMeans(m, a);
@@ -439,15 +446,18 @@ Analysis Analyse(const Model& m, const std::string& replay_db, const std::map<in
   AnalyseGenerations(m, a);
   AnalyseExperiments(m, replay_db, gaits, a);
   a.replicates = AnalyseReplicates(m);
+  a.robustness = AnalyseRobustness(m, replay_db, worst_gaits);
   return a;
 }
 
 std::vector<const Table*> AllTables(const Analysis& a) {
-  return {&a.scores,   &a.score_matrix, &a.normalised_matrix, &a.type_means, &a.variance,
+  std::vector<const Table*> all = {&a.scores,   &a.score_matrix, &a.normalised_matrix, &a.type_means, &a.variance,
           &a.type_variance, &a.features, &a.correlations, &a.simplex, &a.intervals,
           &a.type_tests, &a.generations, &a.experiments, &a.replicates.replicate_stats,
           &a.replicates.type_comparisons, &a.replicates.instance_comparisons, &a.replicates.verdicts,
           &a.replicates.convergence, &a.replicates.budget};
+  if (a.robustness.present) all.insert(all.end(), {&a.robustness.rows, &a.robustness.transfer, &a.robustness.types});
+  return all;
 }
 
 }  // namespace ercs::report

@@ -131,8 +131,13 @@ class GaitRenderer {
   void Start(size_t slot) {
     const GaitRequest& r = requests_[slot];
     Gait& g = run_.gaits[slot];
-    const std::string stem = "experiment-" + std::to_string(r.experiment);
+    std::string stem = "experiment-" + std::to_string(r.experiment);
+    if (r.panel) {
+      stem += "-panel-" + std::to_string(r.panel->panel) + "-task-" + std::to_string(r.panel->task) + "-scenario-" +
+              std::to_string(r.panel->scenario);
+    }
     g.experiment = r.experiment;
+    g.panel = r.panel;
     g.page = std::string(kGaitDir) + "/" + stem + ".html";
     g.model = std::string(kGaitDir) + "/" + stem + ".gltf";
     g.log = std::string(kGaitDir) + "/" + stem + ".log";
@@ -141,14 +146,23 @@ class GaitRenderer {
     fs::remove(root_ / g.page, ec);
     fs::remove(root_ / g.model, ec);
     SubprocessOptions child;
-    child.argv = {run_.worker,    "replay",
-                  "--db",         options_.db_path,
-                  "--sweep",      options_.sweep,
-                  "--experiment", std::to_string(r.experiment),
-                  "--generation", std::to_string(r.generation),
-                  "--index",      std::to_string(r.index),
-                  "--out",        (dir_ / stem).string(),
-                  "--viewer-script", (dir_ / kViewerScript).string()};
+    child.argv = {run_.worker, "replay", "--db", options_.db_path, "--sweep", options_.sweep, "--experiment",
+                  std::to_string(r.experiment)};
+    // the individual the report shows, or the panel's evaluation of the champion
+    const std::vector<std::string> which =
+        r.panel ? std::vector<std::string>{"--panel", std::to_string(r.panel->panel), "--task",
+                                           std::to_string(r.panel->task)}
+                : std::vector<std::string>{"--generation", std::to_string(r.generation), "--index",
+                                           std::to_string(r.index)};
+    child.argv.insert(child.argv.end(), which.begin(), which.end());
+    if (r.panel && r.panel->scenario >= 0) {
+      child.argv.push_back("--scenario");
+      child.argv.push_back(std::to_string(r.panel->scenario));
+    }
+    for (const std::string& a : {std::string("--out"), (dir_ / stem).string(), std::string("--viewer-script"),
+                                 (dir_ / kViewerScript).string()}) {
+      child.argv.push_back(a);
+    }
     child.null_stdin = true;
     child.log = (root_ / g.log).string();
     const Clock::time_point start = Clock::now();

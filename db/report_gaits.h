@@ -5,6 +5,7 @@
 //   gaits/experiment-<id>.html   its viewer page (the replay inline, ~the glTF's size)
 //   gaits/viewer.js              the three.js viewer, shared by every page
 //   gaits/experiment-<id>.log    what the replay printed
+//   gaits/experiment-<id>-panel-<p>-task-<t>-scenario-<n>.*  likewise, a panel's evaluation
 //
 // ercs-query never links Bullet: the replays run as child processes of the
 // ercs-worker binary (by default the one beside this executable). Each
@@ -12,18 +13,30 @@
 // --index I), so a sweep still running cannot swap it. Not thread-safe.
 #pragma once
 
+#include <cstdint>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
 
 namespace ercs {
 
-// One gait to render: an experiment's best as the report saw it.
+// A held-out panel's evaluation of a champion (ercs-master panel): replayed
+// with `--panel P --task T --scenario N` instead of --generation / --index.
+struct PanelScenario {
+  int64_t panel = 0;
+  int task = 0;
+  int scenario = -1;  // -1: the panel's nominal evaluation
+};
+
+// One gait to render: an experiment's best as the report saw it, or a
+// panel's evaluation of its champion.
 struct GaitRequest {
   int experiment = 0;
   int generation = 0;
   int index = 0;
   std::string label;  // for progress lines, e.g. "snake-1, level"
+  std::optional<PanelScenario> panel;
 };
 
 struct GaitOptions {
@@ -42,6 +55,7 @@ enum class GaitCheck {
 
 struct Gait {
   int experiment = 0;
+  std::optional<PanelScenario> panel;  // as requested
   GaitCheck check = GaitCheck::kFailed;
   std::string page;     // relative to the report directory; empty if none was written
   std::string model;    // the .gltf, likewise

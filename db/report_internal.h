@@ -9,6 +9,8 @@
 //   report_tables.cc  table cells, their CSV and page text; the CSV files
 //   report_plots.cc   gnuplot scripts and data, and running gnuplot
 //   report_page.cc    index.html
+//   report_robustness.cc the held-out panel: its tables, heat maps, scatter
+//                     plot, worst-scenario gaits and the page's section
 //   report.cc         WriteReport: the order in which they run
 //
 // Everything here is a plain value computed from the ledger once; nothing is
@@ -29,6 +31,7 @@
 #include "db/ledger.h"
 #include "db/report.h"
 #include "db/report_gaits.h"
+#include "db/robustness.h"
 
 namespace ercs::report {
 
@@ -130,6 +133,7 @@ struct Model {
   int max_replicates = 0;                // per (morphology, task) in the sweep
   int finished = 0, running = 0, not_started = 0;
   LedgerStats stats;                     // the sweep's counters (verification)
+  SweepRobustness robustness;            // the newest panel, rows of `experiments` only (db/robustness.h)
   bool Unfinished() const { return !sweep.finished || finished < static_cast<int>(experiments.size()); }
 };
 
@@ -177,6 +181,25 @@ struct ReplicateAnalysis {
 
 ReplicateAnalysis AnalyseReplicates(const Model& m);
 
+// --- robustness: the held-out panel (report_robustness.cc) ---
+
+// The section's tables; without panel results, `statement` is the one line
+// the page prints instead and no table is written.
+struct RobustnessAnalysis {
+  bool present = false;
+  std::string statement;
+  std::string db_name;  // how the page's commands name the ledger
+  Table rows, transfer, types;  // robustness.csv, transfer_matrix.csv, robustness_types.csv
+};
+
+// Each champion's worst held-out scenario on its own task, to be rendered
+// like the gaits.
+std::vector<GaitRequest> WorstScenarioGaitRequests(const Model& m);
+// `replay_db` as in Analyse; `worst_gaits` the rendered worst scenario of
+// each experiment that has one.
+RobustnessAnalysis AnalyseRobustness(const Model& m, const std::string& replay_db,
+                                     const std::map<int, const Gait*>& worst_gaits);
+
 // --- the analyses, each as tables (report_data.cc) ---
 
 struct Analysis {
@@ -189,11 +212,14 @@ struct Analysis {
   std::vector<std::array<int, 3>> triples;  // task positions
   std::string test_unit;                    // "replicates" or "instances"
   ReplicateAnalysis replicates;
+  RobustnessAnalysis robustness;
 };
 
 // `replay_db` is the --db of the replay commands shown; `gaits` the rendered
-// gait of each experiment that has one.
-Analysis Analyse(const Model& m, const std::string& replay_db, const std::map<int, const Gait*>& gaits);
+// gait of each experiment that has one, `worst_gaits` of its worst held-out
+// scenario.
+Analysis Analyse(const Model& m, const std::string& replay_db, const std::map<int, const Gait*>& gaits,
+                 const std::map<int, const Gait*>& worst_gaits);
 
 // Every table, in the order of the files list.
 std::vector<const Table*> AllTables(const Analysis& a);
@@ -216,6 +242,19 @@ struct Plot {
 
 std::vector<Plot> BuildPlots(const Model& m, const Analysis& a);
 
+// Shared by the plots of report_plots.cc and report_robustness.cc:
+std::string GnuplotString(const std::string& s);  // a double-quoted gnuplot string
+std::string FileToken(const std::string& s);      // letters, digits, '-' and '_'
+// The preamble of a script writing <name>.svg of that size.
+std::string Terminal(const std::string& name, int width, int height);
+std::string DataNumber(const std::optional<double>& v);  // "?" (missing) unless finite
+// One legend entry per type, in the type's colour (lc = type + 1).
+std::string TypeKeys(const Model& m, const std::string& style);
+std::pair<int, int> Layout(size_t panels);  // rows, columns of a multiplot
+
+// The transfer-matrix heat maps and the nominal / held-out scatter plot.
+void AddRobustnessPlots(const Model& m, const Analysis& a, std::vector<Plot>& plots);
+
 // Writes every plot's data and script into `plot_dir` and, when `gnuplot`
 // runs, its SVG; names the SVGs in summary.plots and says what failed in
 // summary.plot_note. Returns the names of the plots drawn. Errors: only
@@ -224,6 +263,14 @@ StatusOr<std::set<std::string>> DrawPlots(const std::filesystem::path& plot_dir,
                                           const std::string& gnuplot, ReportSummary& summary);
 
 // --- the page (report_page.cc) ---
+
+// A table with its caption and a link to its CSV; the figures of the drawn
+// plots whose names start with `prefix`.
+std::string TableHtml(const Table& table, const std::string& caption);
+std::string FiguresHtml(const std::vector<Plot>& plots, const std::set<std::string>& drawn, const std::string& prefix);
+// The Robustness section (its heading, plots and tables, or its one line).
+std::string RobustnessSection(const Model& m, const RobustnessAnalysis& r, const std::vector<Plot>& plots,
+                              const std::set<std::string>& drawn);
 
 // index.html; `db_name` is how the page names the ledger.
 std::string BuildPage(const Model& m, const Analysis& a, const std::vector<Plot>& plots,

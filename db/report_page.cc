@@ -6,6 +6,37 @@
 #include "db/report_internal.h"
 
 namespace ercs::report {
+
+std::string TableHtml(const Table& table, const std::string& caption) {
+  std::string out = "<table>\n<caption>" + Html(caption) + " <a href=\"" + Html(table.file) + "\">(" +
+                    Html(table.file) + ")</a></caption>\n<tr>";
+  for (const auto& h : table.header) out += "<th>" + Html(h) + "</th>";
+  out += "</tr>\n";
+  for (const auto& row : table.rows) {
+    out += "<tr>";
+    for (const auto& v : row) {
+      const std::string text = v.Page();
+      std::string cell = text.empty() ? "&ndash;" : Html(text);
+      if (!v.href.empty() && !text.empty()) cell = "<a href=\"" + Html(v.href) + "\">" + cell + "</a>";
+      out += std::string(v.alarm ? "<td class=\"alarm\">" : v.IsNumeric() ? "<td class=\"n\">" : "<td>") + cell +
+             "</td>";
+    }
+    out += "</tr>\n";
+  }
+  return out + "</table>\n";
+}
+
+// The figures of the plots named "<prefix>..." that were drawn.
+std::string FiguresHtml(const std::vector<Plot>& plots, const std::set<std::string>& drawn, const std::string& prefix) {
+  std::string out;
+  for (const Plot& p : plots) {
+    if (p.name.rfind(prefix, 0) != 0 || !drawn.count(p.name)) continue;
+    out += "<figure><img src=\"plots/" + Html(p.name) + ".svg\" alt=\"" + Html(p.caption) + "\"><figcaption>" +
+           Html(p.caption) + "</figcaption></figure>\n";
+  }
+  return out;
+}
+
 namespace {
 
 const char* kStyle = R"(body{font-family:sans-serif;max-width:75em;margin:1em auto;padding:0 1em;color:#222}
@@ -35,35 +66,7 @@ struct Page {
   void Raw(const std::string& html) { body += html; }
 };
 
-std::string TableHtml(const Table& table, const std::string& caption) {
-  std::string out = "<table>\n<caption>" + Html(caption) + " <a href=\"" + Html(table.file) + "\">(" +
-                    Html(table.file) + ")</a></caption>\n<tr>";
-  for (const auto& h : table.header) out += "<th>" + Html(h) + "</th>";
-  out += "</tr>\n";
-  for (const auto& row : table.rows) {
-    out += "<tr>";
-    for (const auto& v : row) {
-      const std::string text = v.Page();
-      std::string cell = text.empty() ? "&ndash;" : Html(text);
-      if (!v.href.empty() && !text.empty()) cell = "<a href=\"" + Html(v.href) + "\">" + cell + "</a>";
-      out += std::string(v.alarm ? "<td class=\"alarm\">" : v.IsNumeric() ? "<td class=\"n\">" : "<td>") + cell +
-             "</td>";
-    }
-    out += "</tr>\n";
-  }
-  return out + "</table>\n";
-}
-
-// The figures of the plots named "<prefix>..." that were drawn.
-std::string Figures(const PageInput& in, const std::string& prefix) {
-  std::string out;
-  for (const Plot& p : in.plots) {
-    if (p.name.rfind(prefix, 0) != 0 || !in.drawn.count(p.name)) continue;
-    out += "<figure><img src=\"plots/" + Html(p.name) + ".svg\" alt=\"" + Html(p.caption) + "\"><figcaption>" +
-           Html(p.caption) + "</figcaption></figure>\n";
-  }
-  return out;
-}
+std::string Figures(const PageInput& in, const std::string& prefix) { return FiguresHtml(in.plots, in.drawn, prefix); }
 
 std::string TaskList(const Model& m) {
   std::string out;
@@ -123,6 +126,10 @@ std::string GaitProblems(const Model& m, const ReportSummary& summary, GaitCheck
     std::string label = "experiment " + std::to_string(g.experiment);
     for (const ExperimentRecord& e : m.experiments) {
       if (e.index == g.experiment) label += " (" + e.morphology + ", " + TaskLabel(e.task) + ")";
+    }
+    if (g.panel) {
+      label += ", held-out scenario " + std::to_string(g.panel->scenario) + " of panel " +
+               std::to_string(g.panel->panel) + " on " + TaskLabel(g.panel->task);
     }
     out += "<li>" + (g.page.empty() ? Html(label) : "<a href=\"" + Html(g.page) + "\">" + Html(label) + "</a>") +
            ": " + Html(g.message) + " <a href=\"" + Html(g.log) + "\">(log)</a></li>\n";
@@ -430,8 +437,9 @@ void Files(const PageInput& in, Page& pg) {
   files += "<li><code>plots/</code>: each plot's gnuplot script (.gp), data (.dat) and SVG</li>\n";
   if (!in.summary.gaits.empty()) {
     files += "<li><code>gaits/</code>: per experiment a glTF (<code>experiment-ID.gltf</code>), its viewer page "
-             "(<code>.html</code>) and the replay's output (<code>.log</code>); <code>viewer.js</code>, the viewer "
-             "the pages share</li>\n";
+             "(<code>.html</code>) and the replay's output (<code>.log</code>); with a panel, each champion's worst "
+             "held-out scenario likewise (<code>experiment-ID-panel-P-task-T-scenario-N.*</code>); "
+             "<code>viewer.js</code>, the viewer the pages share</li>\n";
   }
   files += "</ul>\n";
   pg.Raw(files);
@@ -453,6 +461,7 @@ std::string BuildPage(const Model& m, const Analysis& a, const std::vector<Plot>
   Simplices(in, pg);
   Significance(in, pg);
   Evolution(in, pg);
+  pg.Raw(RobustnessSection(m, a.robustness, plots, drawn));
   Experiments(in, pg);
   Files(in, pg);
   const std::string title = "ERCS results: sweep " + m.sweep.name;

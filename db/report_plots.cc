@@ -10,7 +10,6 @@
 #include "db/report_internal.h"
 
 namespace ercs::report {
-namespace {
 
 namespace fs = std::filesystem;
 
@@ -31,6 +30,33 @@ std::string FileToken(const std::string& s) {
   for (char c : s) out += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') ? c : '_';
   return out.empty() ? "_" : out;
 }
+
+// --- scripts and data ---
+
+std::string Terminal(const std::string& name, int width, int height) {
+  return "reset session\nset terminal svg size " + std::to_string(width) + "," + std::to_string(height) +
+         " noenhanced font \"sans,10\" background \"#ffffff\"\nset output \"" + name +
+         ".svg\"\nset datafile separator \"\\t\"\nset datafile missing \"?\"\n";
+}
+
+std::string DataNumber(const std::optional<double>& v) { return v && std::isfinite(*v) ? CsvNumber(*v) : "?"; }
+
+// One legend entry per type: invisible points in the type's colour.
+std::string TypeKeys(const Model& m, const std::string& style) {
+  std::string out;
+  for (size_t ty = 0; ty < m.types.size(); ++ty) {
+    out += ", NaN with " + style + " lc " + std::to_string(ty + 1) + " title " + GnuplotString(m.types[ty]);
+  }
+  return out;
+}
+
+std::pair<int, int> Layout(size_t panels) {
+  const int cols = static_cast<int>(std::min<size_t>(3, std::max<size_t>(1, panels)));
+  const int rows = static_cast<int>((std::max<size_t>(1, panels) + cols - 1) / cols);
+  return {rows, cols};
+}
+
+namespace {
 
 // --- gnuplot ---
 
@@ -109,29 +135,6 @@ class Gnuplot {
 };
 
 // --- scripts and data ---
-
-std::string Terminal(const std::string& name, int width, int height) {
-  return "reset session\nset terminal svg size " + std::to_string(width) + "," + std::to_string(height) +
-         " noenhanced font \"sans,10\" background \"#ffffff\"\nset output \"" + name +
-         ".svg\"\nset datafile separator \"\\t\"\nset datafile missing \"?\"\n";
-}
-
-std::string DataNumber(const std::optional<double>& v) { return v && std::isfinite(*v) ? CsvNumber(*v) : "?"; }
-
-// One legend entry per type: invisible points in the type's colour.
-std::string TypeKeys(const Model& m, const std::string& style) {
-  std::string out;
-  for (size_t ty = 0; ty < m.types.size(); ++ty) {
-    out += ", NaN with " + style + " lc " + std::to_string(ty + 1) + " title " + GnuplotString(m.types[ty]);
-  }
-  return out;
-}
-
-std::pair<int, int> Layout(size_t panels) {
-  const int cols = static_cast<int>(std::min<size_t>(3, std::max<size_t>(1, panels)));
-  const int rows = static_cast<int>((std::max<size_t>(1, panels) + cols - 1) / cols);
-  return {rows, cols};
-}
 
 // Figures 4.2-4.4: each type's normalised scores per task.
 void AddScorePlots(const Model& m, std::vector<Plot>& plots) {
@@ -384,6 +387,7 @@ std::vector<Plot> BuildPlots(const Model& m, const Analysis& a) {
   for (size_t t = 0; t < m.tasks.size(); ++t) {
     if (std::optional<Plot> p = ConvergencePlot(m, a, t)) plots.push_back(std::move(*p));
   }
+  AddRobustnessPlots(m, a, plots);
   return plots;
 }
 
