@@ -28,6 +28,8 @@ EXCEPTIONS = {
     # replay re-simulates a champion from the ledger: the one worker-side
     # component that links SQLite (its own library, ercs_replay).
     ("worker/replay.cc", "db"),
+    ("worker/replay_target.h", "db"),
+    ("worker/replay_target.cc", "db"),
 }
 # The simulation (ercs_sim) shares worker/ with the serve loop but never
 # touches sockets or the wire: files -> project folders and system headers
