@@ -409,12 +409,16 @@ void Evolution(const PageInput& in, Page& pg) {
 void Experiments(const PageInput& in, Page& pg) {
   const ReportSummary& summary = in.summary;
   pg.Raw("<h2 id=\"gaits\">Experiments and their best gaits</h2>\n");
-  if (!summary.gaits.empty()) {
-    const int good = static_cast<int>(summary.gaits.size()) - summary.gaits_not_reproduced - summary.gaits_failed;
+  int best = 0, good = 0;  // the experiments' best gaits (a panel's worst scenarios are in its section)
+  for (const Gait& g : summary.gaits) {
+    best += !g.panel;
+    good += !g.panel && g.check == GaitCheck::kReproduced;
+  }
+  if (best > 0) {
     pg.P("Each experiment's best individual (the one in this report) was re-simulated by <code>ercs-worker "
          "replay</code> into <code>gaits/</code>: <i>watch</i> opens its viewer page (three.js, works offline; "
          "the pages share <code>gaits/viewer.js</code>), <i>glTF</i> is the animation for any glTF viewer. " +
-         std::to_string(good) + " of " + std::to_string(summary.gaits.size()) +
+         std::to_string(good) + " of " + std::to_string(best) +
          " replays reproduced the stored fitness bit for bit." +
          (in.m.Unfinished() ? " The sweep is unfinished: a running experiment shows its best so far." : ""));
   } else if (summary.gait_note.empty()) {

@@ -295,6 +295,12 @@ TEST_F(ReportTest, PageIsOfflineAndSaysUnfinished) {
   EXPECT_NE(page.find("simplex projections need at least 3 tasks"), std::string::npos);
   EXPECT_EQ(Out("simplex.csv"), "task_a,task_b,task_c,morphology,type,a,b,c,x,y,radius\n");
   EXPECT_NE(page.find("plots were skipped"), std::string::npos);
+  // no panel: the Robustness section is one line, and no robustness table is written
+  EXPECT_NE(page.find("<h2 id=\"robustness\">Robustness: the champions on held-out scenarios</h2>\n<p>No robustness "
+                      "results: the sweep was evaluated nominally and has no held-out panel (run `ercs-master panel "
+                      "--db sweep.db --perturbation SWEEPFILE --tasks all`, docs/robustness.md).</p>\n<h2"),
+            std::string::npos);
+  EXPECT_EQ(Out("robustness.csv"), "");
 }
 
 TEST_F(ReportTest, FinishedSweepWithReplicatesHasIntervalsAndTests) {
