@@ -9,17 +9,17 @@ set yrange [-0.05:1.05]
 set xlabel "length"
 set ylabel "normalised score"
 set key top right font ",8"
-set title "level  (r = -0.05369, p = 0.868)"
+set title "level  (r = -0.05668, p = 0.861)"
 plot "feature_length.dat" index 0 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle, NaN with points pt 7 lc 1 title "snake", NaN with points pt 7 lc 2 title "starfish", NaN with points pt 7 lc 3 title "insect"
-set title "rotation  (r = -0.3298, p = 0.295)"
+set title "rotation  (r = -0.3365, p = 0.285)"
 plot "feature_length.dat" index 1 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle
-set title "slippery  (r = -0.1588, p = 0.622)"
+set title "slippery  (r = -0.1243, p = 0.7)"
 plot "feature_length.dat" index 2 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle
-set title "weighted  (r = 0.004261, p = 0.99)"
+set title "weighted  (r = -0.008763, p = 0.978)"
 plot "feature_length.dat" index 3 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle
-set title "unlevel  (r = -0.2133, p = 0.506)"
+set title "unlevel  (r = -0.1883, p = 0.558)"
 plot "feature_length.dat" index 4 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle
-set title "rough  (r = -0.1206, p = 0.709)"
+set title "rough  (r = -0.135, p = 0.676)"
 plot "feature_length.dat" index 5 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle
 unset multiplot
 unset output

@@ -9,17 +9,17 @@ set yrange [-0.05:1.05]
 set xlabel "spines"
 set ylabel "normalised score"
 set key top right font ",8"
-set title "level  (r = -0.6306, p = 0.0279)"
+set title "level  (r = -0.6452, p = 0.0235)"
 plot "feature_spines.dat" index 0 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle, NaN with points pt 7 lc 1 title "snake", NaN with points pt 7 lc 2 title "starfish", NaN with points pt 7 lc 3 title "insect"
-set title "rotation  (r = -0.8426, p = 0.000581)"
+set title "rotation  (r = -0.826, p = 0.000931)"
 plot "feature_spines.dat" index 1 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle
-set title "slippery  (r = -0.5726, p = 0.0517)"
+set title "slippery  (r = -0.5748, p = 0.0506)"
 plot "feature_spines.dat" index 2 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle
-set title "weighted  (r = -0.7158, p = 0.00884)"
+set title "weighted  (r = -0.7038, p = 0.0106)"
 plot "feature_spines.dat" index 3 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle
-set title "unlevel  (r = -0.6093, p = 0.0354)"
+set title "unlevel  (r = -0.5969, p = 0.0404)"
 plot "feature_spines.dat" index 4 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle
-set title "rough  (r = -0.4877, p = 0.108)"
+set title "rough  (r = -0.1584, p = 0.623)"
 plot "feature_spines.dat" index 5 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle
 unset multiplot
 unset output

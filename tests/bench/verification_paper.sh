@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# Verification cost on the paper sweep (issue 19's target: the wall time
+# grows by at most the fraction plus 1%): deploy/sweeps/paper.toml with
+# [verification] fraction = 0 (only the champions are checked) and as it is
+# (the default 0.02), run at the same time, one local worker each, so that
+# the load of a shared machine falls on both alike. Prints each run's wall
+# time (master lifetime), CPU time (master and its workers), evaluations
+# (first runs) and verification runs, and the ratios.
+#
+#   tests/bench/verification_paper.sh [--out DIR]
+#
+# About 70 minutes on 2 idle cores at 240 Hz (two 22,800-evaluation sweeps
+# on one core each). Databases and logs go to DIR (default a new /tmp folder).
+set -euo pipefail
+HERE=$(cd "$(dirname "$0")" && pwd)
+ROOT=$(cd "$HERE/../.." && pwd)
+BIN=${ERCS_BIN_DIR:-$ROOT/build/bin}
+OUT=""
+while [ $# -gt 0 ]; do
+  case $1 in
+    --out) OUT=$2; shift 2 ;;
+    *) echo "usage: $0 [--out DIR]" >&2; exit 2 ;;
+  esac
+done
+OUT=${OUT:-$(mktemp -d /tmp/ercs-bench-verification-paper.XXXXXX)}
+mkdir -p "$OUT"
+SRC=$ROOT/deploy/sweeps/paper.toml
+grep -q '^\[verification\]' "$SRC" && { echo "$SRC has a [verification] section already" >&2; exit 1; }
+cp "$SRC" "$OUT/default.toml"
+{ cat "$SRC"; printf '\n[verification]\nfraction = 0\n'; } >"$OUT/none.toml"
+
+run() {  # NAME PORT: one sweep, its times into NAME.time
+  rm -f "$OUT/$1.db" "$OUT/$1.db-wal" "$OUT/$1.db-shm"
+  /usr/bin/time -f "%e %U %S" -o "$OUT/$1.time" "$BIN/ercs-master" run --sweep "$OUT/$1.toml" --db "$OUT/$1.db" \
+    --local-workers 1 --bind "tcp://127.0.0.1:$2" >"$OUT/$1.log" 2>&1
+}
+echo "verification_paper: started $(date -u '+%F %T') UTC, $(nproc) cores; out $OUT"
+run none 47811 &
+a=$!
+run default 47812 &
+b=$!
+wait "$a" || { echo "fraction 0 run failed: $OUT/none.log" >&2; exit 1; }
+wait "$b" || { echo "default run failed: $OUT/default.log" >&2; exit 1; }
+
+stat() { "$BIN/ercs-query" --db "$OUT/$1.db" --json stats | python3 -c "import json,sys; print(json.load(sys.stdin).get('$2', 0))"; }
+cmp <("$BIN/ercs-query" --db "$OUT/none.db" export --csv) <("$BIN/ercs-query" --db "$OUT/default.db" export --csv) ||
+  { echo "the two exports differ: verification changed a result" >&2; exit 1; }
+python3 - "$OUT" "$(stat none evaluations)" "$(stat default evaluations)" \
+  "$(stat none verified)" "$(stat default verified)" <<'PY'
+import sys
+out, ev0, ev1, vr0, vr1 = sys.argv[1], *map(int, sys.argv[2:])
+def t(name):
+    wall, user, sys_ = map(float, open(f"{out}/{name}.time").read().split())
+    return wall, user + sys_
+w0, c0 = t("none"); w1, c1 = t("default")
+print("| fraction | wall s | CPU s | evaluations (first runs) | verification runs |")
+print("|---|---|---|---|---|")
+print(f"| 0 | {w0:.1f} | {c0:.1f} | {ev0} | {vr0} |")
+print(f"| 0.02 (default) | {w1:.1f} | {c1:.1f} | {ev1} | {vr1} |")
+print(f"wall ratio {w1 / w0:.4f}, CPU ratio {c1 / c0:.4f}, simulations ratio {(ev1 + vr1) / (ev0 + vr0):.4f} "
+      f"(target: wall ratio <= 1.03); exports identical")
+PY
