@@ -33,10 +33,13 @@ add_library(ercs_common
   sweep_config.cc
   task.cc
   verification.cc
-  ${ERCS_BUILTINS_CC})
+  ${ERCS_BUILTINS_CC}
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/build_info.cc)
 ercs_include_root(ercs_common common)
 target_link_libraries(ercs_common PUBLIC Eigen3::Eigen spdlog::spdlog PRIVATE PkgConfig::TOMLPP)
-target_compile_definitions(ercs_common PUBLIC
-  ERCS_VERSION="${PROJECT_VERSION}" ERCS_GIT_REVISION="${ERCS_GIT_REVISION}")
+# the version as a definition (it changes with a release); the revision in
+# one generated file (common/build_info.h)
+target_compile_definitions(ercs_common PUBLIC ERCS_VERSION="${PROJECT_VERSION}")
+configure_file(build_info.cc.in ${CMAKE_CURRENT_BINARY_DIR}/generated/build_info.cc @ONLY)
 
 add_subdirectory(os)

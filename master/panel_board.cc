@@ -111,7 +111,11 @@ Job PanelBoard::MakeJob(const JobInfo& info) const {
   job.morphology_text = e.morphology_text;
   job.task = static_cast<uint32_t>(j.task);
   job.genes = j.genes;
-  job.seed = JobSeed(config_.seed, j.experiment, j.generation);
+  // as the sweep seeded it (so an identity-seeded sweep's nominal scores are
+  // the panel's too when spawn_jitter draws from the seed)
+  const uint64_t key =
+      ExperimentSeedKey(config_.experiment_seeds, e.index, e.morphology, e.task, e.optimizer, e.replicate);
+  job.seed = JobSeed(config_.seed, key, j.generation);
   job.simulation = config_.simulation;
   job.controller = config_.controller;
   job.time_limit_s = config_.limits.evaluation_seconds;

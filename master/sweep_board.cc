@@ -10,6 +10,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "common/build_info.h"
 #include "common/body_plan.h"
 #include "common/check.h"
 #include "common/eval_limit.h"
@@ -221,7 +222,7 @@ Status SweepBoard::Load() {
     rec.config_text = sweep_.config_text;
     rec.config_hash = sweep_.settings_hash;
     rec.ercs_version = ERCS_VERSION;
-    rec.git_revision = ERCS_GIT_REVISION;
+    rec.git_revision = GitRevision();
     rec.bullet_version = ERCS_BULLET_VERSION;
     std::vector<ExperimentRecord> experiments;
     for (const ExperimentSpec& e : ExpandExperiments(c)) {

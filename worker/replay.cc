@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
+#include "common/build_info.h"
 #include "common/body_plan.h"
 #include "common/genes.h"
 #include "common/job_seed.h"
@@ -370,7 +371,7 @@ void ReportNotReproduced(std::ostream& err, const Outcome& o) {
       << ", the ledger holds " << G17(t.stored.fitness) << (t.stored.valid ? "" : " (invalid)")
       << ". The sweep was run by ercs " << t.sweep.ercs_version << " (git " << t.sweep.git_revision
       << ", Bullet " << t.sweep.bullet_version << "); this is ercs " << ERCS_VERSION << " (git "
-      << ERCS_GIT_REVISION << ")\n";
+      << GitRevision() << ")\n";
 }
 
 int Replay(const ReplayFlags& f, std::ostream& out, std::ostream& err) {

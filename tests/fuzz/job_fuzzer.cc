@@ -2,7 +2,7 @@
 // as the master would send it, decoded as the serve loop decodes it
 // (DecodeFrame) and checked by PrepareJob (worker/job_runner.h), the code
 // between the network and the simulation. A job it accepts is evaluated
-// when it is short (at most kMaxFuzzSteps physics steps), so that the
+// when it is short (kMaxFuzzSteps, kMaxFuzzParts), so that the
 // fuzzer also drives Bullet with whatever settings and draws pass the checks.
 //
 // Invariants checked (a violation aborts with a message):
@@ -31,8 +31,11 @@
 
 namespace {
 
-// ours: 1 s at 240 Hz, a few milliseconds per input for the seeds' bodies
+// ours: at most 1 s at 240 Hz of a body no larger than the built-ins
+// (42 parts), a few milliseconds per input; a 1,000-part body would take
+// seconds and trip libFuzzer's timeout
 constexpr int64_t kMaxFuzzSteps = 240;
+constexpr size_t kMaxFuzzParts = 64;
 
 [[noreturn]] void Fail(const std::string& what) {
   std::fprintf(stderr, "job_fuzzer: invariant broken: %s\n", what.c_str());
@@ -60,7 +63,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const EvaluationInput& input = prepared->input;
   if (input.plan != prepared->plan.get()) Fail("the input does not point at its own plan");
   if (input.genes.size() != 4 * prepared->plan->spines.size()) Fail("genes accepted for another number of spines");
-  if (ExpectedSteps(input.task, input.simulation) > kMaxFuzzSteps) return 0;
+  if (ExpectedSteps(input.task, input.simulation) > kMaxFuzzSteps || prepared->plan->parts.size() > kMaxFuzzParts)
+    return 0;
   const EvaluationResult r = Evaluate(input);
   // as master/sweep_board.cc checks a result: against the settings the job
   // names, with the bounds of its perturbed scene
