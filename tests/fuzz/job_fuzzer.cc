@@ -13,6 +13,7 @@
 //   exactly ExpectedSteps steps, inside FitnessBounds and a finite energy,
 //   or invalid with kInvalidFitness and a reason (CheckResultPlausible),
 //   so an honest worker is never struck for its physics.
+// ERCS_FUZZ_LOG=1 prints each input's refusal or result (for seeds).
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -55,7 +56,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (!envelope.ok() || !envelope->has_job()) return 0;
   const wire::Job& job = envelope->job();
   StatusOr<PreparedJob> prepared = PrepareJob(job);
+  static const bool log = std::getenv("ERCS_FUZZ_LOG") != nullptr;
   if (!prepared.ok()) {
+    if (log) std::fprintf(stderr, "refused: %s\n", prepared.status().message().c_str());
     if (prepared.status().code() != StatusCode::kInvalidArgument) Fail("a refusal that is not InvalidArgument");
     if (prepared.status().message().empty()) Fail("a refusal without a text");
     return 0;
@@ -73,5 +76,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (Status s = CheckResultPlausible(input.task, bounding, steps, r.fitness, r.valid, r.energy, r.steps); !s.ok())
     Fail("an accepted job's result would be refused by the master: " + s.message());
   if (!r.valid && r.invalid_reason.empty()) Fail("an invalid result without a reason");
+  if (log) std::fprintf(stderr, "evaluated: valid %d, fitness %.17g, %lld steps\n", r.valid, r.fitness,
+                        static_cast<long long>(r.steps));
   return 0;
 }
