@@ -188,6 +188,30 @@ Status SweepBoard::CheckResult(int64_t id, const JobResult& result, std::string_
   return OkStatus();
 }
 
+// A corrected scenario job changes the aggregate of every individual that
+// met it (those of its draw's generation with its genes). An aggregate is
+// stored once its generation is complete; a generation still open stores it
+// when it completes, from the corrected result.
+Status SweepBoard::RefreshRobustFitness(int64_t job_id) {
+  const JobInfo& j = jobs_.at(job_id);
+  const int scenarios = sweep_.config.robustness.scenarios;
+  if (j.scenario < 0 || scenarios == 0) return OkStatus();
+  const ExperimentState& e = experiments_[j.experiment];
+  if (j.draw > e.record.generation || (j.draw == e.record.generation && e.unresolved > 0 && !e.finished))
+    return OkStatus();
+  auto individuals = ledger_.Individuals(sweep_id_, j.experiment, j.draw);
+  if (!individuals.ok()) return individuals.status();
+  for (const IndividualRecord& ind : *individuals) {
+    if (ind.genes != j.genes) continue;
+    const Individual scored = Score(j.experiment, ind);
+    if (Status s = ledger_.RecordRobustFitness(sweep_id_, j.experiment, ind.generation, ind.index, scored.fitness,
+                                               scored.valid, scenarios);
+        !s.ok())
+      return s;
+  }
+  return OkStatus();
+}
+
 Status SweepBoard::Conclude(int64_t job_id, const std::string& outcome, const Run* agreed, const std::string& detail) {
   auto node = checks_.extract(job_id);
   Check& c = node.mapped();
@@ -222,6 +246,7 @@ Status SweepBoard::Conclude(int64_t job_id, const std::string& outcome, const Ru
   if (v.corrected) {
     spdlog::error("job {}: stored result {} from {} replaced by {} (verification: {})", job_id,
                   before, c.first_worker, Describe(agreed->result), outcome);
+    if (Status s = RefreshRobustFitness(job_id); !s.ok()) return s;
     const ExperimentState& e = experiments_[experiment];
     if (e.record.generation > j.generation) {
       auto diverged = Diverged(experiment);

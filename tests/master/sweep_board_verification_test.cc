@@ -39,11 +39,12 @@ fraction = )" + std::to_string(fraction) + "\n";
 
 class SweepBoardVerificationTest : public ::testing::Test {
  protected:
-  void Open(double fraction) {
+  void Open(double fraction) { OpenText(SweepText(fraction)); }
+  void OpenText(const std::string& text) {
     std::string pattern = (std::filesystem::temp_directory_path() / "ercs-verify-test-XXXXXX").string();
     ASSERT_NE(mkdtemp(pattern.data()), nullptr);
     dir_ = pattern;
-    auto sweep = ResolveSweep(SweepText(fraction), "verify.toml", [](const std::string& path) -> StatusOr<std::string> {
+    auto sweep = ResolveSweep(text, "verify.toml", [](const std::string& path) -> StatusOr<std::string> {
       return Status::InvalidArgument("no files here: " + path);
     });
     ASSERT_TRUE(sweep.ok()) << sweep.status().message();
@@ -197,6 +198,42 @@ TEST_F(SweepBoardVerificationTest, ResumedBoardRunsTheOpenChecksAgain) {
   EXPECT_TRUE(board_->Finished());
   EXPECT_EQ(checks, static_cast<int>(ledger_->Jobs(board_->sweep_id())->size()));
   EXPECT_EQ(ledger_->Stats(board_->sweep_id())->verified, checks);
+}
+
+}  // namespace
+}  // namespace ercs
+
+namespace ercs {
+namespace {
+
+TEST_F(SweepBoardVerificationTest, CorrectedScenarioResultsRefreshTheStoredRobustFitness) {
+  OpenText(SweepText(1) + "\n[robustness]\nscenarios = 2\n\n[perturbation]\nfriction = 0.2\n");
+  // the liar runs all of generation 0 (4 individuals x 2 scenarios), whose
+  // aggregates are stored before anyone can check it
+  for (int i = 0; i < 8; ++i) ASSERT_TRUE(Work("w:1", /*liar=*/true));
+  for (int round = 0; round < 400 && !board_->Finished(); ++round) {
+    const bool a = Work("w:2");
+    const bool b = Work("w:3");
+    if (!a && !b) break;
+  }
+  ASSERT_TRUE(board_->Finished());
+  EXPECT_EQ(board_->TakeQuarantinedWorkers(), std::vector<std::string>{"w:1"});
+  EXPECT_GE(ledger_->Stats(board_->sweep_id())->results_corrected, 8);
+  // every individual's stored aggregate is the mean of its true results (the
+  // truth depends on the genes only, so the mean is the truth itself)
+  int robust = 0;
+  Status s = ledger_->ForEachEvaluatedIndividual(board_->sweep_id(), [&](const EvaluatedIndividualRecord& r) {
+    Job job;
+    job.genes = r.genes;
+    job.task = static_cast<uint32_t>(Task::kRotation);
+    job.simulation = sweep_.config.simulation;
+    EXPECT_TRUE(r.robust);
+    EXPECT_EQ(r.fitness, Truth(job).fitness) << "generation " << r.generation << " individual " << r.index;
+    ++robust;
+    return OkStatus();
+  });
+  ASSERT_TRUE(s.ok()) << s.message();
+  EXPECT_EQ(robust, 8);  // 2 generations x 4
 }
 
 }  // namespace
