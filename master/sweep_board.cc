@@ -441,17 +441,19 @@ Status SweepBoard::StartGeneration(int experiment, int generation, std::vector<I
 Status SweepBoard::AdvanceIfComplete(int experiment) {
   ExperimentState& e = experiments_[experiment];
   if (e.finished || e.unresolved > 0) return OkStatus();
-  const int scenarios = sweep_.config.robustness.scenarios;
-  if (scenarios > 0) {
+  if (sweep_.config.robustness.scenarios > 0) {
     // the aggregates, for the views and the export (the board recomputes them)
     for (const IndividualRecord& ind : e.population) {
-      const Individual scored = Score(experiment, ind);
-      Status s = ledger_.RecordRobustFitness(sweep_id_, experiment, ind.generation, ind.index, scored.fitness,
-                                             scored.valid, scenarios);
-      if (!s.ok()) return s;
+      if (Status s = StoreRobustFitness(experiment, ind); !s.ok()) return s;
     }
   }
   return StartGeneration(experiment, e.record.generation + 1, {});
+}
+
+Status SweepBoard::StoreRobustFitness(int experiment, const IndividualRecord& ind) {
+  const Individual scored = Score(experiment, ind);
+  return ledger_.RecordRobustFitness(sweep_id_, experiment, ind.generation, ind.index, scored.fitness, scored.valid,
+                                     sweep_.config.robustness.scenarios);
 }
 
 void SweepBoard::IndexScenarioJob(int experiment, int draw, const std::vector<double>& genes, int scenario,

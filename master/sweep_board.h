@@ -190,6 +190,8 @@ class SweepBoard final : public JobBoard {
   Status MarkFinished(int experiment);
   std::optional<Job> LeaseCheck(std::string_view worker, const JobChoice& choice);
   Status CheckResult(int64_t job_id, const JobResult& result, std::string_view worker);
+  // Stores the aggregate of `ind`'s scenario results (robust sweeps).
+  Status StoreRobustFitness(int experiment, const IndividualRecord& ind);
   Status RefreshRobustFitness(int64_t job_id);
   Status Conclude(int64_t job_id, const std::string& outcome, const Run* agreed, const std::string& detail);
   Status QuarantineWorker(const std::string& worker, const std::string& why);

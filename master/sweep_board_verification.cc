@@ -194,8 +194,7 @@ Status SweepBoard::CheckResult(int64_t id, const JobResult& result, std::string_
 // when it completes, from the corrected result.
 Status SweepBoard::RefreshRobustFitness(int64_t job_id) {
   const JobInfo& j = jobs_.at(job_id);
-  const int scenarios = sweep_.config.robustness.scenarios;
-  if (j.scenario < 0 || scenarios == 0) return OkStatus();
+  if (j.scenario < 0 || sweep_.config.robustness.scenarios == 0) return OkStatus();
   const ExperimentState& e = experiments_[j.experiment];
   if (j.draw > e.record.generation || (j.draw == e.record.generation && e.unresolved > 0 && !e.finished))
     return OkStatus();
@@ -203,11 +202,7 @@ Status SweepBoard::RefreshRobustFitness(int64_t job_id) {
   if (!individuals.ok()) return individuals.status();
   for (const IndividualRecord& ind : *individuals) {
     if (ind.genes != j.genes) continue;
-    const Individual scored = Score(j.experiment, ind);
-    if (Status s = ledger_.RecordRobustFitness(sweep_id_, j.experiment, ind.generation, ind.index, scored.fitness,
-                                               scored.valid, scenarios);
-        !s.ok())
-      return s;
+    if (Status s = StoreRobustFitness(j.experiment, ind); !s.ok()) return s;
   }
   return OkStatus();
 }
