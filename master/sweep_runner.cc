@@ -208,6 +208,13 @@ Status CheckSweep(const std::string& sweep_path, const std::string& db_path, std
       << " experiments; population " << c.ga.population << ", " << c.ga.generations << " generations ("
       << static_cast<int64_t>(experiments) * c.ga.population * c.ga.generations << " chromosomes bred at most)\n"
       << "  optimizer" << (c.optimizers.size() > 1 ? "s " : " ") << optimizers << "\n";
+  if (c.robustness.scenarios > 0) {
+    // every (individual, scenario) is a job, and an elite is evaluated again each generation
+    out << "  robustness: each individual on " << c.robustness.scenarios << " scenarios, aggregate "
+        << AggregateName(c.robustness.aggregate) << " (up to "
+        << static_cast<int64_t>(experiments) * c.ga.population * c.ga.generations * c.robustness.scenarios
+        << " scenario jobs)\n";
+  }
   for (size_t i = 0; i < c.morphologies.size(); ++i) {
     out << "  " << c.morphologies[i] << ": " << sweep->gene_counts[i] << " genes\n";
   }

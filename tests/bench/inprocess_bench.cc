@@ -7,9 +7,12 @@
 // order the master created and, FIFO, leased them), rebuilt from the ledger
 // as the master built it (master/sweep_board.cc MakeJob: the experiment's
 // canonical morphology text, task, the sweep's stored settings, the job's
-// genes and JobSeed) and run through the worker's own RunJob (parse, body
-// plan, checks, Evaluate), so the only thing missing beside `ercs-master` +
-// `ercs-worker serve` is the distribution: sockets, leases, commits.
+// genes, JobSeed of the experiment's seed key and, for a robust sweep's
+// scenario job, its training draw) and run through the worker's own RunJob
+// (parse, body plan, checks, Evaluate), so the only thing missing beside
+// `ercs-master` + `ercs-worker serve` is the distribution: sockets, leases,
+// commits. A held-out panel's jobs (ercs-master panel) are not re-run: they
+// are not part of the sweep's training.
 //
 // Prints evaluations per second of the loop, the summed Evaluate wall time,
 // and checks that every fitness (and validity) equals the stored one bit for
@@ -31,6 +34,7 @@
 #include <vector>
 
 #include "common/job_seed.h"
+#include "common/perturbation.h"
 #include "common/sweep_config.h"
 #include "db/ledger.h"
 #include "proto/wire_codec.h"
@@ -101,6 +105,7 @@ std::vector<Replay> LoadReplays(const Flags& f, SweepRecord* sweep_out) {
   std::vector<Replay> replays;
   for (const JobRecord& j : Unwrap(ledger->Jobs(sweep->id, JobState::kDone), "reading jobs")) {
     if (f.limit > 0 && static_cast<int64_t>(replays.size()) >= f.limit) break;
+    if (j.panel_id != 0) continue;  // a held-out panel's evaluation, not training
     std::optional<EvaluationRecord> ev = Unwrap(ledger->Evaluation(j.id), "reading evaluations");
     if (!ev) continue;  // done without a result cannot happen; skip rather than guess
     auto e = experiments.find(j.experiment);
@@ -114,9 +119,16 @@ std::vector<Replay> LoadReplays(const Flags& f, SweepRecord* sweep_out) {
     r.job.set_morphology_text(e->second.morphology_text);
     r.job.set_task(static_cast<uint32_t>(e->second.task));
     for (double g : j.genes) r.job.add_genes(g);
-    r.job.set_seed(JobSeed(config.seed, j.experiment, j.generation));
+    const ExperimentRecord& x = e->second;
+    const uint64_t seed_key =
+        ExperimentSeedKey(config.experiment_seeds, x.index, x.morphology, x.task, x.optimizer, x.replicate);
+    r.job.set_seed(JobSeed(config.seed, seed_key, j.generation));
     *r.job.mutable_simulation() = ToWire(config.simulation);
     *r.job.mutable_controller() = ToWire(config.controller);
+    if (j.scenario >= 0) {
+      *r.job.mutable_perturbation() =
+          ToWire(DrawTrainingScenario(config.perturbation, config.seed, seed_key, j.draw, j.scenario));
+    }
     r.stored_fitness = ev->fitness;
     r.stored_valid = ev->valid;
     r.stored_wall_s = ev->wall_s;
