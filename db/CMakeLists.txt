@@ -22,6 +22,7 @@ add_library(ercs_query
   report_gaits.cc
   report_page.cc
   report_plots.cc
+  report_optimizers.cc
   report_robustness.cc
   report_tables.cc
   robustness.cc)

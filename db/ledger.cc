@@ -1211,7 +1211,7 @@ Status Ledger::ForEachEvaluatedIndividual(int64_t sweep_id,
   Status s = impl_->Read("read evaluated individuals of sweep " + std::to_string(sweep_id), [&] {
     return impl_->Query(
         "SELECT i.experiment, e.morphology, e.task, e.replicate, i.generation, i.idx, j.genes, " kFitness ", "
-        kValid ", e.optimizer, j.scenario FROM individuals i "
+        kValid ", e.optimizer, j.scenario, i.job_id FROM individuals i "
         "JOIN experiments e ON e.sweep_id = i.sweep_id AND e.idx = i.experiment "
         "JOIN jobs j ON j.id = i.job_id " kJoinFitness
         "WHERE i.sweep_id = ? AND " kFitness " IS NOT NULL ORDER BY i.experiment, i.generation, i.idx",
@@ -1231,6 +1231,7 @@ Status Ledger::ForEachEvaluatedIndividual(int64_t sweep_id,
           rec.valid = r.Int(8) != 0;
           rec.optimizer = r.Text(9);
           rec.robust = r.Int(10) >= 0;
+          rec.job_id = r.Int(11);
           inner = fn(rec);
           return inner;
         });

@@ -207,6 +207,7 @@ struct EvaluatedIndividualRecord {
   bool valid = false;
   std::string optimizer;
   bool robust = false;          // fitness is the aggregate of K > 0 scenarios
+  int64_t job_id = 0;           // shared by identical genes within the experiment (the elite cache)
 };
 
 // One job's result, for the per-scenario export and the panel.

@@ -463,7 +463,7 @@ int RunQuery(const std::vector<std::string>& args, std::ostream& out, std::ostre
   report->add_option("--out", opts.report_dir, "output directory (created if missing)")->required();
   report->add_option("--gnuplot", opts.gnuplot, "gnuplot executable (default: gnuplot in PATH; empty: no plots)");
   report->add_option("--optimizer", opts.optimizer,
-                     "the experiments of this optimizer only (required for a sweep comparing optimizers)");
+                     "the study sections cover this optimizer's experiments (default: ga, else the sweep's first)");
   report->add_flag("--no-gaits", opts.no_gaits, "do not replay the experiments' best gaits into OUT/gaits");
   report->add_option("--worker-binary", opts.worker_binary,
                      "ercs-worker for the gaits (default: the one beside ercs-query)");

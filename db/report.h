@@ -41,6 +41,13 @@
 //   robustness_types.csv     per (type, task): held-out mean / nominal and
 //                            CVaR10 / nominal over instances, 95% bootstrap interval
 //
+// with several optimizers (an `optimizers` axis; docs/optimizers.md), also
+//
+//   optimizer_curves.csv     per (morphology, task, optimizer) and distinct
+//                            evaluations: mean best so far over replicates, 95% t interval
+//   optimizer_summary.csv    per (morphology, task, optimizer): budget, evaluations,
+//                            final best, evaluations to reach the GA's final best
+//
 // and, unless `gaits` is off, every experiment's best gait in DIR/gaits
 // (db/report_gaits.h): a glTF and a viewer page each, linked from the page;
 // with a panel, each champion's worst held-out scenario likewise.
@@ -75,8 +82,9 @@ struct ReportOptions {
   std::string worker_binary;        // ercs-worker for the gaits; empty: the one beside this executable
   int jobs = 0;                     // replays at a time; <= 0: one per usable CPU
   std::ostream* progress = nullptr;  // gait progress lines; null: quiet
-  // The experiments of this optimizer only; empty: the sweep's only one (a
-  // sweep comparing optimizers is refused without it).
+  // The study sections cover the experiments of this optimizer only; empty:
+  // `ga` if the sweep runs it, else the first of its `optimizers`. The
+  // Optimizers compared section covers every optimizer regardless.
   std::string optimizer;
 };
 

@@ -392,24 +392,41 @@ const std::vector<std::pair<std::string, int Features::*>>& FeatureList() {
   return list;
 }
 
-// Keeps the experiments of one optimizer (see LoadModel).
+// Keeps the experiments of one optimizer (see LoadModel); notes every
+// optimizer of the sweep in order of first appearance, which is the order of
+// its `optimizers` list (experiments nest optimizer inside morphology and task).
 Status SelectOptimizer(Model& m, const std::string& optimizer) {
-  std::vector<std::string> present;
   for (const ExperimentRecord& e : m.experiments) {
-    if (std::find(present.begin(), present.end(), e.optimizer) == present.end()) present.push_back(e.optimizer);
+    if (std::find(m.optimizers.begin(), m.optimizers.end(), e.optimizer) == m.optimizers.end()) {
+      m.optimizers.push_back(e.optimizer);
+    }
   }
   std::string list;
-  for (const std::string& o : present) list += (list.empty() ? "" : ", ") + o;
+  for (const std::string& o : m.optimizers) list += (list.empty() ? "" : ", ") + o;
+  m.optimizer_chosen = !optimizer.empty();
   if (optimizer.empty()) {
-    if (present.size() <= 1) return OkStatus();
-    return Status::InvalidArgument("sweep '" + m.sweep.name + "' compares optimizers " + list +
-                                   "; the report covers one: pick it with --optimizer NAME");
-  }
-  if (std::find(present.begin(), present.end(), optimizer) == present.end()) {
+    if (m.optimizers.empty()) return OkStatus();
+    const bool ga = std::find(m.optimizers.begin(), m.optimizers.end(), "ga") != m.optimizers.end();
+    m.optimizer = ga ? "ga" : m.optimizers.front();
+  } else if (std::find(m.optimizers.begin(), m.optimizers.end(), optimizer) == m.optimizers.end()) {
     return Status::InvalidArgument("sweep '" + m.sweep.name + "' has no experiment of optimizer '" + optimizer +
                                    "' (it has " + list + ")");
+  } else {
+    m.optimizer = optimizer;
   }
-  std::erase_if(m.experiments, [&](const ExperimentRecord& e) { return e.optimizer != optimizer; });
+  std::erase_if(m.experiments, [&](const ExperimentRecord& e) { return e.optimizer != m.optimizer; });
+  return OkStatus();
+}
+
+// With several optimizers, the comparison reads every experiment's curve
+// before the study sections narrow the sweep to one.
+Status ReadOptimizerRuns(Ledger& ledger, Model& m) {
+  std::set<std::string> present;
+  for (const ExperimentRecord& e : m.experiments) present.insert(e.optimizer);
+  if (present.size() < 2) return OkStatus();
+  StatusOr<std::vector<OptimizerRun>> runs = LoadOptimizerRuns(ledger, m);
+  if (!runs.ok()) return runs.status();
+  m.optimizer_runs = std::move(*runs);
   return OkStatus();
 }
 
@@ -420,6 +437,7 @@ StatusOr<Model> LoadModel(Ledger& ledger, const SweepRecord& sweep, const std::s
   StatusOr<LedgerStats> stats = ledger.Stats(sweep.id);
   if (!stats.ok()) return stats.status();
   m.stats = *stats;
+  if (Status s = ReadOptimizerRuns(ledger, m); !s.ok()) return s;
   if (Status s = SelectOptimizer(m, optimizer); !s.ok()) return s;
   StatusOr<SweepRobustness> robustness = LoadRobustness(ledger, sweep);
   if (!robustness.ok()) return robustness.status();
@@ -447,6 +465,7 @@ Analysis Analyse(const Model& m, const std::string& replay_db, const std::map<in
   AnalyseExperiments(m, replay_db, gaits, a);
   a.replicates = AnalyseReplicates(m);
   a.robustness = AnalyseRobustness(m, replay_db, worst_gaits);
+  a.optimizers = AnalyseOptimizers(m);
   return a;
 }
 
@@ -457,6 +476,7 @@ std::vector<const Table*> AllTables(const Analysis& a) {
           &a.replicates.type_comparisons, &a.replicates.instance_comparisons, &a.replicates.verdicts,
           &a.replicates.convergence, &a.replicates.budget};
   if (a.robustness.present) all.insert(all.end(), {&a.robustness.rows, &a.robustness.transfer, &a.robustness.types});
+  if (a.optimizers.present) all.insert(all.end(), {&a.optimizers.curves, &a.optimizers.summary});
   return all;
 }
 

@@ -11,6 +11,8 @@
 //   report_page.cc    index.html
 //   report_robustness.cc the held-out panel: its tables, heat maps, scatter
 //                     plot, worst-scenario gaits and the page's section
+//   report_optimizers.cc the optimizers of a sweep compared (issue 17): their
+//                     best-so-far curves, tables, plots and the page's section
 //   report.cc         WriteReport: the order in which they run
 //
 // Everything here is a plain value computed from the ledger once; nothing is
@@ -117,6 +119,19 @@ struct Cell {
   std::optional<double> score, normalised;
 };
 
+// One experiment's search as the optimizer comparison sees it
+// (report_optimizers.cc).
+struct OptimizerRun {
+  int experiment = 0;
+  std::string morphology, optimizer;
+  int task = 0, replicate = 0;
+  int64_t individuals = 0;  // bred: the budget spent
+  // [k]: the best valid fitness after k + 1 distinct evaluations (a
+  // chromosome the experiment had not evaluated before, in the order the
+  // master proposed them); empty while none was valid
+  std::vector<std::optional<double>> best_so_far;
+};
+
 struct Model {
   SweepRecord sweep;
   std::vector<ExperimentRecord> experiments;
@@ -134,12 +149,20 @@ struct Model {
   int finished = 0, running = 0, not_started = 0;
   LedgerStats stats;                     // the sweep's counters (verification)
   SweepRobustness robustness;            // the newest panel, rows of `experiments` only (db/robustness.h)
+  // Every optimizer of the sweep (the order of its `optimizers` list: the
+  // experiments nest optimizer inside task), the one `experiments` holds, and
+  // whether --optimizer named it (else the default, SelectOptimizer).
+  std::vector<std::string> optimizers;
+  std::string optimizer;
+  bool optimizer_chosen = false;
+  std::vector<OptimizerRun> optimizer_runs;  // every optimizer's experiments; only when there are several
   bool Unfinished() const { return !sweep.finished || finished < static_cast<int>(experiments.size()); }
 };
 
 // Reads the sweep (one read snapshot per ledger call) and arranges it.
-// `optimizer`: the experiments of that optimizer only; empty: the sweep's
-// only one (a sweep comparing optimizers is refused: its replicates would mix).
+// `optimizer`: the experiments of that optimizer only; empty: `ga` if the
+// sweep runs it, else the first of its optimizers (the study sections never
+// mix optimizers in one set of replicates; the comparison covers them all).
 StatusOr<Model> LoadModel(Ledger& ledger, const SweepRecord& sweep, const std::string& optimizer);
 
 // --- replicates, comparisons, verdicts, budgets (report_findings.cc) ---
@@ -200,6 +223,33 @@ std::vector<GaitRequest> WorstScenarioGaitRequests(const Model& m);
 RobustnessAnalysis AnalyseRobustness(const Model& m, const std::string& replay_db,
                                      const std::map<int, const Gait*>& worst_gaits);
 
+// --- optimizers compared (report_optimizers.cc) ---
+
+// Per (morphology, task, optimizer) over the replicates: the mean best-so-far
+// against distinct evaluations with its 95% t band, the final best, and the
+// evaluations needed to reach the GA's final best (the figure of merit of
+// issue 17). Without several optimizers, `statement` is the page's one line.
+struct OptimizerAnalysis {
+  bool present = false;
+  std::string statement;
+  bool has_ga = false;
+  std::vector<std::string> morphologies, optimizers;  // in the sweep's order
+  std::vector<int> tasks;                             // ascending
+  Table curves, summary;  // optimizer_curves.csv, optimizer_summary.csv
+  struct Tally {
+    std::string optimizer;
+    int pairs = 0;         // (morphology, task) pairs with a GA target and runs of this optimizer
+    int reached = 0;       // of those, pairs where some replicate reached the target (a ratio exists)
+    int at_most_half = 0;  // ratio to the GA <= 0.5
+  };
+  std::vector<Tally> tallies;  // every optimizer but ga, when the sweep runs ga
+};
+
+// The runs of every experiment of the sweep from the ledger (before
+// SelectOptimizer narrows `m.experiments`); `m.generations` must be read.
+StatusOr<std::vector<OptimizerRun>> LoadOptimizerRuns(Ledger& ledger, const Model& m);
+OptimizerAnalysis AnalyseOptimizers(const Model& m);
+
 // --- the analyses, each as tables (report_data.cc) ---
 
 struct Analysis {
@@ -213,6 +263,7 @@ struct Analysis {
   std::string test_unit;                    // "replicates" or "instances"
   ReplicateAnalysis replicates;
   RobustnessAnalysis robustness;
+  OptimizerAnalysis optimizers;
 };
 
 // `replay_db` is the --db of the replay commands shown; `gaits` the rendered
@@ -254,6 +305,9 @@ std::pair<int, int> Layout(size_t panels);  // rows, columns of a multiplot
 
 // The transfer-matrix heat maps and the nominal / held-out scatter plot.
 void AddRobustnessPlots(const Model& m, const Analysis& a, std::vector<Plot>& plots);
+// The optimizers' curves: one figure per task, a panel per morphology, a line
+// and band per optimizer.
+void AddOptimizerPlots(const OptimizerAnalysis& o, std::vector<Plot>& plots);
 
 // Writes every plot's data and script into `plot_dir` and, when `gnuplot`
 // runs, its SVG; names the SVGs in summary.plots and says what failed in
@@ -270,6 +324,12 @@ std::string TableHtml(const Table& table, const std::string& caption);
 std::string FiguresHtml(const std::vector<Plot>& plots, const std::set<std::string>& drawn, const std::string& prefix);
 // The Robustness section (its heading, plots and tables, or its one line).
 std::string RobustnessSection(const Model& m, const RobustnessAnalysis& r, const std::vector<Plot>& plots,
+                              const std::set<std::string>& drawn);
+
+// Which optimizer the study sections cover, when the sweep has several ("" if not).
+std::string StudyOptimizerNote(const Model& m);
+// The Optimizers compared section (its heading, plots and tables, or its one line).
+std::string OptimizersSection(const Model& m, const OptimizerAnalysis& o, const std::vector<Plot>& plots,
                               const std::set<std::string>& drawn);
 
 // index.html; `db_name` is how the page names the ledger.

@@ -456,6 +456,7 @@ std::string BuildPage(const Model& m, const Analysis& a, const std::vector<Plot>
   const PageInput in{m, a, plots, drawn, summary};
   Page pg;
   Introduction(in, db_name, pg);
+  pg.Raw(StudyOptimizerNote(m));
   Alarms(in, pg);
   Findings(in, pg);
   Methods(pg);
@@ -466,6 +467,7 @@ std::string BuildPage(const Model& m, const Analysis& a, const std::vector<Plot>
   Significance(in, pg);
   Evolution(in, pg);
   pg.Raw(RobustnessSection(m, a.robustness, plots, drawn));
+  pg.Raw(OptimizersSection(m, a.optimizers, plots, drawn));
   Experiments(in, pg);
   Files(in, pg);
   const std::string title = "ERCS results: sweep " + m.sweep.name;

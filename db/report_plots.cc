@@ -388,6 +388,7 @@ std::vector<Plot> BuildPlots(const Model& m, const Analysis& a) {
     if (std::optional<Plot> p = ConvergencePlot(m, a, t)) plots.push_back(std::move(*p));
   }
   AddRobustnessPlots(m, a, plots);
+  AddOptimizerPlots(a.optimizers, plots);
   return plots;
 }
 
