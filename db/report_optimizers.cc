@@ -290,10 +290,10 @@ std::string StudyOptimizerNote(const Model& m) {
                           : m.optimizer == kBaseline
                               ? "the default: <code>ga</code> when the sweep runs it"
                               : "the default: the first of the sweep's optimizers, as it runs no <code>ga</code>";
-  return "<p><b>Optimizer:</b> this sweep compares " + Html(list) + ". The sections below, up to " +
-         "<a href=\"#optimizers\">Optimizers compared</a>, cover the experiments of <b>" + Html(m.optimizer) +
-         "</b> only (" + why + "), so that no set of replicates mixes optimizers; another one's with <code>ercs-query "
-         "report --optimizer NAME</code>. <a href=\"#optimizers\">Optimizers compared</a> covers them all.</p>\n";
+  return "<p><b>Optimizer:</b> this sweep compares " + Html(list) + ". The sections of this page "
+         "cover the experiments of <b>" + Html(m.optimizer) + "</b> only (" + why + "), so that no set of replicates "
+         "mixes optimizers, except <a href=\"#optimizers\">Optimizers compared</a>, which covers them all; pick "
+         "another with <code>ercs-query report --optimizer NAME</code>.</p>\n";
 }
 
 std::string OptimizersSection(const Model& m, const OptimizerAnalysis& o, const std::vector<Plot>& plots,

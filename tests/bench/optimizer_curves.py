@@ -1,18 +1,29 @@
 #!/usr/bin/env python3
 """Best-so-far against evaluations, per optimizer, from a finished sweep.
 
-    tests/bench/optimizer_curves.py DB [--out DIR] [--sweep NAME] [--budget N]
+    tests/bench/optimizer_curves.py DB [--out DIR] [--sweep NAME] [--no-plot]
 
 Reads the ledger read-only (v_individuals). An experiment's individuals are
 taken in the order the master proposed them (generation, index); an
-*evaluation* is a chromosome the experiment had not evaluated before (the elite
-cache: the GA's elites and any repeated chromosome cost nothing), so the x axis
-is simulations actually run. Per (morphology, task, optimizer), over the
-replicates: the mean best-so-far with a 95% confidence band (Student t), the
+*evaluation* is a chromosome the experiment had not evaluated before and whose
+result is stored (the elite cache: the GA's elites and any repeated chromosome
+cost nothing), so the x axis is simulations actually run. Per (morphology,
+task, optimizer), over the replicates: the mean best-so-far with a 95% confidence band (Student t), the
 final best, and the figure of merit: the evaluations each optimizer needs to
 reach the GA's final best (the mean over the GA's replicates of their best at
-the end of the budget). Writes OUT/curves.csv, OUT/summary.md and
-OUT/curves.png (with matplotlib, else gnuplot); prints summary.md.
+the end of the budget). Writes OUT/curves.csv, OUT/summary.csv, OUT/summary.md
+and OUT/curves.png (with matplotlib, else gnuplot; not with --no-plot); prints
+summary.md.
+
+`ercs-query report` computes the same numbers in C++ (its "Optimizers
+compared" section, optimizer_curves.csv and optimizer_summary.csv;
+docs/optimizers.md): the report is canonical. This script is an independent
+check of it (tests/e2e/report_optimizers_test.sh compares the two) and a quick
+plot. Differences: its 95% t quantiles come from the table T95 (3 decimals;
+between its rows the next larger one, so slightly wide for 11-14, 16-19, 21-29
+and over 30 degrees of freedom, and 1.96 beyond 30) where the report computes
+them exactly; a replicate with no valid result yet counts as -inf here and is
+left out there.
 """
 import argparse
 import math
@@ -57,7 +68,7 @@ def load(db, sweep):
                                 "optimizer": opt, "seen": set(), "curve": [], "best": -math.inf,
                                 "individuals": 0})
         r["individuals"] += 1
-        if job in r["seen"]:
+        if job in r["seen"] or fit is None:  # a repeat, or no result stored yet
             continue
         r["seen"].add(job)
         if fit is not None and valid:
@@ -116,6 +127,7 @@ def main():
     ap.add_argument("--out", default=".")
     ap.add_argument("--sweep")
     ap.add_argument("--points", type=int, default=6, help="checkpoints in the summary table")
+    ap.add_argument("--no-plot", action="store_true", help="write no curves.png")
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
     sweep, runs = load(args.db, args.sweep)
@@ -153,6 +165,7 @@ def main():
              " | final best | reach GA's final best: runs | median evals | vs GA |"
     lines += [header, "|" + "---|" * (header.count("|") - 1)]
     ratios = defaultdict(list)
+    csv_rows = ["morphology,task,optimizer,replicates,evaluations,final_best,reached,evaluations_to_reach,ratio_to_ga"]
     for (morph, task), rs in sorted(groups.items()):
         ga_runs = [r for r in rs if r["optimizer"] == "ga"]
         target = statistics.fmean(r["best"] for r in ga_runs) if ga_runs else None
@@ -183,12 +196,19 @@ def main():
                         ratios[opt].append(med_v / ga_median)
             lines.append(f"| {morph} | {task} | {opt} | {len(mine)} | {used:.0f} | " + " | ".join(cells) +
                          f" | {fm:.4g} ± {fci:.2g} | {reach} | {med} | {ratio} |")
+            reached = reach.split("/")[0] if target is not None else ""
+            csv_rows.append(f"{morph},{task},{opt},{len(mine)},{used:.9g},{fm:.9g},{reached},"
+                            f"{'' if med == '-' else f'{med_v:.9g}'},{'' if ratio == '-' else f'{med_v / ga_median:.9g}'}")
     lines += ["", "Target: the mean over the GA's replicates of their final best. `runs`: replicates that reach it "
               "within the budget; `median evals`: over those runs; `vs GA`: that median over the GA's own."]
     summary = "\n".join(lines) + "\n"
     with open(os.path.join(args.out, "summary.md"), "w") as f:
         f.write(summary)
+    with open(os.path.join(args.out, "summary.csv"), "w") as f:
+        f.write("\n".join(csv_rows) + "\n")
     print(summary)
+    if args.no_plot:
+        return
 
     try:
         import matplotlib

@@ -192,25 +192,35 @@ TEST_F(QueryTest, DefaultsToNewestSweepAndSelectsByName) {
   EXPECT_EQ(err_.str(), "ercs-query: no sweep named 'nope' in " + path_ + "\n");
 }
 
-// A sweep comparing optimizers: each experiment shows its own; the report
-// covers one optimizer at a time, so that replicates never mix them.
+// A sweep comparing optimizers: each experiment shows its own; the report's
+// study sections cover one optimizer at a time (ga by default), so that
+// replicates never mix them, and its comparison section covers all.
 TEST_F(QueryTest, SweepComparingOptimizersShowsThemAndReportPicksOne) {
   {
     auto ledger = OpenMaster();
     std::vector<ExperimentRecord> exps = Experiments();
-    exps[1].optimizer = "cmaes";
+    exps[0].optimizer = "cmaes";
     ASSERT_TRUE(ledger->CreateSweep(Sweep("axis"), exps).ok());
   }
   ASSERT_EQ(Run({"--sweep", "axis", "--json", "experiments"}), 0) << err_.str();
   json j = json::parse(out_.str());
-  EXPECT_EQ(j[0]["optimizer"], "ga");
-  EXPECT_EQ(j[1]["optimizer"], "cmaes");
+  EXPECT_EQ(j[0]["optimizer"], "cmaes");
+  EXPECT_EQ(j[1]["optimizer"], "ga");
   const std::string out = (dir_ / "report").string();
-  EXPECT_EQ(Run({"--sweep", "axis", "report", "--out", out, "--no-gaits"}), 2);
-  EXPECT_EQ(err_.str(), "ercs-query: sweep 'axis' compares optimizers ga, cmaes; the report covers one: pick it "
-                        "with --optimizer NAME\n");
+  ASSERT_EQ(Run({"--sweep", "axis", "report", "--out", out, "--no-gaits", "--gnuplot", ""}), 0) << err_.str();
+  auto read = [](const std::filesystem::path& p) {
+    std::ifstream f(p);
+    std::stringstream s;
+    s << f.rdbuf();
+    return s.str();
+  };
+  // ga, although cmaes comes first; experiment 1 only
+  EXPECT_NE(read(dir_ / "report" / "index.html").find("cover the experiments of <b>ga</b> only"), std::string::npos);
+  EXPECT_EQ(read(dir_ / "report" / "experiments.csv").find("\n0,"), std::string::npos);
+  EXPECT_NE(read(dir_ / "report" / "experiments.csv").find("\n1,"), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "report" / "optimizer_summary.csv"));
   EXPECT_EQ(Run({"--sweep", "axis", "report", "--out", out, "--no-gaits", "--optimizer", "sep-cmaes"}), 2);
-  EXPECT_EQ(err_.str(), "ercs-query: sweep 'axis' has no experiment of optimizer 'sep-cmaes' (it has ga, cmaes)\n");
+  EXPECT_EQ(err_.str(), "ercs-query: sweep 'axis' has no experiment of optimizer 'sep-cmaes' (it has cmaes, ga)\n");
 }
 
 TEST_F(QueryTest, MissingFileExitsWith2) {

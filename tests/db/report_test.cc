@@ -3,10 +3,13 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
+#include <tuple>
 
 #include "common/morphology.h"
 #include "db/query.h"
@@ -653,6 +656,162 @@ TEST_F(ReplicateReportTest, FindingsAtEachBudgetWithInstancesAsUnits) {
   EXPECT_NE(page.find("12 generations (everything stored): "), std::string::npos);
   EXPECT_EQ(page.find("statements this report cannot make"), std::string::npos);
   EXPECT_NE(page.find("18 experiments bred 216 chromosomes and ran 216 evaluations"), std::string::npos);
+}
+
+
+// A sweep comparing optimizers on snake-0 at level, 2 replicates each, two
+// generations of two individuals (letters: distinct chromosomes):
+//
+//   experiment  optimizer  replicate  generation 0   generation 1       best so far per evaluation
+//   0           ga         0          A 1, B 3       B (elite), C 2     1 3 3
+//   1           ga         1          D 2, E 1       D (elite), F 5     2 2 5
+//   2           cmaes      0          G 4, H 0       I 6, J 1           4 4 6 6
+//   3           cmaes      1          K 9 invalid,   M 3, N 3.5         - 4.5 4.5 4.5
+//                                     L 4.5
+//
+// The GA's final best: (3 + 5) / 2 = 4, reached by replicate 1 at its 3rd
+// evaluation (median 3); cmaes reaches 4 at evaluations 1 and 2 (median
+// 1.5): ratio 0.5, at most half on 1 of 1 pair.
+class OptimizerReportTest : public ReportTest {
+ protected:
+  struct Run_ {
+    std::string optimizer;
+    int replicate;
+    // per generation: (chromosome letter, fitness, valid); a letter seen before is an elite
+    std::vector<std::vector<std::tuple<char, double, bool>>> generations;
+  };
+
+  void BuildOptimizers(const std::vector<Run_>& runs) {
+    auto ledger = OpenMaster();
+    ASSERT_NE(ledger, nullptr);
+    std::vector<ExperimentRecord> exps;
+    for (const Run_& r : runs) {
+      ExperimentRecord e;
+      e.index = static_cast<int>(exps.size());
+      e.morphology = "snake-0";
+      e.morphology_text = *BuiltinMorphologyText("snake-0");
+      e.task = 0;
+      e.replicate = r.replicate;
+      e.gene_count = 4;
+      e.optimizer = r.optimizer;
+      e.finished = true;
+      exps.push_back(e);
+    }
+    StatusOr<int64_t> sweep = ledger->CreateSweep(Sweep("compare"), exps);
+    ASSERT_TRUE(sweep.ok()) << sweep.status().message();
+    for (size_t e = 0; e < runs.size(); ++e) {
+      std::set<char> seen;
+      for (size_t g = 0; g < runs[e].generations.size(); ++g) {
+        std::vector<IndividualRecord> gen;
+        for (const auto& [letter, fitness, valid] : runs[e].generations[g]) {
+          gen.push_back(Individual(static_cast<int>(gen.size()), {0.01 * (letter - 'A'), 0.2, 0.3, 0.4}));
+        }
+        ASSERT_TRUE(ledger->InsertGeneration(*sweep, static_cast<int>(e), static_cast<int>(g), gen).ok());
+        for (size_t k = 0; k < gen.size(); ++k) {
+          const auto& [letter, fitness, valid] = runs[e].generations[g][k];
+          if (!seen.insert(letter).second) continue;  // an elite shares its job
+          ASSERT_EQ(*ledger->CommitResult(Result(gen[k].job_id, fitness, valid)), CommitOutcome::kAccepted);
+        }
+      }
+      ASSERT_TRUE(ledger->MarkExperimentFinished(*sweep, static_cast<int>(e)).ok());
+    }
+    ASSERT_TRUE(ledger->MarkSweepFinished(*sweep).ok());
+  }
+
+  void BuildGaAndCmaes() {
+    BuildOptimizers({{"ga", 0, {{{'A', 1, true}, {'B', 3, true}}, {{'B', 3, true}, {'C', 2, true}}}},
+                     {"ga", 1, {{{'D', 2, true}, {'E', 1, true}}, {{'D', 2, true}, {'F', 5, true}}}},
+                     {"cmaes", 0, {{{'G', 4, true}, {'H', 0, true}}, {{'I', 6, true}, {'J', 1, true}}}},
+                     {"cmaes", 1, {{{'K', 9, false}, {'L', 4.5, true}}, {{'M', 3, true}, {'N', 3.5, true}}}}});
+  }
+
+  // The first `columns` comma-separated fields of every row of `csv`.
+  static std::string Columns(const std::string& csv, int columns) {
+    std::string out;
+    std::istringstream in(csv);
+    for (std::string line; std::getline(in, line);) {
+      size_t at = 0;
+      for (int c = 0; c < columns && at != std::string::npos; ++c) at = line.find(',', at + (c ? 1 : 0));
+      out += line.substr(0, at) + "\n";
+    }
+    return out;
+  }
+};
+
+TEST_F(OptimizerReportTest, ComparesEveryOptimizerOnDistinctEvaluations) {
+  BuildGaAndCmaes();
+  ASSERT_EQ(Run({"report", "--no-gaits", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
+  EXPECT_EQ(Out("optimizer_summary.csv"),
+            "morphology,type,task,task_name,optimizer,replicates,budget,evaluations,final_best,final_best_ci95_low,"
+            "final_best_ci95_high,ga_final_best,reached,evaluations_to_reach,ga_evaluations_to_reach,ratio_to_ga\n"
+            // finals {3, 5}: sd sqrt(2), t(0.975, 1) = 12.7062047362, half-width 12.7062047362
+            "snake-0,snake,0,level,ga,2,4,3,4,-8.70620473617,16.7062047362,4,1,3,3,1\n"
+            // finals {6, 4.5}: half-width 12.7062047362 * 0.75 = 9.52965355213
+            "snake-0,snake,0,level,cmaes,2,4,4,5.25,-4.27965355213,14.7796535521,4,2,1.5,3,0.5\n");
+  // the means; at 1 evaluation cmaes replicate 1 has nothing valid: one replicate, no interval
+  EXPECT_EQ(Columns(Out("optimizer_curves.csv"), 9),
+            "morphology,type,task,task_name,optimizer,evaluations,replicates,mean_best,ci95_low\n"
+            "snake-0,snake,0,level,ga,1,2,1.5,-4.85310236809\n"
+            "snake-0,snake,0,level,ga,2,2,2.5,-3.85310236809\n"
+            "snake-0,snake,0,level,ga,3,2,4,-8.70620473617\n"
+            "snake-0,snake,0,level,cmaes,1,1,4,\n"
+            "snake-0,snake,0,level,cmaes,2,2,4.25,1.07344881596\n"
+            "snake-0,snake,0,level,cmaes,3,2,5.25,-4.27965355213\n"
+            "snake-0,snake,0,level,cmaes,4,2,5.25,-4.27965355213\n");
+  const std::string page = Out("index.html");
+  EXPECT_NE(page.find("<h2 id=\"optimizers\">Optimizers compared</h2>"), std::string::npos);
+  EXPECT_NE(page.find("<b>cmaes</b>: at most half of the GA's evaluations on 1 of 1 (morphology, task) pairs; it "
+                      "reached the GA's final best on 1 of 1."),
+            std::string::npos);
+  // the study sections: ga's two experiments, by default
+  EXPECT_NE(page.find("cover the experiments of <b>ga</b> only (the default: <code>ga</code> when the sweep runs it)"),
+            std::string::npos);
+  const std::string experiments = Out("experiments.csv");
+  EXPECT_EQ(std::count(experiments.begin(), experiments.end(), '\n'), 3) << experiments;
+  EXPECT_EQ(experiments.find("\n2,"), std::string::npos);
+  EXPECT_NE(page.find("<li><a href=\"optimizer_summary.csv\">optimizer_summary.csv</a> (2 rows)</li>"),
+            std::string::npos);
+}
+
+TEST_F(OptimizerReportTest, OptimizerOptionPicksTheStudySectionsNotTheComparison) {
+  BuildGaAndCmaes();
+  ASSERT_EQ(Run({"report", "--no-gaits", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
+  const std::string curves = Out("optimizer_curves.csv"), summary = Out("optimizer_summary.csv");
+  ASSERT_EQ(Run({"report", "--no-gaits", "--out", report_dir(), "--gnuplot", "", "--optimizer", "cmaes"}), 0)
+      << err_.str();
+  EXPECT_EQ(Out("optimizer_curves.csv"), curves);
+  EXPECT_EQ(Out("optimizer_summary.csv"), summary);
+  EXPECT_NE(Out("index.html").find("cover the experiments of <b>cmaes</b> only (chosen with <code>--optimizer</code>)"),
+            std::string::npos);
+  // the study sections' cmaes score: replicate 0's 6 (replicate 1's best is the invalid 9, so the
+  // study sections leave it out; the comparison above takes its best valid, 4.5)
+  EXPECT_NE(Out("scores.csv").find("snake-0,snake,0,level,1,0,6,"), std::string::npos) << Out("scores.csv");
+}
+
+TEST_F(OptimizerReportTest, WithoutGaThereIsNoTargetAndTheFirstOptimizerIsCovered) {
+  BuildOptimizers({{"cmaes", 0, {{{'A', 1, true}, {'B', 2, true}}}},
+                   {"ga-spine", 0, {{{'C', 3, true}, {'D', 1, true}}}}});
+  ASSERT_EQ(Run({"report", "--no-gaits", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
+  EXPECT_EQ(Out("optimizer_summary.csv"),
+            "morphology,type,task,task_name,optimizer,replicates,budget,evaluations,final_best,final_best_ci95_low,"
+            "final_best_ci95_high,ga_final_best,reached,evaluations_to_reach,ga_evaluations_to_reach,ratio_to_ga\n"
+            "snake-0,snake,0,level,cmaes,1,2,2,2,,,,,,,\n"
+            "snake-0,snake,0,level,ga-spine,1,2,2,3,,,,,,,\n");
+  const std::string page = Out("index.html");
+  EXPECT_NE(page.find("No <code>ga</code> in this sweep"), std::string::npos);
+  EXPECT_NE(page.find("cover the experiments of <b>cmaes</b> only (the default: the first of the sweep's optimizers"),
+            std::string::npos);
+}
+
+TEST_F(ReportTest, SweepWithOneOptimizerHasNoComparison) {
+  BuildSmall();
+  ASSERT_EQ(Run({"report", "--no-gaits", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
+  EXPECT_FALSE(fs::exists(dir_ / "report" / "optimizer_curves.csv"));
+  EXPECT_FALSE(fs::exists(dir_ / "report" / "optimizer_summary.csv"));
+  const std::string page = Out("index.html");
+  EXPECT_NE(page.find("This sweep runs one optimizer (ga): comparing optimizers needs an optimizers = [...] axis"),
+            std::string::npos);
+  EXPECT_EQ(page.find("<b>Optimizer:</b>"), std::string::npos);
 }
 
 }  // namespace
