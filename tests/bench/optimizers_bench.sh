@@ -2,7 +2,8 @@
 # The optimizers compared at equal budgets (issue 17): one sweep with
 # `optimizers` as an axis, every optimizer on the same instances, tasks and
 # budget (population x generations individuals per experiment), then
-# tests/bench/optimizer_curves.py for best-so-far against evaluations.
+# tests/bench/optimizer_curves.py for best-so-far against evaluations and
+# `ercs-query report` (its Optimizers compared section) in OUT/report.
 #
 #   tests/bench/optimizers_bench.sh [--out DIR] [--workers N]
 #       [--morphologies "snake-1 starfish-1 insect-0"] [--tasks "level rotation"]
@@ -64,4 +65,8 @@ echo "sweep: $MORPHS x $TASKS x $OPTS x $REPS replicates, budget $((POP * GENS))
      "simulations ${SECONDS_:-full-length}${SECONDS_:+ s}; $WORKERS workers: $evals evaluations in $wall s wall" \
      "($cpu s of simulation)" | tee "$OUT/run.txt"
 python3 "$HERE/optimizer_curves.py" "$OUT/bench.db" --out "$OUT"
+# the same numbers, canonical, in the report's Optimizers compared section
+"$BIN/ercs-query" --db "$OUT/bench.db" report --no-gaits --out "$OUT/report" >"$OUT/report.log" 2>&1 &&
+  echo "report: $OUT/report/index.html (Optimizers compared; optimizer_summary.csv)" ||
+  echo "report failed: see $OUT/report.log"
 echo "results in $OUT"

@@ -44,4 +44,8 @@ total=$(awk -F, 'NR > 1 { s += $9 } END { print s }' "$R/budgets.csv")
 awk -F, 'NR > 1 && ($7 != 11 || $8 != 44) { exit 1 }' "$R/budgets.csv" || fail "each experiment bred 11 x 4 chromosomes"
 # convergence: 3 types x 2 tasks x 11 generations
 [ "$(($(wc -l <"$R/convergence.csv") - 1))" -eq 66 ] || fail "convergence.csv has $(wc -l <"$R/convergence.csv") lines"
+# one optimizer: no comparison, one line saying what it needs
+ls "$R"/optimizer_*.csv >/dev/null 2>&1 && fail "optimizer tables for a sweep of one optimizer"
+grep -q "This sweep runs one optimizer (ga): comparing optimizers needs an optimizers" "$R/index.html" ||
+  fail "the page does not say the comparison needs an optimizers axis"
 echo "ok: report with replicates ($(wc -l <"$R/verdicts.csv") verdict lines)"
