@@ -101,7 +101,7 @@ for r in curves:
     p = pc.pop((r["morphology"], r["task_name"], r["optimizer"], r["evaluations"]), None)
     if p is None or p["replicates"] != r["replicates"] or not close(p["mean_best"], r["mean_best"], 1e-8):
         bad.append(("curve", r, p))
-    elif not close(p["ci95"], f'{(float(r["ci95_high"]) - float(r["ci95_low"])) / 2}', 1e-3):
+    elif not close(p["ci95"], "0" if r["ci95_low"] == "" else f'{(float(r["ci95_high"]) - float(r["ci95_low"])) / 2}', 1e-3):
         bad.append(("ci95", r, p))
 bad += [("curve only in python", k) for k in pc]
 ps = {(r["morphology"], r["task"], r["optimizer"]): r for r in rows(py + "/summary.csv")}
