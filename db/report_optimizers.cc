@@ -79,7 +79,9 @@ std::vector<Pair> Pairs(const OptimizerAnalysis& o, const Model& m) {
 }
 
 // Best so far after `n` >= 1 evaluations; a run that used fewer keeps its final best.
-std::optional<double> BestAt(const OptimizerRun& r, size_t n) { return r.best_so_far[std::min(n, r.best_so_far.size()) - 1]; }
+std::optional<double> BestAt(const OptimizerRun& r, size_t n) {
+  return r.best_so_far[std::min(n, r.best_so_far.size()) - 1];
+}
 
 // The first evaluation count whose best so far reaches `target`.
 std::optional<double> EvaluationsToReach(const OptimizerRun& r, double target) {
@@ -206,7 +208,8 @@ void OptimizerTables(const Model& m, OptimizerAnalysis& o) {
 OptimizerAnalysis AnalyseOptimizers(const Model& m) {
   OptimizerAnalysis o;
   if (m.optimizers.size() < 2) {
-    o.statement = "This sweep runs one optimizer" + (m.optimizers.empty() ? std::string() : " (" + m.optimizers[0] + ")") +
+    const std::string which = m.optimizers.empty() ? "" : " (" + m.optimizers[0] + ")";
+    o.statement = "This sweep runs one optimizer" + which +
                   ": comparing optimizers needs an optimizers = [...] axis in the sweep file (docs/optimizers.md).";
     return o;
   }
@@ -238,8 +241,10 @@ std::string CurvePanel(const OptimizerAnalysis& o, const std::string& morphology
     std::string lines;
     for (const auto& row : o.curves.rows) {
       if (row[0].text != morphology || row[2].text != std::to_string(task) || row[4].text != o.optimizers[k]) continue;
-      lines += row[5].text + "\t" + DataNumber(row[7].number) + "\t" + DataNumber(row[8].number ? row[8].number : row[7].number) +
-               "\t" + DataNumber(row[9].number ? row[9].number : row[7].number) + "\n";
+      // without an interval (one replicate) the band collapses onto the line
+      lines += row[5].text + "\t" + DataNumber(row[7].number) + "\t" +
+               DataNumber(row[8].number ? row[8].number : row[7].number) + "\t" +
+               DataNumber(row[9].number ? row[9].number : row[7].number) + "\n";
     }
     if (lines.empty()) continue;
     data += (block ? "\n\n" : "") + lines;
@@ -318,8 +323,8 @@ std::string OptimizersSection(const Model& m, const OptimizerAnalysis& o, const 
     "<code>evaluations_to_reach</code> is the median over those of the distinct evaluations it took, and "
     "<code>ratio_to_ga</code> that median over the GA's own (over the GA replicates that reach their mean).");
   if (!o.has_ga) {
-    p("No <code>ga</code> in this sweep: no target, so no evaluations to reach it and no ratios (add <code>\"ga\"</code> "
-      "to the sweep's <code>optimizers</code>).");
+    p("No <code>ga</code> in this sweep: no target, so no evaluations to reach it and no ratios (add "
+      "<code>\"ga\"</code> to the sweep's <code>optimizers</code>).");
   } else {
     std::string items;
     for (const OptimizerAnalysis::Tally& t : o.tallies) {
