@@ -2,15 +2,17 @@
 # Verification cost on the paper sweep (issue 19's target: the wall time
 # grows by at most the fraction plus 1%): deploy/sweeps/paper.toml with
 # [verification] fraction = 0 (only the champions are checked) and as it is
-# (the default 0.02), run at the same time, one local worker each, so that
+# (the default 0.02), run at the same time, two local workers each (a result
+# is verified on another worker than the one that produced it, so one worker
+# could verify nothing: every check would be recorded as unverified), so that
 # the load of a shared machine falls on both alike. Prints each run's wall
 # time (master lifetime), CPU time (master and its workers), evaluations
 # (first runs) and verification runs, and the ratios.
 #
 #   tests/bench/verification_paper.sh [--out DIR]
 #
-# About 70 minutes on 2 idle cores at 240 Hz (two 22,800-evaluation sweeps
-# on one core each). Databases and logs go to DIR (default a new /tmp folder).
+# About 85 minutes on 2 idle cores at 240 Hz (two 22,800-evaluation sweeps,
+# four workers on two cores). Databases and logs go to DIR (default a new /tmp folder).
 set -euo pipefail
 HERE=$(cd "$(dirname "$0")" && pwd)
 ROOT=$(cd "$HERE/../.." && pwd)
@@ -32,7 +34,7 @@ cp "$SRC" "$OUT/default.toml"
 run() {  # NAME PORT: one sweep, its times into NAME.time
   rm -f "$OUT/$1.db" "$OUT/$1.db-wal" "$OUT/$1.db-shm"
   /usr/bin/time -f "%e %U %S" -o "$OUT/$1.time" "$BIN/ercs-master" run --sweep "$OUT/$1.toml" --db "$OUT/$1.db" \
-    --local-workers 1 --bind "tcp://127.0.0.1:$2" >"$OUT/$1.log" 2>&1
+    --local-workers 2 --bind "tcp://127.0.0.1:$2" >"$OUT/$1.log" 2>&1
 }
 echo "verification_paper: started $(date -u '+%F %T') UTC, $(nproc) cores; out $OUT"
 run none 47811 &
@@ -45,6 +47,10 @@ wait "$b" || { echo "default run failed: $OUT/default.log" >&2; exit 1; }
 stat() { "$BIN/ercs-query" --db "$OUT/$1.db" --json stats | python3 -c "import json,sys; print(json.load(sys.stdin).get('$2', 0))"; }
 cmp <("$BIN/ercs-query" --db "$OUT/none.db" export --csv) <("$BIN/ercs-query" --db "$OUT/default.db" export --csv) ||
   { echo "the two exports differ: verification changed a result" >&2; exit 1; }
+[ "$(stat default unverified)" -eq 0 ] && [ "$(stat none unverified)" -eq 0 ] ||
+  { echo "checks went unverified (no other worker to run them on): nothing measured" >&2; exit 1; }
+[ "$(stat default verified)" -gt "$(stat none verified)" ] ||
+  { echo "the default fraction verified no more than fraction 0: nothing measured" >&2; exit 1; }
 python3 - "$OUT" "$(stat none evaluations)" "$(stat default evaluations)" \
   "$(stat none verified)" "$(stat default verified)" <<'PY'
 import sys
