@@ -44,9 +44,9 @@ mkdir -p "$OUT"
 
 step() {  # NAME COMMAND...: runs it, logs to OUT/NAME.log, appends its wall time
   local name=$1 t0 rc=0; shift
-  t0=$(date +%s.%N)
+  t0=$(date +%s%N)
   "$@" >>"$OUT/$name.log" 2>&1 || rc=$?
-  printf '%s: %.1f s wall, exit %d: %s\n' "$name" "$(echo "$(date +%s.%N) - $t0" | bc)" "$rc" "$*" | tee -a "$OUT/times.txt"
+  printf '%s: %.1f s wall, exit %d: %s\n' "$name" "$(( ($(date +%s%N) - t0) / 1000000 ))e-3" "$rc" "$*" | tee -a "$OUT/times.txt"
   [ "$rc" -eq 0 ] || { echo "$name failed: $OUT/$name.log" >&2; exit 1; }
 }
 bind() { echo "tcp://127.0.0.1:$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')"; }
