@@ -107,7 +107,6 @@ void PickPanelJob(Ledger& ledger, Target& t, const std::vector<JobRecord>& jobs,
 
 uint64_t TargetSeedKey(const Target& t) {
   const ExperimentRecord& e = t.experiment;
-  if (t.panel) return static_cast<uint64_t>(e.index);
   return ExperimentSeedKey(t.config.experiment_seeds, e.index, e.morphology, e.task, e.optimizer, e.replicate);
 }
 

@@ -57,7 +57,8 @@ struct Target {
 Target LoadTarget(Ledger& ledger, const ReplayFlags& f);
 
 // The key JobSeed was given for the target's job: the experiment's seed key,
-// or for a panel's job the experiment index (master/panel_board.cc MakeJob).
+// for training and panel jobs alike (master/sweep_board.cc and
+// master/panel_board.cc MakeJob).
 uint64_t TargetSeedKey(const Target& t);
 
 }  // namespace ercs::replay
