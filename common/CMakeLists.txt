@@ -29,6 +29,7 @@ add_library(ercs_common
   rate_limiter.cc
   rng.cc
   search_strategy.cc
+  sha256.cc
   spine_controller.cc
   sweep_config.cc
   task.cc

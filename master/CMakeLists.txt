@@ -1,6 +1,7 @@
 # ercs_master: the GA sweep runner, the ZeroMQ broker, and the ercs-master binary.
 set(ERCS_MASTER_SOURCES
   broker.cc
+  job_key.cc
   job_wire.cc
   launcher.cc
   lease_planner.cc
