@@ -260,6 +260,45 @@ struct Ledger::Impl {
     if (!job->has_value()) return Status::NotFound("no job " + std::to_string(job_id));
     return **job;
   }
+
+  // CommitResult's body, inside a transaction: the result stored and the job
+  // done, or `outcome` says why not (a duplicate is counted).
+  Status StoreResult(const EvaluationRecord& result, CommitOutcome& outcome) {
+    StatusOr<std::optional<JobRow>> job = FindJob(result.job_id);
+    if (!job.ok()) return job.status();
+    if (!job->has_value()) {
+      outcome = CommitOutcome::kUnknownJob;
+      return OkStatus();
+    }
+    const JobRow& row = **job;
+    // Done and quarantined are final: a late or repeated result is only counted.
+    if (row.state == JobState::kDone || row.state == JobState::kQuarantined) {
+      outcome = CommitOutcome::kDuplicate;
+      return AddEvent(row.sweep_id, result.job_id, "duplicate",
+                             "attempt " + std::to_string(result.attempt) + " from " + result.worker +
+                                 " for a " + ToString(row.state) + " job");
+    }
+    Status ins = Run(
+        "INSERT INTO evaluations (job_id, fitness, valid, energy, steps, wall_s, worker, attempt, "
+        "invalid_reason, committed_at, physics_id) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, NULLIF(?, 0))",
+        [&](Binder& b) {
+          b.Bind(1, result.job_id)
+              .Bind(2, result.fitness)
+              .Bind(3, result.valid ? 1 : 0)
+              .Bind(4, result.energy)
+              .Bind(5, result.steps)
+              .Bind(6, result.wall_s)
+              .Bind(7, std::string_view(result.worker))
+              .Bind(8, result.attempt)
+              .Bind(9, std::string_view(result.invalid_reason))
+              .Bind(10, std::string_view(NowUtc()))
+              .Bind(11, result.physics_id);
+        });
+    if (!ins.ok()) return ins;
+    return Run("UPDATE jobs SET state = 2, lease_worker = '', lease_expiry = 0 WHERE id = ?",
+                      [&](Binder& b) { b.Bind(1, result.job_id); });
+  }
+
   // --- the steps of InsertGeneration, inside its transaction ---
 
   struct GenerationKey {
@@ -710,44 +749,69 @@ StatusOr<CommitOutcome> Ledger::CommitResult(const EvaluationRecord& result) {
                          std::to_string(result.fitness) + " is not finite (count it with CountRejected)");
   }
   CommitOutcome outcome = CommitOutcome::kAccepted;
-  Status s = impl_->Transaction("commit result for job " + std::to_string(result.job_id), [&]() -> Status {
-    StatusOr<std::optional<Impl::JobRow>> job = impl_->FindJob(result.job_id);
+  Status s = impl_->Transaction("commit result for job " + std::to_string(result.job_id),
+                                [&]() -> Status { return impl_->StoreResult(result, outcome); });
+  if (!s.ok()) return s;
+  return outcome;
+}
+
+StatusOr<CommitOutcome> Ledger::CommitReusedResult(const EvaluationRecord& result, std::string_view detail) {
+  CommitOutcome outcome = CommitOutcome::kAccepted;
+  Status s = impl_->Transaction("commit reused result for job " + std::to_string(result.job_id), [&]() -> Status {
+    if (Status st = impl_->StoreResult(result, outcome); !st.ok() || outcome != CommitOutcome::kAccepted) return st;
+    StatusOr<Impl::JobRow> job = impl_->RequireJob(result.job_id);
     if (!job.ok()) return job.status();
-    if (!job->has_value()) {
-      outcome = CommitOutcome::kUnknownJob;
-      return OkStatus();
-    }
-    const Impl::JobRow& row = **job;
-    // Done and quarantined are final: a late or repeated result is only counted.
-    if (row.state == JobState::kDone || row.state == JobState::kQuarantined) {
-      outcome = CommitOutcome::kDuplicate;
-      return impl_->AddEvent(row.sweep_id, result.job_id, "duplicate",
-                             "attempt " + std::to_string(result.attempt) + " from " + result.worker +
-                                 " for a " + ToString(row.state) + " job");
-    }
-    Status ins = impl_->Run(
-        "INSERT INTO evaluations (job_id, fitness, valid, energy, steps, wall_s, worker, attempt, "
-        "invalid_reason, committed_at, physics_id) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, NULLIF(?, 0))",
-        [&](Binder& b) {
-          b.Bind(1, result.job_id)
-              .Bind(2, result.fitness)
-              .Bind(3, result.valid ? 1 : 0)
-              .Bind(4, result.energy)
-              .Bind(5, result.steps)
-              .Bind(6, result.wall_s)
-              .Bind(7, std::string_view(result.worker))
-              .Bind(8, result.attempt)
-              .Bind(9, std::string_view(result.invalid_reason))
-              .Bind(10, std::string_view(NowUtc()))
-              .Bind(11, result.physics_id);
-        });
-    if (!ins.ok()) return ins;
-    return impl_->Run("UPDATE jobs SET state = 2, lease_worker = '', lease_expiry = 0 WHERE id = ?",
-                      [&](Binder& b) { b.Bind(1, result.job_id); });
+    return impl_->AddEvent(job->sweep_id, result.job_id, "reused", detail);
   });
   if (!s.ok()) return s;
   return outcome;
 }
+
+Status Ledger::SetJobKeys(const std::vector<std::pair<int64_t, std::string>>& keys) {
+  return impl_->Transaction("store " + std::to_string(keys.size()) + " job keys", [&]() -> Status {
+    for (const auto& [id, key] : keys) {
+      Status u = impl_->Run("UPDATE jobs SET job_key = ? WHERE id = ?",
+                            [&](Binder& b) { b.Bind(1, std::string_view(key)).Bind(2, id); });
+      if (!u.ok()) return u;
+    }
+    return OkStatus();
+  });
+}
+
+StatusOr<std::optional<ReusableResult>> Ledger::FindReusableResult(std::string_view key, int64_t sweep_id,
+                                                                   int64_t physics_id) {
+  std::optional<ReusableResult> out;
+  Status s = impl_->Read("find a reusable result", [&] {
+    return impl_->Query(
+        "SELECT v.job_id, v.fitness, v.valid, v.energy, v.steps, v.wall_s, v.worker, v.attempt, v.invalid_reason, "
+        "v.physics_id, j.sweep_id, s.name FROM jobs j JOIN evaluations v ON v.job_id = j.id "
+        "JOIN sweeps s ON s.id = j.sweep_id "
+        "WHERE j.job_key = ? AND j.sweep_id <> ? AND j.state = 2 AND v.physics_id = ? "
+        "AND NOT EXISTS (SELECT 1 FROM quarantined_workers q WHERE q.sweep_id = j.sweep_id AND q.worker = v.worker) "
+        "ORDER BY j.id LIMIT 1",
+        [&](Binder& b) { b.Bind(1, key).Bind(2, sweep_id).Bind(3, physics_id); },
+        [&](const Binder& r) {
+          ReusableResult found;
+          EvaluationRecord& e = found.result;
+          e.job_id = r.Int(0);
+          e.fitness = r.Real(1);
+          e.valid = r.Int(2) != 0;
+          e.energy = r.Real(3);
+          e.steps = r.Int(4);
+          e.wall_s = r.Real(5);
+          e.worker = r.Text(6);
+          e.attempt = static_cast<int>(r.Int(7));
+          e.invalid_reason = r.Text(8);
+          e.physics_id = r.Int(9);
+          found.sweep_id = r.Int(10);
+          found.sweep = r.Text(11);
+          out = std::move(found);
+        });
+  });
+  if (!s.ok()) return s;
+  return out;
+}
+
 
 Status Ledger::RecordWorkerEvent(int64_t sweep_id, std::string_view kind, std::string_view detail) {
   const std::string k(kind);
@@ -984,7 +1048,7 @@ StatusOr<std::vector<JobRecord>> Ledger::Jobs(int64_t sweep_id, std::optional<Jo
   std::vector<JobRecord> out;
   constexpr const char* kColumns =
       "SELECT id, sweep_id, experiment, generation, genes, state, attempts, deaths, lease_worker, "
-      "lease_expiry, failure, scenario, draw, panel_id, task FROM jobs ";
+      "lease_expiry, failure, scenario, draw, panel_id, task, job_key FROM jobs ";
   const std::string sql = std::string(kColumns) +
                           (state ? "WHERE sweep_id = ? AND state = ? ORDER BY id" : "WHERE sweep_id = ? ORDER BY id");
   Status s = impl_->Read("list jobs of sweep " + std::to_string(sweep_id), [&] {
@@ -1013,6 +1077,7 @@ StatusOr<std::vector<JobRecord>> Ledger::Jobs(int64_t sweep_id, std::optional<Jo
           j.draw = static_cast<int>(r.Int(12));
           j.panel_id = r.Int(13);
           j.task = static_cast<int>(r.Int(14));
+          if (!r.IsNull(15)) j.job_key = r.Text(15);
           out.push_back(std::move(j));
           return OkStatus();
         });
@@ -1081,6 +1146,7 @@ StatusOr<LedgerStats> Ledger::Stats(int64_t sweep_id) {
                           if (kind == "worker_drained") st.workers_drained = r.Int(1);
                           if (kind == "worker_barred") st.workers_barred = r.Int(1);
                           if (kind == "worker_refused") st.workers_refused = r.Int(1);
+                          if (kind == "reused") st.reused_across_sweeps = r.Int(1);
                         });
     if (!q.ok()) return q;
     q = impl_->Query(

@@ -15,13 +15,14 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "common/status.h"
 
 namespace ercs {
 
-inline constexpr int kSchemaVersion = 5;
+inline constexpr int kSchemaVersion = 6;
 
 enum class OpenMode { kReadOnly, kMaster };
 
@@ -89,6 +90,9 @@ struct JobRecord {
   int draw = -1;
   int64_t panel_id = 0;
   int task = -1;                // -1: the experiment's task
+  // Schema 6 (master/job_key.h): nullopt before it is computed; "" never
+  // reused nor a source.
+  std::optional<std::string> job_key;
 };
 inline constexpr int kPanelDraw = -2;
 
@@ -157,6 +161,16 @@ struct LedgerStats {
   int64_t reruns = 0;
   int64_t results_corrected = 0;
   int64_t workers_quarantined = 0;
+  // results taken from another sweep of the database (schema 6, event 'reused')
+  int64_t reused_across_sweeps = 0;
+};
+
+// A result another sweep committed for a job with the same key
+// (FindReusableResult).
+struct ReusableResult {
+  EvaluationRecord result;      // job_id: the source job
+  int64_t sweep_id = 0;         // the source sweep
+  std::string sweep;            // its name
 };
 
 // --- read models for reports (additions to the lead's contract) ---
@@ -322,6 +336,17 @@ class Ledger {
   Status SetSweepPhysics(int64_t sweep_id, int64_t physics_id);
   // The sweep admitted a worker with other physics (--allow-mixed-physics).
   Status MarkMixedPhysics(int64_t sweep_id);
+  // --- results reused across sweeps (schema 6, master/job_key.h) ---
+  // Stores job keys ("" : never reused nor a source).
+  Status SetJobKeys(const std::vector<std::pair<int64_t, std::string>>& keys);
+  // The lowest-id done job with key `key` in a sweep other than `sweep_id`
+  // whose evaluation ran under physics `physics_id` and whose worker is not
+  // quarantined in its own sweep, with that evaluation; nullopt if none.
+  StatusOr<std::optional<ReusableResult>> FindReusableResult(std::string_view key, int64_t sweep_id,
+                                                             int64_t physics_id);
+  // Commits `result` (a copy of a source's, for job result.job_id) as
+  // CommitResult does, with a 'reused' event carrying `detail`.
+  StatusOr<CommitOutcome> CommitReusedResult(const EvaluationRecord& result, std::string_view detail);
   // At master start: every leased job goes back to pending (no worker holds
   // it any more); returns how many.
   StatusOr<int> RequeueAllLeased(int64_t sweep_id);

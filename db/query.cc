@@ -353,7 +353,8 @@ class QueryRunner {
         {"workers_refused", st->workers_refused},
         {"verified", st->verified}, {"verification_mismatches", st->verification_mismatches},
         {"unverified", st->unverified}, {"reruns", st->reruns}, {"results_corrected", st->results_corrected},
-        {"workers_quarantined", st->workers_quarantined}};
+        {"workers_quarantined", st->workers_quarantined},
+        {"reused_across_sweeps", st->reused_across_sweeps}};
     if (opts_.json) {
       json j = {{"sweep", sweep_.name}};
       for (const auto& [k, v] : items) j[k] = v;

@@ -398,10 +398,46 @@ CREATE TABLE quarantined_workers (
 );
 )sql";
 
+// Version 6 (results reused across sweeps, docs/usage.md): each job's key
+// (master/job_key.h: SHA-256 of what the worker receives, without job id
+// and attempt), indexed, so that a sweep can take a result another sweep of
+// the same database committed for an identical job under the same physics
+// instead of evaluating it. NULL: not computed yet (rows of earlier
+// versions: the sweep's board fills them when it loads the sweep); '':
+// never reused and never a source (a job with a test fault, panel jobs).
+// The new event kind 'reused' records each result taken (detail names the
+// source job and sweep); the events table is rebuilt for its CHECK as in
+// version 3.
+constexpr const char* kSchemaV6JobKeys = R"sql(
+ALTER TABLE jobs ADD COLUMN job_key TEXT;
+CREATE INDEX jobs_by_key ON jobs(job_key);
+DROP VIEW v_event_counts;
+CREATE TABLE events_v6 (
+  id              INTEGER PRIMARY KEY,
+  sweep_id        INTEGER NOT NULL REFERENCES sweeps(id),
+  job_id          INTEGER REFERENCES jobs(id),
+  kind            TEXT    NOT NULL
+                  CHECK (kind IN ('requeue', 'duplicate', 'rejected', 'quarantine',
+                                  'worker_drained', 'worker_barred', 'worker_refused',
+                                  'mixed_physics', 'reused')),
+  detail          TEXT    NOT NULL DEFAULT '',
+  at              TEXT    NOT NULL
+);
+INSERT INTO events_v6 (id, sweep_id, job_id, kind, detail, at)
+  SELECT id, sweep_id, job_id, kind, detail, at FROM events;
+DROP TABLE events;
+ALTER TABLE events_v6 RENAME TO events;
+CREATE INDEX events_by_kind ON events(sweep_id, kind);
+CREATE VIEW v_event_counts AS
+SELECT s.name AS sweep, ev.sweep_id, ev.kind, COUNT(*) AS count
+FROM events ev JOIN sweeps s ON s.id = ev.sweep_id
+GROUP BY ev.sweep_id, ev.kind;
+)sql";
+
 // migrations[i] takes user_version i to i + 1.
 const std::vector<const char*>& Migrations() {
   static const std::vector<const char*> steps = {kSchemaV1, kSchemaV2Optimizer, kSchemaV3Workers,
-                                                 kSchemaV4Scenarios, kSchemaV5Verification};
+                                                 kSchemaV4Scenarios, kSchemaV5Verification, kSchemaV6JobKeys};
   return steps;
 }
 

@@ -14,6 +14,10 @@ std::optional<std::string> JobKey(const Job& job) {
   wire::Job w = JobToWire(job);
   w.clear_job_id();
   w.clear_attempt();
+  // past its limit a worker reports a Timeout, never a result
+  // (worker/serve_loop.cc): the limit decides whether there is a result,
+  // never its bits (nor is it in the sweep's settings hash)
+  w.clear_time_limit_s();
   // the tag, a NUL (absent from the tag), then the message's bytes in field order
   std::string bytes = std::string(kJobKeyVersion) + '\0';
   {

@@ -6,7 +6,8 @@
 // The key is SHA-256 (common/sha256.h) over a version tag and the wire::Job
 // the worker would receive (master/job_wire.h), serialized deterministically
 // with the fields that do not change the result cleared: job_id and attempt
-// (who asks, and how often). A worker computes its result from the parsed
+// (who asks, and how often) and time_limit_s (a worker past it reports a
+// timeout, never a result). A worker computes its result from the parsed
 // wire::Job and its own physics (worker/physics_fingerprint.h) alone, so
 // two jobs with the same key give the same bits on workers of the same
 // physics; the physics is matched separately (evaluations.physics_id),

@@ -38,6 +38,7 @@ struct RunFlags {
   ercs::RunOptions run;
   double heartbeat_ms = 1000;
   bool no_batch = false;
+  bool no_reuse = false;
 };
 
 void AddRunCommand(CLI::App& app, RunFlags& flags) {
@@ -64,6 +65,9 @@ void AddRunCommand(CLI::App& app, RunFlags& flags) {
   cmd->add_flag("--allow-mixed-physics", run.allow_mixed_physics,
                 "admit workers whose physics fingerprint differs from the sweep's (recorded in the ledger); "
                 "without it they are refused");
+  cmd->add_flag("--no-reuse", flags.no_reuse,
+                "evaluate every job, even one another sweep of the database already evaluated identically "
+                "(by default its result is reused: docs/usage.md, \"Results reused across sweeps\")");
   cmd->add_option("--heartbeat-ms", flags.heartbeat_ms, "heartbeat interval")->check(CLI::Range(10.0, 60000.0));
   cmd->add_option("--liveness", run.broker.liveness, "missed heartbeats before a worker is dead")
       ->check(CLI::Range(1, 100));
@@ -100,6 +104,7 @@ int Check(const std::string& sweep, const std::string& db) {
 int Run(RunFlags& flags) {
   flags.run.broker.heartbeat_interval_s = flags.heartbeat_ms / 1000.0;
   flags.run.broker.batch_commits = !flags.no_batch;
+  flags.run.reuse = !flags.no_reuse;
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
   std::signal(SIGPIPE, SIG_IGN);

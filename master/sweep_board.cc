@@ -20,6 +20,7 @@
 #include "common/perturbation.h"
 #include "common/rng.h"
 #include "common/verification.h"
+#include "master/job_key.h"
 #include "master/result_record.h"
 #include "master/sweep_extension.h"
 
@@ -250,9 +251,15 @@ Status SweepBoard::Load() {
   // Jobs and their outcomes so far.
   auto jobs = ledger_.Jobs(sweep_id_);
   if (!jobs.ok()) return jobs.status();
+  std::vector<int64_t> unkeyed;  // rows stored before schema 6
   for (const JobRecord& j : *jobs) {
     if (j.panel_id > 0) continue;  // a panel's (ercs-master panel), not the sweep's
     JobInfo info;
+    if (j.job_key) {
+      info.key = *j.job_key;
+    } else {
+      unkeyed.push_back(j.id);
+    }
     info.experiment = j.experiment;
     info.generation = j.generation;
     info.genes = j.genes;
@@ -284,6 +291,18 @@ Status SweepBoard::Load() {
     const uint64_t key = ExperimentSeedKey(c.experiment_seeds, rec.index, rec.morphology, rec.task, rec.optimizer,
                                            rec.replicate);
     experiments_.push_back(ExperimentState{rec, {}, 0, rec.finished, nullptr, 0, key, false});
+  }
+  // the keys of jobs stored by builds before keys: computed from the same
+  // inputs the jobs are sent with, so another sweep can reuse their results
+  if (!unkeyed.empty()) {
+    std::vector<std::pair<int64_t, std::string>> keys;
+    for (int64_t id : unkeyed) {
+      JobInfo& info = jobs_.at(id);
+      info.key = KeyOf(id, info);
+      keys.emplace_back(id, info.key);
+    }
+    if (Status s = ledger_.SetJobKeys(keys); !s.ok()) return s;
+    spdlog::info("stored the job keys of {} jobs of an earlier build", keys.size());
   }
   // verifications not concluded by the previous run start again (before
   // the experiments, whose finish waits for them)
@@ -412,6 +431,7 @@ Status SweepBoard::StartGeneration(int experiment, int generation, std::vector<I
   if (!s.ok()) return s;
   e.record.generation = generation;
   std::set<int64_t> open;
+  std::vector<std::pair<int64_t, std::string>> keys;  // of the new jobs
   for (const IndividualRecord& ind : individuals) {
     // K > 0: one job per (individual, scenario) of this generation's draws
     std::vector<int64_t> ids = scenarios > 0 ? ind.scenario_job_ids : std::vector<int64_t>{ind.job_id};
@@ -426,12 +446,17 @@ Status SweepBoard::StartGeneration(int experiment, int generation, std::vector<I
         info.fitness = kInvalidFitness;
         info.scenario = scenario;
         info.draw = scenarios > 0 ? generation : -1;
+        info.key = KeyOf(ids[k], info);
+        keys.emplace_back(ids[k], info.key);
         it = jobs_.emplace(ids[k], std::move(info)).first;
         if (scenarios > 0) IndexScenarioJob(experiment, generation, ind.genes, scenario, ids[k]);
         pending_.push_back(ids[k]);
       }
       if (it->second.state == JobState::kPending || it->second.state == JobState::kLeased) open.insert(ids[k]);
     }
+  }
+  if (!keys.empty()) {
+    if (Status k = ledger_.SetJobKeys(keys); !k.ok()) return k;
   }
   e.population = std::move(individuals);
   e.unresolved = static_cast<int>(open.size());
@@ -550,6 +575,56 @@ Job SweepBoard::MakeJob(int64_t job_id, const JobInfo& info) const {
   return job;
 }
 
+std::string SweepBoard::KeyOf(int64_t job_id, const JobInfo& info) const {
+  return JobKey(MakeJob(job_id, info)).value_or("");
+}
+
+// At lease rather than at creation, because the sweep's physics is known
+// only once a worker is admitted. The copy keeps the source's values and
+// worker (the result's provenance); attempt 0 says no worker of this sweep
+// ran it, and the 'reused' event names the source job and sweep. A reused
+// result is verified like an evaluated one: the same jobs are sampled as in
+// a run that evaluated them, and its champion is run again.
+StatusOr<bool> SweepBoard::TryReuse(int64_t id, JobInfo& info) {
+  if (!fault_.empty() && info.genes == fault_genes_) {
+    // a test fault: never reused, and never a source for another sweep
+    if (!info.key.empty()) {
+      if (Status s = ledger_.SetJobKeys({{id, ""}}); !s.ok()) return s;
+      info.key.clear();
+    }
+    return false;
+  }
+  if (!reuse_ || info.key.empty() || !physics_id_) return false;
+  auto found = ledger_.FindReusableResult(info.key, sweep_id_, *physics_id_);
+  if (!found.ok()) return found.status();
+  if (!found->has_value()) return false;
+  const ReusableResult& source = **found;
+  EvaluationRecord ev = source.result;
+  ev.job_id = id;
+  ev.attempt = 0;
+  auto outcome = ledger_.CommitReusedResult(
+      ev, "result of job " + std::to_string(source.result.job_id) + " of sweep '" + source.sweep + "'");
+  if (!outcome.ok()) return outcome.status();
+  if (*outcome != CommitOutcome::kAccepted) {
+    return Status::Corruption("ledger: pending job " + std::to_string(id) + " cannot take a reused result");
+  }
+  info.state = JobState::kDone;
+  info.fitness = ev.fitness;
+  info.valid = ev.valid;
+  info.energy = ev.energy;
+  info.steps = ev.steps;
+  info.invalid_reason = ev.invalid_reason;
+  info.worker = ev.worker;
+  ++reused_;
+  ++reused_from_[source.sweep];
+  if (SelectedForVerification(sweep_.config.seed, info.experiment, info.generation, info.genes,
+                              sweep_.config.verification.fraction)) {
+    QueueCheck(id, "sample");
+  }
+  if (Status s = Resolved(id); !s.ok()) return s;
+  return true;
+}
+
 StatusOr<std::optional<Job>> SweepBoard::LeaseJob(std::string_view worker, double lease_deadline,
                                                   const JobChoice& choice) {
   auto lease = [&](int64_t id, JobInfo& info) -> StatusOr<std::optional<Job>> {
@@ -565,6 +640,9 @@ StatusOr<std::optional<Job>> SweepBoard::LeaseJob(std::string_view worker, doubl
     auto it = jobs_.find(id);
     if (it == jobs_.end() || it->second.state != JobState::kPending) return std::optional<Job>();
     std::erase(pending_, id);
+    auto reused = TryReuse(id, it->second);
+    if (!reused.ok()) return Fail(reused.status());
+    if (*reused) return std::optional<Job>();
     return lease(id, it->second);
   }
   // verifications first: a wrong worker is caught sooner, and they are few
@@ -581,6 +659,14 @@ StatusOr<std::optional<Job>> SweepBoard::LeaseJob(std::string_view worker, doubl
       continue;
     }
     pending_.erase(it);
+    // a reused result may complete a generation, whose successor queues
+    // new jobs: the queue is read again from its start
+    auto reused = TryReuse(id, info);
+    if (!reused.ok()) return Fail(reused.status());
+    if (*reused) {
+      it = pending_.begin();
+      continue;
+    }
     return lease(id, info);
   }
   return std::optional<Job>();
@@ -723,6 +809,15 @@ StatusOr<std::string> SweepBoard::AdmitWorker(std::string_view worker, std::stri
     physics_ = print;
     spdlog::info("sweep physics (from worker {}): {}", worker, print);
   }
+  if (!physics_id_) {
+    if (print == *physics_) {
+      physics_id_ = *id;
+    } else {
+      auto sweep_id = ledger_.PhysicsId(*physics_);
+      if (!sweep_id.ok()) return Fail(sweep_id.status());
+      physics_id_ = *sweep_id;
+    }
+  }
   if (print != *physics_) {
     const std::string why = "worker " + std::string(worker) + " runs other physics than this sweep: " + print +
                             " (sweep: " + *physics_ + ")";
@@ -761,6 +856,7 @@ SweepProgress SweepBoard::Progress() const {
   p.experiments = static_cast<int>(experiments_.size());
   p.experiments_done = experiments_done_;
   p.evaluations = evaluations_;
+  p.reused = reused_;
   p.jobs_total = static_cast<int64_t>(jobs_.size());
   p.jobs_done = jobs_resolved_;
   // generations' worth of the budget used, so that CMA-ES (other

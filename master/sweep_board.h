@@ -71,6 +71,7 @@ struct SweepProgress {
   int experiments_done = 0;
   double mean_generation = 0;    // over experiments, counting finished ones as complete
   int64_t evaluations = 0;       // accepted this run
+  int64_t reused = 0;            // results taken from other sweeps this run
   int64_t jobs_total = 0;        // jobs created so far (all runs)
   int64_t jobs_done = 0;         // done or quarantined (all runs)
   double best_fitness = 0;
@@ -113,6 +114,14 @@ class SweepBoard final : public JobBoard {
   // Admit workers whose physics fingerprint differs from the sweep's.
   void SetAllowMixedPhysics(bool allow) { allow_mixed_physics_ = allow; }
 
+  // Results reused across sweeps (docs/usage.md): on (the default), a job
+  // about to be leased takes the result another sweep of the database
+  // committed for a job with the same key (master/job_key.h) under this
+  // sweep's physics instead of being evaluated.
+  void SetReuse(bool reuse) { reuse_ = reuse; }
+  // Results reused this run, per source sweep name.
+  const std::map<std::string, int64_t>& ReusedFrom() const { return reused_from_; }
+
   // Test-only: jobs whose genes equal these get this fault string.
   void SetFaultForTesting(std::string fault, std::vector<double> genes);
 
@@ -134,6 +143,7 @@ class SweepBoard final : public JobBoard {
     std::string worker;           // who the stored result came from
     bool trusted = false;         // reproduced by a second worker
     bool champion_checked = false;  // a champion verification concluded on it
+    std::string key;              // master/job_key.h; "": never reused nor a source
   };
   // One result of a job by one worker.
   struct Run {
@@ -204,6 +214,11 @@ class SweepBoard final : public JobBoard {
   // Logs a ledger failure and rolls the open batch back; returns `status`.
   Status Fail(const Status& status);
   Job MakeJob(int64_t job_id, const JobInfo& info) const;
+  // The key a new job stores ("" with a test fault).
+  std::string KeyOf(int64_t job_id, const JobInfo& info) const;
+  // Commits another sweep's result for the pending job `id` if one may
+  // stand for it; true if it did (the job is done, perhaps breeding).
+  StatusOr<bool> TryReuse(int64_t id, JobInfo& info);
   void IndexScenarioJob(int experiment, int draw, const std::vector<double>& genes, int scenario, int64_t id);
   // The jobs whose results make up `ind`'s fitness (one, or K scenarios).
   std::vector<int64_t> JobsOf(int experiment, const IndividualRecord& ind) const;
@@ -227,11 +242,15 @@ class SweepBoard final : public JobBoard {
   std::string last_rejection_;
   bool allow_mixed_physics_ = false;
   std::optional<std::string> physics_;  // the sweep's fingerprint, once known
+  std::optional<int64_t> physics_id_;   // and its id in the physics table
   bool physics_loaded_ = false;
   bool mixed_recorded_ = false;
   std::map<std::string, int64_t, std::less<>> worker_physics_;  // host:pid -> physics id
   std::string fault_;
   std::vector<double> fault_genes_;
+  bool reuse_ = true;
+  int64_t reused_ = 0;                          // this run
+  std::map<std::string, int64_t> reused_from_;  // source sweep -> results, this run
   std::map<int64_t, Check> checks_;             // verifications not concluded, by job
   std::deque<int64_t> check_queue_;             // those waiting for a worker
   std::set<std::pair<int64_t, int>> check_attempts_;  // (job, attempt) of every verification lease

@@ -172,13 +172,19 @@ StatusOr<RunEnd> RunSweep(const RunOptions& options, const std::atomic<bool>& st
   if (!board.ok()) return board.status();
   if (!options.fault.empty()) (*board)->SetFaultForTesting(options.fault, fault_genes);
   (*board)->SetAllowMixedPhysics(options.allow_mixed_physics);
+  (*board)->SetReuse(options.reuse);
   const SweepProgress start = (*board)->Progress();
   spdlog::info("sweep '{}': {} experiments, {} ({} of {} jobs done)", sweep->config.name, start.experiments,
                (*board)->resumed() ? "resuming" : "new", start.jobs_done, start.jobs_total);
 
   RunEnd end = RunEnd::kFinished;
   if (!(*board)->Finished()) {
-    if (Status s = RunBroker(options, *access, **board, stop); !s.ok()) return s;
+    Status ran = RunBroker(options, *access, **board, stop);
+    for (const auto& [from, n] : (*board)->ReusedFrom()) {
+      spdlog::info("reused {} results from sweep '{}' (same job keys and physics; --no-reuse evaluates them)", n,
+                   from);
+    }
+    if (!ran.ok()) return ran;
     if (!(*board)->Finished()) {
       spdlog::warn("interrupted; run the same command again to resume");
       end = RunEnd::kInterrupted;

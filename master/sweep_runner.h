@@ -34,6 +34,8 @@ struct RunOptions {
   // ledger records that the sweep is mixed, and each evaluation's
   // fingerprint); off: they are refused (PROTOCOL.md, "Physics fingerprint").
   bool allow_mixed_physics = false;
+  // Results reused across sweeps (SweepBoard::SetReuse); --no-reuse turns it off.
+  bool reuse = true;
   // Test-only fault hook: jobs with exactly these genes carry `fault`.
   std::string fault;
   std::string fault_genes;

@@ -1,5 +1,6 @@
 // The job key (master/job_key.h): every input that decides a result changes
-// it; who asks (job id) and how often (attempt) do not; a job with a test
+// it; who asks (job id), how often (attempt) and the time limit (a timeout
+// is never a result) do not; a job with a test
 // fault has none.
 #include "master/job_key.h"
 
@@ -36,10 +37,11 @@ TEST(JobKey, IsSixtyFourHexDigits) {
   EXPECT_EQ(key.find_first_not_of("0123456789abcdef"), std::string::npos);
 }
 
-TEST(JobKey, IgnoresJobIdAndAttempt) {
+TEST(JobKey, IgnoresJobIdAttemptAndTimeLimit) {
   Job other = SampleJob();
   other.id = 7;
   other.attempt = 5;
+  other.time_limit_s = 0;
   EXPECT_EQ(Key(other), Key(SampleJob()));
 }
 
@@ -56,7 +58,6 @@ TEST(JobKey, ChangesWithEveryInputThatDecidesTheResult) {
       {"ground friction", [](Job& j) { j.simulation.ground_friction += 0.25; }},
       {"controller spring", [](Job& j) { j.controller.spring = 12; }},
       {"controller frequency", [](Job& j) { j.controller.max_frequency = 3; }},
-      {"time limit", [](Job& j) { j.time_limit_s = 31; }},
       {"a nominal draw", [](Job& j) { j.perturbation = ScenarioDraw{}; }},
       {"a perturbation", [](Job& j) {
          ScenarioDraw d;
@@ -96,7 +97,7 @@ TEST(JobKey, AJobWithATestFaultHasNoKey) {
 // must match those of the next. A change of this value needs a new
 // kJobKeyVersion (old keys then never match) and a note in docs/database.md.
 TEST(JobKey, IsStableAcrossBuilds) {
-  EXPECT_EQ(Key(SampleJob()), "ca2398197eceb469a38805873e5a6a6f5469024b72ccfe87d220ea02bc8360e3");
+  EXPECT_EQ(Key(SampleJob()), "8a5a38b4b66eab01c6def7ba55652255724a79150c9b2effda50ee8cea128dcc");
 }
 
 }  // namespace
