@@ -898,5 +898,114 @@ TEST_F(LedgerTest, AcknowledgedResultsSurviveKill9) {
   EXPECT_GE(st->evaluations, static_cast<int64_t>(acked.size()));
 }
 
+// --- results reused across sweeps (schema 6) ---
+
+// A version-5 ledger migrates: its jobs have no key yet (NULL, filled by
+// their sweep's board), its events are kept, and 'reused' is a kind.
+TEST_F(LedgerTest, MigratesVersionFiveJobsWithoutKeysAndKeepsTheirEvents) {
+  std::string v5;
+  for (int v = 0; v < 5; ++v) v5 += std::string(MigrationSql(v)) + ";";
+  RawExec(v5 + "PRAGMA user_version = 5;"
+          "INSERT INTO sweeps (id, name, seed, config_text, config_hash, ercs_version, git_revision,"
+          "                    bullet_version, created_at) VALUES (1, 's', 1, '', 'h', 'v', 'g', 'b', 't');"
+          "INSERT INTO experiments (sweep_id, idx, morphology, morphology_text, task, replicate, gene_count)"
+          "  VALUES (1, 0, 'snake-0', 'x', 0, 0, 1);"
+          "INSERT INTO jobs (id, sweep_id, experiment, generation, genes, genes_text) VALUES (1, 1, 0, 0, x'0000000000000000', '0');"
+          "INSERT INTO events (sweep_id, job_id, kind, detail, at) VALUES (1, 1, 'requeue', 'r', 't');");
+  auto ledger = OpenMaster();
+  ASSERT_NE(ledger, nullptr);
+  EXPECT_EQ(RawInt("PRAGMA user_version"), 6);
+  EXPECT_EQ(RawInt("SELECT COUNT(*) FROM jobs WHERE job_key IS NULL"), 1);
+  EXPECT_EQ(RawInt("SELECT COUNT(*) FROM events WHERE kind = 'requeue' AND detail = 'r'"), 1);
+  EXPECT_EQ(RawInt("SELECT COUNT(*) FROM sqlite_master WHERE type = 'index' AND name = 'jobs_by_key'"), 1);
+  ASSERT_TRUE(ledger->SetJobKeys({{1, "k"}}).ok());
+  EXPECT_EQ(*ledger->Jobs(1)->front().job_key, "k");
+  EXPECT_TRUE(ledger->CommitReusedResult(Result(1, 2.5), "from elsewhere").ok());
+  EXPECT_EQ(RawInt("SELECT COUNT(*) FROM events WHERE kind = 'reused' AND detail = 'from elsewhere'"), 1);
+}
+
+class LedgerReuseTest : public LedgerTest {
+ protected:
+  void SetUp() override {
+    LedgerTest::SetUp();
+    ledger_ = OpenMaster();
+    ASSERT_NE(ledger_, nullptr);
+    a_ = *ledger_->CreateSweep(Sweep("a"), Experiments());
+    b_ = *ledger_->CreateSweep(Sweep("b"), Experiments());
+    physics_ = *ledger_->PhysicsId("p");
+    other_physics_ = *ledger_->PhysicsId("q");
+    a_job_ = JobIn(a_, 0.1);
+    b_job_ = JobIn(b_, 0.1);
+  }
+
+  int64_t JobIn(int64_t sweep, double gene) {
+    std::vector<IndividualRecord> gen = {Individual(0, {gene, 0, 0, 0})};
+    EXPECT_TRUE(ledger_->InsertGeneration(sweep, 0, 0, gen).ok());
+    EXPECT_TRUE(ledger_->SetJobKeys({{gen[0].job_id, "key"}}).ok());
+    return gen[0].job_id;
+  }
+
+  void Commit(int64_t job, int64_t physics, const std::string& worker = "host:42") {
+    EvaluationRecord r = Result(job, 3.25);
+    r.physics_id = physics;
+    r.worker = worker;
+    ASSERT_EQ(*ledger_->CommitResult(r), CommitOutcome::kAccepted);
+  }
+
+  std::optional<ReusableResult> Find(int64_t sweep, int64_t physics) {
+    auto found = ledger_->FindReusableResult("key", sweep, physics);
+    EXPECT_TRUE(found.ok()) << found.status().message();
+    return found.ok() ? *found : std::nullopt;
+  }
+
+  std::unique_ptr<Ledger> ledger_;
+  int64_t a_ = 0, b_ = 0, physics_ = 0, other_physics_ = 0, a_job_ = 0, b_job_ = 0;
+};
+
+TEST_F(LedgerReuseTest, FindsADoneJobOfAnotherSweepWithTheSameKeyAndPhysics) {
+  EXPECT_FALSE(Find(b_, physics_).has_value());  // A's job not done yet
+  Commit(a_job_, physics_);
+  auto found = Find(b_, physics_);
+  ASSERT_TRUE(found.has_value());
+  EXPECT_EQ(found->result.job_id, a_job_);
+  EXPECT_EQ(found->result.fitness, 3.25);
+  EXPECT_EQ(found->result.physics_id, physics_);
+  EXPECT_EQ(found->sweep, "a");
+  EXPECT_FALSE(Find(a_, physics_).has_value());  // never its own sweep's
+  EXPECT_FALSE(Find(b_, other_physics_).has_value());
+  EXPECT_FALSE(ledger_->FindReusableResult("other key", b_, physics_)->has_value());
+}
+
+TEST_F(LedgerReuseTest, NeverFindsAResultOfOtherOrUnknownPhysics) {
+  Commit(a_job_, 0);  // before fingerprints: NULL
+  EXPECT_FALSE(Find(b_, physics_).has_value());
+}
+
+TEST_F(LedgerReuseTest, NeverFindsAResultOfAWorkerQuarantinedInItsSweep) {
+  Commit(a_job_, physics_, "bad:1");
+  ASSERT_TRUE(ledger_->QuarantineWorker(a_, "bad:1", "not reproduced").ok());
+  EXPECT_FALSE(Find(b_, physics_).has_value());
+}
+
+TEST_F(LedgerReuseTest, NeverFindsAJobWhoseKeyWasCleared) {
+  Commit(a_job_, physics_);
+  ASSERT_TRUE(ledger_->SetJobKeys({{a_job_, ""}}).ok());
+  EXPECT_FALSE(Find(b_, physics_).has_value());
+}
+
+TEST_F(LedgerReuseTest, AReusedResultIsCommittedWithItsEventAndCounted) {
+  Commit(a_job_, physics_);
+  EvaluationRecord copy = Find(b_, physics_)->result;
+  copy.job_id = b_job_;
+  copy.attempt = 0;
+  ASSERT_EQ(*ledger_->CommitReusedResult(copy, "result of job 1 of sweep 'a'"), CommitOutcome::kAccepted);
+  EXPECT_EQ((*ledger_->Evaluation(b_job_))->fitness, 3.25);
+  EXPECT_EQ(ledger_->Stats(b_)->reused_across_sweeps, 1);
+  EXPECT_EQ(ledger_->Stats(a_)->reused_across_sweeps, 0);
+  // a second copy for the same job is a duplicate, with no second event
+  EXPECT_EQ(*ledger_->CommitReusedResult(copy, "again"), CommitOutcome::kDuplicate);
+  EXPECT_EQ(ledger_->Stats(b_)->reused_across_sweeps, 1);
+}
+
 }  // namespace
 }  // namespace ercs
