@@ -53,8 +53,8 @@ std::optional<Job> LeaseJob(SweepBoard& board, const JobChoice& choice = {}) {
 
 // One experiment (snake-0, rotation), `population` chromosomes, two copies
 // of the best kept unmutated each generation.
-std::string SweepText(int generations, int population) {
-  return "name = \"unit\"\nseed = 11\nmorphologies = [\"snake-0\"]\ntasks = [\"rotation\"]\nreplicates = 1\n"
+std::string SweepText(int generations, int population, const std::string& name = "unit") {
+  return "name = \"" + name + "\"\nseed = 11\nmorphologies = [\"snake-0\"]\ntasks = [\"rotation\"]\nreplicates = 1\n"
          "\n[ga]\npopulation = " +
          std::to_string(population) + "\ngenerations = " + std::to_string(generations) + "\nelitism = 2\n"
          // only the champion is verified (sweep_board_verification_test.cc
@@ -88,8 +88,9 @@ JobResult ResultFor(const Job& job, bool valid = true) {
 // A ledger file and the board on it; either can be closed and reopened.
 class BoardRun {
  public:
-  BoardRun(std::filesystem::path db, int generations, int population = 4) : db_(std::move(db)) {
-    auto sweep = ResolveSweep(SweepText(generations, population), "unit.toml", [](const std::string& path) -> StatusOr<std::string> {
+  BoardRun(std::filesystem::path db, int generations, int population = 4, const std::string& name = "unit")
+      : db_(std::move(db)) {
+    auto sweep = ResolveSweep(SweepText(generations, population, name), "unit.toml", [](const std::string& path) -> StatusOr<std::string> {
       return Status::NotFound("no files here: " + path);
     });
     EXPECT_TRUE(sweep.ok()) << sweep.status().message();
@@ -496,6 +497,64 @@ TEST_F(SweepBoardUnitTest, FailedBatchThatBredAGenerationStoresNoneOfIt) {
   run.Finish();
   EXPECT_EQ(run.GenesOfGeneration(0), reference[0]);
   EXPECT_EQ(run.GenesOfGeneration(1), reference[1]);
+}
+
+// Results reused across sweeps: a second sweep of the same experiment in
+// the database takes the first one's results for the jobs they share, once a
+// worker of the same physics is admitted; a job with a test fault is
+// evaluated and loses its key, so it never serves as a source.
+TEST_F(SweepBoardUnitTest, ReusesAnotherSweepsResultsUnderTheSamePhysicsButNeverAFaultedJob) {
+  const std::filesystem::path db = dir_ / "shared.db";
+  std::vector<double> faulted;
+  {
+    BoardRun a(db, 2, 4, "a");
+    ASSERT_TRUE(a.Open());
+    ASSERT_EQ(*a.board().AdmitWorker("host:1", "physics p"), "");
+    a.Finish();
+    faulted = a.GenesOfGeneration(0)[1];
+  }
+  BoardRun b(db, 3, 4, "b");
+  ASSERT_TRUE(b.Open());
+  ASSERT_EQ(*b.board().AdmitWorker("host:1", "physics p"), "");
+  b.board().SetFaultForTesting("crash", faulted);
+  // generation 0 is A's but for the faulted job, which alone is leased
+  std::vector<Job> jobs = b.LeaseAll();
+  ASSERT_EQ(jobs.size(), 1u);
+  EXPECT_EQ(jobs[0].genes, faulted);
+  EXPECT_EQ(jobs[0].fault, "crash");
+  for (const auto& [id, j] : b.Jobs()) {
+    if (j.genes == faulted) {
+      EXPECT_EQ(j.job_key, std::string()) << "job " << id;
+    }
+  }
+  b.Answer(jobs[0]);
+  // generation 1 is A's too: the next jobs leased are generation 2's
+  jobs = b.LeaseAll();
+  ASSERT_FALSE(jobs.empty());
+  for (const Job& job : jobs) EXPECT_EQ(b.Jobs().at(static_cast<int64_t>(job.id)).generation, 2);
+  int64_t shared = 0;
+  for (const auto& [id, j] : b.Jobs()) shared += j.generation < 2 ? 1 : 0;
+  EXPECT_EQ(b.Stats().reused_across_sweeps, shared - 1);
+  EXPECT_EQ(b.board().ReusedFrom().at("a"), shared - 1);
+  EXPECT_EQ(b.board().Progress().reused, shared - 1);
+}
+
+TEST_F(SweepBoardUnitTest, ReusesNothingUnderOtherPhysicsOrWhenTurnedOff) {
+  const std::filesystem::path db = dir_ / "shared.db";
+  {
+    BoardRun a(db, 2, 4, "a");
+    ASSERT_TRUE(a.Open());
+    ASSERT_EQ(*a.board().AdmitWorker("host:1", "physics p"), "");
+    a.Finish();
+  }
+  for (const bool other_physics : {true, false}) {
+    BoardRun b(db, 2, 4, other_physics ? "b" : "c");
+    ASSERT_TRUE(b.Open());
+    ASSERT_EQ(*b.board().AdmitWorker("host:1", other_physics ? "physics q" : "physics p"), "");
+    b.board().SetReuse(other_physics);
+    EXPECT_EQ(b.LeaseAll().size(), b.Generation(0).size()) << other_physics;
+    EXPECT_EQ(b.Stats().reused_across_sweeps, 0) << other_physics;
+  }
 }
 
 }  // namespace
