@@ -778,6 +778,19 @@ Status Ledger::SetJobKeys(const std::vector<std::pair<int64_t, std::string>>& ke
   });
 }
 
+StatusOr<std::vector<std::pair<std::string, int64_t>>> Ledger::KeyedResults(int64_t sweep_id) {
+  std::vector<std::pair<std::string, int64_t>> out;
+  Status s = impl_->Read("count keyed results", [&] {
+    return impl_->Query(
+        "SELECT s.name, COUNT(*) FROM jobs j JOIN sweeps s ON s.id = j.sweep_id "
+        "WHERE j.sweep_id <> ? AND j.state = 2 AND j.job_key <> '' GROUP BY s.id ORDER BY s.name",
+        [&](Binder& b) { b.Bind(1, sweep_id); },
+        [&](const Binder& r) { out.emplace_back(r.Text(0), r.Int(1)); });
+  });
+  if (!s.ok()) return s;
+  return out;
+}
+
 StatusOr<std::optional<ReusableResult>> Ledger::FindReusableResult(std::string_view key, int64_t sweep_id,
                                                                    int64_t physics_id) {
   std::optional<ReusableResult> out;

@@ -344,6 +344,9 @@ class Ledger {
   // quarantined in its own sweep, with that evaluation; nullopt if none.
   StatusOr<std::optional<ReusableResult>> FindReusableResult(std::string_view key, int64_t sweep_id,
                                                              int64_t physics_id);
+  // Per sweep other than `sweep_id` (0: none excluded), its done jobs that
+  // have a key: what a sweep of this database could reuse at most. By name.
+  StatusOr<std::vector<std::pair<std::string, int64_t>>> KeyedResults(int64_t sweep_id);
   // Commits `result` (a copy of a source's, for job result.job_id) as
   // CommitResult does, with a 'reused' event carrying `detail`.
   StatusOr<CommitOutcome> CommitReusedResult(const EvaluationRecord& result, std::string_view detail);

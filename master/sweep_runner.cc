@@ -233,6 +233,14 @@ Status CheckSweep(const std::string& sweep_path, const std::string& db_path, std
   }
   auto found = (*ledger)->FindSweep(c.name);
   if (!found.ok()) return found.status();
+  // what other sweeps could lend (the exact count needs the run's breeding)
+  auto keyed = (*ledger)->KeyedResults(found->has_value() ? (**found).id : 0);
+  if (!keyed.ok()) return keyed.status();
+  for (const auto& [name, n] : *keyed) {
+    out << db_path << ": sweep '" << name << "' holds " << n
+        << " keyed results; jobs of this sweep identical to its, under the same physics, take them instead of "
+           "being evaluated (run --no-reuse evaluates them)\n";
+  }
   if (!found->has_value()) {
     out << db_path << ": holds no sweep '" << c.name << "'; `run` would start it (`run --resume` would refuse)\n";
   } else if ((**found).config_hash != sweep->settings_hash) {

@@ -29,7 +29,10 @@ std::string EncodeOutcome(const Outcome& o) {
   return EncodeEnvelope(std::move(e));
 }
 
-std::string EncodeHello(const std::string& host, int capacity, int threads) {
+// A null evaluator's answers are not physics: it says so, so that a master
+// never admits it beside real workers nor reuses its results for a sweep
+// of theirs (results reused across sweeps match the physics fingerprint).
+std::string EncodeHello(const std::string& host, int capacity, int threads, bool null_evaluator) {
   wire::Envelope e;
   wire::Hello* hello = e.mutable_hello();
   hello->set_host(host);
@@ -37,7 +40,8 @@ std::string EncodeHello(const std::string& host, int capacity, int threads) {
   hello->set_capacity(static_cast<uint32_t>(capacity));
   hello->set_threads(static_cast<uint32_t>(threads));
   hello->set_version(ERCS_VERSION);
-  hello->set_fingerprint(PhysicsFingerprint());
+  hello->set_fingerprint(null_evaluator ? "null evaluator (no physics); " + PhysicsFingerprint()
+                                        : PhysicsFingerprint());
   return EncodeEnvelope(std::move(e));
 }
 
@@ -131,7 +135,7 @@ ServeLoop::State ServeLoop::Connect() {
   const int credits = options_.capacity + options_.prefetch;
   {
     std::lock_guard lock(link_->mu);
-    conn_->Send(EncodeHello(host_, credits, options_.capacity));
+    conn_->Send(EncodeHello(host_, credits, options_.capacity, options_.null_evaluator));
     conn_->Send(EncodeReady(static_cast<uint32_t>(std::max(0, credits - pool_.InFlight()))));
     link_->live = conn_.get();
   }

@@ -54,6 +54,11 @@ grep -q "stored the job keys of" "$TMP/master.log" || fail "resuming A did not s
 q "$TMP/shared.db" "SELECT id, job_key FROM jobs ORDER BY id" | cmp -s - "$TMP/a-keys.txt" ||
   fail "the keys stored on resume differ from those stored at creation"
 
+# check (a dry run) says what A could lend
+a_done=$(q "$TMP/shared.db" "SELECT count(*) FROM jobs WHERE state = 2")
+"$BIN/ercs-master" check --sweep "$TMP/b.toml" --db "$TMP/shared.db" >"$TMP/check.log" 2>&1 || fail "check failed"
+grep -q "sweep 'a' holds $a_done keyed results" "$TMP/check.log" || fail "check does not count A's results: $(cat "$TMP/check.log")"
+
 # other physics: nothing reused
 cp "$TMP/shared.db" "$TMP/other-physics.db"
 sqlite3 "$TMP/other-physics.db" "INSERT INTO physics (fingerprint) VALUES ('other physics');
