@@ -160,8 +160,11 @@ TEST(OptimizerConfig, ShippedComparisonSweepParses) {
   ASSERT_FALSE(text.str().empty());
   StatusOr<SweepConfig> c = ParseSweepConfig(text.str(), "optimizers.toml");
   ASSERT_TRUE(c.ok()) << c.status().message();
-  EXPECT_EQ(ExpandExperiments(*c).size(), 3u * 6 * 4 * 5);
-  EXPECT_EQ(c->optimizers[3].kind, OptimizerKind::kSepCmaes);
+  EXPECT_EQ(ExpandExperiments(*c).size(), 3u * 6 * 3 * 5);
+  EXPECT_EQ(c->optimizers[2].kind, OptimizerKind::kCmaes);
+  // the study's seed and identity seeds, so its `ga` arm is the pilot's
+  EXPECT_EQ(c->seed, 2016u);
+  EXPECT_EQ(c->experiment_seeds, ExperimentSeeds::kIdentity);
 }
 
 }  // namespace
