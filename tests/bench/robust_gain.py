@@ -80,6 +80,14 @@ def sign_test(diffs):
     return wins, losses, min(1.0, p)
 
 
+def median(xs):
+    xs = sorted(xs)
+    if not xs:
+        return math.nan
+    mid = len(xs) // 2
+    return xs[mid] if len(xs) % 2 else (xs[mid - 1] + xs[mid]) / 2
+
+
 def fmt(x, digits=3):
     if x is None or (isinstance(x, float) and math.isnan(x)):
         return ""
@@ -191,6 +199,15 @@ def main(argv):
             wins, losses, p = s[f"{m}_signs"]
             cells.append(f"{wins} / {losses} (p {fmt(p, 2)})")
         print("| " + " | ".join(cells) + " |" if markdown else "  ".join(cells))
+    # scale-free: the raw "all" rows are dominated by the tasks with large scores
+    rel = {m: median([p[f"{m}_gain"] / abs(p[f"{m}_nominal_trained"]) for p in pairs
+                      if p[f"{m}_nominal_trained"] != 0]) for m, _ in METRICS}
+    keep = {w: median([p[f"mean_{w}_trained"] / p[f"nominal_{w}_trained"] for p in pairs
+                       if p[f"nominal_{w}_trained"] > 0]) for w in ("nominal", "robust")}
+    print()
+    print(f"relative to the nominal-trained champion (median over the {len(pairs)} pairs): nominal score "
+          f"{100 * rel['nominal']:+.1f}%, held-out mean {100 * rel['mean']:+.1f}%, CVaR10 {100 * rel['cvar10']:+.1f}%; "
+          f"held-out mean / nominal score: nominal-trained {keep['nominal']:.2f}, robust-trained {keep['robust']:.2f}")
 
 
 if __name__ == "__main__":
