@@ -791,6 +791,26 @@ StatusOr<std::vector<std::pair<std::string, int64_t>>> Ledger::KeyedResults(int6
   return out;
 }
 
+namespace {
+
+// Columns 0-8 of a row: job_id, fitness, valid, energy, steps, wall_s,
+// worker, attempt, invalid_reason (in that order).
+EvaluationRecord EvaluationFromRow(const Binder& r) {
+  EvaluationRecord e;
+  e.job_id = r.Int(0);
+  e.fitness = r.Real(1);
+  e.valid = r.Int(2) != 0;
+  e.energy = r.Real(3);
+  e.steps = r.Int(4);
+  e.wall_s = r.Real(5);
+  e.worker = r.Text(6);
+  e.attempt = static_cast<int>(r.Int(7));
+  e.invalid_reason = r.Text(8);
+  return e;
+}
+
+}  // namespace
+
 StatusOr<std::optional<ReusableResult>> Ledger::FindReusableResult(std::string_view key, int64_t sweep_id,
                                                                    int64_t physics_id) {
   std::optional<ReusableResult> out;
@@ -805,17 +825,8 @@ StatusOr<std::optional<ReusableResult>> Ledger::FindReusableResult(std::string_v
         [&](Binder& b) { b.Bind(1, key).Bind(2, sweep_id).Bind(3, physics_id); },
         [&](const Binder& r) {
           ReusableResult found;
-          EvaluationRecord& e = found.result;
-          e.job_id = r.Int(0);
-          e.fitness = r.Real(1);
-          e.valid = r.Int(2) != 0;
-          e.energy = r.Real(3);
-          e.steps = r.Int(4);
-          e.wall_s = r.Real(5);
-          e.worker = r.Text(6);
-          e.attempt = static_cast<int>(r.Int(7));
-          e.invalid_reason = r.Text(8);
-          e.physics_id = r.Int(9);
+          found.result = EvaluationFromRow(r);
+          found.result.physics_id = r.Int(9);
           found.sweep_id = r.Int(10);
           found.sweep = r.Text(11);
           out = std::move(found);
@@ -1107,17 +1118,7 @@ StatusOr<std::optional<EvaluationRecord>> Ledger::Evaluation(int64_t job_id) {
         "FROM evaluations WHERE job_id = ?",
         [&](Binder& b) { b.Bind(1, job_id); },
         [&](const Binder& r) {
-          EvaluationRecord e;
-          e.job_id = r.Int(0);
-          e.fitness = r.Real(1);
-          e.valid = r.Int(2) != 0;
-          e.energy = r.Real(3);
-          e.steps = r.Int(4);
-          e.wall_s = r.Real(5);
-          e.worker = r.Text(6);
-          e.attempt = static_cast<int>(r.Int(7));
-          e.invalid_reason = r.Text(8);
-          out = std::move(e);
+          out = EvaluationFromRow(r);
         });
   });
   if (!s.ok()) return s;

@@ -575,6 +575,22 @@ Job SweepBoard::MakeJob(int64_t job_id, const JobInfo& info) const {
   return job;
 }
 
+// A committed result (evaluated or reused) on the board, and the share of
+// results that is checked on another worker sampled.
+void SweepBoard::MarkDone(int64_t id, JobInfo& info, const EvaluationRecord& ev) {
+  info.state = JobState::kDone;
+  info.fitness = ev.fitness;
+  info.valid = ev.valid;
+  info.energy = ev.energy;
+  info.steps = ev.steps;
+  info.invalid_reason = ev.invalid_reason;
+  info.worker = ev.worker;
+  if (SelectedForVerification(sweep_.config.seed, info.experiment, info.generation, info.genes,
+                              sweep_.config.verification.fraction)) {
+    QueueCheck(id, "sample");
+  }
+}
+
 std::string SweepBoard::KeyOf(int64_t job_id, const JobInfo& info) const {
   return JobKey(MakeJob(job_id, info)).value_or("");
 }
@@ -608,19 +624,9 @@ StatusOr<bool> SweepBoard::TryReuse(int64_t id, JobInfo& info) {
   if (*outcome != CommitOutcome::kAccepted) {
     return Status::Corruption("ledger: pending job " + std::to_string(id) + " cannot take a reused result");
   }
-  info.state = JobState::kDone;
-  info.fitness = ev.fitness;
-  info.valid = ev.valid;
-  info.energy = ev.energy;
-  info.steps = ev.steps;
-  info.invalid_reason = ev.invalid_reason;
-  info.worker = ev.worker;
+  MarkDone(id, info, ev);
   ++reused_;
   ++reused_from_[source.sweep];
-  if (SelectedForVerification(sweep_.config.seed, info.experiment, info.generation, info.genes,
-                              sweep_.config.verification.fraction)) {
-    QueueCheck(id, "sample");
-  }
   if (Status s = Resolved(id); !s.ok()) return s;
   return true;
 }
@@ -728,18 +734,8 @@ StatusOr<ResultDisposition> SweepBoard::CommitResult(const JobResult& result, st
   if (*outcome == CommitOutcome::kUnknownJob) return ResultDisposition::kUnknown;
   JobInfo& info = it->second;
   const bool was_open = info.state == JobState::kPending || info.state == JobState::kLeased;
-  info.state = JobState::kDone;
-  info.fitness = ev.fitness;
-  info.valid = ev.valid;
-  info.energy = ev.energy;
-  info.steps = ev.steps;
-  info.invalid_reason = ev.invalid_reason;
-  info.worker = ev.worker;
+  MarkDone(id, info, ev);
   ++evaluations_;
-  if (SelectedForVerification(sweep_.config.seed, info.experiment, info.generation, info.genes,
-                              sweep_.config.verification.fraction)) {
-    QueueCheck(id, "sample");
-  }
   if (was_open) {
     if (Status s = Resolved(id); !s.ok()) return s;
   }

@@ -216,6 +216,8 @@ class SweepBoard final : public JobBoard {
   Job MakeJob(int64_t job_id, const JobInfo& info) const;
   // The key a new job stores ("" with a test fault).
   std::string KeyOf(int64_t job_id, const JobInfo& info) const;
+  // A committed result (evaluated or reused) on the board; samples it for verification.
+  void MarkDone(int64_t id, JobInfo& info, const EvaluationRecord& ev);
   // Commits another sweep's result for the pending job `id` if one may
   // stand for it; true if it did (the job is done, perhaps breeding).
   StatusOr<bool> TryReuse(int64_t id, JobInfo& info);
