@@ -769,9 +769,9 @@ StatusOr<CommitOutcome> Ledger::CommitReusedResult(const EvaluationRecord& resul
 
 Status Ledger::SetJobKeys(const std::vector<std::pair<int64_t, std::string>>& keys) {
   return impl_->Transaction("store " + std::to_string(keys.size()) + " job keys", [&]() -> Status {
-    for (const auto& [id, key] : keys) {
+    for (const auto& entry : keys) {
       Status u = impl_->Run("UPDATE jobs SET job_key = ? WHERE id = ?",
-                            [&](Binder& b) { b.Bind(1, std::string_view(key)).Bind(2, id); });
+                            [&](Binder& b) { b.Bind(1, std::string_view(entry.second)).Bind(2, entry.first); });
       if (!u.ok()) return u;
     }
     return OkStatus();
