@@ -10,6 +10,7 @@
 #include "common/eval_limit.h"
 #include "common/fitness.h"
 #include "common/job_seed.h"
+#include "db/seed_key.h"
 #include "master/result_record.h"
 
 namespace ercs {
@@ -113,8 +114,7 @@ Job PanelBoard::MakeJob(const JobInfo& info) const {
   job.genes = j.genes;
   // as the sweep seeded it (so an identity-seeded sweep's nominal scores are
   // the panel's too when spawn_jitter draws from the seed)
-  const uint64_t key =
-      ExperimentSeedKey(config_.experiment_seeds, e.index, e.morphology, e.task, e.optimizer, e.replicate);
+  const uint64_t key = StoredSeedKey(config_.experiment_seeds, e);
   job.seed = JobSeed(config_.seed, key, j.generation);
   job.simulation = config_.simulation;
   job.controller = config_.controller;

@@ -20,6 +20,7 @@
 #include "common/perturbation.h"
 #include "common/rng.h"
 #include "common/verification.h"
+#include "db/seed_key.h"
 #include "master/job_key.h"
 #include "master/result_record.h"
 #include "master/sweep_extension.h"
@@ -288,8 +289,7 @@ Status SweepBoard::Load() {
   auto experiments = ledger_.Experiments(sweep_id_);
   if (!experiments.ok()) return experiments.status();
   for (const ExperimentRecord& rec : *experiments) {
-    const uint64_t key = ExperimentSeedKey(c.experiment_seeds, rec.index, rec.morphology, rec.task, rec.optimizer,
-                                           rec.replicate);
+    const uint64_t key = StoredSeedKey(c.experiment_seeds, rec);
     experiments_.push_back(ExperimentState{rec, {}, 0, rec.finished, nullptr, 0, key, false});
   }
   // the keys of jobs stored by builds before keys: computed from the same

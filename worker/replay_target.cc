@@ -7,6 +7,7 @@
 #include <cctype>
 
 #include "common/task.h"
+#include "db/seed_key.h"
 
 namespace ercs::replay {
 namespace {
@@ -50,10 +51,7 @@ void PickScenario(Target& t, const std::vector<JobRecord>& jobs, const ReplayFla
   });
   if (job == jobs.end()) throw BadInput{"scenario " + std::to_string(k) + " of the individual has no job"};
   t.job = *job;
-  const ExperimentRecord& e = t.experiment;
-  const uint64_t key =
-      ExperimentSeedKey(t.config.experiment_seeds, e.index, e.morphology, e.task, e.optimizer, e.replicate);
-  t.draw = DrawTrainingScenario(t.config.perturbation, t.config.seed, key, t.individual.generation, k);
+  t.draw = DrawTrainingScenario(t.config.perturbation, t.config.seed, TargetSeedKey(t), t.individual.generation, k);
 }
 
 // "level" or "0": the task a panel's evaluation scored.
@@ -106,8 +104,7 @@ void PickPanelJob(Ledger& ledger, Target& t, const std::vector<JobRecord>& jobs,
 }  // namespace
 
 uint64_t TargetSeedKey(const Target& t) {
-  const ExperimentRecord& e = t.experiment;
-  return ExperimentSeedKey(t.config.experiment_seeds, e.index, e.morphology, e.task, e.optimizer, e.replicate);
+  return StoredSeedKey(t.config.experiment_seeds, t.experiment);
 }
 
 Target LoadTarget(Ledger& ledger, const ReplayFlags& f) {

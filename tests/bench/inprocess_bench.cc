@@ -37,6 +37,7 @@
 #include "common/perturbation.h"
 #include "common/sweep_config.h"
 #include "db/ledger.h"
+#include "db/seed_key.h"
 #include "proto/wire_codec.h"
 #include "proto/ercs.pb.h"
 #include "worker/job_runner.h"
@@ -119,9 +120,7 @@ std::vector<Replay> LoadReplays(const Flags& f, SweepRecord* sweep_out) {
     r.job.set_morphology_text(e->second.morphology_text);
     r.job.set_task(static_cast<uint32_t>(e->second.task));
     for (double g : j.genes) r.job.add_genes(g);
-    const ExperimentRecord& x = e->second;
-    const uint64_t seed_key =
-        ExperimentSeedKey(config.experiment_seeds, x.index, x.morphology, x.task, x.optimizer, x.replicate);
+    const uint64_t seed_key = StoredSeedKey(config.experiment_seeds, e->second);
     r.job.set_seed(JobSeed(config.seed, seed_key, j.generation));
     *r.job.mutable_simulation() = ToWire(config.simulation);
     *r.job.mutable_controller() = ToWire(config.controller);
