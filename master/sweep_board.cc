@@ -875,22 +875,32 @@ SweepProgress SweepBoard::Progress() const {
   return p;
 }
 
+std::optional<double> RemainingSeconds(double elapsed, double start_fraction, double fraction) {
+  const double done_here = fraction - start_fraction;
+  if (done_here < 0.01 || elapsed <= 1) return std::nullopt;
+  return elapsed * std::max(0.0, 1 - fraction) / done_here;
+}
+
 void SweepBoard::Tick(double now) {
-  if (started_ < 0) started_ = now;
+  // the fraction of generations done, which the ETA extrapolates from
+  auto fraction = [this](const SweepProgress& p) {
+    const int generations = sweep_.config.ga.generations;
+    return p.experiments > 0 && generations > 0 ? p.mean_generation / generations : 1.0;
+  };
+  if (started_ < 0) {
+    started_ = now;
+    start_fraction_ = fraction(Progress());
+  }
   if (now - last_progress_ < 2.0) return;
   last_progress_ = now;
   const SweepProgress p = Progress();
   const double elapsed = now - started_;
   const double rate = elapsed > 0 ? p.evaluations / elapsed : 0;
-  // Remaining work, estimated from generations still to run.
-  const double total_gen = static_cast<double>(p.experiments) * sweep_.config.ga.generations;
-  const double done_gen = p.mean_generation * p.experiments;
-  const double frac = total_gen > 0 ? done_gen / total_gen : 1;
   std::string eta = "?";
-  if (frac > 0.01 && elapsed > 1) {
-    const double remaining = elapsed * (1 - frac) / frac;
+  if (std::optional<double> remaining = RemainingSeconds(elapsed, start_fraction_, fraction(p))) {
+    const int s = static_cast<int>(*remaining);
     char buf[32];
-    std::snprintf(buf, sizeof buf, "%dm%02ds", static_cast<int>(remaining) / 60, static_cast<int>(remaining) % 60);
+    std::snprintf(buf, sizeof buf, "%dm%02ds", s / 60, s % 60);
     eta = buf;
   }
   spdlog::info("experiments {}/{} done | generation {:.1f}/{} | {:.1f} evals/s | ETA {} | best {:.4g} ({})",

@@ -78,6 +78,12 @@ struct SweepProgress {
   std::string best_experiment;   // "starfish-2/level/0"
 };
 
+// Seconds left, extrapolated from this run alone: `fraction` of the sweep's
+// generations is done now, `start_fraction` was done when this run started
+// (a resumed run has done none of the earlier work), `elapsed` seconds ago.
+// nullopt until this run has done 1% of the sweep and run for a second.
+std::optional<double> RemainingSeconds(double elapsed, double start_fraction, double fraction);
+
 class SweepBoard final : public JobBoard {
  public:
   // Creates the sweep in the ledger, or resumes it if the ledger holds a sweep
@@ -262,6 +268,7 @@ class SweepBoard final : public JobBoard {
   int64_t unverified_ = 0;  // this run
   double last_progress_ = 0;
   double started_ = -1;
+  double start_fraction_ = 0;  // of the sweep's generations done when this run started
 };
 
 }  // namespace ercs

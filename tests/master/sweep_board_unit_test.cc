@@ -557,5 +557,17 @@ TEST_F(SweepBoardUnitTest, ReusesNothingUnderOtherPhysicsOrWhenTurnedOff) {
   }
 }
 
+TEST(RemainingSeconds, ExtrapolatesFromThisRunsProgressNotFromWorkResumed) {
+  // a fresh run: a quarter done in 100 s leaves 300 s
+  EXPECT_DOUBLE_EQ(*RemainingSeconds(100, 0.0, 0.25), 300);
+  // resumed at half done, 0.6 after 100 s: 0.1 per 100 s, 400 s left
+  // (extrapolating from the whole 0.6 would say 66.7 s)
+  EXPECT_DOUBLE_EQ(*RemainingSeconds(100, 0.5, 0.6), 400);
+  EXPECT_DOUBLE_EQ(*RemainingSeconds(100, 0.5, 1.0), 0);
+  // nothing to go on yet
+  EXPECT_FALSE(RemainingSeconds(100, 0.5, 0.505).has_value());
+  EXPECT_FALSE(RemainingSeconds(0.5, 0.0, 0.5).has_value());
+}
+
 }  // namespace
 }  // namespace ercs
