@@ -653,7 +653,9 @@ StatusOr<std::optional<Job>> SweepBoard::LeaseJob(std::string_view worker, doubl
   }
   // verifications first: a wrong worker is caught sooner, and they are few
   if (std::optional<Job> check = LeaseCheck(worker, choice)) return check;
+  if (!in_batch_) reuses_this_batch_ = 0;
   for (auto it = pending_.begin(); it != pending_.end();) {
+    if (reuses_this_batch_ >= max_reuses_per_batch_) return std::optional<Job>();  // the next batch goes on
     const int64_t id = *it;
     JobInfo& info = jobs_.at(id);
     if (info.state != JobState::kPending) {  // stale queue entry
@@ -670,6 +672,7 @@ StatusOr<std::optional<Job>> SweepBoard::LeaseJob(std::string_view worker, doubl
     auto reused = TryReuse(id, info);
     if (!reused.ok()) return Fail(reused.status());
     if (*reused) {
+      ++reuses_this_batch_;
       it = pending_.begin();
       continue;
     }
@@ -839,10 +842,13 @@ Status SweepBoard::RecordWorkerEvent(std::string_view kind, std::string_view det
 
 Status SweepBoard::BeginBatch() {
   if (Status s = ledger_.BeginBatch(); !s.ok()) return Fail(s);
+  in_batch_ = true;
+  reuses_this_batch_ = 0;
   return OkStatus();
 }
 
 Status SweepBoard::CommitBatch() {
+  in_batch_ = false;
   if (Status s = ledger_.CommitBatch(); !s.ok()) return Fail(s);
   return OkStatus();
 }
@@ -889,15 +895,23 @@ void SweepBoard::Tick(double now) {
   };
   if (started_ < 0) {
     started_ = now;
+    eta_started_ = now;
     start_fraction_ = fraction(Progress());
   }
   if (now - last_progress_ < 2.0) return;
   last_progress_ = now;
   const SweepProgress p = Progress();
+  if (p.reused != eta_reused_) {
+    // results taken from other sweeps cost nothing: the ETA extrapolates
+    // from the work after the last of them
+    eta_reused_ = p.reused;
+    eta_started_ = now;
+    start_fraction_ = fraction(p);
+  }
   const double elapsed = now - started_;
   const double rate = elapsed > 0 ? p.evaluations / elapsed : 0;
   std::string eta = "?";
-  if (std::optional<double> remaining = RemainingSeconds(elapsed, start_fraction_, fraction(p))) {
+  if (std::optional<double> remaining = RemainingSeconds(now - eta_started_, start_fraction_, fraction(p))) {
     const int s = static_cast<int>(*remaining);
     char buf[32];
     std::snprintf(buf, sizeof buf, "%dm%02ds", s / 60, s % 60);

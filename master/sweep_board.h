@@ -125,6 +125,14 @@ class SweepBoard final : public JobBoard {
   // committed for a job with the same key (master/job_key.h) under this
   // sweep's physics instead of being evaluated.
   void SetReuse(bool reuse) { reuse_ = reuse; }
+  // At most this many results are reused per broker batch (or per LeaseJob
+  // call outside a batch); then LeaseJob returns nullopt and the next batch
+  // goes on. Each reuse is a lookup and a commit (about 0.2 ms here), so a
+  // sweep that shares thousands of jobs with another would otherwise hold
+  // the broker for seconds in one call, past the workers' liveness (3 s):
+  // 28,491 reuses took 4.8 s.
+  static constexpr int kDefaultMaxReusesPerBatch = 1000;
+  void SetMaxReusesPerBatch(int n) { max_reuses_per_batch_ = n; }
   // Results reused this run, per source sweep name.
   const std::map<std::string, int64_t>& ReusedFrom() const { return reused_from_; }
 
@@ -257,6 +265,9 @@ class SweepBoard final : public JobBoard {
   std::string fault_;
   std::vector<double> fault_genes_;
   bool reuse_ = true;
+  int max_reuses_per_batch_ = kDefaultMaxReusesPerBatch;
+  int reuses_this_batch_ = 0;
+  bool in_batch_ = false;
   int64_t reused_ = 0;                          // this run
   std::map<std::string, int64_t> reused_from_;  // source sweep -> results, this run
   std::map<int64_t, Check> checks_;             // verifications not concluded, by job
@@ -268,7 +279,9 @@ class SweepBoard final : public JobBoard {
   int64_t unverified_ = 0;  // this run
   double last_progress_ = 0;
   double started_ = -1;
-  double start_fraction_ = 0;  // of the sweep's generations done when this run started
+  double eta_started_ = -1;    // when the ETA's window began: the run's start, or its last reuse
+  double start_fraction_ = 0;  // of the sweep's generations done then
+  int64_t eta_reused_ = 0;     // reuses seen by then
 };
 
 }  // namespace ercs

@@ -539,6 +539,40 @@ TEST_F(SweepBoardUnitTest, ReusesAnotherSweepsResultsUnderTheSamePhysicsButNever
   EXPECT_EQ(b.board().Progress().reused, shared - 1);
 }
 
+// A sweep sharing thousands of jobs with another must not hold the broker
+// for seconds: each batch reuses at most its cap, and the next goes on.
+TEST_F(SweepBoardUnitTest, ReusesAtMostItsCapPerBatchAndTheNextBatchGoesOn) {
+  const std::filesystem::path db = dir_ / "shared.db";
+  {
+    BoardRun a(db, 2, 4, "a");
+    ASSERT_TRUE(a.Open());
+    ASSERT_EQ(*a.board().AdmitWorker("host:1", "physics p"), "");
+    a.Finish();
+  }
+  BoardRun b(db, 3, 4, "b");
+  ASSERT_TRUE(b.Open());
+  ASSERT_EQ(*b.board().AdmitWorker("host:1", "physics p"), "");
+  b.board().SetMaxReusesPerBatch(3);
+  int batches = 0;
+  std::optional<Job> job;
+  while (!job) {
+    const int64_t before = b.board().Progress().reused;
+    ASSERT_TRUE(BeginBatch(b.board()).ok());
+    job = LeaseJob(b.board());
+    std::optional<Job> again = job ? std::nullopt : LeaseJob(b.board());  // the cap holds for the whole batch
+    ASSERT_TRUE(CommitBatch(b.board()).ok());
+    EXPECT_FALSE(again.has_value());
+    EXPECT_LE(b.board().Progress().reused - before, 3);
+    ASSERT_LT(++batches, 100) << "reuse never finished";
+  }
+  // generations 0 and 1 are A's, every job of them reused; the first lease is generation 2's
+  EXPECT_EQ(b.Jobs().at(static_cast<int64_t>(job->id)).generation, 2);
+  int64_t shared = 0;
+  for (const auto& [id, j] : b.Jobs()) shared += j.generation < 2 ? 1 : 0;
+  EXPECT_EQ(b.board().Progress().reused, shared);
+  EXPECT_GE(batches, static_cast<int>((shared + 2) / 3));
+}
+
 TEST_F(SweepBoardUnitTest, ReusesNothingUnderOtherPhysicsOrWhenTurnedOff) {
   const std::filesystem::path db = dir_ / "shared.db";
   {
