@@ -893,17 +893,14 @@ void SweepBoard::Tick(double now) {
     const int generations = sweep_.config.ga.generations;
     return p.experiments > 0 && generations > 0 ? p.mean_generation / generations : 1.0;
   };
-  if (started_ < 0) {
-    started_ = now;
-    eta_started_ = now;
-    start_fraction_ = fraction(Progress());
-  }
+  if (started_ < 0) started_ = now;
   if (now - last_progress_ < 2.0) return;
   last_progress_ = now;
   const SweepProgress p = Progress();
   if (p.reused != eta_reused_) {
-    // results taken from other sweeps cost nothing: the ETA extrapolates
-    // from the work after the last of them
+    // the ETA's window opens at the first line, and again after each reuse:
+    // results taken from other sweeps cost nothing, so it extrapolates from
+    // the work after the last of them
     eta_reused_ = p.reused;
     eta_started_ = now;
     start_fraction_ = fraction(p);

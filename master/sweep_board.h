@@ -279,9 +279,9 @@ class SweepBoard final : public JobBoard {
   int64_t unverified_ = 0;  // this run
   double last_progress_ = 0;
   double started_ = -1;
-  double eta_started_ = -1;    // when the ETA's window began: the run's start, or its last reuse
+  double eta_started_ = 0;     // when the ETA's window opened: the first progress line, or the last reuse
   double start_fraction_ = 0;  // of the sweep's generations done then
-  int64_t eta_reused_ = 0;     // reuses seen by then
+  int64_t eta_reused_ = -1;    // reuses seen by then (-1: no line yet)
 };
 
 }  // namespace ercs

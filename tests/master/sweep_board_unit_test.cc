@@ -539,16 +539,20 @@ TEST_F(SweepBoardUnitTest, ReusesAnotherSweepsResultsUnderTheSamePhysicsButNever
   EXPECT_EQ(b.board().Progress().reused, shared - 1);
 }
 
+// Sweep "a" (2 generations of 4) run to its end under "physics p": the
+// source whose results the next sweep in `db` reuses.
+void FinishSourceSweep(const std::filesystem::path& db) {
+  BoardRun a(db, 2, 4, "a");
+  ASSERT_TRUE(a.Open());
+  ASSERT_EQ(*a.board().AdmitWorker("host:1", "physics p"), "");
+  a.Finish();
+}
+
 // A sweep sharing thousands of jobs with another must not hold the broker
 // for seconds: each batch reuses at most its cap, and the next goes on.
 TEST_F(SweepBoardUnitTest, ReusesAtMostItsCapPerBatchAndTheNextBatchGoesOn) {
   const std::filesystem::path db = dir_ / "shared.db";
-  {
-    BoardRun a(db, 2, 4, "a");
-    ASSERT_TRUE(a.Open());
-    ASSERT_EQ(*a.board().AdmitWorker("host:1", "physics p"), "");
-    a.Finish();
-  }
+  ASSERT_NO_FATAL_FAILURE(FinishSourceSweep(db));
   BoardRun b(db, 3, 4, "b");
   ASSERT_TRUE(b.Open());
   ASSERT_EQ(*b.board().AdmitWorker("host:1", "physics p"), "");
@@ -575,12 +579,7 @@ TEST_F(SweepBoardUnitTest, ReusesAtMostItsCapPerBatchAndTheNextBatchGoesOn) {
 
 TEST_F(SweepBoardUnitTest, ReusesNothingUnderOtherPhysicsOrWhenTurnedOff) {
   const std::filesystem::path db = dir_ / "shared.db";
-  {
-    BoardRun a(db, 2, 4, "a");
-    ASSERT_TRUE(a.Open());
-    ASSERT_EQ(*a.board().AdmitWorker("host:1", "physics p"), "");
-    a.Finish();
-  }
+  ASSERT_NO_FATAL_FAILURE(FinishSourceSweep(db));
   for (const bool other_physics : {true, false}) {
     BoardRun b(db, 2, 4, other_physics ? "b" : "c");
     ASSERT_TRUE(b.Open());
