@@ -505,6 +505,7 @@ BudgetFindings FindingsAt(const Model& m, int generations, bool everything) {
   BudgetFindings f;
   f.generations = generations;
   f.everything = everything;
+  f.fewest = generations;
   const Numbers n = Arrange(m, ScoresAt(m, generations));
   f.min_replicates = n.min_replicates;
   ReplicateStats(m, n, f);
@@ -629,6 +630,14 @@ void Append(Table& all, const Table& part) {
 
 }  // namespace
 
+std::string BudgetFindings::Label() const {
+  std::string label = std::to_string(generations) + " generations";
+  if (!everything) return label;
+  if (fewest >= generations) return label + " (everything stored)";
+  return "up to " + label + " (everything stored; the sweep is unfinished, some experiment has only " +
+         std::to_string(fewest) + " complete)";
+}
+
 ReplicateAnalysis AnalyseReplicates(const Model& m) {
   ReplicateAnalysis r;
   // the budgets every experiment has reached: a finished one has its final
@@ -645,6 +654,7 @@ ReplicateAnalysis AnalyseReplicates(const Model& m) {
     if (g < stored && g <= reached) r.budgets.push_back(FindingsAt(m, g, false));
   }
   r.budgets.push_back(FindingsAt(m, stored, true));
+  r.budgets.back().fewest = std::min(stored, reached);
   r.replicate_stats.file = "replicate_stats.csv";
   r.type_comparisons.file = "type_comparisons.csv";
   r.instance_comparisons.file = "instance_comparisons.csv";

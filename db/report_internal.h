@@ -188,9 +188,15 @@ inline constexpr double kCorrelationMargin = 0.5;
 struct BudgetFindings {
   int generations = 0;
   bool everything = false;  // every stored generation: the sweep's own budget
+  // fewest complete generations of any experiment at this budget: below
+  // `generations` only for `everything` while the sweep runs (a running
+  // experiment's best so far stands in for its final best)
+  int fewest = 0;
   int min_replicates = 0;   // fewest replicates with a score of any (morphology, task)
   Table replicate_stats, type_comparisons, instance_comparisons, verdicts;
   std::vector<std::string> cannot_state;  // left out, with why
+  // "30 generations (everything stored)", and what a running sweep lacks
+  std::string Label() const;
   int holds = 0, fails = 0, undecided = 0;
 };
 

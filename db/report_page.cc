@@ -223,14 +223,13 @@ void Findings(const PageInput& in, Page& pg) {
        "each experiment's best within its first g generations.");
   std::string summary;
   for (const BudgetFindings& f : r.budgets) {
-    summary += "<li>" + std::to_string(f.generations) + " generations" + (f.everything ? " (everything stored)" : "") +
-               ": " + std::to_string(f.holds) + " hold, " + std::to_string(f.fails) + " fail, " +
+    summary += "<li>" + Html(f.Label()) + ": " + std::to_string(f.holds) + " hold, " + std::to_string(f.fails) + " fail, " +
                std::to_string(f.undecided) + " undecided; at least " + std::to_string(f.min_replicates) +
                " replicates per (morphology, task)</li>\n";
   }
   pg.Raw("<ul>\n" + summary + "</ul>\n");
   for (const BudgetFindings& f : r.budgets) {
-    const std::string at = std::to_string(f.generations) + " generations" + (f.everything ? " (everything stored)" : "");
+    const std::string at = f.Label();
     pg.H(3, "At " + at);
     if (!f.cannot_state.empty()) {
       std::string list;

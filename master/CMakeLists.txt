@@ -11,7 +11,9 @@ set(ERCS_MASTER_SOURCES
   panel_board.cc
   panel_runner.cc
   sweep_board.cc
+  sweep_board_progress.cc
   sweep_extension.cc
+  sweep_resolve.cc
   sweep_board_verification.cc
   sweep_runner.cc
   zap_handler.cc)

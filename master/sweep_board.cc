@@ -1,22 +1,19 @@
 // SweepBoard: every experiment's GA, driven by results as they arrive.
+// Its verification, progress line and sweep-file resolution are in
+// sweep_board_verification.cc, sweep_board_progress.cc and sweep_resolve.cc.
 #include "master/sweep_board.h"
 
 #include <algorithm>
-#include <cinttypes>
 #include <cmath>
-#include <cstdio>
 #include <set>
-#include <sstream>
 
 #include <spdlog/spdlog.h>
 
 #include "common/build_info.h"
-#include "common/body_plan.h"
 #include "common/check.h"
 #include "common/eval_limit.h"
 #include "common/fitness.h"
 #include "common/job_seed.h"
-#include "common/morphology.h"
 #include "common/perturbation.h"
 #include "common/rng.h"
 #include "common/verification.h"
@@ -26,121 +23,6 @@
 #include "master/sweep_extension.h"
 
 namespace ercs {
-namespace {
-
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
-std::string Label(const ExperimentRecord& e) {
-  return e.morphology + "/" + std::string(TaskName(static_cast<Task>(e.task))) + "/" + std::to_string(e.replicate);
-}
-
-}  // namespace
-
-// FNV-1a, 64 bits: a settings fingerprint, not a security measure.
-std::string Fingerprint(const std::string& text) {
-  uint64_t h = 1469598103934665603ULL;
-  for (unsigned char c : text) {
-    h ^= c;
-    h *= 1099511628211ULL;
-  }
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016" PRIx64, h);
-  return buf;
-}
-
-// Everything that changes a sweep's results, in a fixed textual form.
-std::string CanonicalSettings(const SweepConfig& c, const std::vector<std::string>& morphology_texts) {
-  std::ostringstream o;
-  o << "name=" << c.name << "\nseed=" << c.seed << "\nreplicates=" << c.replicates << "\n";
-  // only a sweep seeded by identity says so: the hashes of the others stay
-  if (c.experiment_seeds == ExperimentSeeds::kIdentity) o << "experiment_seeds=identity\n";
-  for (Task t : c.tasks) o << "task=" << static_cast<int>(t) << "\n";
-  for (size_t i = 0; i < c.morphologies.size(); ++i)
-    o << "morphology=" << c.morphologies[i] << "\n" << morphology_texts[i];
-  const GaSettings& g = c.ga;
-  o << "ga=" << g.population << "," << g.generations << "," << Num(g.selection_power) << "," << g.elitism << ","
-    << Num(g.mutation_rate) << "," << Num(g.mutation_scale) << "," << Num(g.crossover_rate) << "\n";
-  const SimulationSettings& s = c.simulation;
-  o << "sim=" << Num(s.physics_hz) << "," << s.solver_iterations << "," << Num(s.control_hz) << ","
-    << Num(s.locomotion_seconds) << "," << Num(s.rotation_seconds) << "," << Num(s.box_distance) << ","
-    << Num(s.alpha) << "," << Num(s.beta) << "," << Num(s.ground_friction) << "," << Num(s.slippery_friction) << ","
-    << Num(s.spawn_jitter) << "\n";
-  // Scenes v2: absent from sweeps stored before it, so those are refused
-  // rather than continued under other physics.
-  o << "scene=" << kSceneVersion << "," << MeasuredPointName(s.measured_point) << ","
-    << RotationMetricName(s.rotation_metric) << "," << Num(s.weight_mass) << "," << Num(s.weight_edge) << ","
-    << Num(s.ramp_degrees) << "," << Num(s.block_scale) << "," << Num(s.density) << ","
-    << Num(s.torque_per_force) << "," << Num(s.servo_speed) << "\n";
-  // Robustness (issue 15): only a sweep that uses it says so, so the hashes
-  // of nominal sweeps stay the same (they resume)
-  const PerturbationSettings& p = c.perturbation;
-  if (p.any()) {
-    o << "perturbation=" << Num(p.friction) << "," << Num(p.mass) << "," << Num(p.motor) << ","
-      << Num(p.motor_failure) << "," << Num(p.heading_degrees) << "," << Num(p.offset) << ","
-      << Num(p.ramp_degrees) << "," << Num(p.block_shift) << "," << Num(p.block_height) << ","
-      << Num(p.servo_noise_degrees) << "\n";
-  }
-  if (c.robustness.scenarios > 0) {
-    o << "robustness=" << c.robustness.scenarios << "," << AggregateName(c.robustness.aggregate) << "\n";
-  }
-  const ControllerSettings& k = c.controller;
-  o << "controller=" << Num(k.raise_amount) << "," << Num(k.swing_amount) << "," << Num(k.spring) << ","
-    << Num(k.max_frequency) << "\n";
-  // only a sweep that is not the default GA says so, so that the hashes of
-  // sweeps written before there were optimizers stay the same (they resume)
-  const bool default_ga = c.optimizers.size() == 1 && c.optimizers[0].kind == OptimizerKind::kGa;
-  if (!default_ga) {
-    for (const OptimizerSpec& opt : c.optimizers) {
-      o << "optimizer=" << OptimizerName(opt.kind);
-      if (opt.kind == OptimizerKind::kGaSpine) {
-        o << "," << AnnealName(opt.spine.anneal) << "," << Num(opt.spine.mutation_rate_end) << ","
-          << Num(opt.spine.mutation_scale_end);
-      } else if (IsCmaes(opt.kind)) {
-        o << "," << Num(opt.cmaes.sigma0) << "," << opt.cmaes.lambda << "," << opt.cmaes.ipop << ","
-          << Num(opt.cmaes.tol_fun) << "," << Num(opt.cmaes.tol_x);
-      }
-      o << "\n";
-    }
-  }
-  return o.str();
-}
-
-StatusOr<ResolvedSweep> ResolveSweep(const std::string& config_text, const std::string& source,
-                                     const std::function<StatusOr<std::string>(const std::string&)>& read_file) {
-  auto config = ParseSweepConfig(config_text, source);
-  if (!config.ok()) return config.status();
-  ResolvedSweep r;
-  r.config = std::move(config).value();
-  r.config_text = config_text;
-  for (const std::string& m : r.config.morphologies) {
-    // A built-in name, else a file path.
-    auto text = BuiltinMorphologyText(m);
-    std::string origin = m;
-    if (!text.ok()) {
-      auto file = read_file(m);
-      if (!file.ok())
-        return Status::InvalidArgument(source + ": morphology '" + m + "' is neither built in nor a readable file: " +
-                             file.status().message());
-      text = std::move(file);
-    } else {
-      origin = m + ".ercs (built-in)";
-    }
-    auto graph = ParseMorphology(*text, origin);
-    if (!graph.ok()) return graph.status();
-    auto plan = BuildBodyPlan(*graph);
-    if (!plan.ok()) return plan.status();
-    if (plan->spines.empty())
-      return Status::InvalidArgument(source + ": morphology '" + m + "' has no joints, so nothing to control");
-    r.morphology_texts.push_back(FormatMorphology(*graph));
-    r.gene_counts.push_back(plan->GeneCount());
-  }
-  r.settings_hash = Fingerprint(CanonicalSettings(r.config, r.morphology_texts));
-  return r;
-}
 
 StatusOr<std::unique_ptr<SweepBoard>> SweepBoard::Open(Ledger& ledger, const ResolvedSweep& sweep) {
   std::unique_ptr<SweepBoard> board(new SweepBoard(ledger, sweep));
@@ -851,72 +733,6 @@ Status SweepBoard::CommitBatch() {
   in_batch_ = false;
   if (Status s = ledger_.CommitBatch(); !s.ok()) return Fail(s);
   return OkStatus();
-}
-
-SweepProgress SweepBoard::Progress() const {
-  SweepProgress p;
-  p.experiments = static_cast<int>(experiments_.size());
-  p.experiments_done = experiments_done_;
-  p.evaluations = evaluations_;
-  p.reused = reused_;
-  p.jobs_total = static_cast<int64_t>(jobs_.size());
-  p.jobs_done = jobs_resolved_;
-  // generations' worth of the budget used, so that CMA-ES (other
-  // population sizes) reads on the same scale as the GA
-  double gen = 0;
-  bool have_best = false;
-  const GaSettings& ga = sweep_.config.ga;
-  for (const ExperimentState& e : experiments_) {
-    gen += e.finished ? ga.generations : static_cast<double>(e.individuals_before) / ga.population;
-  }
-  p.mean_generation = experiments_.empty() ? 0 : gen / experiments_.size();
-  for (const auto& [id, j] : jobs_) {
-    if (j.state != JobState::kDone || !j.valid) continue;
-    if (!have_best || j.fitness > p.best_fitness) {
-      p.best_fitness = j.fitness;
-      p.best_experiment = Label(experiments_[j.experiment].record);
-      have_best = true;
-    }
-  }
-  return p;
-}
-
-std::optional<double> RemainingSeconds(double elapsed, double start_fraction, double fraction) {
-  const double done_here = fraction - start_fraction;
-  if (done_here < 0.01 || elapsed <= 1) return std::nullopt;
-  return elapsed * std::max(0.0, 1 - fraction) / done_here;
-}
-
-void SweepBoard::Tick(double now) {
-  // the fraction of generations done, which the ETA extrapolates from
-  auto fraction = [this](const SweepProgress& p) {
-    const int generations = sweep_.config.ga.generations;
-    return p.experiments > 0 && generations > 0 ? p.mean_generation / generations : 1.0;
-  };
-  if (started_ < 0) started_ = now;
-  if (now - last_progress_ < 2.0) return;
-  last_progress_ = now;
-  const SweepProgress p = Progress();
-  if (p.reused != eta_reused_) {
-    // the ETA's window opens at the first line, and again after each reuse:
-    // results taken from other sweeps cost nothing, so it extrapolates from
-    // the work after the last of them
-    eta_reused_ = p.reused;
-    eta_started_ = now;
-    start_fraction_ = fraction(p);
-  }
-  const double elapsed = now - started_;
-  const double rate = elapsed > 0 ? p.evaluations / elapsed : 0;
-  std::string eta = "?";
-  if (std::optional<double> remaining = RemainingSeconds(now - eta_started_, start_fraction_, fraction(p))) {
-    const int s = static_cast<int>(*remaining);
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%dm%02ds", s / 60, s % 60);
-    eta = buf;
-  }
-  spdlog::info("experiments {}/{} done | generation {:.1f}/{} | {:.1f} evals/s | ETA {} | best {:.4g} ({})",
-               p.experiments_done, p.experiments, p.mean_generation, sweep_.config.ga.generations, rate, eta,
-               p.best_fitness, p.best_experiment.empty() ? "-" : p.best_experiment);
 }
 
 void SweepBoard::SetFaultForTesting(std::string fault, std::vector<double> genes) {

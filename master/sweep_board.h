@@ -70,6 +70,9 @@ struct SweepProgress {
   int experiments = 0;
   int experiments_done = 0;
   double mean_generation = 0;    // over experiments, counting finished ones as complete
+  // of the evaluations the sweep is expected to run (ExpectedEvaluations),
+  // those its complete generations stand for: what the ETA extrapolates
+  double work_fraction = 0;
   int64_t evaluations = 0;       // accepted this run
   int64_t reused = 0;            // results taken from other sweeps this run
   int64_t jobs_total = 0;        // jobs created so far (all runs)
@@ -78,8 +81,18 @@ struct SweepProgress {
   std::string best_experiment;   // "starfish-2/level/0"
 };
 
+// The evaluations an experiment is expected to run in its first
+// `generations` generations (fractional: a budget's worth of `population`
+// individuals each): generation 0 evaluates all `population`, a later one
+// about `population - carried`, the `carried` elites being scored already
+// (the elite cache; the GA and ga-spine carry `elitism`, CMA-ES none). The
+// pilot ran 308-320 evaluations per GA experiment against 320 expected, so
+// weighting progress by it keeps generation 0 from counting for a tenth of
+// a 10-generation sweep when it is a sixth of its work.
+double ExpectedEvaluations(double generations, int population, int carried);
+
 // Seconds left, extrapolated from this run alone: `fraction` of the sweep's
-// generations is done now, `start_fraction` was done when this run started
+// work is done now, `start_fraction` was done when this run started
 // (a resumed run has done none of the earlier work), `elapsed` seconds ago.
 // nullopt until this run has done 1% of the sweep and run for a second.
 std::optional<double> RemainingSeconds(double elapsed, double start_fraction, double fraction);

@@ -571,7 +571,9 @@ TEST_F(ReportTest, DrawsSvgPlotsWithGnuplot) {
 // in generations 10 and 11 the starfish jump to {20, 21, 22} + j.
 class ReplicateReportTest : public ReportTest {
  protected:
-  void BuildBudgets() {
+  // `last_generations` < 12: the last experiment is still running, with
+  // that many complete generations, and the sweep is unfinished
+  void BuildBudgets(int last_generations = 12) {
     auto ledger = OpenMaster();
     ASSERT_NE(ledger, nullptr);
     const std::vector<std::string> names = {"snake-0", "snake-1", "snake-2", "starfish-0", "starfish-1", "starfish-2"};
@@ -594,14 +596,19 @@ class ReplicateReportTest : public ReportTest {
       const bool star = e.morphology.rfind("starfish", 0) == 0;
       const double j = e.morphology.back() - '0';
       const double early = (star ? 0 : 5) + j + e.replicate, late = star ? 20 + j + e.replicate : 0;
-      for (int g = 0; g < 12; ++g) {
+      const bool running = e.index + 1 == static_cast<int>(exps.size()) && last_generations < 12;
+      for (int g = 0; g < (running ? last_generations : 12); ++g) {
         std::vector<IndividualRecord> gen = {Individual(0, {0.01 * g, 0.2, 0.3, 0.4})};
         ASSERT_TRUE(ledger->InsertGeneration(*sweep, e.index, g, gen).ok());
         ASSERT_EQ(*ledger->CommitResult(Result(gen[0].job_id, g < 10 ? early : late)), CommitOutcome::kAccepted);
       }
-      ASSERT_TRUE(ledger->MarkExperimentFinished(*sweep, e.index).ok());
+      if (!running) {
+        ASSERT_TRUE(ledger->MarkExperimentFinished(*sweep, e.index).ok());
+      }
     }
-    ASSERT_TRUE(ledger->MarkSweepFinished(*sweep).ok());
+    if (last_generations == 12) {
+      ASSERT_TRUE(ledger->MarkSweepFinished(*sweep).ok());
+    }
   }
 
   // The row of `csv` whose line starts with `prefix`.
@@ -658,6 +665,18 @@ TEST_F(ReplicateReportTest, FindingsAtEachBudgetWithInstancesAsUnits) {
   EXPECT_NE(page.find("18 experiments bred 216 chromosomes and ran 216 evaluations"), std::string::npos);
 }
 
+
+TEST_F(ReplicateReportTest, UnfinishedSweepSaysHowShortItsFinalBudgetIs) {
+  BuildBudgets(/*last_generations=*/7);
+  ASSERT_EQ(Run({"report", "--no-gaits", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
+  const std::string page = Out("index.html");
+  // 10 generations is past what the running experiment has: only everything stored is shown
+  EXPECT_EQ(page.find("<li>10 generations: "), std::string::npos);
+  EXPECT_NE(page.find("up to 12 generations (everything stored; the sweep is unfinished, some experiment has "
+                      "only 7 complete): "),
+            std::string::npos);
+  EXPECT_EQ(page.find("12 generations (everything stored): "), std::string::npos);
+}
 
 // A sweep comparing optimizers on snake-0 at level, 2 replicates each, two
 // generations of two individuals (letters: distinct chromosomes):

@@ -590,6 +590,30 @@ TEST_F(SweepBoardUnitTest, ReusesNothingUnderOtherPhysicsOrWhenTurnedOff) {
   }
 }
 
+TEST(ExpectedEvaluations, CountsGenerationZeroInFullAndLaterOnesWithoutTheirElites) {
+  // the pilot's GA: 50 in generation 0, 30 in each of the 9 after it
+  EXPECT_DOUBLE_EQ(ExpectedEvaluations(10, 50, 20), 320);
+  EXPECT_DOUBLE_EQ(ExpectedEvaluations(1, 50, 20), 50);
+  EXPECT_DOUBLE_EQ(ExpectedEvaluations(0.5, 50, 20), 25);
+  EXPECT_DOUBLE_EQ(ExpectedEvaluations(2.5, 50, 20), 95);
+  EXPECT_DOUBLE_EQ(ExpectedEvaluations(0, 50, 20), 0);
+  // CMA-ES carries nothing: linear in the budget
+  EXPECT_DOUBLE_EQ(ExpectedEvaluations(10, 50, 0), 500);
+  // more elites than the population: no fresh evaluations after generation 0
+  EXPECT_DOUBLE_EQ(ExpectedEvaluations(10, 4, 6), 4);
+}
+
+TEST_F(SweepBoardUnitTest, ProgressWeighsGenerationsByTheEvaluationsTheyCost) {
+  // SweepText: population 4, elitism 2, 3 generations: 4 + 2 + 2 expected
+  BoardRun run(dir_ / "sweep.db", 3, 4);
+  ASSERT_TRUE(run.Open());
+  EXPECT_DOUBLE_EQ(run.board().Progress().work_fraction, 0);
+  for (const Job& job : run.LeaseAll()) run.Answer(job);  // generation 0
+  const SweepProgress p = run.board().Progress();
+  EXPECT_DOUBLE_EQ(p.mean_generation, 1);
+  EXPECT_DOUBLE_EQ(p.work_fraction, 0.5);  // a third of the generations, half the work
+}
+
 TEST(RemainingSeconds, ExtrapolatesFromThisRunsProgressNotFromWorkResumed) {
   // a fresh run: a quarter done in 100 s leaves 300 s
   EXPECT_DOUBLE_EQ(*RemainingSeconds(100, 0.0, 0.25), 300);

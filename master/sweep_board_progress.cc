@@ -1,0 +1,93 @@
+// SweepBoard's progress line: how far the sweep is, its rate and its ETA
+// (sweep_board.h).
+#include <algorithm>
+#include <cstdio>
+
+#include <spdlog/spdlog.h>
+
+#include "common/optimizer.h"
+#include "master/sweep_board.h"
+
+namespace ercs {
+namespace {
+
+std::string Label(const ExperimentRecord& e) {
+  return e.morphology + "/" + std::string(TaskName(static_cast<Task>(e.task))) + "/" + std::to_string(e.replicate);
+}
+
+}  // namespace
+
+SweepProgress SweepBoard::Progress() const {
+  SweepProgress p;
+  p.experiments = static_cast<int>(experiments_.size());
+  p.experiments_done = experiments_done_;
+  p.evaluations = evaluations_;
+  p.reused = reused_;
+  p.jobs_total = static_cast<int64_t>(jobs_.size());
+  p.jobs_done = jobs_resolved_;
+  // generations' worth of the budget used, so that CMA-ES (other
+  // population sizes) reads on the same scale as the GA
+  double gen = 0, work = 0, total = 0;
+  bool have_best = false;
+  const GaSettings& ga = sweep_.config.ga;
+  for (const ExperimentState& e : experiments_) {
+    const double g = e.finished ? ga.generations : static_cast<double>(e.individuals_before) / ga.population;
+    const std::optional<OptimizerKind> kind = ParseOptimizerName(e.record.optimizer);
+    const int carried = kind && UsesGaOperators(*kind) ? ga.elitism : 0;
+    gen += g;
+    work += ExpectedEvaluations(g, ga.population, carried);
+    total += ExpectedEvaluations(ga.generations, ga.population, carried);
+  }
+  p.mean_generation = experiments_.empty() ? 0 : gen / experiments_.size();
+  p.work_fraction = total > 0 ? work / total : 1.0;
+  for (const auto& [id, j] : jobs_) {
+    if (j.state != JobState::kDone || !j.valid) continue;
+    if (!have_best || j.fitness > p.best_fitness) {
+      p.best_fitness = j.fitness;
+      p.best_experiment = Label(experiments_[j.experiment].record);
+      have_best = true;
+    }
+  }
+  return p;
+}
+
+double ExpectedEvaluations(double generations, int population, int carried) {
+  const int fresh = std::max(0, population - carried);
+  return population * std::clamp(generations, 0.0, 1.0) + fresh * std::max(0.0, generations - 1);
+}
+
+std::optional<double> RemainingSeconds(double elapsed, double start_fraction, double fraction) {
+  const double done_here = fraction - start_fraction;
+  if (done_here < 0.01 || elapsed <= 1) return std::nullopt;
+  return elapsed * std::max(0.0, 1 - fraction) / done_here;
+}
+
+void SweepBoard::Tick(double now) {
+  auto fraction = [](const SweepProgress& p) { return p.work_fraction; };
+  if (started_ < 0) started_ = now;
+  if (now - last_progress_ < 2.0) return;
+  last_progress_ = now;
+  const SweepProgress p = Progress();
+  if (p.reused != eta_reused_) {
+    // the ETA's window opens at the first line, and again after each reuse:
+    // results taken from other sweeps cost nothing, so it extrapolates from
+    // the work after the last of them
+    eta_reused_ = p.reused;
+    eta_started_ = now;
+    start_fraction_ = fraction(p);
+  }
+  const double elapsed = now - started_;
+  const double rate = elapsed > 0 ? p.evaluations / elapsed : 0;
+  std::string eta = "?";
+  if (std::optional<double> remaining = RemainingSeconds(now - eta_started_, start_fraction_, fraction(p))) {
+    const int s = static_cast<int>(*remaining);
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%dm%02ds", s / 60, s % 60);
+    eta = buf;
+  }
+  spdlog::info("experiments {}/{} done | generation {:.1f}/{} | {:.1f} evals/s | ETA {} | best {:.4g} ({})",
+               p.experiments_done, p.experiments, p.mean_generation, sweep_.config.ga.generations, rate, eta,
+               p.best_fitness, p.best_experiment.empty() ? "-" : p.best_experiment);
+}
+
+}  // namespace ercs
