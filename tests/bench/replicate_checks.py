@@ -2,6 +2,7 @@
 """What replicates say that one run cannot: two checks on a report folder.
 
   tests/bench/replicate_checks.py docs/results/study-pilot [--single docs/results/scores.csv]
+      [--generations G] [--same-as OTHER_REPORT]
 
 1. Convergence per type (from generations.csv): in how many experiments the
    best so far still rose in the last generation, and the median relative
@@ -11,6 +12,14 @@
    and inside the 95% interval of their mean (replicate_stats.csv), and the
    Spearman rank correlation per task of the single runs with the replicate
    means (average ranks for ties).
+3. With --same-as (another report of the same seed, settings and
+   experiment_seeds = "identity", such as the pilot beside study-30): the
+   complete generations both hold for the same (morphology, task, replicate)
+   are compared column by column (individuals, evaluated, valid, best, mean
+   as written, 12 significant digits); exits 1 if any differs.
+
+--generations G restricts check 1 to the first G generations (the findings
+at a smaller budget of the same runs).
 
 Standard library only; the numbers in docs/study.md ("The pilot's results")
 come from it.
@@ -26,11 +35,13 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from report_agreement import spearman  # noqa: E402  (mean ranks for ties)
 
 
-def convergence(folder):
+def convergence(folder, generations=None):
     best = collections.defaultdict(dict)
     kind = {}
     with open(os.path.join(folder, "generations.csv")) as f:
         for r in csv.DictReader(f):
+            if generations is not None and int(r["generation"]) >= generations:
+                continue
             e = int(r["experiment"])
             best[e][int(r["generation"])] = float(r["best"])
             kind[e] = r["morphology"].rsplit("-", 1)[0]
@@ -74,19 +85,47 @@ def single_runs(folder, single):
         print(f"{task},{spearman(a, b):.2f}")
 
 
+def same_as(folder, other):
+    cols = ["individuals", "evaluated", "valid", "best", "mean"]
+
+    def complete(path):
+        with open(os.path.join(path, "generations.csv")) as f:
+            return {(r["morphology"], r["task_name"], r["replicate"], int(r["generation"])): r
+                    for r in csv.DictReader(f) if r["complete"] == "1"}
+
+    mine, theirs = complete(folder), complete(other)
+    shared = sorted(set(mine) & set(theirs))
+    differ = [k for k in shared if any(mine[k][c] != theirs[k][c] for c in cols)]
+    for k in differ[:5]:
+        print("differs: %s/%s/%s generation %d: " % k
+              + ", ".join(f"{c} {theirs[k][c]} there, {mine[k][c]} here" for c in cols if mine[k][c] != theirs[k][c]))
+    pairs = {k[:3] for k in shared}
+    print(f"generations shared with {other}: {len(shared)} of {len(pairs)} experiments, "
+          f"{len(shared) - len(differ)} identical, {len(differ)} different")
+    return not differ
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("folder", help="a report folder (ercs-query report --out) of a sweep with replicates")
     p.add_argument("--single", help="scores.csv of a one-run-per-pair sweep to set beside it")
+    p.add_argument("--generations", type=int, help="check 1 over the first G generations only")
+    p.add_argument("--same-as", help="another report folder whose shared generations must be identical")
     a = p.parse_args()
     for name in ["generations.csv", "replicate_stats.csv"]:
         if not os.path.isfile(os.path.join(a.folder, name)):
             p.error(f"{a.folder}: no {name} (is it an ercs-query report folder?)")
     if a.single and not os.path.isfile(a.single):
         p.error(f"--single {a.single}: no such file")
-    convergence(a.folder)
+    if a.same_as and not os.path.isfile(os.path.join(a.same_as, "generations.csv")):
+        p.error(f"--same-as {a.same_as}: no generations.csv (is it an ercs-query report folder?)")
+    if a.generations is not None and a.generations < 6:
+        p.error(f"--generations {a.generations}: check 1 needs at least 6")
+    convergence(a.folder, a.generations)
     if a.single:
         single_runs(a.folder, a.single)
+    if a.same_as and not same_as(a.folder, a.same_as):
+        sys.exit(1)
 
 
 if __name__ == "__main__":
