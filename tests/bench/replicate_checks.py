@@ -18,6 +18,12 @@
    are compared column by column (individuals, evaluated, valid, best, mean
    as written, 12 significant digits); exits 1 if any differs.
 
+4. With --gap A,B (two morphologies, such as snake-1,insect-1): per task and
+   budget (replicate_stats.csv) the two means over replicates, the gap A - B
+   with its 95% Welch interval (Satterthwaite's degrees of freedom, rounded
+   down; optimizer_curves.py's t table, taking the next smaller tabulated
+   degrees of freedom, so never too narrow), and the share of the smallest budget's gap the largest one closes.
+
 --generations G restricts check 1 to the first G generations (the findings
 at a smaller budget of the same runs).
 
@@ -33,6 +39,11 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from report_agreement import spearman  # noqa: E402  (mean ranks for ties)
+from optimizer_curves import T95  # noqa: E402  (two-sided 95% t quantiles by degrees of freedom)
+
+
+def t95_conservative(df):
+    return T95[max(k for k in T95 if k <= max(1, df))]
 
 
 def convergence(folder, generations=None):
@@ -105,12 +116,37 @@ def same_as(folder, other):
     return not differ
 
 
+def gap(folder, a, b):
+    with open(os.path.join(folder, "replicate_stats.csv")) as f:
+        rows = list(csv.DictReader(f))
+    budgets = sorted({int(r["generations"]) for r in rows})
+    stat = {(int(r["generations"]), r["morphology"], r["task_name"]): r for r in rows}
+    print(f"task,generations,{a}_mean,{b}_mean,gap,gap_ci95_low,gap_ci95_high,share_of_first_gap_closed")
+    for task in dict.fromkeys(r["task_name"] for r in rows):
+        first = None
+        for g in budgets:
+            x, y = stat.get((g, a, task)), stat.get((g, b, task))
+            if x is None or y is None:
+                continue
+            d = float(x["mean"]) - float(y["mean"])
+            nx, ny = int(x["replicates"]), int(y["replicates"])
+            vx, vy = float(x["sd"]) ** 2 / nx, float(y["sd"]) ** 2 / ny
+            se = (vx + vy) ** 0.5
+            df = (vx + vy) ** 2 / (vx ** 2 / (nx - 1) + vy ** 2 / (ny - 1)) if vx + vy > 0 else 1
+            half = t95_conservative(int(df)) * se
+            first = d if first is None else first
+            closed = f"{1 - d / first:.2f}" if first and g != budgets[0] else ""
+            print(f"{task},{g},{float(x['mean']):.4g},{float(y['mean']):.4g},{d:.4g},{d - half:.4g},"
+                  f"{d + half:.4g},{closed}")
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("folder", help="a report folder (ercs-query report --out) of a sweep with replicates")
     p.add_argument("--single", help="scores.csv of a one-run-per-pair sweep to set beside it")
     p.add_argument("--generations", type=int, help="check 1 over the first G generations only")
     p.add_argument("--same-as", help="another report folder whose shared generations must be identical")
+    p.add_argument("--gap", help="A,B: two morphologies whose gap per task and budget is shown")
     a = p.parse_args()
     for name in ["generations.csv", "replicate_stats.csv"]:
         if not os.path.isfile(os.path.join(a.folder, name)):
@@ -124,6 +160,10 @@ def main():
     convergence(a.folder, a.generations)
     if a.single:
         single_runs(a.folder, a.single)
+    if a.gap:
+        if a.gap.count(",") != 1:
+            p.error(f"--gap {a.gap}: give two morphologies, A,B")
+        gap(a.folder, *a.gap.split(","))
     if a.same_as and not same_as(a.folder, a.same_as):
         sys.exit(1)
 
