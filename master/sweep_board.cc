@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <set>
 
 #include <spdlog/spdlog.h>
@@ -135,6 +136,7 @@ Status SweepBoard::Load() {
   auto jobs = ledger_.Jobs(sweep_id_);
   if (!jobs.ok()) return jobs.status();
   std::vector<int64_t> unkeyed;  // rows stored before schema 6
+  std::map<int, std::pair<double, int64_t>> wall;  // per experiment: summed wall time, results
   for (const JobRecord& j : *jobs) {
     if (j.panel_id > 0) continue;  // a panel's (ercs-master panel), not the sweep's
     JobInfo info;
@@ -162,6 +164,8 @@ Status SweepBoard::Load() {
       info.steps = (*ev)->steps;
       info.invalid_reason = (*ev)->invalid_reason;
       info.worker = (*ev)->worker;
+      wall[j.experiment].first += (*ev)->wall_s;
+      ++wall[j.experiment].second;
     }
     if (j.state == JobState::kDone || j.state == JobState::kQuarantined) ++jobs_resolved_;
     if (j.state == JobState::kPending) pending_.push_back(j.id);
@@ -172,7 +176,11 @@ Status SweepBoard::Load() {
   if (!experiments.ok()) return experiments.status();
   for (const ExperimentRecord& rec : *experiments) {
     const uint64_t key = StoredSeedKey(c.experiment_seeds, rec);
-    experiments_.push_back(ExperimentState{rec, {}, 0, rec.finished, nullptr, 0, key, false});
+    experiments_.push_back(ExperimentState{rec, {}, 0, rec.finished, nullptr, 0, key, false, 0, 0});
+    if (auto w = wall.find(rec.index); w != wall.end()) {
+      experiments_.back().wall_s = w->second.first;
+      experiments_.back().results = w->second.second;
+    }
   }
   // the keys of jobs stored by builds before keys: computed from the same
   // inputs the jobs are sent with, so another sweep can reuse their results
@@ -467,6 +475,9 @@ void SweepBoard::MarkDone(int64_t id, JobInfo& info, const EvaluationRecord& ev)
   info.steps = ev.steps;
   info.invalid_reason = ev.invalid_reason;
   info.worker = ev.worker;
+  ExperimentState& e = experiments_[info.experiment];
+  e.wall_s += ev.wall_s;
+  ++e.results;
   if (SelectedForVerification(sweep_.config.seed, info.experiment, info.generation, info.genes,
                               sweep_.config.verification.fraction)) {
     QueueCheck(id, "sample");

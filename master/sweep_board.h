@@ -70,8 +70,10 @@ struct SweepProgress {
   int experiments = 0;
   int experiments_done = 0;
   double mean_generation = 0;    // over experiments, counting finished ones as complete
-  // of the evaluations the sweep is expected to run (ExpectedEvaluations),
-  // those its complete generations stand for: what the ETA extrapolates
+  // of the sweep's expected cost, what its complete generations stand for:
+  // each experiment's ExpectedEvaluations weighted by its mean wall time per
+  // result so far (insect-1, 42 parts, costs about 14 snake-1s; one with no
+  // result yet weighs the mean of the others). What the ETA extrapolates.
   double work_fraction = 0;
   int64_t evaluations = 0;       // accepted this run
   int64_t reused = 0;            // results taken from other sweeps this run
@@ -90,6 +92,20 @@ struct SweepProgress {
 // weighting progress by it keeps generation 0 from counting for a tenth of
 // a 10-generation sweep when it is a sixth of its work.
 double ExpectedEvaluations(double generations, int population, int carried);
+
+// One experiment's share of a sweep's work: expected evaluations done and in
+// all (ExpectedEvaluations), and the wall time its results took so far.
+struct ExperimentWork {
+  double done = 0;
+  double total = 0;
+  double wall_s = 0;
+  int64_t results = 0;
+};
+
+// The fraction of the sweep's cost done: each experiment's evaluations
+// weighted by its mean wall time per result, or, with no result yet, by
+// the mean of the others' (all equal when none has any). 1 when empty.
+double CostWeightedFraction(const std::vector<ExperimentWork>& work);
 
 // Seconds left, extrapolated from this run alone: `fraction` of the sweep's
 // work is done now, `start_fraction` was done when this run started
@@ -206,6 +222,8 @@ class SweepBoard final : public JobBoard {
     int64_t individuals_before = 0;            // in the generations before the current one
     uint64_t seed_key = 0;                     // ExperimentSeedKey: what its random streams derive from
     bool finishing = false;                    // bred its last generation; waits for its checks
+    double wall_s = 0;                         // summed over its results (the ETA's cost weights)
+    int64_t results = 0;
   };
 
   SweepBoard(Ledger& ledger, const ResolvedSweep& sweep) : ledger_(ledger), sweep_(sweep) {}

@@ -2,6 +2,7 @@
 // (sweep_board.h).
 #include <algorithm>
 #include <cstdio>
+#include <vector>
 
 #include <spdlog/spdlog.h>
 
@@ -27,19 +28,21 @@ SweepProgress SweepBoard::Progress() const {
   p.jobs_done = jobs_resolved_;
   // generations' worth of the budget used, so that CMA-ES (other
   // population sizes) reads on the same scale as the GA
-  double gen = 0, work = 0, total = 0;
-  bool have_best = false;
   const GaSettings& ga = sweep_.config.ga;
+  double gen = 0;
+  bool have_best = false;
+  std::vector<ExperimentWork> work;
+  work.reserve(experiments_.size());
   for (const ExperimentState& e : experiments_) {
     const double g = e.finished ? ga.generations : static_cast<double>(e.individuals_before) / ga.population;
     const std::optional<OptimizerKind> kind = ParseOptimizerName(e.record.optimizer);
     const int carried = kind && UsesGaOperators(*kind) ? ga.elitism : 0;
     gen += g;
-    work += ExpectedEvaluations(g, ga.population, carried);
-    total += ExpectedEvaluations(ga.generations, ga.population, carried);
+    work.push_back({ExpectedEvaluations(g, ga.population, carried),
+                    ExpectedEvaluations(ga.generations, ga.population, carried), e.wall_s, e.results});
   }
   p.mean_generation = experiments_.empty() ? 0 : gen / experiments_.size();
-  p.work_fraction = total > 0 ? work / total : 1.0;
+  p.work_fraction = CostWeightedFraction(work);
   for (const auto& [id, j] : jobs_) {
     if (j.state != JobState::kDone || !j.valid) continue;
     if (!have_best || j.fitness > p.best_fitness) {
@@ -54,6 +57,25 @@ SweepProgress SweepBoard::Progress() const {
 double ExpectedEvaluations(double generations, int population, int carried) {
   const int fresh = std::max(0, population - carried);
   return population * std::clamp(generations, 0.0, 1.0) + fresh * std::max(0.0, generations - 1);
+}
+
+double CostWeightedFraction(const std::vector<ExperimentWork>& work) {
+  double known = 0;
+  int with_results = 0;
+  for (const ExperimentWork& w : work) {
+    if (w.results > 0 && w.wall_s > 0) {
+      known += w.wall_s / static_cast<double>(w.results);
+      ++with_results;
+    }
+  }
+  const double fallback = with_results > 0 ? known / with_results : 1.0;
+  double done = 0, total = 0;
+  for (const ExperimentWork& w : work) {
+    const double cost = w.results > 0 && w.wall_s > 0 ? w.wall_s / static_cast<double>(w.results) : fallback;
+    done += cost * w.done;
+    total += cost * w.total;
+  }
+  return total > 0 ? done / total : 1.0;
 }
 
 std::optional<double> RemainingSeconds(double elapsed, double start_fraction, double fraction) {

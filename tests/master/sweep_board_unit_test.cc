@@ -614,6 +614,17 @@ TEST_F(SweepBoardUnitTest, ProgressWeighsGenerationsByTheEvaluationsTheyCost) {
   EXPECT_DOUBLE_EQ(p.work_fraction, 0.5);  // a third of the generations, half the work
 }
 
+TEST(CostWeightedFraction, WeighsEachExperimentByItsWallTimePerResult) {
+  // a snake at 0.04 s per result half done, an insect at 0.56 s not started:
+  // by evaluations half of it is done (0.25 of the whole), by cost 0.04 / 1.2
+  EXPECT_DOUBLE_EQ(CostWeightedFraction({{5, 10, 0.2, 5}, {0, 10, 2.8, 5}}), 0.2 / 6.0);
+  // no results yet: all weigh the same
+  EXPECT_DOUBLE_EQ(CostWeightedFraction({{5, 10, 0, 0}, {0, 10, 0, 0}}), 0.25);
+  // one without results weighs the mean of the others' (0.1 and 0.3: 0.2)
+  EXPECT_DOUBLE_EQ(CostWeightedFraction({{10, 10, 1, 10}, {0, 10, 3, 10}, {10, 10, 0, 0}}), (1 + 2) / 6.0);
+  EXPECT_DOUBLE_EQ(CostWeightedFraction({}), 1);
+}
+
 TEST(RemainingSeconds, ExtrapolatesFromThisRunsProgressNotFromWorkResumed) {
   // a fresh run: a quarter done in 100 s leaves 300 s
   EXPECT_DOUBLE_EQ(*RemainingSeconds(100, 0.0, 0.25), 300);
