@@ -22,7 +22,7 @@
    budget (replicate_stats.csv) the two means over replicates, the gap A - B
    with its 95% Welch interval (Satterthwaite's degrees of freedom, rounded
    down; optimizer_curves.py's t table, taking the next smaller tabulated
-   degrees of freedom, so never too narrow), and the share of the smallest budget's gap the largest one closes.
+   degrees of freedom, so never too narrow), the ratio B / A, and the share of the smallest budget's gap the largest one closes.
 
 --generations G restricts check 1 to the first G generations (the findings
 at a smaller budget of the same runs).
@@ -121,7 +121,7 @@ def gap(folder, a, b):
         rows = list(csv.DictReader(f))
     budgets = sorted({int(r["generations"]) for r in rows})
     stat = {(int(r["generations"]), r["morphology"], r["task_name"]): r for r in rows}
-    print(f"task,generations,{a}_mean,{b}_mean,gap,gap_ci95_low,gap_ci95_high,share_of_first_gap_closed")
+    print(f"task,generations,{a}_mean,{b}_mean,gap,gap_ci95_low,gap_ci95_high,ratio,share_of_first_gap_closed")
     for task in dict.fromkeys(r["task_name"] for r in rows):
         first = None
         for g in budgets:
@@ -136,8 +136,9 @@ def gap(folder, a, b):
             half = t95_conservative(int(df)) * se
             first = d if first is None else first
             closed = f"{1 - d / first:.2f}" if first and g != budgets[0] else ""
+            ratio = f"{float(y['mean']) / float(x['mean']):.3f}" if float(x["mean"]) else ""
             print(f"{task},{g},{float(x['mean']):.4g},{float(y['mean']):.4g},{d:.4g},{d - half:.4g},"
-                  f"{d + half:.4g},{closed}")
+                  f"{d + half:.4g},{ratio},{closed}")
 
 
 def main():
