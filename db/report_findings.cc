@@ -441,6 +441,7 @@ Claim H3Claim(const Model& m, const Numbers& n) {
   std::vector<std::optional<double>> p;
   std::vector<std::string> label;
   bool all_small = true;
+  size_t most = 0;  // instances with a score, at the task with the most
   for (const auto& [fname, field] : FeatureList()) {
     for (size_t t = 0; t < m.tasks.size(); ++t) {
       std::vector<double> x, y;
@@ -448,6 +449,13 @@ Claim H3Claim(const Model& m, const Numbers& n) {
         if (!m.instances[i].features || !n.mean[i][t]) continue;
         x.push_back((*m.instances[i].features).*field);
         y.push_back(*n.mean[i][t]);
+      }
+      most = std::max(most, x.size());
+      if (x.size() < static_cast<size_t>(kMinCorrelationInstances)) {
+        p.push_back(std::nullopt);
+        label.push_back("");
+        all_small = false;
+        continue;
       }
       const std::optional<Correlation> r = Pearson(x, y);
       p.push_back(r ? r->p : std::nullopt);
@@ -465,6 +473,12 @@ Claim H3Claim(const Model& m, const Numbers& n) {
       ++significant;
       c.evidence += label[k] + " (Holm p = " + Format("%.3g", *holm[k]) + "); ";
     }
+  }
+  if (most < static_cast<size_t>(kMinCorrelationInstances)) {
+    c.finding = "not tested";
+    c.evidence = "a feature-task correlation is tested over at least " + std::to_string(kMinCorrelationInstances) +
+                 " instances; this sweep has " + std::to_string(most) + " with scores at a task";
+    return c;
   }
   c.finding = std::to_string(significant) + " of " + std::to_string(tested) + " feature-task correlations significant";
   c.verdict = Verdict(significant > 0, tested > 0 && significant == 0 && all_small);

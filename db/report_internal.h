@@ -182,6 +182,10 @@ inline constexpr std::array<int, 3> kBudgets = {10, 30, 100};
 // interval of r lies inside (-0.5, 0.5): a correlation weaker than this
 // explains less than a quarter of the variance.
 inline constexpr double kCorrelationMargin = 0.5;
+// Ours: the fewest instances H3 tests a feature-task correlation over (two
+// per type). With three, one per type as in study-30, a single body decides
+// r: three near-collinear means gave length/rotation r = -1, Holm p 0.003.
+inline constexpr int kMinCorrelationInstances = 6;
 
 // The findings at one budget: each experiment's best valid fitness within
 // its first `generations` generations. The tables hold this budget's rows.

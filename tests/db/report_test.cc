@@ -573,10 +573,11 @@ class ReplicateReportTest : public ReportTest {
  protected:
   // `last_generations` < 12: the last experiment is still running, with
   // that many complete generations, and the sweep is unfinished
-  void BuildBudgets(int last_generations = 12) {
+  void BuildBudgets(int last_generations = 12,
+                    const std::vector<std::string>& names = {"snake-0", "snake-1", "snake-2", "starfish-0",
+                                                             "starfish-1", "starfish-2"}) {
     auto ledger = OpenMaster();
     ASSERT_NE(ledger, nullptr);
-    const std::vector<std::string> names = {"snake-0", "snake-1", "snake-2", "starfish-0", "starfish-1", "starfish-2"};
     std::vector<ExperimentRecord> exps;
     for (size_t m = 0; m < names.size(); ++m) {
       for (int r = 0; r < 3; ++r) {
@@ -665,6 +666,16 @@ TEST_F(ReplicateReportTest, FindingsAtEachBudgetWithInstancesAsUnits) {
   EXPECT_NE(page.find("18 experiments bred 216 chromosomes and ran 216 evaluations"), std::string::npos);
 }
 
+
+TEST_F(ReplicateReportTest, FeatureCorrelationsNeedSixInstances) {
+  // one instance per type, as in study-30: H3 is not tested, and says why
+  BuildBudgets(12, {"snake-0", "starfish-0", "starfish-1"});
+  ASSERT_EQ(Run({"report", "--no-gaits", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
+  EXPECT_NE(Line(Out("verdicts.csv"), "12,H3: the features correlate with the tasks the morphologies excel at,"
+                                      "fails (§4.4),not tested,undecided,a feature-task correlation is tested over "
+                                      "at least 6 instances; this sweep has 3 with scores at a task"),
+            "");
+}
 
 TEST_F(ReplicateReportTest, UnfinishedSweepSaysHowShortItsFinalBudgetIs) {
   BuildBudgets(/*last_generations=*/7);
