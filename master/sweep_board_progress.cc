@@ -90,14 +90,17 @@ void SweepBoard::Tick(double now) {
   if (now - last_progress_ < 2.0) return;
   last_progress_ = now;
   const SweepProgress p = Progress();
-  if (p.reused != eta_reused_) {
-    // the ETA's window opens at the first line, and again after each reuse:
-    // results taken from other sweeps cost nothing, so it extrapolates from
-    // the work after the last of them
-    eta_reused_ = p.reused;
+  // the ETA's window opens at the first line, and again after a stretch of
+  // reuse alone: results taken from other sweeps cost nothing, so it
+  // extrapolates from the work after them. Reuse interleaved with
+  // evaluation (a sweep with one arm reused, as the optimizer comparison's
+  // ga arm) keeps the window: its mix is what the rest will be.
+  if (eta_reused_ < 0 || (p.reused != eta_reused_ && p.evaluations == eta_evaluations_)) {
     eta_started_ = now;
     start_fraction_ = fraction(p);
   }
+  eta_reused_ = p.reused;
+  eta_evaluations_ = p.evaluations;
   const double elapsed = now - started_;
   const double rate = elapsed > 0 ? p.evaluations / elapsed : 0;
   std::string eta = "?";
