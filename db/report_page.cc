@@ -223,8 +223,8 @@ void Findings(const PageInput& in, Page& pg) {
        "each experiment's best within its first g generations.");
   std::string summary;
   for (const BudgetFindings& f : r.budgets) {
-    summary += "<li>" + Html(f.Label()) + ": " + std::to_string(f.holds) + " hold, " + std::to_string(f.fails) + " fail, " +
-               std::to_string(f.undecided) + " undecided; at least " + std::to_string(f.min_replicates) +
+    summary += "<li>" + Html(f.Label()) + ": " + std::to_string(f.holds) + " hold, " + std::to_string(f.fails) +
+               " fail, " + std::to_string(f.undecided) + " undecided; at least " + std::to_string(f.min_replicates) +
                " replicates per (morphology, task)</li>\n";
   }
   pg.Raw("<ul>\n" + summary + "</ul>\n");

@@ -311,7 +311,7 @@ class SweepBoard final : public JobBoard {
   double last_progress_ = 0;
   double started_ = -1;
   double eta_started_ = 0;     // when the ETA's window opened: the first line, or after reuse alone
-  double start_fraction_ = 0;  // of the sweep's generations done then
+  double start_fraction_ = 0;  // of the sweep's work done then (work_fraction)
   int64_t eta_reused_ = -1;    // reuses at the last line (-1: no line yet)
   int64_t eta_evaluations_ = 0;  // evaluations at the last line
 };

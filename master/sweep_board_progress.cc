@@ -60,20 +60,22 @@ double ExpectedEvaluations(double generations, int population, int carried) {
 }
 
 double CostWeightedFraction(const std::vector<ExperimentWork>& work) {
+  // mean wall time per result; 0: none known
+  auto cost_of = [](const ExperimentWork& w) { return w.results > 0 ? w.wall_s / static_cast<double>(w.results) : 0; };
   double known = 0;
-  int with_results = 0;
+  int with_cost = 0;
   for (const ExperimentWork& w : work) {
-    if (w.results > 0 && w.wall_s > 0) {
-      known += w.wall_s / static_cast<double>(w.results);
-      ++with_results;
+    if (const double c = cost_of(w); c > 0) {
+      known += c;
+      ++with_cost;
     }
   }
-  const double fallback = with_results > 0 ? known / with_results : 1.0;
+  const double fallback = with_cost > 0 ? known / with_cost : 1.0;
   double done = 0, total = 0;
   for (const ExperimentWork& w : work) {
-    const double cost = w.results > 0 && w.wall_s > 0 ? w.wall_s / static_cast<double>(w.results) : fallback;
-    done += cost * w.done;
-    total += cost * w.total;
+    const double c = cost_of(w) > 0 ? cost_of(w) : fallback;
+    done += c * w.done;
+    total += c * w.total;
   }
   return total > 0 ? done / total : 1.0;
 }
@@ -85,7 +87,6 @@ std::optional<double> RemainingSeconds(double elapsed, double start_fraction, do
 }
 
 void SweepBoard::Tick(double now) {
-  auto fraction = [](const SweepProgress& p) { return p.work_fraction; };
   if (started_ < 0) started_ = now;
   if (now - last_progress_ < 2.0) return;
   last_progress_ = now;
@@ -97,14 +98,14 @@ void SweepBoard::Tick(double now) {
   // ga arm) keeps the window: its mix is what the rest will be.
   if (eta_reused_ < 0 || (p.reused != eta_reused_ && p.evaluations == eta_evaluations_)) {
     eta_started_ = now;
-    start_fraction_ = fraction(p);
+    start_fraction_ = p.work_fraction;
   }
   eta_reused_ = p.reused;
   eta_evaluations_ = p.evaluations;
   const double elapsed = now - started_;
   const double rate = elapsed > 0 ? p.evaluations / elapsed : 0;
   std::string eta = "?";
-  if (std::optional<double> remaining = RemainingSeconds(now - eta_started_, start_fraction_, fraction(p))) {
+  if (std::optional<double> remaining = RemainingSeconds(now - eta_started_, start_fraction_, p.work_fraction)) {
     const int s = static_cast<int>(*remaining);
     char buf[32];
     std::snprintf(buf, sizeof buf, "%dm%02ds", s / 60, s % 60);

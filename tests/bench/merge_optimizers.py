@@ -75,13 +75,14 @@ def main():
         morph_order.setdefault(row[0], len(morph_order))
         opt_order.setdefault(row[4], len(opt_order))
 
-    def order(row, tail=None):
+    # curves rows also ascend in their evaluation count (column 5)
+    def order(row, name):
         key = (morph_order[row[0]], int(row[2]), opt_order[row[4]])
-        return key + ((int(row[5]),) if tail else ())
+        return key + ((int(row[5]),) if name == "optimizer_curves.csv" else ())
 
     os.makedirs(a.out, exist_ok=True)
     for name, (h, rows) in tables.items():
-        rows = sorted(rows, key=lambda r: order(r, name == "optimizer_curves.csv"))
+        rows = sorted(rows, key=lambda r: order(r, name))
         buf = io.StringIO()
         w = csv.writer(buf, lineterminator="\n")
         w.writerow(h)
