@@ -21,7 +21,8 @@
 //   experiments.csv          state, best fitness, replay command, gait files and
 //                            replay check per experiment
 //   replicate_stats.csv      per budget and (morphology, task): mean over replicates,
-//                            95% bootstrap interval, interquartile mean, spread
+//                            95% bootstrap interval, interquartile mean, spread,
+//                            95% t interval
 //   type_comparisons.csv     per budget and task: best type against the runner-up
 //                            (instances as units, Welch, Hedges' g, Holm)
 //   instance_comparisons.csv the same for instances (replicates as units; >= 3)

@@ -195,7 +195,7 @@ std::string ReportType(int task) {
 void ReplicateStats(const Model& m, const Numbers& n, BudgetFindings& f) {
   f.replicate_stats = {"",
                        {"generations", "morphology", "type", "task", "task_name", "replicates", "mean", "ci95_low",
-                        "ci95_high", "iqm", "sd", "min", "max"},
+                        "ci95_high", "iqm", "sd", "min", "max", "t95_low", "t95_high"},
                        {}};
   for (size_t i = 0; i < m.instances.size(); ++i) {
     for (size_t t = 0; t < m.tasks.size(); ++t) {
@@ -203,6 +203,11 @@ void ReplicateStats(const Model& m, const Numbers& n, BudgetFindings& f) {
       const bool enough = static_cast<int>(r.size()) >= kMinReplicates;
       std::optional<BootstrapInterval> ci;
       if (enough) ci = BootstrapMeanInterval(r, kConfidenceLevel, kBootstrapResamples, MixSeed({kBootstrapSeed, i, t}));
+      // Beside the bootstrap, the t interval: with few replicates the
+      // percentile bootstrap under-covers (with 3 its bounds are the minimum
+      // and the maximum), the t interval does not under normality.
+      std::optional<MeanInterval> t_ci;
+      if (enough) t_ci = ConfidenceInterval(r, kConfidenceLevel);
       std::optional<double> sd;
       if (auto v = SampleVariance(r)) sd = std::sqrt(*v);
       const bool any = !r.empty();
@@ -213,7 +218,9 @@ void ReplicateStats(const Model& m, const Numbers& n, BudgetFindings& f) {
            Value::Num(ci ? std::optional(ci->high) : std::nullopt),
            Value::Num(enough ? InterquartileMean(r) : std::nullopt), Value::Num(sd),
            Value::Num(any ? std::optional(*std::min_element(r.begin(), r.end())) : std::nullopt),
-           Value::Num(any ? std::optional(*std::max_element(r.begin(), r.end())) : std::nullopt)});
+           Value::Num(any ? std::optional(*std::max_element(r.begin(), r.end())) : std::nullopt),
+           Value::Num(t_ci ? std::optional(t_ci->low) : std::nullopt),
+           Value::Num(t_ci ? std::optional(t_ci->high) : std::nullopt)});
     }
   }
 }

@@ -251,6 +251,7 @@ struct OptimizerAnalysis {
     int pairs = 0;         // (morphology, task) pairs with a GA target and runs of this optimizer
     int reached = 0;       // of those, pairs where some replicate reached the target (a ratio exists)
     int at_most_half = 0;  // ratio to the GA <= 0.5
+    int art_at_most_half = 0;  // average runtime over the GA's <= 0.5
   };
   std::vector<Tally> tallies;  // every optimizer but ga, when the sweep runs ga
 };

@@ -113,6 +113,23 @@ std::pair<std::optional<double>, int> MedianToReach(const std::vector<const Opti
   return {Quantile(hits, 0.5), static_cast<int>(hits.size())};
 }
 
+// The average runtime to reach `target` (COCO's aRT, Hansen et al. 2016,
+// "COCO: Performance Assessment", arXiv:1605.03560, eq. 2): the evaluations
+// of every run, up to its hit for a run that reaches it and all it used for
+// one that does not, over the number that reach it. Unlike the median over
+// the runs that reach it, it charges the misses. Empty when none reaches it.
+std::optional<double> AverageRuntime(const std::vector<const OptimizerRun*>& runs, double target) {
+  double spent = 0;
+  int hits = 0;
+  for (const OptimizerRun* r : runs) {
+    const std::optional<double> n = EvaluationsToReach(*r, target);
+    spent += n ? *n : static_cast<double>(r->best_so_far.size());
+    hits += n.has_value();
+  }
+  if (hits == 0) return std::nullopt;
+  return spent / hits;
+}
+
 std::vector<Value> Key(const Pair& p, const std::string& optimizer) {
   return {Value::Text(p.morphology), Value::Text(MorphologyType(p.morphology)), Value::Int(p.task),
           Value::Text(TaskLabel(p.task)), Value::Text(optimizer)};
@@ -140,10 +157,13 @@ void CurveRows(const Pair& p, const std::string& optimizer, const std::vector<co
 }
 
 // optimizer_summary.csv's row of one optimizer at one pair. `target` is the
-// GA's final best there, `ga_median` the GA's median evaluations to reach it.
+// GA's final best there, `ga_median` and `ga_art` the GA's median
+// evaluations and average runtime to reach it; `ratio` and `art_ratio` are
+// this optimizer's over the GA's.
 std::vector<Value> SummaryRow(const Pair& p, const std::string& optimizer, const std::vector<const OptimizerRun*>& runs,
                               std::optional<double> target, std::optional<double> ga_median,
-                              std::optional<double>& ratio) {
+                              std::optional<double> ga_art, std::optional<double>& ratio,
+                              std::optional<double>& art_ratio) {
   double bred = 0, evaluations = 0;
   for (const OptimizerRun* r : runs) {
     bred += static_cast<double>(r->individuals);
@@ -156,13 +176,16 @@ std::vector<Value> SummaryRow(const Pair& p, const std::string& optimizer, const
   int reached = 0;
   if (target) std::tie(median, reached) = MedianToReach(runs, *target);
   ratio = median && ga_median && *ga_median > 0 ? std::optional(*median / *ga_median) : std::nullopt;
+  const std::optional<double> art = target ? AverageRuntime(runs, *target) : std::nullopt;
+  art_ratio = art && ga_art && *ga_art > 0 ? std::optional(*art / *ga_art) : std::nullopt;
   std::vector<Value> row = Key(p, optimizer);
   row.insert(row.end(), {Value::Int(static_cast<int64_t>(runs.size())), Value::Num(bred / n, "%.0f"),
                          Value::Num(evaluations / n, "%.1f"), Value::Num(MeanOf(finals)),
                          Value::Num(ci ? std::optional(ci->low) : std::nullopt),
                          Value::Num(ci ? std::optional(ci->high) : std::nullopt), Value::Num(target),
                          target ? Value::Int(reached) : Value::Text(""), Value::Num(median, "%g"),
-                         Value::Num(ga_median, "%g"), Value::Num(ratio, "%.2f")});
+                         Value::Num(ga_median, "%g"), Value::Num(ratio, "%.2f"), Value::Num(art, "%.1f"),
+                         Value::Num(ga_art, "%.1f"), Value::Num(art_ratio, "%.2f")});
   return row;
 }
 
@@ -174,26 +197,29 @@ void OptimizerTables(const Model& m, OptimizerAnalysis& o) {
   o.summary = {"optimizer_summary.csv",
                {"morphology", "type", "task", "task_name", "optimizer", "replicates", "budget", "evaluations",
                 "final_best", "final_best_ci95_low", "final_best_ci95_high", "ga_final_best", "reached",
-                "evaluations_to_reach", "ga_evaluations_to_reach", "ratio_to_ga"},
+                "evaluations_to_reach", "ga_evaluations_to_reach", "ratio_to_ga", "art", "ga_art",
+                "art_ratio_to_ga"},
                {}};
   std::map<std::string, OptimizerAnalysis::Tally> tally;
   for (const Pair& p : Pairs(o, m)) {
-    std::optional<double> target, ga_median;
+    std::optional<double> target, ga_median, ga_art;
     if (auto ga = p.runs.find(kBaseline); ga != p.runs.end()) {
       target = MeanOf(Finals(ga->second));
       if (target) ga_median = MedianToReach(ga->second, *target).first;
+      if (target) ga_art = AverageRuntime(ga->second, *target);
     }
     for (const std::string& opt : o.optimizers) {
       auto runs = p.runs.find(opt);
       if (runs == p.runs.end()) continue;
       CurveRows(p, opt, runs->second, o.curves);
-      std::optional<double> ratio;
-      o.summary.rows.push_back(SummaryRow(p, opt, runs->second, target, ga_median, ratio));
+      std::optional<double> ratio, art_ratio;
+      o.summary.rows.push_back(SummaryRow(p, opt, runs->second, target, ga_median, ga_art, ratio, art_ratio));
       if (opt == kBaseline || !target) continue;
       OptimizerAnalysis::Tally& t = tally[opt];
       ++t.pairs;
       t.reached += ratio.has_value();
       t.at_most_half += ratio && *ratio <= kHypothesisRatio;
+      t.art_at_most_half += art_ratio && *art_ratio <= kHypothesisRatio;
     }
   }
   for (const std::string& opt : o.optimizers) {
@@ -321,7 +347,10 @@ std::string OptimizersSection(const Model& m, const OptimizerAnalysis& o, const 
     "the <code>ga</code> replicates of their best at the end of the budget, column <code>ga_final_best</code>); "
     "<code>reached</code> counts an optimizer's replicates whose best so far reaches it within their budget, "
     "<code>evaluations_to_reach</code> is the median over those of the distinct evaluations it took, and "
-    "<code>ratio_to_ga</code> that median over the GA's own (over the GA replicates that reach their mean).");
+    "<code>ratio_to_ga</code> that median over the GA's own (over the GA replicates that reach their mean). The "
+    "median ignores the replicates that miss, so one lucky replicate of five gives a ratio; <code>art</code>, the "
+    "average runtime (COCO's aRT, Hansen et al. 2016), charges them: every replicate's evaluations, to its hit or "
+    "all it used, over the number that reach the target; <code>art_ratio_to_ga</code> is it over the GA's.");
   if (!o.has_ga) {
     p("No <code>ga</code> in this sweep: no target, so no evaluations to reach it and no ratios (add "
       "<code>\"ga\"</code> to the sweep's <code>optimizers</code>).");
@@ -331,7 +360,8 @@ std::string OptimizersSection(const Model& m, const OptimizerAnalysis& o, const 
       items += "<li><b>" + Html(t.optimizer) + "</b>: at most half of the GA's evaluations on " +
                std::to_string(t.at_most_half) + " of " + std::to_string(t.pairs) +
                " (morphology, task) pairs; it reached the GA's final best on " + std::to_string(t.reached) + " of " +
-               std::to_string(t.pairs) + ".</li>\n";
+               std::to_string(t.pairs) + "; by average runtime, at most half on " +
+               std::to_string(t.art_at_most_half) + ".</li>\n";
     }
     p("Issue 17's hypothesis, to test rather than assume: another optimizer needs at most half of the GA's "
       "evaluations (<code>ratio_to_ga</code> &le; " + PageNumber(kHypothesisRatio) + ") on most pairs.");

@@ -250,7 +250,9 @@ void Findings(const PageInput& in, Page& pg) {
     pg.Raw(TableHtml(AtBudget(r.replicate_stats, last.generations),
                      "Per (morphology, task), everything stored: mean over replicates, 95% percentile-bootstrap "
                      "interval (" + std::to_string(kBootstrapResamples) +
-                     " resamples, fixed seed), interquartile mean, spread."));
+                     " resamples, fixed seed), interquartile mean, spread, and the 95% t interval. With few "
+                     "replicates the bootstrap interval is too narrow (with 3 its bounds are the minimum and the "
+                     "maximum; with 5 it is about 0.6 of the t interval's width), so quote the t interval."));
   } else {
     pg.P("Per (morphology, task) spread over replicates: <a href=\"replicate_stats.csv\">replicate_stats.csv</a> "
          "(intervals and interquartile means left empty below " + std::to_string(kMinReplicates) + " replicates).");
@@ -299,7 +301,8 @@ void Methods(Page& pg) {
       "(0, 0), b at (1, 0), c at (&frac12;, &radic;3/2). Dot radius = 0.01 + 0.06 &middot; |(a, b, c)|/&radic;3 "
       "(so a morphology best at all three tasks has the largest dot).</li>\n"
       "<li><b>Intervals</b>: 95% two-sided t intervals of the mean over replicates (confidence_intervals.csv) and "
-      "95% percentile-bootstrap intervals (replicate_stats.csv, below). <b>Type differences</b>: one-way ANOVA "
+      "95% percentile-bootstrap intervals (replicate_stats.csv, below, with the t interval beside them; the "
+      "percentile bootstrap under-covers with few replicates, Efron &amp; Tibshirani 1993 &sect;13.3). <b>Type differences</b>: one-way ANOVA "
       "(F test, effect size &eta;&sup2;) and the Kruskal&ndash;Wallis H test (tie-corrected, chi-square p, effect "
       "size &epsilon;&sup2; = H/(N&minus;1)) across morphology types, per task, with the <i>instances</i> as units "
       "(each instance's mean over its replicates); Holm-adjusted p across the tasks beside the raw p.</li>\n"

@@ -16,11 +16,13 @@ that the result equals the whole file's report byte for byte.
 
 Writes DIR/optimizer_summary.csv, DIR/optimizer_curves.csv and DIR/summary.md
 (printed too): per optimizer, on how many pairs it needed at most half of the
-GA's evaluations (ratio_to_ga <= 0.5, issue 17's hypothesis) and on how many
-it reached the GA's final best at all, as the report's page counts them; and
+GA's evaluations (ratio_to_ga <= 0.5, issue 17's hypothesis; and by the
+average runtime, art_ratio_to_ga <= 0.5) and on how many it reached the GA's
+final best at all, as the report's page counts them; and
 per task the gap between the two types of --types (default snake and
 insect: the short and the long genome) in final best, under each optimizer,
-and the share of the GA's gap that optimizer closes. A part that covers a
+and the share of the GA's gap that optimizer closes; per optimizer its ratio
+to the GA's evaluations for every pair; and every pair's row in markdown. A part that covers a
 pair another part covers too is an error (the parts must split the tasks).
 """
 import argparse
@@ -98,15 +100,18 @@ def main():
     pairs = sorted({(r[0], int(r[2])) for r in summary}, key=lambda p: (morph_order[p[0]], p[1]))
     out.append(f"{len(pairs)} (morphology, task) pairs from {len(a.reports)} report(s): "
                + ", ".join(a.reports) + "\n")
-    out.append("| optimizer | pairs with a GA target | reached the GA's final best | at most half the GA's evaluations |")
-    out.append("|---|---|---|---|")
+    out.append("| optimizer | pairs with a GA target | reached the GA's final best | at most half the GA's evaluations "
+               "| at most half the GA's average runtime |")
+    out.append("|---|---|---|---|---|")
     for opt in optimizers:
         if opt == BASELINE:
             continue
         rows = [r for r in summary if r[col["optimizer"]] == opt and r[col["ga_final_best"]] != ""]
         reached = [r for r in rows if r[col["ratio_to_ga"]] != ""]
         half = [r for r in reached if float(r[col["ratio_to_ga"]]) <= HYPOTHESIS_RATIO]
-        out.append(f"| {opt} | {len(rows)} | {len(reached)} | {len(half)} |")
+        art_half = [r for r in rows if r[col["art_ratio_to_ga"]] != ""
+                    and float(r[col["art_ratio_to_ga"]]) <= HYPOTHESIS_RATIO]
+        out.append(f"| {opt} | {len(rows)} | {len(reached)} | {len(half)} | {len(art_half)} |")
 
     # the gap between the short- and the long-genome type, per task
     best = {}
@@ -139,6 +144,50 @@ def main():
             g, base = gaps[o], gaps.get(BASELINE)
             closes.append(f"{1 - g / base:.2f}" if g is not None and base else "-")
         out.append(f"| {tasks[t]} | " + " | ".join(cells) + " | " + " | ".join(closes) + " |")
+
+    # the figure of merit per pair: evaluations to reach the GA's final best, over the GA's own
+    morphs = sorted({r[0] for r in summary}, key=morph_order.get)
+    for opt in optimizers:
+        if opt == BASELINE:
+            continue
+        out.append("")
+        out.append(f"{opt}: evaluations to reach the GA's final best over the GA's own, as the median over the "
+                   "replicates that reach it / as the average runtime (aRT: every replicate's evaluations, to its "
+                   "hit or all it used, over the hits); - when no replicate reaches it:\n")
+        out.append("| task | " + " | ".join(morphs) + " |")
+        out.append("|---|" + "---|" * len(morphs))
+        for t in sorted(tasks):
+            cells = []
+            for m in morphs:
+                r = next((r for r in summary if r[0] == m and int(r[2]) == t and r[col["optimizer"]] == opt), None)
+                cells.append(" / ".join(f"{float(r[col[c]]):.2f}" if r and r[col[c]] != "" else "-"
+                                        for c in ("ratio_to_ga", "art_ratio_to_ga")))
+            out.append(f"| {tasks[t]} | " + " | ".join(cells) + " |")
+
+    # every pair and optimizer
+    out.append("")
+    out.append("Per pair: distinct evaluations used (mean), final best (mean and 95% t interval over the replicates), "
+               "replicates that reach the GA's final best, their median evaluations to reach it, and that over the "
+               "GA's:\n")
+    out.append("| morphology | task | optimizer | evals used | final best | reach | median evals | vs GA | aRT | "
+               "aRT vs GA |")
+    out.append("|---|---|---|---|---|---|---|---|---|---|")
+
+    def num(v, fmt):
+        return format(float(v), fmt) if v != "" else "-"
+
+    previous = None
+    for r in summary:
+        pair = (r[0], r[col["task_name"]])
+        first = pair != previous
+        previous = pair
+        ci = (f" [{num(r[col['final_best_ci95_low']], '.4g')}, {num(r[col['final_best_ci95_high']], '.4g')}]"
+              if r[col["final_best_ci95_low"]] != "" else "")
+        out.append(f"| {r[0] if first else ''} | {r[col['task_name']] if first else ''} | {r[col['optimizer']]} | "
+                   f"{num(r[col['evaluations']], '.0f')} | {num(r[col['final_best']], '.4g')}{ci} | "
+                   f"{r[col['reached']] or 0}/{r[col['replicates']]} | {num(r[col['evaluations_to_reach']], 'g')} | "
+                   f"{num(r[col['ratio_to_ga']], '.2f')} | {num(r[col['art']], '.0f')} | "
+                   f"{num(r[col['art_ratio_to_ga']], '.2f')} |")
     text = "\n".join(out) + "\n"
     with open(os.path.join(a.out, "summary.md"), "w") as f:
         f.write(text)

@@ -165,11 +165,12 @@ def main():
              " | final best | reach GA's final best: runs | median evals | vs GA |"
     lines += [header, "|" + "---|" * (header.count("|") - 1)]
     ratios = defaultdict(list)
-    csv_rows = ["morphology,task,optimizer,replicates,evaluations,final_best,reached,evaluations_to_reach,ratio_to_ga"]
+    csv_rows = ["morphology,task,optimizer,replicates,evaluations,final_best,reached,evaluations_to_reach,ratio_to_ga,"
+                "art,art_ratio_to_ga"]
     for (morph, task), rs in sorted(groups.items()):
         ga_runs = [r for r in rs if r["optimizer"] == "ga"]
         target = statistics.fmean(r["best"] for r in ga_runs) if ga_runs else None
-        ga_median = None
+        ga_median = ga_art = None
         for opt in optimizers:
             mine = [r for r in rs if r["optimizer"] == opt]
             if not mine:
@@ -183,8 +184,19 @@ def main():
             reach = "-"
             med = "-"
             ratio = "-"
+            art = art_ratio = ""
             if target is not None:
                 hits = [x for x in (evals_to_reach(r["curve"], target) for r in mine) if x is not None]
+                if hits:
+                    # average runtime (COCO's aRT): every run's evaluations, to its hit or all it used, over the hits
+                    spent = sum(x if x is not None else len(r["curve"])
+                                for r, x in ((r, evals_to_reach(r["curve"], target)) for r in mine))
+                    art_v = spent / len(hits)
+                    art = f"{art_v:.9g}"
+                    if opt == "ga":
+                        ga_art = art_v
+                    if ga_art:
+                        art_ratio = f"{art_v / ga_art:.9g}"
                 reach = f"{len(hits)}/{len(mine)}"
                 if hits:
                     med_v = statistics.median(hits)
@@ -198,7 +210,8 @@ def main():
                          f" | {fm:.4g} ± {fci:.2g} | {reach} | {med} | {ratio} |")
             reached = reach.split("/")[0] if target is not None else ""
             csv_rows.append(f"{morph},{task},{opt},{len(mine)},{used:.9g},{fm:.9g},{reached},"
-                            f"{'' if med == '-' else f'{med_v:.9g}'},{'' if ratio == '-' else f'{med_v / ga_median:.9g}'}")
+                            f"{'' if med == '-' else f'{med_v:.9g}'},{'' if ratio == '-' else f'{med_v / ga_median:.9g}'},"
+                            f"{art},{art_ratio}")
     lines += ["", "Target: the mean over the GA's replicates of their final best. `runs`: replicates that reach it "
               "within the budget; `median evals`: over those runs; `vs GA`: that median over the GA's own."]
     summary = "\n".join(lines) + "\n"

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -339,6 +340,39 @@ TEST(ShippedSweeps, DemoSweepParses) {
   ASSERT_TRUE(c.ok()) << c.status().message();
   EXPECT_FALSE(ExpandExperiments(*c).empty());
   EXPECT_LE(c->ga.elitism, c->ga.population);
+}
+
+TEST(ShippedSweeps, EveryShippedFileParses) {
+  const char* dir = std::getenv("ERCS_SOURCE_DIR");
+  if (dir == nullptr) dir = ERCS_TEST_SOURCE_DIR;
+  const std::filesystem::path sweeps = std::filesystem::path(dir) / "deploy" / "sweeps";
+  ASSERT_TRUE(std::filesystem::is_directory(sweeps)) << sweeps << " not found; set ERCS_SOURCE_DIR";
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(sweeps)) {
+    if (entry.path().extension() != ".toml") continue;
+    ++files;
+    const std::string name = entry.path().filename().string();
+    StatusOr<SweepConfig> c = ParseSweepConfig(ReadShipped(name), name);
+    ASSERT_TRUE(c.ok()) << c.status().message();
+    EXPECT_FALSE(ExpandExperiments(*c).empty()) << name;
+  }
+  EXPECT_GE(files, 10);
+}
+
+TEST(ShippedSweeps, LargerOptimizerBudgetsKeepTheComparisonsShape) {
+  // the six parts at 1,500 individuals: one task each, 3 bodies x 3 optimizers x 5 replicates
+  for (const char* task : {"level", "rotation", "slippery", "weighted", "unlevel", "rough"}) {
+    const std::string name = std::string("optimizers-1500-") + task + ".toml";
+    StatusOr<SweepConfig> c = ParseSweepConfig(ReadShipped(name), name);
+    ASSERT_TRUE(c.ok()) << c.status().message();
+    EXPECT_EQ(c->name, "optimizers-1500-" + std::string(task));
+    EXPECT_EQ(c->ga.population * c->ga.generations, 1500) << name;
+    EXPECT_EQ(ExpandExperiments(*c).size(), 3u * 3 * 5) << name;
+  }
+  StatusOr<SweepConfig> c = ParseSweepConfig(ReadShipped("optimizers-5000.toml"), "optimizers-5000.toml");
+  ASSERT_TRUE(c.ok()) << c.status().message();
+  EXPECT_EQ(c->ga.population * c->ga.generations, 5000);
+  EXPECT_EQ(ExpandExperiments(*c).size(), 3u * 6 * 3 * 5);
 }
 
 }  // namespace

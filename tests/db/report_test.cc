@@ -653,8 +653,9 @@ TEST_F(ReplicateReportTest, FindingsAtEachBudgetWithInstancesAsUnits) {
   const std::string stats = Out("replicate_stats.csv");
   const std::string snake0 = Line(stats, "10,snake-0,");
   // with 3 replicates the percentile bootstrap's 2.5% bound is the minimum:
-  // all three resampled at 5 has probability 1/27 > 2.5%
-  EXPECT_EQ(snake0, "10,snake-0,snake,0,level,3,6,5,7,6,1,5,7");
+  // all three resampled at 5 has probability 1/27 > 2.5%; the t interval is
+  // 6 -+ t(0.975, 2) / sqrt(3), t(0.975, 2) = 0.95 / sqrt(2 * 0.975 * 0.025)
+  EXPECT_EQ(snake0, "10,snake-0,snake,0,level,3,6,5,7,6,1,5,7,3.51586228825,8.48413771175");
   // budgets: 12 generations, 12 chromosomes and 12 evaluations each
   EXPECT_EQ(Line(Out("budgets.csv"), "0,"), "0,snake-0,snake,0,level,0,12,12,12");
   // convergence: the starfish's mean best-so-far at generation 11 is 22 over 3 instances
@@ -773,11 +774,14 @@ TEST_F(OptimizerReportTest, ComparesEveryOptimizerOnDistinctEvaluations) {
   ASSERT_EQ(Run({"report", "--no-gaits", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
   EXPECT_EQ(Out("optimizer_summary.csv"),
             "morphology,type,task,task_name,optimizer,replicates,budget,evaluations,final_best,final_best_ci95_low,"
-            "final_best_ci95_high,ga_final_best,reached,evaluations_to_reach,ga_evaluations_to_reach,ratio_to_ga\n"
-            // finals {3, 5}: sd sqrt(2), t(0.975, 1) = 12.7062047362, half-width 12.7062047362
-            "snake-0,snake,0,level,ga,2,4,3,4,-8.70620473617,16.7062047362,4,1,3,3,1\n"
-            // finals {6, 4.5}: half-width 12.7062047362 * 0.75 = 9.52965355213
-            "snake-0,snake,0,level,cmaes,2,4,4,5.25,-4.27965355213,14.7796535521,4,2,1.5,3,0.5\n");
+            "final_best_ci95_high,ga_final_best,reached,evaluations_to_reach,ga_evaluations_to_reach,ratio_to_ga,"
+            "art,ga_art,art_ratio_to_ga\n"
+            // finals {3, 5}: sd sqrt(2), t(0.975, 1) = 12.7062047362, half-width 12.7062047362;
+            // target 4: replicate 1 reaches it at 3, replicate 0 misses after 3, aRT (3 + 3) / 1 = 6
+            "snake-0,snake,0,level,ga,2,4,3,4,-8.70620473617,16.7062047362,4,1,3,3,1,6,6,1\n"
+            // finals {6, 4.5}: half-width 12.7062047362 * 0.75 = 9.52965355213;
+            // hits at 1 and 2: median 1.5, aRT (1 + 2) / 2 = 1.5, over the GA's 6 = 0.25
+            "snake-0,snake,0,level,cmaes,2,4,4,5.25,-4.27965355213,14.7796535521,4,2,1.5,3,0.5,1.5,6,0.25\n");
   // the means; at 1 evaluation cmaes replicate 1 has nothing valid: one replicate, no interval
   EXPECT_EQ(Columns(Out("optimizer_curves.csv"), 9),
             "morphology,type,task,task_name,optimizer,evaluations,replicates,mean_best,ci95_low\n"
@@ -791,7 +795,7 @@ TEST_F(OptimizerReportTest, ComparesEveryOptimizerOnDistinctEvaluations) {
   const std::string page = Out("index.html");
   EXPECT_NE(page.find("<h2 id=\"optimizers\">Optimizers compared</h2>"), std::string::npos);
   EXPECT_NE(page.find("<b>cmaes</b>: at most half of the GA's evaluations on 1 of 1 (morphology, task) pairs; it "
-                      "reached the GA's final best on 1 of 1."),
+                      "reached the GA's final best on 1 of 1; by average runtime, at most half on 1."),
             std::string::npos);
   // the study sections: ga's two experiments, by default
   EXPECT_NE(page.find("cover the experiments of <b>ga</b> only (the default: <code>ga</code> when the sweep runs it)"),
@@ -824,9 +828,10 @@ TEST_F(OptimizerReportTest, WithoutGaThereIsNoTargetAndTheFirstOptimizerIsCovere
   ASSERT_EQ(Run({"report", "--no-gaits", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
   EXPECT_EQ(Out("optimizer_summary.csv"),
             "morphology,type,task,task_name,optimizer,replicates,budget,evaluations,final_best,final_best_ci95_low,"
-            "final_best_ci95_high,ga_final_best,reached,evaluations_to_reach,ga_evaluations_to_reach,ratio_to_ga\n"
-            "snake-0,snake,0,level,cmaes,1,2,2,2,,,,,,,\n"
-            "snake-0,snake,0,level,ga-spine,1,2,2,3,,,,,,,\n");
+            "final_best_ci95_high,ga_final_best,reached,evaluations_to_reach,ga_evaluations_to_reach,ratio_to_ga,"
+            "art,ga_art,art_ratio_to_ga\n"
+            "snake-0,snake,0,level,cmaes,1,2,2,2,,,,,,,,,,\n"
+            "snake-0,snake,0,level,ga-spine,1,2,2,3,,,,,,,,,,\n");
   const std::string page = Out("index.html");
   EXPECT_NE(page.find("No <code>ga</code> in this sweep"), std::string::npos);
   EXPECT_NE(page.find("cover the experiments of <b>cmaes</b> only (the default: the first of the sweep's optimizers"),

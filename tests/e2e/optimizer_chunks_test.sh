@@ -3,31 +3,43 @@
 # optimizers.toml split by tasks, each in a database of its own as on a fresh
 # machine) and joined by tests/bench/merge_optimizers.py gives the whole
 # file's optimizer tables byte for byte; and the parts differ from the whole
-# file only in their name, tasks and comments. Each file is shrunk the same
+# file only in their name, tasks and comments (the parts at 1,500 and the
+# file at 5,000 in generations too). Each file is shrunk the same
 # way (two cheap bodies, 2 replicates, a small GA, 1 s simulations).
 source "$(dirname "$0")/lib.sh"
 need_tool python3
 parts=(level-rotation slippery-weighted unlevel-rough)
 
-# the shipped parts are the whole file but for name, tasks and comments
+# the shipped parts are the whole file but for name, tasks and comments; the
+# parts at 1,500 and the file at 5,000 differ from it in generations too
 python3 - "$SRC/deploy/sweeps" "${parts[@]}" <<'PY' || fail "a part differs from optimizers.toml"
 import re, sys
 d, parts = sys.argv[1], sys.argv[2:]
-def settings(path):
+def settings(path, generations=10):
     t = re.sub(r'(?m)#.*$', '', open(path).read())
     t = re.sub(r'(?m)^(name|tasks) = .*$', '', t)
+    t = re.sub(r'(?m)^generations = %d *$' % generations, 'generations = 10', t)
     return [l.rstrip() for l in t.splitlines() if l.strip()]
 def tasks(path):
     return re.findall(r'"(\w+)"', re.search(r'(?m)^tasks = \[(.*)\]', open(path).read()).group(1))
+def name(path):
+    return re.search(r'(?m)^name = "(.*)"', open(path).read()).group(1)
 whole = settings(f"{d}/optimizers.toml")
-covered = []
-for p in parts:
-    f = f"{d}/optimizers-500-{p}.toml"
-    if settings(f) != whole:
-        sys.exit(f"{f}: settings differ from optimizers.toml")
-    covered += tasks(f)
-if covered != tasks(f"{d}/optimizers.toml"):
-    sys.exit(f"the parts cover {covered}, optimizers.toml {tasks(d + '/optimizers.toml')}")
+every = tasks(f"{d}/optimizers.toml")
+def check(files, generations, prefix):
+    covered = []
+    for f in files:
+        if settings(f, generations) != whole:
+            sys.exit(f"{f}: settings differ from optimizers.toml (but for name, tasks and generations = {generations})")
+        if name(f) != prefix + "-".join(tasks(f)):
+            sys.exit(f"{f}: its name {name(f)} does not say its tasks")
+        covered += tasks(f)
+    if covered != every:
+        sys.exit(f"the parts at {generations} generations cover {covered}, optimizers.toml {every}")
+check([f"{d}/optimizers-500-{p}.toml" for p in parts], 10, "optimizers-500-")
+check([f"{d}/optimizers-1500-{t}.toml" for t in every], 30, "optimizers-1500-")
+if settings(f"{d}/optimizers-5000.toml", 100) != whole or tasks(f"{d}/optimizers-5000.toml") != every:
+    sys.exit("optimizers-5000.toml: settings differ from optimizers.toml (but for name and generations = 100)")
 PY
 
 # shrink FILE OUT: snake-1 and starfish-0, 2 replicates, population 6 x 2

@@ -47,7 +47,7 @@ report_ids() { awk -F, 'NR > 1 { printf "%s ", $1 }' "$1/experiments.csv"; }
 
 # summary: 2 morphologies x 2 optimizers, 3 replicates, a budget of 40 each
 C=$R/optimizer_summary.csv
-head -1 "$C" | grep -qx 'morphology,type,task,task_name,optimizer,replicates,budget,evaluations,final_best,final_best_ci95_low,final_best_ci95_high,ga_final_best,reached,evaluations_to_reach,ga_evaluations_to_reach,ratio_to_ga' ||
+head -1 "$C" | grep -qx 'morphology,type,task,task_name,optimizer,replicates,budget,evaluations,final_best,final_best_ci95_low,final_best_ci95_high,ga_final_best,reached,evaluations_to_reach,ga_evaluations_to_reach,ratio_to_ga,art,ga_art,art_ratio_to_ga' ||
   fail "optimizer_summary.csv header: $(head -1 "$C")"
 [ "$(($(wc -l <"$C") - 1))" -eq 4 ] || fail "optimizer_summary.csv has $(wc -l <"$C") lines"
 awk -F, 'NR > 1 && ($6 != 3 || $7 != 40 || $12 == "") { exit 1 }' "$C" || fail "replicates, budget or target wrong"
@@ -108,7 +108,8 @@ ps = {(r["morphology"], r["task"], r["optimizer"]): r for r in rows(py + "/summa
 for r in rows(rep + "/optimizer_summary.csv"):
     p = ps.pop((r["morphology"], r["task_name"], r["optimizer"]), None)
     pairs = [("replicates", "replicates"), ("evaluations", "evaluations"), ("final_best", "final_best"),
-             ("reached", "reached"), ("evaluations_to_reach", "evaluations_to_reach"), ("ratio_to_ga", "ratio_to_ga")]
+             ("reached", "reached"), ("evaluations_to_reach", "evaluations_to_reach"), ("ratio_to_ga", "ratio_to_ga"),
+             ("art", "art"), ("art_ratio_to_ga", "art_ratio_to_ga")]
     if p is None or not all(close(p[a], r[b], 1e-8) for a, b in pairs):
         bad.append(("summary", r, p))
 bad += [("summary only in python", k) for k in ps]
