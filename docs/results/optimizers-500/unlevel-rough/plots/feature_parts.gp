@@ -1,0 +1,17 @@
+reset session
+set terminal svg size 640,260 noenhanced font "sans,10" background "#ffffff"
+set output "feature_parts.svg"
+set datafile separator "\t"
+set datafile missing "?"
+set multiplot layout 1,2 title "normalised score against parts"
+set xrange [2:43]
+set yrange [-0.05:1.05]
+set xlabel "parts"
+set ylabel "normalised score"
+set key top right font ",8"
+set title "unlevel  (r = -0.6829, p = 0.521)"
+plot "feature_parts.dat" index 0 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle, NaN with points pt 7 lc 1 title "snake", NaN with points pt 7 lc 2 title "starfish", NaN with points pt 7 lc 3 title "insect"
+set title "rough  (r = -0.8419, p = 0.363)"
+plot "feature_parts.dat" index 1 using 1:2:3 with points pt 7 ps 0.8 lc variable notitle
+unset multiplot
+unset output
