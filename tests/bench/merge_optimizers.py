@@ -22,17 +22,33 @@ final best at all, as the report's page counts them; and
 per task the gap between the two types of --types (default snake and
 insect: the short and the long genome) in final best, under each optimizer,
 and the share of the GA's gap that optimizer closes; per optimizer its ratio
-to the GA's evaluations for every pair; and every pair's row in markdown. A part that covers a
+to the GA's evaluations for every pair; the pairs where its final best is
+above and below the GA's, with a sign test; and every pair's row in markdown. A part that covers a
 pair another part covers too is an error (the parts must split the tasks).
 """
 import argparse
 import csv
 import io
+import math
 import os
 import sys
 
 HYPOTHESIS_RATIO = 0.5  # db/report_optimizers.cc kHypothesisRatio
 BASELINE = "ga"
+
+
+def sign_test(above, below):
+    """Two-sided exact binomial p of `above` against `below` under p = 1/2."""
+    n = above + below
+    if n == 0:
+        return 1.0
+    tail = sum(math.comb(n, k) for k in range(min(above, below) + 1)) / 2 ** n
+    return min(1.0, 2 * tail)
+
+
+def median(v):
+    v = sorted(v)
+    return (v[(len(v) - 1) // 2] + v[len(v) // 2]) / 2
 
 
 def read_csv(path):
@@ -163,6 +179,27 @@ def main():
                 cells.append(" / ".join(f"{float(r[col[c]]):.2f}" if r and r[col[c]] != "" else "-"
                                         for c in ("ratio_to_ga", "art_ratio_to_ga")))
             out.append(f"| {tasks[t]} | " + " | ".join(cells) + " |")
+
+    # final best against the GA's: pairs above and below, and the two-sided sign test (ties left out)
+    out.append("")
+    out.append("Final best against the GA's, pairs above and below it and the two-sided sign test "
+               "(exact binomial, ties left out), per body and over all:\n")
+    out.append("| optimizer | body | above the GA | below | sign test p | median change |")
+    out.append("|---|---|---|---|---|---|")
+    ga_best = {(r[0], int(r[2])): float(r[col["final_best"]]) for r in summary
+               if r[col["optimizer"]] == BASELINE and r[col["final_best"]] != ""}
+    for opt in optimizers:
+        if opt == BASELINE:
+            continue
+        for body in morphs + ["all"]:
+            changes = [float(r[col["final_best"]]) / ga_best[(r[0], int(r[2]))] - 1 for r in summary
+                       if r[col["optimizer"]] == opt and (body == "all" or r[0] == body) and r[col["final_best"]] != ""
+                       and ga_best.get((r[0], int(r[2])))]
+            if not changes:
+                continue
+            above, below = sum(c > 0 for c in changes), sum(c < 0 for c in changes)
+            out.append(f"| {opt} | {body} | {above} | {below} | {sign_test(above, below):.3g} | "
+                       f"{100 * median(changes):+.0f}% |")
 
     # every pair and optimizer
     out.append("")
