@@ -114,7 +114,7 @@ std::pair<std::optional<double>, int> MedianToReach(const std::vector<const Opti
 }
 
 // The average runtime to reach `target` (COCO's aRT, Hansen et al. 2016,
-// "COCO: Performance Assessment", arXiv:1605.03560, eq. 2): the evaluations
+// "COCO: Performance Assessment", arXiv:1605.03560): the evaluations
 // of every run, up to its hit for a run that reaches it and all it used for
 // one that does not, over the number that reach it. Unlike the median over
 // the runs that reach it, it charges the misses. Empty when none reaches it.
