@@ -7,7 +7,6 @@
 // canonical one; tests/e2e/report_optimizers_test.sh checks they agree).
 #include <algorithm>
 #include <cmath>
-#include <tuple>
 
 #include "common/findings.h"
 #include "db/report_internal.h"
@@ -103,31 +102,30 @@ std::vector<double> Finals(const std::vector<const OptimizerRun*>& runs) {
   return out;
 }
 
-// The median over `runs` of the evaluations to reach `target`, and how many reach it.
-std::pair<std::optional<double>, int> MedianToReach(const std::vector<const OptimizerRun*>& runs, double target) {
-  std::vector<double> hits;
-  for (const OptimizerRun* r : runs) {
-    if (std::optional<double> n = EvaluationsToReach(*r, target)) hits.push_back(*n);
-  }
-  if (hits.empty()) return {std::nullopt, 0};
-  return {Quantile(hits, 0.5), static_cast<int>(hits.size())};
-}
-
-// The average runtime to reach `target` (COCO's aRT, Hansen et al. 2016,
-// "COCO: Performance Assessment", arXiv:1605.03560): the evaluations
+// How `runs` reach `target`: how many do; the median over those of the
+// evaluations it took; and the average runtime (COCO's aRT, Hansen et al.
+// 2016, "COCO: Performance Assessment", arXiv:1605.03560): the evaluations
 // of every run, up to its hit for a run that reaches it and all it used for
-// one that does not, over the number that reach it. Unlike the median over
-// the runs that reach it, it charges the misses. Empty when none reaches it.
-std::optional<double> AverageRuntime(const std::vector<const OptimizerRun*>& runs, double target) {
+// one that does not, over the number that reach it. Unlike the median, aRT
+// charges the misses. Median and aRT are empty when none reaches it.
+struct Reach {
+  int reached = 0;
+  std::optional<double> median, art;
+};
+Reach ReachOf(const std::vector<const OptimizerRun*>& runs, double target) {
+  std::vector<double> hits;
   double spent = 0;
-  int hits = 0;
   for (const OptimizerRun* r : runs) {
     const std::optional<double> n = EvaluationsToReach(*r, target);
+    if (n) hits.push_back(*n);
     spent += n ? *n : static_cast<double>(r->best_so_far.size());
-    hits += n.has_value();
   }
-  if (hits == 0) return std::nullopt;
-  return spent / hits;
+  Reach out;
+  if (hits.empty()) return out;
+  out.reached = static_cast<int>(hits.size());
+  out.median = Quantile(hits, 0.5);
+  out.art = spent / out.reached;
+  return out;
 }
 
 std::vector<Value> Key(const Pair& p, const std::string& optimizer) {
@@ -172,18 +170,17 @@ std::vector<Value> SummaryRow(const Pair& p, const std::string& optimizer, const
   const double n = static_cast<double>(runs.size());
   const std::vector<double> finals = Finals(runs);
   const std::optional<MeanInterval> ci = ConfidenceInterval(finals, kConfidenceLevel);
-  std::optional<double> median;
-  int reached = 0;
-  if (target) std::tie(median, reached) = MedianToReach(runs, *target);
+  const Reach reach = target ? ReachOf(runs, *target) : Reach{};
+  const std::optional<double>& median = reach.median;
+  const std::optional<double>& art = reach.art;
   ratio = median && ga_median && *ga_median > 0 ? std::optional(*median / *ga_median) : std::nullopt;
-  const std::optional<double> art = target ? AverageRuntime(runs, *target) : std::nullopt;
   art_ratio = art && ga_art && *ga_art > 0 ? std::optional(*art / *ga_art) : std::nullopt;
   std::vector<Value> row = Key(p, optimizer);
   row.insert(row.end(), {Value::Int(static_cast<int64_t>(runs.size())), Value::Num(bred / n, "%.0f"),
                          Value::Num(evaluations / n, "%.1f"), Value::Num(MeanOf(finals)),
                          Value::Num(ci ? std::optional(ci->low) : std::nullopt),
                          Value::Num(ci ? std::optional(ci->high) : std::nullopt), Value::Num(target),
-                         target ? Value::Int(reached) : Value::Text(""), Value::Num(median, "%g"),
+                         target ? Value::Int(reach.reached) : Value::Text(""), Value::Num(median, "%g"),
                          Value::Num(ga_median, "%g"), Value::Num(ratio, "%.2f"), Value::Num(art, "%.1f"),
                          Value::Num(ga_art, "%.1f"), Value::Num(art_ratio, "%.2f")});
   return row;
@@ -205,8 +202,11 @@ void OptimizerTables(const Model& m, OptimizerAnalysis& o) {
     std::optional<double> target, ga_median, ga_art;
     if (auto ga = p.runs.find(kBaseline); ga != p.runs.end()) {
       target = MeanOf(Finals(ga->second));
-      if (target) ga_median = MedianToReach(ga->second, *target).first;
-      if (target) ga_art = AverageRuntime(ga->second, *target);
+      if (target) {
+        const Reach ga_reach = ReachOf(ga->second, *target);
+        ga_median = ga_reach.median;
+        ga_art = ga_reach.art;
+      }
     }
     for (const std::string& opt : o.optimizers) {
       auto runs = p.runs.find(opt);

@@ -163,6 +163,7 @@ def main():
 
     # the figure of merit per pair: evaluations to reach the GA's final best, over the GA's own
     morphs = sorted({r[0] for r in summary}, key=morph_order.get)
+    row_of = {(r[0], int(r[2]), r[col["optimizer"]]): r for r in summary}
     for opt in optimizers:
         if opt == BASELINE:
             continue
@@ -175,7 +176,7 @@ def main():
         for t in sorted(tasks):
             cells = []
             for m in morphs:
-                r = next((r for r in summary if r[0] == m and int(r[2]) == t and r[col["optimizer"]] == opt), None)
+                r = row_of.get((m, t, opt))
                 cells.append(" / ".join(f"{float(r[col[c]]):.2f}" if r and r[col[c]] != "" else "-"
                                         for c in ("ratio_to_ga", "art_ratio_to_ga")))
             out.append(f"| {tasks[t]} | " + " | ".join(cells) + " |")

@@ -186,12 +186,11 @@ def main():
             ratio = "-"
             art = art_ratio = ""
             if target is not None:
-                hits = [x for x in (evals_to_reach(r["curve"], target) for r in mine) if x is not None]
+                to_reach = [(r, evals_to_reach(r["curve"], target)) for r in mine]
+                hits = [x for _, x in to_reach if x is not None]
                 if hits:
                     # average runtime (COCO's aRT): every run's evaluations, to its hit or all it used, over the hits
-                    spent = sum(x if x is not None else len(r["curve"])
-                                for r, x in ((r, evals_to_reach(r["curve"], target)) for r in mine))
-                    art_v = spent / len(hits)
+                    art_v = sum(len(r["curve"]) if x is None else x for r, x in to_reach) / len(hits)
                     art = f"{art_v:.9g}"
                     if opt == "ga":
                         ga_art = art_v

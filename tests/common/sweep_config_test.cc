@@ -298,10 +298,13 @@ TEST(ExpandExperiments, NestsMorphologyThenTaskThenReplicate) {
   }
 }
 
-std::string ReadShipped(const std::string& name) {
+std::filesystem::path ShippedDir() {
   const char* dir = std::getenv("ERCS_SOURCE_DIR");
-  if (dir == nullptr) dir = ERCS_TEST_SOURCE_DIR;
-  std::ifstream in(std::string(dir) + "/deploy/sweeps/" + name);
+  return std::filesystem::path(dir != nullptr ? dir : ERCS_TEST_SOURCE_DIR) / "deploy" / "sweeps";
+}
+
+std::string ReadShipped(const std::string& name) {
+  std::ifstream in(ShippedDir() / name);
   std::stringstream text;
   text << in.rdbuf();
   return text.str();
@@ -343,9 +346,7 @@ TEST(ShippedSweeps, DemoSweepParses) {
 }
 
 TEST(ShippedSweeps, EveryShippedFileParses) {
-  const char* dir = std::getenv("ERCS_SOURCE_DIR");
-  if (dir == nullptr) dir = ERCS_TEST_SOURCE_DIR;
-  const std::filesystem::path sweeps = std::filesystem::path(dir) / "deploy" / "sweeps";
+  const std::filesystem::path sweeps = ShippedDir();
   ASSERT_TRUE(std::filesystem::is_directory(sweeps)) << sweeps << " not found; set ERCS_SOURCE_DIR";
   int files = 0;
   for (const auto& entry : std::filesystem::directory_iterator(sweeps)) {
