@@ -116,6 +116,7 @@ SimulationSettings PerturbedSettings(const SimulationSettings& settings, const S
   s.slippery_friction *= draw.friction_scale;
   s.density *= draw.mass_scale;
   s.torque_per_force *= draw.motor_scale;
+  s.drive_ratio *= draw.motor_scale;  // the spring's stiffness (a servo job carries no ratio)
   return s;
 }
 

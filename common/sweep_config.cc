@@ -274,6 +274,10 @@ std::vector<Field> SimulationFields(const Parser& p, SimulationSettings& sim) {
       {"density", PositiveUpTo(p, 1e5, sim.density)},
       {"torque_per_force", PositiveUpTo(p, 1e6, sim.torque_per_force)},
       {"servo_speed", PositiveUpTo(p, 1e4, sim.servo_speed)},
+      {"drive", Named(p, &ParseDrive, sim.drive)},
+      {"drive_ratio", PositiveUpTo(p, 1e6, sim.drive_ratio)},
+      {"spring_damping", NumIn(p, 0, 1e3, sim.spring_damping)},
+      {"spring_force_limit", NumIn(p, 0, 1e9, sim.spring_force_limit)},
   };
 }
 

@@ -152,6 +152,29 @@ std::string_view RotationMetricName(RotationMetric metric) {
   return metric == RotationMetric::kAsinCross ? "asin-cross" : "angle";
 }
 
+StatusOr<Drive> ParseDrive(std::string_view text) {
+  if (text == "servo") return Drive::kServo;
+  if (text == "spring") return Drive::kSpring;
+  return Status::InvalidArgument("unknown drive '" + std::string(text) + "' (expected servo or spring)");
+}
+
+std::string_view DriveName(Drive drive) { return drive == Drive::kSpring ? "spring" : "servo"; }
+
+double ReferenceHeadTorque(const SimulationSettings& s) {
+  const double mass = s.density * kReferenceHeadLength * kReferenceHeadThickness * kReferenceHeadThickness;
+  return mass * kGravity * 0.5 * kReferenceHeadLength;
+}
+
+double SpringStiffnessPerForce(const SimulationSettings& s) {
+  const double raise_rad = kReferenceRaiseDegrees * 3.14159265358979323846 / 180;
+  return s.drive_ratio * ReferenceHeadTorque(s) / (kReferenceSpring * raise_rad);
+}
+
+double DriveRatio(const SimulationSettings& s) {
+  if (s.drive == Drive::kSpring) return s.drive_ratio;
+  return s.torque_per_force * kReferenceSpring / ReferenceHeadTorque(s);
+}
+
 TaskScene SceneForTask(Task task, const SimulationSettings& settings, const TerrainVariant& terrain) {
   TaskScene scene;
   scene.task = task;

@@ -46,6 +46,14 @@ std::string_view MeasuredPointName(MeasuredPoint point);
 StatusOr<RotationMetric> ParseRotationMetric(std::string_view text);  // "asin-cross" | "angle"
 std::string_view RotationMetricName(RotationMetric metric);
 
+// How a joint follows the controller's targets (docs/simulation.md, "Drive").
+enum class Drive : int {
+  kServo = 0,   // ours until 2026-12-24: a velocity servo with a torque cap of force x torque_per_force
+  kSpring = 1,  // the report's PhysX D6 position drive: an implicit spring of stiffness force x k_f
+};
+StatusOr<Drive> ParseDrive(std::string_view text);  // "servo" | "spring"
+std::string_view DriveName(Drive drive);
+
 // Version of the scene definitions (geometry and fitness rules not carried by
 // SimulationSettings). It travels with every job and is part of a sweep's
 // identity, so no result computed under other scenes is mixed in.
@@ -78,7 +86,37 @@ struct SimulationSettings {
   double density = 100;           // kg/m^3 of every part
   double torque_per_force = 2;    // N m of servo torque limit per unit of controller force (spring 20)
   double servo_speed = 4;         // rad/s, the servos' top speed
+  // The drive (docs/simulation.md, "Drive"). The spring's fields travel with
+  // a job only when drive is spring, so a servo job's bytes (and keys) are
+  // those of the sweeps stored before the drive was a setting.
+  Drive drive = Drive::kServo;
+  // Spring only: the drive's strength relative to the body's weight, the one
+  // free parameter the report leaves open (its spineSpring 20 has no units):
+  // the spring torque at the controller's full raise amplitude (50 deg) and
+  // force (spring 20), over the gravity torque of the reference head (1 m x
+  // 0.30 m x 0.30 m at `density`) about its joint (half its length). The
+  // report read as PhysX's density 1 gives 39.5.
+  double drive_ratio = 39.5;
+  double spring_damping = 0;      // s: damping = stiffness x this; PhysX's D6 drive default 0
+  double spring_force_limit = 0;  // N m per axis; 0: none (PhysX's default)
 };
+
+// Appendix D's settings that the drive ratio is defined at: spineSpring and
+// spineRaiseAmount; and the reference head (BodyPlanOptions' root part).
+inline constexpr double kReferenceSpring = 20;
+inline constexpr double kReferenceRaiseDegrees = 50;
+inline constexpr double kReferenceHeadLength = 1.0;
+inline constexpr double kReferenceHeadThickness = 0.30;
+inline constexpr double kGravity = 9.81;
+
+// The gravity torque of the reference head about its joint (N m).
+double ReferenceHeadTorque(const SimulationSettings& s);
+// Spring stiffness (N m/rad) per unit of the controller's force.
+double SpringStiffnessPerForce(const SimulationSettings& s);
+// The drive ratio of either drive: for the servo, its torque cap at the
+// reference force over the reference head torque (0.906 at the defaults).
+double DriveRatio(const SimulationSettings& s);
+
 
 // A static, axis-aligned-then-rotated box in the scene.
 struct SceneBox {

@@ -72,6 +72,8 @@ const std::map<std::string, std::vector<std::string>>& LineFields() {
                  "simulation.weight_mass", "simulation.weight_edge", "simulation.ramp_degrees",
                  "simulation.block_scale", "simulation.density", "simulation.torque_per_force",
                  "simulation.servo_speed"}},
+      {"drive", {"simulation.drive", "simulation.drive_ratio", "simulation.spring_damping",
+                 "simulation.spring_force_limit"}},
       {"controller", {"controller.raise_amount", "controller.swing_amount", "controller.spring",
                       "controller.max_frequency"}}};
   return fields;

@@ -55,6 +55,12 @@ std::string CanonicalSettings(const SweepConfig& c, const std::vector<std::strin
     << RotationMetricName(s.rotation_metric) << "," << Num(s.weight_mass) << "," << Num(s.weight_edge) << ","
     << Num(s.ramp_degrees) << "," << Num(s.block_scale) << "," << Num(s.density) << ","
     << Num(s.torque_per_force) << "," << Num(s.servo_speed) << "\n";
+  // The drive (issue 28): only a spring sweep says so, so the hashes of the
+  // servo sweeps stored before it stay the same (they resume)
+  if (s.drive != Drive::kServo) {
+    o << "drive=" << DriveName(s.drive) << "," << Num(s.drive_ratio) << "," << Num(s.spring_damping) << ","
+      << Num(s.spring_force_limit) << "\n";
+  }
   // Robustness (issue 15): only a sweep that uses it says so, so the hashes
   // of nominal sweeps stay the same (they resume)
   const PerturbationSettings& p = c.perturbation;

@@ -120,6 +120,12 @@ wire::SimulationSettings ToWire(const SimulationSettings& s) {
   w.set_density(s.density);
   w.set_torque_per_force(s.torque_per_force);
   w.set_servo_speed(s.servo_speed);
+  if (s.drive != Drive::kServo) {
+    w.set_drive(static_cast<int32_t>(s.drive));
+    w.set_drive_ratio(s.drive_ratio);
+    w.set_spring_damping(s.spring_damping);
+    w.set_spring_force_limit(s.spring_force_limit);
+  }
   return w;
 }
 SimulationSettings FromWire(const wire::SimulationSettings& w) {
@@ -144,6 +150,12 @@ SimulationSettings FromWire(const wire::SimulationSettings& w) {
   s.density = w.density();
   s.torque_per_force = w.torque_per_force();
   s.servo_speed = w.servo_speed();
+  s.drive = static_cast<Drive>(w.drive());
+  if (s.drive != Drive::kServo) {
+    s.drive_ratio = w.drive_ratio();
+    s.spring_damping = w.spring_damping();
+    s.spring_force_limit = w.spring_force_limit();
+  }
   return s;
 }
 wire::ControllerSettings ToWire(const ControllerSettings& c) {

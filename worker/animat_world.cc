@@ -74,6 +74,67 @@ int TailPart(const BodyPlan& plan) {
   return static_cast<int>(plan.parts.size()) - 1;
 }
 
+// The spring drive solved implicitly, as PhysX solves its D6 drive. Each
+// angular axis gets Spring2's spring row with Bullet's infinite-error flag,
+// which makes the row apply exactly the impulse -h (k' x + c' v) of the
+// stiffness and damping it holds (x the angle error, v the joint's speed).
+// Before each step those are set so that the impulse is backward Euler's,
+// lambda = -h (k (x + h v+) + c v+) with v+ = v + a lambda:
+//   k' = k / D,  c' = (h k + c) / D,  D = 1 + h (h k + c) a,
+// where a is the axis's inverse inertia (both bodies about their centres of
+// mass: the largest the joint can see, so the step stays stable). At any
+// stiffness v+ stays bounded, where Spring2's own explicit spring must clamp
+// k to m / (16 h^2) (docs/simulation.md, "Drive"). A force limit scales the
+// impulse down to limit x h.
+class ImplicitSpringConstraint final : public btGeneric6DofSpring2Constraint {
+ public:
+  ImplicitSpringConstraint(btRigidBody& a, btRigidBody& b, const btTransform& fa, const btTransform& fb,
+                           double damping_s, double force_limit)
+      : btGeneric6DofSpring2Constraint(a, b, fa, fb, RO_YXZ), damping_s_(damping_s), force_limit_(force_limit) {
+    m_flags |= BT_6DOF_FLAGS_USE_INFINITE_ERROR;
+  }
+
+  void set_stiffness(double k) { stiffness_ = k; }
+
+  void getInfo2(btConstraintInfo2* info) override {
+    // getInfo1 has just computed this step's axes and angles
+    if (stiffness_ > 0) {
+      const double h = 1.0 / info->fps;
+      const double k = stiffness_;
+      const double c = stiffness_ * damping_s_;
+      const btRigidBody& ra = getRigidBodyA();
+      const btRigidBody& rb = getRigidBodyB();
+      for (int i = 0; i < 3; ++i) {
+        const btVector3 ax = getAxis(i);
+        const double inv_inertia = double(ax.dot(ra.getInvInertiaTensorWorld() * ax)) +
+                                   double(ax.dot(rb.getInvInertiaTensorWorld() * ax));
+        const double d = 1 + h * (h * k + c) * inv_inertia;
+        double ks = k / d, kd = (h * k + c) / d;
+        btRotationalLimitMotor2& m = m_angularLimits[i];
+        if (force_limit_ > 0) {
+          const double x = double(m.m_currentPosition) - double(m.m_equilibriumPoint);
+          const double v = double(ra.getAngularVelocity().dot(ax)) - double(rb.getAngularVelocity().dot(ax));
+          const double torque = std::abs(ks * x + kd * v);
+          if (torque > force_limit_) {
+            ks *= force_limit_ / torque;
+            kd *= force_limit_ / torque;
+          }
+        }
+        m.m_springStiffness = btScalar(ks);
+        m.m_springDamping = btScalar(kd);
+        m.m_springStiffnessLimited = false;
+        m.m_springDampingLimited = false;
+      }
+    }
+    btGeneric6DofSpring2Constraint::getInfo2(info);
+  }
+
+ private:
+  double damping_s_;
+  double force_limit_;
+  double stiffness_ = 0;
+};
+
 }  // namespace
 
 // Where the animat starts: the plan moved so that the pivot (the head's front
@@ -134,7 +195,11 @@ AnimatWorld::AnimatWorld(const BodyPlan& plan, const TaskScene& scene,
       dt_(1.0 / settings.physics_hz),
       density_(settings.density),
       torque_per_force_(settings.torque_per_force),
-      servo_speed_(settings.servo_speed) {
+      servo_speed_(settings.servo_speed),
+      drive_(settings.drive),
+      stiffness_per_force_(SpringStiffnessPerForce(settings)),
+      spring_damping_(settings.spring_damping),
+      spring_force_limit_(settings.spring_force_limit) {
   CreateDynamicsWorld(settings);
   AddScene(scene);
   const SpawnPose spawn = PlanSpawn(plan, scene, settings.measured_point, spawn_heading_rad, spawn_offset);
@@ -247,9 +312,13 @@ void AnimatWorld::AddJoints(const BodyPlan& plan, const SpawnPose& spawn) {
         ToBtTransform(frame, spawn.heading * (joint.anchor - spawn.pivot) + spawn.offset + spawn.lift);
     btRigidBody& a = *parts_[joint.parent];
     btRigidBody& b = *parts_[joint.child];
-    auto c = std::make_unique<btGeneric6DofSpring2Constraint>(
-        a, b, a.getWorldTransform().inverse() * pose, b.getWorldTransform().inverse() * pose,
-        RO_YXZ);
+    const btTransform frame_a = a.getWorldTransform().inverse() * pose;
+    const btTransform frame_b = b.getWorldTransform().inverse() * pose;
+    std::unique_ptr<btGeneric6DofSpring2Constraint> c;
+    if (drive_ == Drive::kSpring && options_.spring_model == WorldOptions::SpringModel::kImplicit)
+      c = std::make_unique<ImplicitSpringConstraint>(a, b, frame_a, frame_b, spring_damping_, spring_force_limit_);
+    else
+      c = std::make_unique<btGeneric6DofSpring2Constraint>(a, b, frame_a, frame_b, RO_YXZ);
     c->setLinearLowerLimit(btVector3(0, 0, 0));
     c->setLinearUpperLimit(btVector3(0, 0, 0));
     const btVector3 limit(btScalar(Radians(options_.twist_limit_deg)),
@@ -262,10 +331,34 @@ void AnimatWorld::AddJoints(const BodyPlan& plan, const SpawnPose& spawn) {
     joints_.push_back(std::move(c));
   }
   limit_armed_.assign(3 * joints_.size(), 1);  // as built: every limit set
+  if (drive_ == Drive::kSpring) {
+    joint_stiffness_.assign(joints_.size(), 0);
+    joint_target_.assign(joints_.size(), {0, 0, 0});
+    joint_inv_inertia_.resize(joints_.size());
+    for (size_t j = 0; j < joints_.size(); ++j) {
+      const btGeneric6DofSpring2Constraint& c = *joints_[j];
+      const btVector3& ia = c.getRigidBodyA().getInvInertiaDiagLocal();
+      const btVector3& ib = c.getRigidBodyB().getInvInertiaDiagLocal();
+      joint_inv_inertia_[j] = double(ia[ia.maxAxis()]) + double(ib[ib.maxAxis()]);
+    }
+  }
 }
 
-// Motors: a servo per angular axis, off (no torque) until the first target.
+// Motors: a servo per angular axis, off (no torque) until the first target;
+// for the spring drive a servo row made a spring (ImplicitSpringConstraint)
+// or Bullet's own spring.
 void AnimatWorld::ConfigureMotors(btGeneric6DofSpring2Constraint& c) const {
+  if (drive_ == Drive::kSpring) {
+    const bool limited = options_.spring_model == WorldOptions::SpringModel::kBulletLimited;
+    for (int axis = kTwistAxis; axis <= kSwingAxis; ++axis) {
+      c.enableSpring(axis, false);
+      c.setStiffness(axis, 0, limited);
+      c.setDamping(axis, 0, limited);
+      c.setEquilibriumPoint(axis, 0);
+      c.setParam(BT_CONSTRAINT_STOP_ERP, btScalar(options_.limit_erp), axis);
+    }
+    return;
+  }
   for (int axis = kTwistAxis; axis <= kSwingAxis; ++axis) {
     c.setServo(axis, true);
     c.setServoTarget(axis, 0);
@@ -313,6 +406,7 @@ AnimatWorld::~AnimatWorld() {
 }
 
 void AnimatWorld::SetJointTarget(int joint, const JointTarget& target) {
+  if (drive_ == Drive::kSpring) return SetSpringTarget(joint, target);
   btGeneric6DofSpring2Constraint& c = *joints_[joint];
   const double force = std::isfinite(target.force) ? std::max(0.0, target.force) : 0.0;
   // Spring2 (Bullet 3.24) takes the limit as a torque and divides it by the
@@ -329,6 +423,28 @@ void AnimatWorld::SetJointTarget(int joint, const JointTarget& target) {
   for (int axis = kTwistAxis; axis <= kSwingAxis; ++axis) {
     c.enableMotor(axis, on);
     c.setMaxMotorForce(axis, torque);
+  }
+}
+
+void AnimatWorld::SetSpringTarget(int joint, const JointTarget& target) {
+  btGeneric6DofSpring2Constraint& c = *joints_[joint];
+  const double force = std::isfinite(target.force) ? std::max(0.0, target.force) : 0.0;
+  const double k = force * stiffness_per_force_;
+  const bool on = k > 0;
+  const double raise = std::isfinite(target.raise_deg) ? target.raise_deg : 0.0;
+  const double swing = std::isfinite(target.swing_deg) ? target.swing_deg : 0.0;
+  // the signs of the servo's (SetJointTarget)
+  const std::array<double, 3> aim = {0, Radians(raise), -Radians(swing)};
+  joint_stiffness_[joint] = k;
+  joint_target_[joint] = aim;
+  const bool implicit = options_.spring_model == WorldOptions::SpringModel::kImplicit;
+  if (implicit) static_cast<ImplicitSpringConstraint&>(c).set_stiffness(k);
+  const bool limited = options_.spring_model == WorldOptions::SpringModel::kBulletLimited;
+  for (int axis = kTwistAxis; axis <= kSwingAxis; ++axis) {
+    c.setEquilibriumPoint(axis, btScalar(aim[axis - kTwistAxis]));
+    c.setStiffness(axis, btScalar(k), limited);
+    c.setDamping(axis, btScalar(k * spring_damping_), limited);
+    c.enableSpring(axis, on);
   }
 }
 
@@ -378,11 +494,18 @@ void AnimatWorld::ArmLimitRows() {
     btGeneric6DofSpring2Constraint& c = *joints_[j];
     const double speed =
         (c.getRigidBodyB().getAngularVelocity() - c.getRigidBodyA().getAngularVelocity()).length();
-    // one step of the previous angle's age, then one step of approach
-    const double reach = 2 * (speed + servo_speed_) * dt_ / stop_erp + speed * dt_ + margin;
     for (int axis = kTwistAxis; axis <= kSwingAxis; ++axis) {
       const double limit = AxisLimitRad(options_, axis);
-      const double distance = limit - std::abs(double(c.getAngle(axis - kTwistAxis)));
+      const double angle = double(c.getAngle(axis - kTwistAxis));
+      // the most the drive can add to the joint's speed within the step: the
+      // servo's top speed, or the spring's impulse over the smallest inertia
+      const double drive_speed = drive_ == Drive::kServo
+                                     ? servo_speed_
+                                     : dt_ * joint_stiffness_[j] * joint_inv_inertia_[j] *
+                                           std::abs(angle - joint_target_[j][axis - kTwistAxis]);
+      // one step of the previous angle's age, then one step of approach
+      const double reach = 2 * (speed + drive_speed) * dt_ / stop_erp + speed * dt_ + margin;
+      const double distance = limit - std::abs(angle);
       const char armed = distance < reach;
       char& state = limit_armed_[3 * j + (axis - kTwistAxis)];
       if (armed == state) continue;

@@ -9,6 +9,7 @@
 // live in WorldOptions; docs/simulation.md explains each of them.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -64,6 +65,13 @@ struct WorldOptions {
   double max_position = 1e4;       // m; beyond this a body counts as exploded
   double max_speed = 1e3;          // m/s
   double max_angular_speed = 1e4;  // rad/s
+  // How the spring drive is solved (docs/simulation.md, "Drive"): implicitly,
+  // as a servo row whose error and constraint force mixing make it the
+  // implicit spring-damper (the default, as PhysX solves its D6 drive), or
+  // with Bullet's own Spring2 spring, which is explicit and, when limited,
+  // clamps the stiffness to m / (16 dt^2) of the lighter side (benchmarks).
+  enum class SpringModel { kImplicit, kBulletLimited, kBulletUnlimited };
+  SpringModel spring_model = SpringModel::kImplicit;
 };
 
 // Relative orientation of a joint's child frame in its parent frame, as the
@@ -89,8 +97,9 @@ class AnimatWorld {
   AnimatWorld(const AnimatWorld&) = delete;
   AnimatWorld& operator=(const AnimatWorld&) = delete;
 
-  // Drives the raise and swing servos of `joint` towards `target` (degrees)
-  // with a torque limit of force * torque_per_force; the twist servo holds 0.
+  // Drives the raise and swing axes of `joint` towards `target` (degrees) and
+  // twist towards 0: servos with a torque limit of force * torque_per_force,
+  // or springs of stiffness force * SpringStiffnessPerForce (common/task.h).
   void SetJointTarget(int joint, const JointTarget& target);
 
   // One fixed physics step of 1/physics_hz with exactly one internal substep.
@@ -139,6 +148,7 @@ class AnimatWorld {
   void ConfigureMotors(btGeneric6DofSpring2Constraint& c) const;
   void AddWeight(const BodyPlan& plan, const TaskScene& scene, const SpawnPose& spawn);
 
+  void SetSpringTarget(int joint, const JointTarget& target);
   void ApplyTetherForce();
   void ArmLimitRows();
 
@@ -147,6 +157,10 @@ class AnimatWorld {
   double density_;           // SimulationSettings::density
   double torque_per_force_;  // SimulationSettings::torque_per_force
   double servo_speed_;       // SimulationSettings::servo_speed
+  Drive drive_;              // SimulationSettings::drive
+  double stiffness_per_force_;  // spring: N m/rad per unit force
+  double spring_damping_;       // spring: s (damping = stiffness x this)
+  double spring_force_limit_;   // spring: N m, 0 none
   int64_t steps_ = 0;
 
   // Declaration order is destruction order reversed: the world goes before
@@ -165,6 +179,11 @@ class AnimatWorld {
 
   std::vector<double> part_half_length_;
   std::vector<char> limit_armed_;  // per joint and angular axis (3 per joint)
+  // spring: each joint's stiffness now (N m/rad), its bodies' largest inverse
+  // principal inertia summed (for the limit rows' reach), and its targets (rad)
+  std::vector<double> joint_stiffness_;
+  std::vector<double> joint_inv_inertia_;
+  std::vector<std::array<double, 3>> joint_target_;
   int tail_part_ = -1;
   double tether_rest_ = 0;
 };

@@ -157,6 +157,18 @@ Status ValidateSimulationSettings(const SimulationSettings& s) {
   }
   if (!(std::isfinite(s.spawn_jitter) && s.spawn_jitter >= 0))
     return Status::InvalidArgument("spawn_jitter is " + FormatShort(s.spawn_jitter) + ", must be >= 0");
+  if (s.drive != Drive::kServo && s.drive != Drive::kSpring)
+    return Status::InvalidArgument("drive is " + std::to_string(static_cast<int>(s.drive)) +
+                                   ", not 0 (servo) or 1 (spring)");
+  if (s.drive == Drive::kSpring) {
+    if (!(std::isfinite(s.drive_ratio) && s.drive_ratio > 0 && s.drive_ratio <= 1e6))
+      return Status::InvalidArgument("drive_ratio is " + FormatShort(s.drive_ratio) + ", outside (0, 1e6]");
+    if (!(std::isfinite(s.spring_damping) && s.spring_damping >= 0 && s.spring_damping <= 1e3))
+      return Status::InvalidArgument("spring_damping is " + FormatShort(s.spring_damping) + ", outside [0, 1e3]");
+    if (!(std::isfinite(s.spring_force_limit) && s.spring_force_limit >= 0))
+      return Status::InvalidArgument("spring_force_limit is " + FormatShort(s.spring_force_limit) +
+                                     ", must be >= 0 (0: none)");
+  }
   return OkStatus();
 }
 

@@ -150,12 +150,31 @@ Json ScenarioJson(const Scenario& s) {
   return j;
 }
 
+// --drive, --drive-ratio, --density: the drive and its strength.
+void AddDriveFlags(CLI::App& app, SimulationSettings& sim) {
+  app.add_option_function<std::string>(
+         "--drive",
+         [&sim](const std::string& v) {
+           StatusOr<Drive> d = ParseDrive(v);
+           if (!d.ok()) throw CLI::ValidationError("--drive", d.status().message());
+           sim.drive = *d;
+         },
+         "servo (the default) or spring");
+  app.add_option("--drive-ratio", sim.drive_ratio, "spring: torque at full amplitude over the reference head's "
+                                                   "gravity torque")
+      ->capture_default_str();
+  app.add_option("--density", sim.density, "kg/m^3 of every part")->capture_default_str();
+}
+
 int Describe(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
   CLI::App app("Prints the parts, joints, spines and gene count of a morphology.",
                "ercs-worker describe");
   std::string morphology;
+  SimulationSettings sim;
   app.add_option("--morphology", morphology, "built-in name or path of a .ercs file")->required();
+  AddDriveFlags(app, sim);
   if (auto exit = Parse(app, args, out, err)) return *exit;
+  if (Status s = ValidateSimulationSettings(sim); !s.ok()) return Fail(app, s.message(), err);
 
   std::string name;
   StatusOr<BodyPlan> plan = LoadPlan(morphology, &name);
@@ -167,6 +186,19 @@ int Describe(const std::vector<std::string>& args, std::ostream& out, std::ostre
   j["spines"] = plan->spines.size();
   j["length"] = plan->Length();
   j["genes"] = plan->GeneCount();
+  // the drive's one free parameter (common/task.h DriveRatio), and what it
+  // means for this body: the torque at full raise amplitude and reference
+  // force over this head's own gravity torque about its joint
+  j["drive"] = DriveName(sim.drive);
+  j["drive_ratio"] = DriveRatio(sim);
+  if (!plan->parts.empty()) {
+    const Part& head = plan->parts[0];
+    const double length = (head.end - head.start).norm();
+    const double torque = sim.density * length * head.thickness * head.thickness * kGravity * 0.5 * length;
+    j["head_gravity_torque_nm"] = torque;
+    j["drive_ratio_of_this_head"] = DriveRatio(sim) * ReferenceHeadTorque(sim) / torque;
+  }
+  if (sim.drive == Drive::kSpring) j["spring_stiffness_per_force"] = SpringStiffnessPerForce(sim);
   out << j.dump() << "\n";
   return kExitOk;
 }
@@ -186,6 +218,7 @@ int Eval(const std::vector<std::string>& args, std::ostream& out, std::ostream& 
   app.add_option("--solver-iterations", sim.solver_iterations, "constraint solver iterations")
       ->capture_default_str();
   app.add_option("--duration", duration, "simulated seconds (overrides the task's duration)");
+  AddDriveFlags(app, sim);
   ScenarioFlags scenario_flags;
   AddScenarioFlags(app, scenario_flags);
   if (auto exit = Parse(app, args, out, err)) return *exit;

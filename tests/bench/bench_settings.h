@@ -12,7 +12,9 @@
 //   erp limit_erp, split split_impulse (0/1), mode solver_mode ("bullet" for
 //   Bullet's default, or flags joined by '+': warm simd 2fric fcache nvdf
 //   cache interleave separate random, or an integer), torque
-//   torque_per_force, density, servo servo_speed, gain servo_gain.
+//   torque_per_force, density, servo servo_speed, gain servo_gain, drive
+//   (servo | spring), ratio drive_ratio, damping spring_damping, flimit
+//   spring_force_limit, spring spring_model (implicit | bullet | bullet-unlimited).
 #pragma once
 
 #include <time.h>
@@ -113,6 +115,25 @@ inline Status ApplyKey(const std::string& key, const std::string& value, const S
   if (key == "density") return number(base.sim.density, s.sim.density, 1e-9);
   if (key == "servo") return number(base.sim.servo_speed, s.sim.servo_speed, 0);
   if (key == "gain") return number(base.world.servo_gain, s.world.servo_gain, 0);
+  if (key == "ratio") return number(base.sim.drive_ratio, s.sim.drive_ratio, 1e-9);
+  if (key == "damping") return number(base.sim.spring_damping, s.sim.spring_damping, 0);
+  if (key == "flimit") return number(base.sim.spring_force_limit, s.sim.spring_force_limit, 0);
+  if (key == "drive") {
+    StatusOr<Drive> d = ParseDrive(value);
+    if (!d.ok()) return d.status();
+    s.sim.drive = *d;
+    return OkStatus();
+  }
+  if (key == "spring") {
+    using M = WorldOptions::SpringModel;
+    static const std::map<std::string, M> kModels = {
+        {"implicit", M::kImplicit}, {"bullet", M::kBulletLimited}, {"bullet-unlimited", M::kBulletUnlimited}};
+    auto it = kModels.find(value);
+    if (it == kModels.end())
+      return Status::InvalidArgument("'spring=" + value + "': expected implicit, bullet or bullet-unlimited");
+    s.world.spring_model = it->second;
+    return OkStatus();
+  }
   if (key == "lazy") return flag(s.world.lazy_limit_rows);
   if (key == "split") return flag(s.world.split_impulse);
   if (key == "mode") {
@@ -123,7 +144,7 @@ inline Status ApplyKey(const std::string& key, const std::string& value, const S
   }
   return Status::InvalidArgument("unknown key '" + key +
                                  "' (known: hz iters control residual lazy margin erp split mode torque density "
-                                 "servo gain)");
+                                 "servo gain drive ratio damping flimit spring)");
 }
 
 // "NAME:k=v,..." | "k=v,..." | "default", over `base`. The error names the setting.

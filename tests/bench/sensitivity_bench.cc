@@ -201,7 +201,9 @@ StatusOr<std::vector<Run>> ResolveRuns(const Options& o) {
 
 struct ExperimentResult {
   std::optional<double> best;  // best valid fitness
+  double best_max_frequency = 0;  // the best genome's largest frequency gene
   int evaluations = 0;
+  int invalid = 0;  // evaluations that ended invalid (an exploded body)
   double cpu_s = 0;
 };
 
@@ -230,14 +232,20 @@ ExperimentResult RunExperiment(const BodyPlan& plan, Task task, int index, const
         const EvaluationResult r = Evaluate(input);
         out.cpu_s += bench::ThreadCpuSeconds() - t0;
         ++out.evaluations;
+        out.invalid += r.valid ? 0 : 1;
         it = cache.emplace(child.genes, Individual{child.genes, r.fitness, r.valid}).first;
       }
       current.push_back(it->second);
     }
     previous = std::move(current);
   }
-  for (const auto& [genes, ind] : cache)
-    if (ind.valid && (!out.best || ind.fitness > *out.best)) out.best = ind.fitness;
+  for (const auto& [genes, ind] : cache) {
+    if (ind.valid && (!out.best || ind.fitness > *out.best)) {
+      out.best = ind.fitness;
+      out.best_max_frequency = 0;
+      for (size_t g = 0; g < genes.size(); g += 4) out.best_max_frequency = std::max(out.best_max_frequency, genes[g]);
+    }
+  }
   return out;
 }
 
@@ -481,15 +489,16 @@ Study Analyse(const std::vector<Run>& runs, const Options& o, const Results& res
 Status WriteScores(const std::string& path, const std::vector<Run>& runs, const Options& o, const Results& results) {
   FILE* f = std::fopen(path.c_str(), "w");
   if (f == nullptr) return Status::IOError("--scores: cannot write '" + path + "'");
-  std::fprintf(f, "run,seed,experiment,instance,task,best,evaluations\n");
+  std::fprintf(f, "run,seed,experiment,instance,task,best,evaluations,invalid,best_max_frequency,cpu_s\n");
   for (size_t r = 0; r < runs.size(); ++r)
     for (size_t i = 0; i < o.instances.size(); ++i)
       for (size_t t = 0; t < o.tasks.size(); ++t) {
         const ExperimentResult& e = results[r][i][t];
-        std::fprintf(f, "%s,%llu,%d,%s,%s,%s,%d\n", runs[r].setting.name.c_str(),
+        std::fprintf(f, "%s,%llu,%d,%s,%s,%s,%d,%d,%.6g,%.4f\n", runs[r].setting.name.c_str(),
                      static_cast<unsigned long long>(runs[r].seed), o.instances[i] * kNumTasks + int(o.tasks[t]),
                      testing::Builtins()[o.instances[i]].c_str(), std::string(TaskName(o.tasks[t])).c_str(),
-                     e.best ? Num(e.best, "%.17g").c_str() : "", e.evaluations);
+                     e.best ? Num(e.best, "%.17g").c_str() : "", e.evaluations, e.invalid, e.best_max_frequency,
+                     e.cpu_s);
       }
   if (std::fclose(f) != 0) return Status::IOError("--scores: error writing '" + path + "'");
   return OkStatus();
