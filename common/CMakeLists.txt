@@ -30,6 +30,7 @@ add_library(ercs_common
   rng.cc
   search_strategy.cc
   sha256.cc
+  simulation_limits.cc
   spine_controller.cc
   sweep_config.cc
   task.cc

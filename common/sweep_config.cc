@@ -2,6 +2,7 @@
 // range-checked and every error names the source, the line and the field, so
 // a typo in a sweep never silently runs with a default.
 #include "common/sweep_config.h"
+#include "common/simulation_limits.h"
 
 #include "common/rng.h"
 
@@ -537,6 +538,10 @@ Status CheckWholeConfig(const Parser& p, std::string_view source, SweepConfig& c
     return p.At(*at, "field 'simulation.control_hz' is " + FormatNumber(sim.control_hz) +
                          " but 'simulation.physics_hz' is " + FormatNumber(sim.physics_hz) +
                          "; control must not tick faster than physics");
+  }
+  // what every worker refuses (one definition: common/simulation_limits.h)
+  if (Status s = CheckJobSettings(sim, config.controller); !s.ok()) {
+    return Status::InvalidArgument(std::string(source) + ": " + s.message() + ": a worker refuses such a job");
   }
   if (config.robustness.scenarios > 0 && !config.perturbation.any()) {
     return p.At(*written.scenarios, "field 'robustness.scenarios' is " + std::to_string(config.robustness.scenarios) +

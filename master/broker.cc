@@ -293,7 +293,11 @@ class Broker::Impl {
     if (known) table_.Heard(peer);
     switch (envelope.body_case()) {
       case E::kResult:
-        return OnResult(peer, envelope.result());  // committed even from unknown peers
+        if (known) return OnResult(peer, envelope.result());
+        // only leased work is stored: a peer that never said Hello holds nothing
+        ++stats_.results_unknown_peer;
+        Offence(peer, "result from a peer that has not said hello; dropped");
+        return OkStatus();
       case E::kReady:
         if (known) {
           table_.Grant(peer, envelope.ready().credits());
@@ -325,15 +329,22 @@ class Broker::Impl {
 
   Status OnHello(const std::string& peer, const wire::Hello& hello) {
     const bool again = table_.Known(peer);
-    // the physics first: a worker with another one is never registered
-    const std::string name = std::string(hello.host().empty() ? "unknown" : hello.host()) + ":" +
-                             std::to_string(hello.pid());
+    // its name is its connection's (two peers claiming one host:pid are two
+    // workers); the physics first: a worker with another one is never registered
+    const std::string name = table_.NameFor(peer, hello.host(), hello.pid());
+    const bool trusted = !options_.local_token.empty() && hello.token() == options_.local_token;
+    if (options_.require_local_token && !trusted) {
+      return Refuse(peer, name,
+                    "this master admits only the workers it started (--local-workers without --bind); bind an "
+                    "endpoint to admit others (docs/security.md)");
+    }
     StatusOr<std::string> refusal = board_.AdmitWorker(name, hello.fingerprint());
     if (!refusal.ok()) return BoardFailed(refusal.status());
     if (!refusal->empty()) return Refuse(peer, name, *refusal);
     for (const Lease& lease : table_.Hello(peer, hello.host(), hello.pid(), hello.capacity(), hello.threads())) {
       if (Status s = Release(lease, "worker said hello again", false); !s.ok()) return s;
     }
+    if (trusted) table_.Trust(peer);
     // the same words as the worker's "connecting" line (threads 0: all of capacity)
     const uint32_t threads = hello.threads() == 0 ? hello.capacity() : std::min(hello.threads(), hello.capacity());
     Log()->info("worker {} {} (capacity {} jobs: {} evaluation thread(s) + {} prefetched, version {}{}{})",
@@ -368,18 +379,17 @@ class Broker::Impl {
       Offence(peer, valid.message() + "; not committed");
       // a strike, so that a job that always yields garbage ends quarantined
       if (match != LeaseMatch::kHeld) return OkStatus();
-      return BoardFailed(board_.ReleaseJob(result.job_id(), result.attempt(), "result rejected: non-finite", true));
+      return BoardFailed(
+          board_.ReleaseJob(result.job_id(), result.attempt(), "result rejected: non-finite", Evidence(peer)));
     }
     if (match != LeaseMatch::kHeld) {
+      // only leased work is stored: a late answer (its lease expired or was
+      // released), a replay or a result for a lease held by another worker
+      // is dropped and counted, and never reaches the board or the GA
       ++stats_.results_unheld;
-      const std::optional<Lease> live = table_.Find(result.job_id());
-      if (live) {
-        Log()->info("result for job {} attempt {} from {}: lease is attempt {} on {}; passed to board",
-                    result.job_id(), result.attempt(), name, live->attempt, live->worker);
-      } else {
-        Log()->info("result for job {} attempt {} from {}: no live lease; passed to board",
-                    result.job_id(), result.attempt(), name);
-      }
+      Unheld(peer, "result for job " + std::to_string(result.job_id()) + " attempt " +
+                       std::to_string(result.attempt()) + " it does not hold; dropped");
+      return OkStatus();
     }
     // commit first: nothing else happens before the board returns
     ++stats_.results_committed;
@@ -389,6 +399,7 @@ class Broker::Impl {
     switch (*d) {
       case ResultDisposition::kAccepted:
         table_.DropSuspect(result.job_id());
+        table_.Accepted(peer);
         break;
       case ResultDisposition::kDuplicate:
         table_.DropSuspect(result.job_id());
@@ -416,7 +427,8 @@ class Broker::Impl {
                       std::to_string(result.attempt()) + " rejected by the board" + (why.empty() ? "" : ": " + why) +
                       "; not committed");
     if (held) {
-      if (Status s = Release(Lease{result.job_id(), result.attempt(), peer, name}, "result rejected by the board", true);
+      if (Status s = Release(Lease{result.job_id(), result.attempt(), peer, name}, "result rejected by the board",
+                             Evidence(peer));
           !s.ok()) {
         return s;
       }
@@ -472,7 +484,7 @@ class Broker::Impl {
     std::snprintf(why, sizeof why, "evaluation timed out after %.1f s (limit %.1f s) on %s", timeout.elapsed_s(),
                   timeout.limit_s(), name.c_str());
     Log()->warn("job {} attempt {}: {}", timeout.job_id(), timeout.attempt(), why);
-    return ReleaseOfDead(table_.TakeLeases(peer), why);
+    return ReleaseOfDead(table_.TakeLeases(peer), why, Evidence(peer));
   }
 
   Status OnError(const std::string& peer, const wire::Error& error) {
@@ -493,6 +505,11 @@ class Broker::Impl {
     Log()->warn("worker {} cannot run job {} attempt {}: {}", name, error.job_id(), error.attempt(),
                 error.message());
     table_.DropSuspect(error.job_id());
+    if (!Evidence(peer)) {
+      // a worker with no record may not quarantine a job: it goes to another
+      return Release(Lease{error.job_id(), error.attempt(), peer, name},
+                     "worker with no accepted result cannot run it: " + error.message(), false);
+    }
     return BoardFailed(board_.FailJob(error.job_id(), error.attempt(), error.message()));
   }
 
@@ -512,7 +529,7 @@ class Broker::Impl {
       ++stats_.workers_lost;
       Log()->warn("worker {} silent for {:.1f} s: dead, releasing {} lease(s)", dead.worker,
                   dead.silent_s, dead.leases.size());
-      if (Status s = ReleaseOfDead(dead.leases, "worker silent (dead)"); !s.ok()) return s;
+      if (Status s = ReleaseOfDead(dead.leases, "worker silent (dead)", dead.established); !s.ok()) return s;
     }
     // the board gives up on what no present worker may do (verification
     // with one worker)
@@ -552,12 +569,13 @@ class Broker::Impl {
                     lease.attempt, lease.worker, options_.job_deadline_s);
         leases.push_back(lease);
       }
+      const bool evidence = Evidence(peer);
       if (table_.Known(peer)) {
         for (Lease& rest : table_.TakeLeases(peer)) leases.push_back(std::move(rest));
         if (Status s = Drained(peer, leases.size()); !s.ok()) return s;
       }
       std::sort(leases.begin(), leases.end(), [](const Lease& a, const Lease& b) { return a.seq < b.seq; });
-      if (Status s = ReleaseOfDead(leases, "lease deadline passed"); !s.ok()) return s;
+      if (Status s = ReleaseOfDead(leases, "lease deadline passed", evidence); !s.ok()) return s;
     }
     return OkStatus();
   }
@@ -622,9 +640,10 @@ class Broker::Impl {
   Status Lost(const std::string& peer, std::string_view why) {
     ++stats_.workers_lost;
     const std::string name = table_.WorkerName(peer);
+    const bool evidence = Evidence(peer);
     std::vector<Lease> leases = table_.RemoveWorker(peer);
     Log()->warn("worker {} {}: gone, releasing {} lease(s)", name, why, leases.size());
-    return ReleaseOfDead(leases, "worker disconnected");
+    return ReleaseOfDead(leases, "worker disconnected", evidence);
   }
 
   // Sends one message to `peer`. Throws zmq::error_t on socket errors other
@@ -650,7 +669,20 @@ class Broker::Impl {
   // something outside did): a strike. With several, which one did is unknown
   // (a result handed to libzmq just before the crash may never have left),
   // so none is struck: each becomes a suspect and runs alone next.
-  Status ReleaseOfDead(const std::vector<Lease>& leases, std::string_view why) {
+  //
+  // A worker with no record (no accepted result, not one this master
+  // started) is no witness: a peer that takes a lease and vanishes, churn and
+  // preemption look like that, so its leases go back with no strike and no
+  // suspicion (PROTOCOL.md, "Crash attribution").
+  Status ReleaseOfDead(const std::vector<Lease>& leases, std::string_view why, bool evidence) {
+    if (!evidence) {
+      if (!leases.empty()) ++stats_.strikes_withheld;
+      const std::string reason = std::string(why) + "; a worker with no accepted result: no strike";
+      for (const Lease& lease : leases) {
+        if (Status s = Release(lease, reason, false); !s.ok()) return s;
+      }
+      return OkStatus();
+    }
     if (leases.size() == 1) return Release(leases[0], why, true);
     const std::string reason =
         std::string(why) + "; it held " + std::to_string(leases.size()) + " jobs: no strike, each runs alone next";
@@ -669,6 +701,23 @@ class Broker::Impl {
   void SafeRelease(const Lease& lease, std::string_view reason, bool died) {
     if (Status s = board_.ReleaseJob(lease.job_id, lease.attempt, reason, died); !s.ok()) {
       Log()->error("releasing job {}: {}", lease.job_id, s.message());
+    }
+  }
+
+  // Whether what happens to `peer`'s leases is evidence against the job:
+  // it is one of this master's own workers or has had a result accepted.
+  bool Evidence(const std::string& peer) const { return table_.Established(peer); }
+
+  // A result dropped because its sender did not hold the lease: counted,
+  // logged at a rate limit, nothing stored.
+  void Unheld(const std::string& peer, std::string_view what) {
+    const std::string name = table_.WorkerName(peer);
+    const RateLimiter::Decision d = offences_.Check(name, clock_.Now());
+    if (!d.admit) return;
+    if (d.suppressed_before > 0) {
+      Log()->info("{}: {} ({} similar suppressed)", name, what, d.suppressed_before);
+    } else {
+      Log()->info("{}: {}", name, what);
     }
   }
 

@@ -64,6 +64,14 @@ struct BrokerOptions {
   // deadline), with the host and pid of its Hello: the local pool kills and
   // restarts it if it is one of its children. Null: nothing is done.
   std::function<void(const std::string& host, uint32_t pid)> on_hung_worker;
+  // The token of the workers this master started (Hello.token). A worker
+  // showing it is trusted from its first job: its death, timeout or error is
+  // evidence against the job it ran alone. Others earn that by a first
+  // accepted result. Empty: no local workers.
+  std::string local_token;
+  // Admit only workers showing local_token (a master whose only workers are
+  // its own: no --bind given); others are refused at Hello.
+  bool require_local_token = false;
 };
 
 // Counters for progress display and tests.
@@ -74,7 +82,9 @@ struct BrokerStats {
   int64_t results_received = 0;
   int64_t results_committed = 0;   // passed to CommitResult
   int64_t results_rejected = 0;    // non-finite: never committed
-  int64_t results_unheld = 0;      // for a lease the sender did not hold
+  int64_t results_unheld = 0;      // for a lease the sender did not hold: dropped, never stored
+  int64_t results_unknown_peer = 0; // from a peer that never said Hello: dropped, never stored
+  int64_t strikes_withheld = 0;    // deaths, timeouts, errors of unestablished workers: no strike
   int64_t errors_received = 0;
   int64_t workers_joined = 0;
   int64_t workers_lost = 0;        // dead by silence or unreachable

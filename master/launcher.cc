@@ -60,6 +60,7 @@ Status LocalWorkerPool::Spawn(Child& child) {
   SubprocessOptions o;
   o.argv = {binary_, "serve", "--connect", options_.endpoint};
   o.argv.insert(o.argv.end(), options_.extra_args.begin(), options_.extra_args.end());
+  o.env = options_.env;
   o.die_with_parent = true;    // even on kill -9 of the master
   o.new_process_group = true;  // a terminal's Ctrl-C reaches only the master
   o.default_signals = true;    // undo what the master blocked or ignored, so SIGTERM works

@@ -32,6 +32,8 @@ struct LocalWorkerPoolOptions {
   std::string worker_binary;
   // Extra arguments after "serve --connect ENDPOINT" (e.g. "--capacity", "2").
   std::vector<std::string> extra_args;
+  // Added to each child's environment (the run's worker token).
+  std::vector<std::pair<std::string, std::string>> env;
   double restart_backoff_s = 1;     // first delay before restarting a dead child
   double max_restart_backoff_s = 30;
   double healthy_after_s = 10;      // a child that lived this long resets its backoff

@@ -30,8 +30,21 @@ std::vector<Lease> LeaseTable::Hello(std::string_view peer, std::string_view hos
   // a second Hello on the same connection means the worker lost its state
   std::vector<Lease> old = TakeLeasesOf(peer);
   const double now = clock_.Now();
+  // the name the board knows it by: its host:pid, made unique over the run,
+  // so that two connections claiming one host:pid are two workers (a
+  // re-Hello on the same connection keeps its name)
+  const std::string claim = std::string(host.empty() ? "unknown" : host) + ":" + std::to_string(pid);
+  auto known = workers_.find(peer);
+  const bool same = known != workers_.end() && known->second.claim == claim;
   Worker& w = workers_[std::string(peer)];
-  w.name = std::string(host.empty() ? "unknown" : host) + ":" + std::to_string(pid);
+  if (!same) {
+    w.claim = claim;
+    w.name = claim;
+    for (int k = 2; names_.count(w.name) != 0; ++k) w.name = claim + "#" + std::to_string(k);
+    names_.insert(w.name);
+    w.accepted = 0;
+    w.trusted = false;
+  }
   w.capacity = std::clamp<uint32_t>(capacity, 1, options_.max_capacity);
   w.threads = threads == 0 ? w.capacity : std::min(threads, w.capacity);
   w.credits = 0;
@@ -50,6 +63,30 @@ std::vector<Lease> LeaseTable::Hello(std::string_view peer, std::string_view hos
 }
 
 bool LeaseTable::Known(std::string_view peer) const { return workers_.find(peer) != workers_.end(); }
+
+std::string LeaseTable::NameFor(std::string_view peer, std::string_view host, uint32_t pid) const {
+  const std::string claim = std::string(host.empty() ? "unknown" : host) + ":" + std::to_string(pid);
+  auto known = workers_.find(peer);
+  if (known != workers_.end() && known->second.claim == claim) return known->second.name;
+  std::string name = claim;
+  for (int k = 2; names_.count(name) != 0; ++k) name = claim + "#" + std::to_string(k);
+  return name;
+}
+
+void LeaseTable::Accepted(std::string_view peer) {
+  auto it = workers_.find(peer);
+  if (it != workers_.end()) ++it->second.accepted;
+}
+
+void LeaseTable::Trust(std::string_view peer) {
+  auto it = workers_.find(peer);
+  if (it != workers_.end()) it->second.trusted = true;
+}
+
+bool LeaseTable::Established(std::string_view peer) const {
+  auto it = workers_.find(peer);
+  return it != workers_.end() && (it->second.accepted > 0 || it->second.trusted);
+}
 
 std::string LeaseTable::Host(std::string_view peer) const {
   auto it = workers_.find(peer);
@@ -235,7 +272,7 @@ std::vector<LeaseTable::DeadWorker> LeaseTable::ReapDeadWorkers() {
   std::vector<DeadWorker> dead;
   for (const std::string& peer : dead_peers) {
     const Worker& w = workers_.find(peer)->second;
-    DeadWorker d{peer, w.name, now - w.last_heard, {}};
+    DeadWorker d{peer, w.name, now - w.last_heard, {}, w.accepted > 0 || w.trusted};
     d.leases = RemoveWorker(peer);
     dead.push_back(std::move(d));
   }

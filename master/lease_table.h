@@ -87,6 +87,17 @@ class LeaseTable {
                                          uint32_t capacity, uint32_t threads = 0);
 
   bool Known(std::string_view peer) const;
+  // The name Hello(peer, host, pid, ...) gives: "host:pid", or "host:pid#k"
+  // when an earlier connection of this run had that name (a connection is a
+  // worker: a clone of an honest worker's host:pid is another worker).
+  std::string NameFor(std::string_view peer, std::string_view host, uint32_t pid) const;
+  // A result of `peer` was accepted by the board. A worker with none is not
+  // established: its death or timeout is no evidence against a job (churn,
+  // preemption and peers that take a lease and vanish strike nothing).
+  void Accepted(std::string_view peer);
+  // The worker showed this master's local token: established from the start.
+  void Trust(std::string_view peer);
+  bool Established(std::string_view peer) const;
   // The host and pid of its Hello (empty, 0 for an unknown peer).
   std::string Host(std::string_view peer) const;
   uint32_t Pid(std::string_view peer) const;
@@ -164,6 +175,7 @@ class LeaseTable {
     std::string worker;
     double silent_s = 0;
     std::vector<Lease> leases;
+    bool established = false;
   };
   // Removes workers silent for more than liveness * heartbeat_interval_s.
   [[nodiscard]] std::vector<DeadWorker> ReapDeadWorkers();
@@ -183,6 +195,9 @@ class LeaseTable {
  private:
   struct Worker {
     std::string name;
+    std::string claim;  // "host:pid" of its Hello
+    int64_t accepted = 0;  // results the board accepted from this connection
+    bool trusted = false;  // one of the master's own workers (its token)
     std::string host;
     uint32_t pid = 0;
     bool drained = false;
@@ -210,6 +225,7 @@ class LeaseTable {
   // bad results' job ids by worker name (host:pid), and the names barred
   std::map<std::string, std::set<uint64_t>, std::less<>> bad_results_;
   std::set<std::string, std::less<>> barred_;
+  std::set<std::string, std::less<>> names_;  // every name given this run
   uint64_t next_order_ = 0;
   uint64_t next_seq_ = 0;
   LeaseTableStats stats_;

@@ -39,6 +39,7 @@ struct RunFlags {
   double heartbeat_ms = 1000;
   bool no_batch = false;
   bool no_reuse = false;
+  CLI::Option* bind_option = nullptr;
 };
 
 void AddRunCommand(CLI::App& app, RunFlags& flags) {
@@ -48,7 +49,10 @@ void AddRunCommand(CLI::App& app, RunFlags& flags) {
   cmd->add_option("--db", run.db_path, "results database (SQLite), created if missing")->required();
   cmd->add_flag("--resume", run.resume_only,
                 "only resume: refuse if the database does not exist or holds no such sweep (nothing written)");
-  cmd->add_option("--bind", run.broker.bind, "endpoint the master binds")->capture_default_str();
+  flags.bind_option = cmd->add_option("--bind", run.broker.bind,
+                                      "endpoint the master binds; without it a master with --local-workers admits "
+                                      "only its own workers")
+                          ->capture_default_str();
   cmd->add_option("--local-workers", run.local_workers, "worker processes to start on this machine")
       ->check(CLI::Range(0, 1024));
   cmd->add_option("--worker-capacity", run.worker_capacity, "evaluation threads per local worker")
@@ -103,6 +107,7 @@ int Check(const std::string& sweep, const std::string& db) {
 // Runs until the sweep ends or SIGINT/SIGTERM asks it to stop (exit 130).
 int Run(RunFlags& flags) {
   flags.run.broker.heartbeat_interval_s = flags.heartbeat_ms / 1000.0;
+  flags.run.bind_given = flags.bind_option->count() > 0;
   flags.run.broker.batch_commits = !flags.no_batch;
   flags.run.reuse = !flags.no_reuse;
   std::signal(SIGINT, OnSignal);
@@ -142,7 +147,10 @@ int main(int argc, char** argv) {
   panel_cmd->add_option("--seed", panel.seed, "the panel's draws (the same seed: the same panel for any sweep)");
   panel_cmd->add_option("--perturbation", panel.perturbation_file,
                         "a sweep file whose [perturbation] ranges to draw from (default: the sweep's own)");
-  panel_cmd->add_option("--bind", panel.run.broker.bind, "endpoint the master binds")->capture_default_str();
+  CLI::Option* panel_bind = panel_cmd->add_option("--bind", panel.run.broker.bind,
+                                            "endpoint the master binds; without it a master with --local-workers "
+                                            "admits only its own workers")
+                          ->capture_default_str();
   panel_cmd->add_option("--local-workers", panel.run.local_workers, "worker processes to start on this machine")
       ->check(CLI::Range(0, 1024));
   panel_cmd->add_option("--worker-binary", panel.run.worker_binary, "ercs-worker to start (default: beside ercs-master)");
@@ -165,6 +173,7 @@ int main(int argc, char** argv) {
   if (check->parsed()) return Check(check_sweep, check_db);
   if (panel_cmd->parsed()) {
     panel.run.broker.heartbeat_interval_s = panel_heartbeat_ms / 1000.0;
+    panel.run.bind_given = panel_bind->count() > 0;
     std::signal(SIGINT, OnSignal);
     std::signal(SIGTERM, OnSignal);
     std::signal(SIGPIPE, SIG_IGN);

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <random>
 #include <iomanip>
 #include <sstream>
 
@@ -82,7 +83,20 @@ struct PoolArgs {
   const RunOptions& options;
   const std::string& endpoint;
   const LocalWorkerKeys* keys;
+  const std::string& token;
 };
+
+// 128 random bits in hex, from the OS (std::random_device reads /dev/urandom).
+std::string RandomToken() {
+  std::random_device rd;
+  std::string out;
+  char buf[9];
+  for (int i = 0; i < 4; ++i) {
+    std::snprintf(buf, sizeof buf, "%08x", static_cast<unsigned>(rd()));
+    out += buf;
+  }
+  return out;
+}
 
 StatusOr<std::unique_ptr<LocalWorkerPool>> StartPool(const PoolArgs& a, Clock& clock) {
   LocalWorkerPoolOptions po;
@@ -99,6 +113,7 @@ StatusOr<std::unique_ptr<LocalWorkerPool>> StartPool(const PoolArgs& a, Clock& c
   }
   // a test's --fault reaches only workers started to honour it
   if (!a.options.fault.empty()) po.extra_args.push_back("--enable-test-faults");
+  po.env = {{"ERCS_WORKER_TOKEN", a.token}};
   auto started = LocalWorkerPool::Start(po, clock);
   if (!started.ok()) return started.status().WithContext("local workers");
   return started;
@@ -128,11 +143,18 @@ Status RunBroker(const RunOptions& options, const MasterAccess& access, JobBoard
   broker_options.on_hung_worker = [&pool, this_host](const std::string& host, uint32_t pid) {
     if (pool && host == this_host && pid > 0) (void)pool->KillHung(static_cast<pid_t>(pid));
   };
+  std::string token;
+  if (options.local_workers > 0) {
+    // the workers this master starts show a per-run token (never logged)
+    token = RandomToken();
+    broker_options.local_token = token;
+    broker_options.require_local_token = !options.bind_given;
+  }
   Broker broker(broker_options, board, clock);
   if (Status s = broker.Bind(); !s.ok()) return s;
   spdlog::info("master listening on {}", broker.endpoint());
   if (options.local_workers > 0) {
-    auto started = StartPool({options, broker.endpoint(), local_keys.get()}, clock);
+    auto started = StartPool({options, broker.endpoint(), local_keys.get(), token}, clock);
     if (!started.ok()) return started.status();
     pool = std::move(started).value();
   }

@@ -17,6 +17,9 @@ struct RunOptions {
   std::string db_path;
   BrokerOptions broker;
   int local_workers = 0;        // ercs-worker serve processes to keep running here
+  // --bind was given: other workers may connect. Not given with local
+  // workers: only they are admitted (their per-run token, docs/security.md).
+  bool bind_given = true;
   std::string worker_binary;    // empty: beside ercs-master
   int worker_capacity = 1;      // evaluation threads per local worker
   int worker_prefetch = 1;      // jobs queued per local worker beyond its threads

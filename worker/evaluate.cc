@@ -12,13 +12,12 @@
 #include "common/format.h"
 #include "common/genes.h"
 #include "common/rng.h"
+#include "common/simulation_limits.h"
 #include "worker/animat_world.h"
 
 namespace ercs {
 namespace {
 
-constexpr double kMaxPhysicsHz = 100000;
-constexpr double kMaxDurationS = 3600;
 
 // Physics steps per control tick; settings already validated.
 int64_t StepsPerTick(const SimulationSettings& s) {
@@ -136,41 +135,7 @@ EvaluationResult Run(const EvaluationInput& input, const FrameObserver& observer
 
 }  // namespace
 
-Status ValidateSimulationSettings(const SimulationSettings& s) {
-  if (!(std::isfinite(s.physics_hz) && s.physics_hz > 0 && s.physics_hz <= kMaxPhysicsHz))
-    return Status::InvalidArgument("physics_hz is " + FormatShort(s.physics_hz) + ", outside (0, " +
-                         FormatShort(kMaxPhysicsHz) + "]");
-  if (!(std::isfinite(s.control_hz) && s.control_hz > 0 && s.control_hz <= s.physics_hz))
-    return Status::InvalidArgument("control_hz is " + FormatShort(s.control_hz) + ", outside (0, physics_hz]");
-  const double ratio = s.physics_hz / s.control_hz;
-  if (std::abs(ratio - std::round(ratio)) > 1e-9 * ratio)
-    return Status::InvalidArgument("physics_hz (" + FormatShort(s.physics_hz) + ") is not a multiple of control_hz (" +
-                         FormatShort(s.control_hz) + ")");
-  if (s.solver_iterations < 1 || s.solver_iterations > 1000)
-    return Status::InvalidArgument("solver_iterations is " + std::to_string(s.solver_iterations) +
-                         ", outside [1, 1000]");
-  for (auto [name, value] : {std::pair{"locomotion_seconds", s.locomotion_seconds},
-                             std::pair{"rotation_seconds", s.rotation_seconds}}) {
-    if (!(std::isfinite(value) && value > 0 && value <= kMaxDurationS))
-      return Status::InvalidArgument(std::string(name) + " is " + FormatShort(value) + ", outside (0, " +
-                           FormatShort(kMaxDurationS) + "]");
-  }
-  if (!(std::isfinite(s.spawn_jitter) && s.spawn_jitter >= 0))
-    return Status::InvalidArgument("spawn_jitter is " + FormatShort(s.spawn_jitter) + ", must be >= 0");
-  if (s.drive != Drive::kServo && s.drive != Drive::kSpring)
-    return Status::InvalidArgument("drive is " + std::to_string(static_cast<int>(s.drive)) +
-                                   ", not 0 (servo) or 1 (spring)");
-  if (s.drive == Drive::kSpring) {
-    if (!(std::isfinite(s.drive_ratio) && s.drive_ratio > 0 && s.drive_ratio <= 1e6))
-      return Status::InvalidArgument("drive_ratio is " + FormatShort(s.drive_ratio) + ", outside (0, 1e6]");
-    if (!(std::isfinite(s.spring_damping) && s.spring_damping >= 0 && s.spring_damping <= 1e3))
-      return Status::InvalidArgument("spring_damping is " + FormatShort(s.spring_damping) + ", outside [0, 1e3]");
-    if (!(std::isfinite(s.spring_force_limit) && s.spring_force_limit >= 0))
-      return Status::InvalidArgument("spring_force_limit is " + FormatShort(s.spring_force_limit) +
-                                     ", must be >= 0 (0: none)");
-  }
-  return OkStatus();
-}
+Status ValidateSimulationSettings(const SimulationSettings& s) { return CheckSimulationSettings(s); }
 
 EvaluationResult Evaluate(const EvaluationInput& input, const FrameObserver& observer) {
   const auto start = std::chrono::steady_clock::now();

@@ -16,6 +16,7 @@
 #include "common/eval_limit.h"
 #include "common/genes.h"
 #include "common/morphology.h"
+#include "common/simulation_limits.h"
 #include "common/task.h"
 #include "proto/wire_codec.h"
 #include "worker/evaluate.h"
@@ -29,44 +30,9 @@ Status CheckRange(const char* field, double v, double lo, double hi) {
                                  std::to_string(lo) + ", " + std::to_string(hi) + "]");
 }
 
-// Settings that would make the simulation meaningless or endless.
-Status CheckSettings(const SimulationSettings& s, const ControllerSettings& c) {
-  const std::pair<const char*, std::tuple<double, double, double>> checks[] = {
-      {"simulation.physics_hz", {s.physics_hz, 1, 100000}},
-      {"simulation.solver_iterations", {static_cast<double>(s.solver_iterations), 1, 10000}},
-      {"simulation.control_hz", {s.control_hz, 1e-3, 100000}},
-      {"simulation.locomotion_seconds", {s.locomotion_seconds, 1e-3, 3600}},
-      {"simulation.rotation_seconds", {s.rotation_seconds, 1e-3, 3600}},
-      {"simulation.box_distance", {s.box_distance, 0, 1e6}},
-      {"simulation.alpha", {s.alpha, -1e9, 1e9}},
-      {"simulation.beta", {s.beta, -1e9, 1e9}},
-      {"simulation.ground_friction", {s.ground_friction, 0, 1e3}},
-      {"simulation.slippery_friction", {s.slippery_friction, 0, 1e3}},
-      {"simulation.spawn_jitter", {s.spawn_jitter, 0, 1e3}},
-      {"simulation.measured_point", {static_cast<double>(s.measured_point), 0, 1}},
-      {"simulation.rotation_metric", {static_cast<double>(s.rotation_metric), 0, 1}},
-      {"simulation.weight_mass", {s.weight_mass, 1e-6, 1e4}},
-      {"simulation.weight_edge", {s.weight_edge, 1e-3, 10}},
-      {"simulation.ramp_degrees", {s.ramp_degrees, 0, 30}},
-      {"simulation.block_scale", {s.block_scale, 0, 10}},
-      {"simulation.density", {s.density, 1e-6, 1e5}},
-      {"simulation.torque_per_force", {s.torque_per_force, 1e-9, 1e6}},
-      {"simulation.servo_speed", {s.servo_speed, 1e-9, 1e4}},
-      {"simulation.drive", {static_cast<double>(s.drive), 0, 1}},
-      {"simulation.drive_ratio", {s.drive_ratio, 1e-6, 1e6}},
-      {"simulation.spring_damping", {s.spring_damping, 0, 1e3}},
-      {"simulation.spring_force_limit", {s.spring_force_limit, 0, 1e9}},
-      {"controller.raise_amount", {c.raise_amount, -1e6, 1e6}},
-      {"controller.swing_amount", {c.swing_amount, -1e6, 1e6}},
-      {"controller.spring", {c.spring, 0, 1e9}},
-      {"controller.max_frequency", {c.max_frequency, 0, 1e6}},
-  };
-  for (const auto& [field, range] : checks) {
-    const auto& [v, lo, hi] = range;
-    if (Status st = CheckRange(field, v, lo, hi); !st.ok()) return st;
-  }
-  return OkStatus();
-}
+// Settings that would make the simulation meaningless or endless: the one
+// definition the sweep-file parser applies too (common/simulation_limits.h).
+Status CheckSettings(const SimulationSettings& s, const ControllerSettings& c) { return CheckJobSettings(s, c); }
 
 // A draw no range of [perturbation] can produce (common/perturbation.h).
 Status CheckDraw(const ScenarioDraw& d) {

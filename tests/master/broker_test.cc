@@ -16,6 +16,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <set>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -46,6 +47,7 @@ class BrokerTest : public ::testing::Test {
   void StartBroker(BrokerOptions options = {}) {
     options.bind = "tcp://127.0.0.1:*";
     options.zmtp_heartbeats = false;  // liveness here is the application's, on the manual clock
+    if (options.local_token.empty()) options.local_token = testing::kFakeWorkerToken;
     broker_ = std::make_unique<Broker>(options, board_, clock_);
     ASSERT_TRUE(broker_->Bind().ok());
     endpoint_ = broker_->endpoint();
@@ -157,15 +159,14 @@ TEST_F(BrokerTest, ExpiredLeaseIsReleasedAndReleasedJobGoesToAnotherWorker) {
   EXPECT_EQ(b.jobs[0].job_id(), 1u);
   EXPECT_EQ(b.jobs[0].attempt(), 2u);
 
+  // the old lease's late result is dropped (a lease held by another worker)
+  a.Result(1, 1, 4.0);
+  ASSERT_TRUE(Pump([&] { return broker_->stats().results_unheld == 1; }));
+  EXPECT_TRUE(board_.commits.empty());
   b.Result(1, 2, 5.0);
   ASSERT_TRUE(Pump([&] { return board_.commits.size() == 1; }));
-  // the old lease's late result still reaches the board, which calls it a duplicate
-  a.Result(1, 1, 4.0);
-  ASSERT_TRUE(Pump([&] { return board_.commits.size() == 2; }));
   EXPECT_EQ(board_.commits[0].disposition, ResultDisposition::kAccepted);
-  EXPECT_EQ(board_.commits[1].disposition, ResultDisposition::kDuplicate);
-  EXPECT_EQ(board_.commits[1].result.attempt, 1u);
-  EXPECT_EQ(broker_->stats().results_unheld, 1);
+  EXPECT_EQ(board_.commits[0].result.attempt, 2u);
 }
 
 TEST_F(BrokerTest, AnExpiryOnAWorkerHoldingSeveralStrikesNoneAndDrainsIt) {
@@ -217,7 +218,7 @@ TEST_F(BrokerTest, ATimeoutFromTheSoleHolderIsAStrike) {
   EXPECT_EQ(broker_->stats().timeouts_received, 1);
 }
 
-TEST_F(BrokerTest, LateResultIsAcceptedWhenNobodyElseFinishedTheJob) {
+TEST_F(BrokerTest, LateResultIsDroppedAndTheJobRunsAgain) {
   BrokerOptions options;
   options.job_deadline_s = 10;
   options.liveness = 1000;
@@ -229,7 +230,14 @@ TEST_F(BrokerTest, LateResultIsAcceptedWhenNobodyElseFinishedTheJob) {
   ASSERT_TRUE(Pump([&] { return a.jobs.size() == 1; }, [&] { a.Drain(); }));
   clock_.Advance(11);
   ASSERT_TRUE(Pump([&] { return board_.releases.size() == 1; }));
-  a.Result(1, 1, 3.0);
+  a.Result(1, 1, 3.0);  // its lease is gone: only leased work is stored
+  ASSERT_TRUE(Pump([&] { return broker_->stats().results_unheld == 1; }));
+  EXPECT_TRUE(board_.commits.empty());
+  // the answer lifts its drain, and the job (pending again) is leased anew
+  a.Ready(1);
+  ASSERT_TRUE(Pump([&] { return a.jobs.size() == 2; }, [&] { a.Drain(); }));
+  EXPECT_EQ(a.jobs[1].attempt(), 2u);
+  a.Result(1, 2, 3.0);
   ASSERT_TRUE(Pump([&] { return board_.commits.size() == 1; }));
   EXPECT_EQ(board_.commits[0].disposition, ResultDisposition::kAccepted);
 }
@@ -308,6 +316,108 @@ TEST_F(BrokerTest, DisconnectedWorkersJobIsReleasedAsDeathAndReLeased) {
   EXPECT_EQ(board_.releases[0].reason, "worker disconnected");
   EXPECT_TRUE(board_.releases[0].worker_died);
   EXPECT_EQ(b.jobs[0].attempt(), 2u);
+}
+
+// Churn and preemption are no evidence against a job: peers with no record
+// (not the master's own, no accepted result) that take a lease and vanish
+// strike nothing, however many of them there are.
+TEST_F(BrokerTest, PeersWithNoRecordThatTakeALeaseAndVanishStrikeNothing) {
+  BrokerOptions options;
+  options.liveness = 1000;
+  options.job_deadline_s = 1e6;
+  StartBroker(options);
+  AddJobs(1);
+  FakeWorker honest(context_, endpoint_);
+  honest.Hello(1, 1);
+  for (int i = 0; i < 5; ++i) {
+    FakeWorker churner(context_, endpoint_);
+    churner.token.clear();
+    churner.Hello(1, 100 + i);
+    churner.Ready(1);
+    ASSERT_TRUE(Pump([&] { return churner.jobs.size() == 1; }, [&] { churner.Drain(); }));
+    churner.Close();
+    ASSERT_TRUE(Pump([&] { return board_.releases.size() == static_cast<size_t>(i + 1); },
+                     [&] {
+                       clock_.Advance(1);
+                       honest.Drain();
+                       std::this_thread::sleep_for(std::chrono::milliseconds(10));
+                     }));
+    EXPECT_FALSE(board_.releases.back().worker_died) << board_.releases.back().reason;
+  }
+  EXPECT_FALSE(board_.IsQuarantined(1));
+  EXPECT_EQ(broker_->stats().strikes_withheld, 5);
+  // the job is still healthy and runs on the worker that stayed
+  honest.Ready(1);
+  ASSERT_TRUE(Pump([&] { return honest.jobs.size() == 1; }, [&] { honest.Drain(); }));
+  honest.Result(1, honest.jobs[0].attempt(), 2.0);
+  ASSERT_TRUE(Pump([&] { return board_.commits.size() == 1; }));
+  EXPECT_EQ(board_.commits[0].disposition, ResultDisposition::kAccepted);
+}
+
+TEST_F(BrokerTest, AStrangerWithAnAcceptedResultIsAWitnessAndItsErrorsCountOnlyThen) {
+  BrokerOptions options;
+  options.liveness = 1000;
+  StartBroker(options);
+  AddJobs(3);
+  FakeWorker w(context_, endpoint_);
+  w.token.clear();
+  w.Hello(1, 7);
+  w.Ready(1);
+  ASSERT_TRUE(Pump([&] { return w.jobs.size() == 1; }, [&] { w.Drain(); }));
+  wire::Envelope e;
+  e.mutable_error()->set_job_id(w.jobs[0].job_id());
+  e.mutable_error()->set_attempt(w.jobs[0].attempt());
+  e.mutable_error()->set_message("cannot run it");
+  w.Send(e);  // no record yet: the job goes back, not failed
+  ASSERT_TRUE(Pump([&] { return board_.releases.size() == 1; }));
+  EXPECT_FALSE(board_.releases[0].worker_died);
+  EXPECT_TRUE(board_.fails.empty());
+  w.Ready(1);
+  ASSERT_TRUE(Pump([&] { return w.jobs.size() == 2; }, [&] { w.Drain(); }));
+  w.Result(w.jobs[1].job_id(), w.jobs[1].attempt(), 1.0);  // now it has a record
+  ASSERT_TRUE(Pump([&] { return board_.commits.size() == 1; }));
+  w.Ready(1);
+  ASSERT_TRUE(Pump([&] { return w.jobs.size() == 3; }, [&] { w.Drain(); }));
+  e.mutable_error()->set_job_id(w.jobs[2].job_id());
+  e.mutable_error()->set_attempt(w.jobs[2].attempt());
+  w.Send(e);
+  ASSERT_TRUE(Pump([&] { return board_.fails.size() == 1; }));
+}
+
+TEST_F(BrokerTest, TwoPeersClaimingOneHostAndPidAreTwoWorkers) {
+  StartBroker();
+  AddJobs(2);
+  FakeWorker a(context_, endpoint_), b(context_, endpoint_);
+  a.Hello(1, 42);
+  a.Ready(1);
+  ASSERT_TRUE(Pump([&] { return a.jobs.size() == 1; }, [&] { a.Drain(); }));
+  b.Hello(1, 42);  // the same host:pid: a clone
+  b.Ready(1);
+  ASSERT_TRUE(Pump([&] { return b.jobs.size() == 1; }, [&] { b.Drain(); }));
+  a.Result(a.jobs[0].job_id(), 1, 1.0);
+  b.Result(b.jobs[0].job_id(), 1, 2.0);
+  ASSERT_TRUE(Pump([&] { return board_.commits.size() == 2; }));
+  std::set<std::string> names;
+  for (const auto& c : board_.commits) names.insert(c.worker);
+  EXPECT_EQ(names, (std::set<std::string>{"testhost:42", "testhost:42#2"}));
+}
+
+TEST_F(BrokerTest, AMasterThatAdmitsOnlyItsOwnWorkersRefusesAStranger) {
+  BrokerOptions options;
+  options.require_local_token = true;
+  StartBroker(options);
+  AddJobs(1);
+  FakeWorker stranger(context_, endpoint_);
+  stranger.token = "a guess";
+  stranger.Hello(1, 9);
+  stranger.Ready(1);
+  ASSERT_TRUE(Pump([&] { return stranger.byes == 1; }, [&] { stranger.Drain(); }));
+  EXPECT_TRUE(stranger.jobs.empty());
+  EXPECT_EQ(broker_->stats().workers_refused, 1);
+  FakeWorker own(context_, endpoint_);
+  own.Hello(1, 10);
+  own.Ready(1);
+  ASSERT_TRUE(Pump([&] { return own.jobs.size() == 1; }, [&] { own.Drain(); }));
 }
 
 // Jobs fill the workers' evaluation threads before their queues: the last
@@ -458,14 +568,19 @@ TEST_F(BrokerTest, NonFiniteResultIsNeverCommittedAndCountsAStrike) {
   EXPECT_EQ(broker_->stats().results_rejected, 1);
 }
 
-TEST_F(BrokerTest, ResultFromUnknownPeerIsStillPassedToTheBoard) {
+TEST_F(BrokerTest, ResultFromAPeerThatNeverSaidHelloIsDroppedAndNeverReachesTheBoard) {
   StartBroker();
   AddJobs(1);
   FakeWorker w(context_, endpoint_);
-  w.Result(1, 1, 2.0);  // no Hello: e.g. a worker the master declared dead
-  ASSERT_TRUE(Pump([&] { return board_.commits.size() == 1; }));
-  EXPECT_EQ(board_.commits[0].disposition, ResultDisposition::kAccepted);
-  EXPECT_EQ(board_.commits[0].worker.rfind("unknown:", 0), 0u);
+  for (int i = 0; i < 50; ++i) w.Result(1, 1, 2.0);  // a sprayer: no Hello, no lease
+  ASSERT_TRUE(Pump([&] { return broker_->stats().results_unknown_peer == 50; }));
+  EXPECT_TRUE(board_.commits.empty());
+  // the job is still there for a worker that is leased it
+  FakeWorker a(context_, endpoint_);
+  a.Hello(1);
+  a.Ready(1);
+  ASSERT_TRUE(Pump([&] { return a.jobs.size() == 1; }, [&] { a.Drain(); }));
+  EXPECT_EQ(a.jobs[0].attempt(), 1u);
 }
 
 // Sends `bytes` over a plain TCP connection to the broker's port.
@@ -589,15 +704,25 @@ TEST(BrokerCommit, FailedCommitStopsTheBrokerWithAnError) {
   zmq::context_t context;
   ManualClock clock;
   FailingBoard board;
+  board.Add(MakeJob(1));
   BrokerOptions options;
   options.bind = "tcp://127.0.0.1:*";
   Broker broker(options, board, clock);
   ASSERT_TRUE(broker.Bind().ok());
   FakeWorker w(context, broker.endpoint());
-  w.Result(1, 1, 1.0);
+  w.Hello(1);
+  w.Ready(1);
   Status failed;
+  bool sent = false;
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-  while (failed.ok() && std::chrono::steady_clock::now() < give_up) failed = broker.PollOnce(5);
+  while (failed.ok() && std::chrono::steady_clock::now() < give_up) {
+    failed = broker.PollOnce(5);
+    w.Drain();
+    if (!sent && !w.jobs.empty()) {
+      w.Result(w.jobs[0].job_id(), w.jobs[0].attempt(), 1.0);  // the result of its lease
+      sent = true;
+    }
+  }
   EXPECT_EQ(failed.message(), "job board failed: disk full");
   EXPECT_TRUE(failed.IsIOError()) << failed.ToString();  // the board's code is kept
 }

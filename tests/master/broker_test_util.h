@@ -19,6 +19,11 @@
 
 namespace ercs::testing {
 
+// The token broker tests give their brokers (BrokerOptions::local_token):
+// a FakeWorker shows it unless its `token` is cleared, so that it counts as
+// one of the master's own workers (its deaths are evidence against a job).
+inline constexpr const char* kFakeWorkerToken = "fake-worker-token";
+
 class FakeWorker {
  public:
   FakeWorker(zmq::context_t& context, const std::string& endpoint)
@@ -40,6 +45,7 @@ class FakeWorker {
     e.mutable_hello()->set_pid(pid);
     e.mutable_hello()->set_capacity(capacity);
     e.mutable_hello()->set_threads(threads);
+    e.mutable_hello()->set_token(token);
     Send(e);
   }
   void Ready(uint32_t credits) { SendFrames({EncodeReady(credits)}); }
@@ -72,6 +78,7 @@ class FakeWorker {
   }
   void Close() { socket_.close(); }
 
+  std::string token = kFakeWorkerToken;  // cleared: a stranger with no record
   std::vector<wire::Job> jobs;  // every job received, in order
   int heartbeats = 0;
   int byes = 0;

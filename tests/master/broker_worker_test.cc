@@ -65,6 +65,7 @@ pid_t PidOf(const std::string& worker) {
 
 class BrokerWorkerTest : public ::testing::Test {
  protected:
+  static constexpr const char* kToken = "broker-worker-test-token";
   void SetUp() override {
     if (access(WorkerBinary().c_str(), X_OK) != 0) {
       GTEST_SKIP() << WorkerBinary() << " not built";
@@ -74,6 +75,7 @@ class BrokerWorkerTest : public ::testing::Test {
     options.heartbeat_interval_s = 0.2;
     options.liveness = 3;
     options.job_deadline_s = 30;
+    options.local_token = kToken;  // the pool's workers are the master's own
     broker_ = std::make_unique<Broker>(options, board_, clock_);
     ASSERT_TRUE(broker_->Bind().ok());
   }
@@ -110,6 +112,7 @@ class BrokerWorkerTest : public ::testing::Test {
     o.extra_args.insert(o.extra_args.end(), extra_args.begin(), extra_args.end());
     o.restart_backoff_s = 0.1;
     o.stop_timeout_s = 3;
+    o.env = {{"ERCS_WORKER_TOKEN", kToken}};
     auto pool = LocalWorkerPool::Start(o, clock_);
     ASSERT_TRUE(pool.ok()) << pool.status().message();
     pool_ = std::move(*pool);

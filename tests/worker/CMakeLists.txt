@@ -3,6 +3,9 @@
 ercs_add_test(ercs_animat_world_test
   SOURCES animat_world_test.cc
   LIBS ercs_sim LABELS worker)
+ercs_add_test(ercs_drive_test
+  SOURCES drive_test.cc
+  LIBS ercs_sim LABELS worker)
 ercs_add_test(ercs_evaluate_test
   SOURCES evaluate_test.cc
   LIBS ercs_sim LABELS worker)
