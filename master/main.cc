@@ -39,6 +39,7 @@ struct RunFlags {
   double heartbeat_ms = 1000;
   bool no_batch = false;
   bool no_reuse = false;
+  bool allow_quarantined = false;
   CLI::Option* bind_option = nullptr;
 };
 
@@ -72,6 +73,8 @@ void AddRunCommand(CLI::App& app, RunFlags& flags) {
   cmd->add_flag("--no-reuse", flags.no_reuse,
                 "evaluate every job, even one another sweep of the database already evaluated identically "
                 "(by default its result is reused: docs/usage.md, \"Results reused across sweeps\")");
+  cmd->add_flag("--allow-quarantined", flags.allow_quarantined,
+                "exit 0 even if the sweep finished with quarantined jobs (else exit 3)");
   cmd->add_option("--heartbeat-ms", flags.heartbeat_ms, "heartbeat interval")->check(CLI::Range(10.0, 60000.0));
   cmd->add_option("--liveness", run.broker.liveness, "missed heartbeats before a worker is dead")
       ->check(CLI::Range(1, 100));
@@ -115,6 +118,7 @@ int Run(RunFlags& flags) {
   std::signal(SIGPIPE, SIG_IGN);
   ercs::StatusOr<ercs::RunEnd> end = ercs::RunSweep(flags.run, g_stop, std::cout);
   if (!end.ok()) return ReportFailure(end.status());
+  if (*end == ercs::RunEnd::kQuarantined) return flags.allow_quarantined ? 0 : 3;
   return *end == ercs::RunEnd::kInterrupted ? 130 : 0;
 }
 }  // namespace

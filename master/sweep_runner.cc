@@ -216,6 +216,14 @@ StatusOr<RunEnd> RunSweep(const RunOptions& options, const std::atomic<bool>& st
     const SweepProgress p = (*board)->Progress();
     spdlog::info("sweep '{}' finished: {} evaluations this run", sweep->config.name, p.evaluations);
     PrintBest(**ledger, (*board)->sweep_id(), out);
+    auto stats = (*ledger)->Stats((*board)->sweep_id());
+    if (!stats.ok()) return stats.status();
+    if (stats->quarantined > 0) {
+      spdlog::error("sweep '{}' finished with {} quarantined job(s): they count as invalid, so these results are not "
+                    "a fault-free run's (ercs-query stats; exit 3, --allow-quarantined for 0)",
+                    sweep->config.name, stats->quarantined);
+      end = RunEnd::kQuarantined;
+    }
   }
   return end;
 }

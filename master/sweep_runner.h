@@ -44,7 +44,9 @@ struct RunOptions {
   std::string fault_genes;
 };
 
-enum class RunEnd { kFinished, kInterrupted };
+// kQuarantined: finished, but some jobs were given up on (they count as
+// invalid), so the results are not those of a fault-free run.
+enum class RunEnd { kFinished, kInterrupted, kQuarantined };
 
 // Runs the sweep until it is finished or `stop` is set (then it stays
 // resumable). Errors: InvalidArgument/NotFound/Busy when the run is refused

@@ -19,8 +19,9 @@ hang_case() {
 
   db=$TMP/hang.db
   local started=$SECONDS
-  SWEEP=$sweep run_sweep "$db" 2 --fault hang --fault-genes "${genes//;/,}" "$@" ||
-    fail "the sweep with a hanging chromosome did not finish (exit $?)"
+  local rc=0
+  SWEEP=$sweep run_sweep "$db" 2 --fault hang --fault-genes "${genes//;/,}" "$@" || rc=$?
+  [ "$rc" -eq 3 ] || fail "the sweep with a hanging chromosome ended with exit $rc, not 3 (finished, 1 quarantined)"
   HANG_WALL=$((SECONDS - started))
   grep -qF "sweep 'faults' finished" "$TMP/master.log" || fail "the master did not report the sweep finished"
 

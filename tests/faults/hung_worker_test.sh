@@ -2,8 +2,8 @@
 # Hung worker: SIGSTOP a worker while it holds a job, for longer than the job
 # deadline (`ercs-master run --job-deadline`). The lease passes its deadline,
 # the job is re-leased and finished by the other worker; after SIGCONT the
-# stopped worker's late result arrives and is recorded once, as a duplicate,
-# and the sweep ends with the fault-free export. (A worker with prefetch
+# stopped worker's late result arrives and is dropped (only leased work is
+# stored: its lease is gone), and the sweep ends with the fault-free export. (A worker with prefetch
 # holds a queued job too: every lease it held is checked the same way.)
 #
 # A lease past its deadline takes its worker for hung (PROTOCOL.md,
@@ -90,7 +90,14 @@ done
 kill -0 "$victim" || fail "the stopped worker died"
 [ "$(stat "$db" duplicates)" -eq 0 ] || fail "a duplicate before the stopped worker resumed"
 kill -CONT "$victim"
-wait_until 60 "the late results to be counted as duplicates" eval '[ "$(stat "$db" duplicates)" -ge ${#stuck[@]} ]'
+late_dropped() {
+  local j a
+  for lease in "${stuck[@]}"; do
+    read -r j a <<<"$lease"
+    grep -qF "result for job $j attempt $a it does not hold; dropped" "$TMP/master.log" || return 1
+  done
+}
+wait_until 60 "the late results to be dropped" late_dropped
 
 wait_exit "$MASTER" 120
 [ "$RC" -eq 0 ] || fail "master exited with $RC"
@@ -100,15 +107,13 @@ for w in "${workers[@]}"; do
 done
 
 finish_against_reference "$db"
-# each late result is recorded once, as a duplicate of its job and attempt;
+# each late result was dropped, never stored: no duplicate, no row of it;
 # the deadline path and nothing else: one requeue per stuck lease
-[ "$(stat "$db" duplicates)" -eq "${#stuck[@]}" ] ||
-  fail "$(stat "$db" duplicates) duplicates, expected exactly ${#stuck[@]} (one per stuck lease)"
+[ "$(stat "$db" duplicates)" -eq 0 ] || fail "$(stat "$db" duplicates) duplicates stored, expected none"
 for lease in "${stuck[@]}"; do
   read -r job attempt <<<"$lease"
-  [ "$(sql "$db" "SELECT count(*) FROM events WHERE kind = 'duplicate' AND job_id = $job
-        AND detail LIKE 'attempt $attempt from %'")" -eq 1 ] ||
-    fail "no duplicate for the late result of job $job attempt $attempt: $(sql "$db" "SELECT * FROM events WHERE kind = 'duplicate'")"
+  [ "$(sql "$db" "SELECT count(*) FROM evaluations WHERE job_id = $job AND attempt = $attempt")" -eq 0 ] ||
+    fail "the late result of job $job attempt $attempt was stored"
   [ "$(sql "$db" "SELECT count(*) FROM events WHERE kind = 'requeue' AND job_id = $job
         AND detail LIKE 'lease deadline passed%'")" -eq 1 ] || fail "job $job was not requeued at its deadline"
 done
@@ -134,4 +139,4 @@ fi
 grep -qF "worker $name let a lease pass its deadline" "$TMP/master.log" || fail "no drain line for $name"
 if grep -E "silent for|unreachable" "$TMP/master.log"; then fail "a worker was declared dead or gone"; fi
 [ "$(stat "$db" evaluations)" -eq "$total" ] || fail "evaluation count differs from the fault-free run"
-echo "ok: ${#stuck[@]} lease(s) re-leased at the ${deadline} s deadline, finished elsewhere, each late result counted once as a duplicate"
+echo "ok: ${#stuck[@]} lease(s) re-leased at the ${deadline} s deadline, finished elsewhere, each late result dropped, never stored"

@@ -94,7 +94,8 @@ echo "partition lifted after $((SECONDS - cut_at)) s; $lost lease(s) were lost t
 # --- they come back --------------------------------------------------------
 for w in "${workers[@]}"; do
   name=$(worker_name "$w")
-  wait_until 90 "worker $name to rejoin" eval "[ \$(grep -cF 'worker $name joined' '$TMP/master.log') -ge 2 ]"
+  # a new connection is a new worker: it rejoins as $name#k
+  wait_until 90 "worker $name to rejoin" eval "[ \$(grep -cE 'worker $name(#[0-9]+)? joined' '$TMP/master.log') -ge 2 ]"
   echo "worker $name rejoined $((SECONDS - cut_at - cut_s)) s after the partition was lifted"
 done
 wait_exit "$MASTER" 180

@@ -24,7 +24,11 @@ total=$(stat "$REF_DB" evaluations)
 pick_victim
 
 db=$TMP/poison.db
-run_sweep "$db" 2 --fault crash --fault-genes "${genes//;/,}" || fail "the poisoned sweep did not finish (exit $?)"
+rc=0
+run_sweep "$db" 2 --fault crash --fault-genes "${genes//;/,}" || rc=$?
+# finished, with a quarantined job: exit 3, and a line that says so
+[ "$rc" -eq 3 ] || fail "the poisoned sweep ended with exit $rc, not 3 (finished with a quarantined job)"
+grep -qF "finished with 1 quarantined job(s)" "$TMP/master.log" || fail "no summary line for the quarantined job"
 grep -qF "sweep 'faults' finished" "$TMP/master.log" || fail "the master did not report the sweep finished"
 
 # the poisoned job: quarantined after exactly three deaths, with a reason

@@ -74,7 +74,7 @@ TEST(RunJob, RefusesSettingsOutOfRange) {
   job.mutable_simulation()->set_box_distance(-1);
   const StatusOr<wire::Result> r = RunJob(job, "h");
   ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.status().message(), "simulation.box_distance is -1.000000, outside [0.000000, 1000000.000000]");
+  EXPECT_EQ(r.status().message(), "simulation.box_distance is -1, outside [0, 1e+06]");
 }
 
 TEST(RunJob, RefusesAJobForOtherScenes) {

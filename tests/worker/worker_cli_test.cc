@@ -98,7 +98,9 @@ TEST(WorkerCli, DescribeCountsMatchTheReportForEveryBuiltin) {
 
 TEST(WorkerCli, DescribePrintsTheFieldsInOrder) {
   const Outcome r = Cli({"describe", "--morphology", "snake-1"});
-  EXPECT_EQ(r.out, "{\"name\":\"snake-1\",\"parts\":3,\"joints\":2,\"spines\":1,\"length\":3,\"genes\":4}\n");
+  EXPECT_EQ(r.out, "{\"name\":\"snake-1\",\"parts\":3,\"joints\":2,\"spines\":1,\"length\":3,\"genes\":4,\"drive\":\"servo\","
+            "\"drive_ratio\":0.9061048816400498,\"head_gravity_torque_nm\":44.145,"
+            "\"drive_ratio_of_this_head\":0.9061048816400498}\n");
   EXPECT_EQ(r.err, "");
 }
 
