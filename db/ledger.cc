@@ -479,6 +479,25 @@ StatusOr<std::unique_ptr<Ledger>> Ledger::Open(const std::string& path, OpenMode
   sqlite3_busy_timeout(db, 5000);
 
   const std::string what = "open database " + path;
+  // Corruption is never silent: SQLite's quick check (every page and index
+  // entry's structure; not the UNIQUE and CHECK constraints) before anything
+  // is read or resumed. A flipped byte that still parses is refused here.
+  // The master, which resumes and breeds from what is stored, runs the full
+  // check (indexes against tables too; once per run, seconds per 100 MB).
+  {
+    std::vector<std::string> problems;
+    const char* check = mode == OpenMode::kMaster ? "integrity_check" : "quick_check";
+    Status s = impl->Query(std::string("PRAGMA ") + check + "(5)", [](Binder&) {},
+                           [&](const Binder& r) { problems.push_back(r.Text(0)); });
+    if (!s.ok()) return s.WithContext(what + ": " + check);
+    if (problems.size() != 1 || problems[0] != "ok") {
+      std::string list;
+      for (const std::string& p : problems) list += (list.empty() ? "" : "; ") + p;
+      return Status::Corruption("database " + path + " is corrupt (PRAGMA " + check + ": " + list +
+                                "); nothing was read or written. Restore a copy, with its -wal file, which holds "
+                                "committed results");
+    }
+  }
   if (mode == OpenMode::kMaster) {
     // journal_mode answers with the mode in force; anything but "wal" means
     // the file cannot give the durability the ledger promises.
@@ -503,6 +522,19 @@ StatusOr<std::unique_ptr<Ledger>> Ledger::Open(const std::string& path, OpenMode
     }
   }
   return std::unique_ptr<Ledger>(new Ledger(std::move(impl)));
+}
+
+Status Ledger::CheckIntegrity() {
+  std::vector<std::string> problems;
+  Status s = impl_->Query("PRAGMA integrity_check(5)", [](Binder&) {},
+                          [&](const Binder& r) { problems.push_back(r.Text(0)); });
+  if (!s.ok()) return s.WithContext("integrity check of " + impl_->path);
+  if (problems.size() == 1 && problems[0] == "ok") return OkStatus();
+  std::string list;
+  for (const std::string& p : problems) list += (list.empty() ? "" : "; ") + p;
+  return Status::Corruption("database " + impl_->path + " is corrupt (PRAGMA integrity_check: " + list +
+                            "); nothing was exported. Restore a copy, with its -wal file, which holds committed "
+                            "results");
 }
 
 // --- sweeps and experiments ---

@@ -372,6 +372,10 @@ class Ledger {
   StatusOr<std::vector<JobRecord>> Jobs(int64_t sweep_id, std::optional<JobState> state = std::nullopt);
   StatusOr<std::optional<EvaluationRecord>> Evaluation(int64_t job_id);
   StatusOr<LedgerStats> Stats(int64_t sweep_id);
+  // SQLite's full integrity check (every page, and every index against its
+  // table: a flipped byte in an indexed value is found); Corruption naming
+  // the first problems. Linear in the file: seconds per 100 MB.
+  Status CheckIntegrity();
 
   // --- additions: reports (query tool) and test hooks ---
   // Per-generation best/mean of one experiment, oldest generation first.

@@ -86,6 +86,8 @@ class QueryRunner {
     return OkStatus();
   }
 
+  Status CheckIntegrity() { return ledger_->CheckIntegrity(); }
+
   // The sweep named by --sweep, else the newest one.
   Status SelectSweep() {
     if (!opts_.sweep.empty()) {
@@ -488,6 +490,10 @@ int RunQuery(const std::vector<std::string>& args, std::ostream& out, std::ostre
 
   QueryRunner runner(opts, out, err);
   Status s = runner.Open();
+  // what becomes findings is read only from a ledger whose pages and
+  // indexes agree (PRAGMA integrity_check: about 4.5 s per 100 MB here;
+  // every open runs the cheaper quick_check)
+  if (s.ok() && (exporter->parsed() || report->parsed())) s = runner.CheckIntegrity();
   if (s.ok() && sweeps->parsed()) {
     s = runner.Sweeps();
   } else if (s.ok()) {

@@ -29,6 +29,10 @@ int ReportFailure(const ercs::Status& s) {
   } else {
     spdlog::error("master stopped: {}", s.message());
     spdlog::error("the database is intact; fix the cause and run again to resume");
+    if (s.message().find("full") != std::string::npos) {
+      spdlog::error("the database's -wal file holds committed results: to move or copy the database, take its "
+                    "-wal file with it (or resume here first, which folds it in)");
+    }
   }
   return code;
 }

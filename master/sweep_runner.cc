@@ -261,6 +261,7 @@ Status CheckSweep(const std::string& sweep_path, const std::string& db_path, std
     out << db_path << ": does not exist; `run` would create it and start the sweep\n";
     return OkStatus();
   }
+  if (Status s = (*ledger)->CheckIntegrity(); !s.ok()) return s;  // what run would refuse
   auto found = (*ledger)->FindSweep(c.name);
   if (!found.ok()) return found.status();
   // what other sweeps could lend (the exact count needs the run's breeding)
