@@ -11,6 +11,7 @@
 #include <string>
 #include <string_view>
 
+#include "common/simulation_limits.h"
 #include "common/sweep_config.h"
 
 namespace {
@@ -76,9 +77,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       !In(s.beta, 0, 1e6) || !In(s.ground_friction, 0, 100) || !In(s.slippery_friction, 0, 100) ||
       !In(s.spawn_jitter, 0, 6.3) || !Positive(s.weight_mass, 1e4) || !Positive(s.weight_edge, 10) ||
       !In(s.ramp_degrees, 0, 30) || !In(s.block_scale, 0, 10) || !Positive(s.density, 1e5) ||
-      !Positive(s.torque_per_force, 1e6) || !Positive(s.servo_speed, 1e4)) {
+      !Positive(s.torque_per_force, 1e6) || !Positive(s.servo_speed, 1e4) || !Positive(s.drive_ratio, 1e6) ||
+      !In(s.spring_damping, 0, 1e3) || !In(s.spring_force_limit, 0, 1e9)) {
     Fail("simulation setting out of range", text);
   }
+  // a config the parser accepts is one every worker runs (one definition)
+  if (!ercs::CheckJobSettings(c.simulation, c.controller).ok()) Fail("accepted settings a worker refuses", text);
   const ercs::ControllerSettings& k = c.controller;
   if (!In(k.raise_amount, 0, 180) || !In(k.swing_amount, 0, 180) || !In(k.spring, 0, 1e6) ||
       !In(k.max_frequency, 0, 1000)) {
