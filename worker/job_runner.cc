@@ -14,6 +14,7 @@
 
 #include "common/body_plan.h"
 #include "common/eval_limit.h"
+#include "common/fitness.h"
 #include "common/genes.h"
 #include "common/morphology.h"
 #include "common/simulation_limits.h"
@@ -140,8 +141,10 @@ wire::Result RunNullJob(const wire::Job& job, std::string_view host) {
   double distance = 0;
   for (double g : job.genes()) distance += (g - 0.5) * (g - 0.5);
   const Task task = static_cast<Task>(std::min<uint32_t>(job.task(), kNumTasks - 1));
-  // inside what the task can score (FitnessBounds), so that the master takes it
-  const double fitness = task == Task::kRotation ? 180 / (1 + distance) : -distance;
+  // inside what the task can score, from the one definition the master
+  // checks results against (FitnessBounds), so that it can never drift
+  const FitnessRange bounds = FitnessBounds(task, FromWire(job.simulation()));
+  const double fitness = bounds.lo + (bounds.hi - bounds.lo) / (1 + distance);
   wire::Result result;
   result.set_job_id(job.job_id());
   result.set_attempt(job.attempt());

@@ -33,6 +33,9 @@ add_test(NAME bench.fidelity_smoke
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fidelity_smoke_test.sh)
 set_tests_properties(bench.fidelity_smoke PROPERTIES LABELS bench TIMEOUT 120
   ENVIRONMENT "ERCS_BIN_DIR=${CMAKE_BINARY_DIR}/bin;ERCS_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+add_test(NAME bench.load_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/load_smoke_test.sh)
+set_tests_properties(bench.load_smoke PROPERTIES LABELS bench TIMEOUT 240
+  ENVIRONMENT "ERCS_BIN_DIR=${CMAKE_BINARY_DIR}/bin;ERCS_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
 add_executable(ercs-bench-sensitivity sensitivity_bench.cc)
 target_link_libraries(ercs-bench-sensitivity PRIVATE ercs_sim Threads::Threads)
 add_test(NAME bench.sensitivity_smoke
