@@ -2,6 +2,8 @@
 // fault hooks refused with a message, test faults only when enabled.
 #include "worker/job_runner.h"
 
+#include "common/fitness.h"
+
 #include <cstring>
 #include <string>
 
@@ -144,10 +146,23 @@ TEST(RunNullJob, ScoresTheGenesWithoutSimulating) {
   const wire::Result r = RunNullJob(job, "h");
   EXPECT_EQ(r.job_id(), 5u);
   EXPECT_EQ(r.attempt(), 3u);
-  EXPECT_DOUBLE_EQ(r.fitness(), -1.25);
+  // lo + (hi - lo) / (1 + distance), distance 1.25: inside the task's bounds
+  const Task task = static_cast<Task>(job.task());
+  const FitnessRange b = FitnessBounds(task, FromWire(job.simulation()));
+  EXPECT_DOUBLE_EQ(r.fitness(), b.lo + (b.hi - b.lo) / 2.25);
   EXPECT_TRUE(r.valid());
   // the job's own step count, so the master's plausibility check takes it
-  EXPECT_EQ(static_cast<int64_t>(r.steps()), ExpectedSteps(static_cast<Task>(job.task()), FromWire(job.simulation())));
+  EXPECT_EQ(static_cast<int64_t>(r.steps()), ExpectedSteps(task, FromWire(job.simulation())));
+  // and at every task the master takes it (the load benchmark's null workers)
+  for (int t = 0; t < kNumTasks; ++t) {
+    job.set_task(static_cast<uint32_t>(t));
+    const wire::Result rt = RunNullJob(job, "h");
+    const SimulationSettings s = FromWire(job.simulation());
+    EXPECT_TRUE(CheckResultPlausible(static_cast<Task>(t), s, ExpectedSteps(static_cast<Task>(t), s), rt.fitness(),
+                                     rt.valid(), rt.energy(), static_cast<int64_t>(rt.steps()))
+                    .ok())
+        << TaskName(static_cast<Task>(t));
+  }
 }
 
 }  // namespace
