@@ -21,6 +21,7 @@
 #include "master/master_access.h"
 #include "master/zap_handler.h"
 #include "proto/curve_keys.h"
+#include "proto/endpoint.h"
 #include "proto/frames.h"
 #include "proto/socket_monitor.h"
 #include "proto/wire_codec.h"
@@ -192,7 +193,7 @@ class Broker::Impl {
         socket_.set(zmq::sockopt::heartbeat_ivl, ivl_ms);
         socket_.set(zmq::sockopt::heartbeat_timeout, ivl_ms * std::max(1, options_.liveness));
       }
-      socket_.bind(options_.bind);
+      socket_.bind(BindableEndpoint(options_.bind));
       endpoint_ = socket_.get(zmq::sockopt::last_endpoint);
     } catch (const zmq::error_t& e) {
       return Status::IOError(e.what());

@@ -24,4 +24,10 @@ bool IsLocalOnlyEndpoint(const std::string& endpoint) {
   return false;
 }
 
+std::string BindableEndpoint(const std::string& endpoint) {
+  const std::string prefix = "tcp://localhost:";
+  if (endpoint.rfind(prefix, 0) == 0) return "tcp://127.0.0.1:" + endpoint.substr(prefix.size());
+  return endpoint;
+}
+
 }  // namespace ercs

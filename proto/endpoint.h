@@ -12,4 +12,9 @@ namespace ercs {
 // tcp://*, interface names and other transports) is not.
 bool IsLocalOnlyEndpoint(const std::string& endpoint);
 
+// The endpoint libzmq can bind: "tcp://localhost:P" becomes
+// "tcp://127.0.0.1:P" (libzmq binds interfaces and addresses, not host
+// names: "No such device"); anything else is returned as is.
+std::string BindableEndpoint(const std::string& endpoint);
+
 }  // namespace ercs

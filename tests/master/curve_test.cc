@@ -26,6 +26,7 @@
 #include "common/log.h"
 #include "master/broker.h"
 #include "master/master_access.h"
+#include "proto/endpoint.h"
 #include "proto/wire_codec.h"
 #include "tests/master/broker_test_util.h"
 #include "tests/master/fake_board.h"
@@ -171,6 +172,20 @@ TEST(CurveKeys, AllowListIsAFileWithCommentsOrAFolderOfPubFiles) {
 }
 
 // --- bind rules ------------------------------------------------------------------
+
+TEST(MasterAccess, ALocalhostBindIsTheLoopbackAddressForLibzmq) {
+  EXPECT_EQ(BindableEndpoint("tcp://localhost:5555"), "tcp://127.0.0.1:5555");
+  EXPECT_EQ(BindableEndpoint("tcp://127.0.0.1:*"), "tcp://127.0.0.1:*");
+  EXPECT_EQ(BindableEndpoint("ipc:///tmp/x"), "ipc:///tmp/x");
+  // and a broker really binds it
+  testing::FakeBoard board;
+  ManualClock clock;
+  BrokerOptions options;
+  options.bind = "tcp://localhost:*";
+  Broker broker(options, board, clock);
+  ASSERT_TRUE(broker.Bind().ok());
+  EXPECT_EQ(broker.endpoint().rfind("tcp://127.0.0.1:", 0), 0u) << broker.endpoint();
+}
 
 TEST(MasterAccess, OnlyLoopbackIpcAndInprocAreLocalOnly) {
   for (const char* local : {"tcp://127.0.0.1:5555", "tcp://127.3.2.1:1", "tcp://localhost:5555",
