@@ -709,28 +709,25 @@ class Broker::Impl {
   // it is one of this master's own workers or has had a result accepted.
   bool Evidence(const std::string& peer) const { return table_.Established(peer); }
 
-  // A result dropped because its sender did not hold the lease: counted,
-  // logged at a rate limit, nothing stored.
+  // A result dropped because its sender did not hold the lease: counted
+  // by the caller, logged at a rate limit, nothing stored.
   void Unheld(const std::string& peer, std::string_view what) {
-    const std::string name = table_.WorkerName(peer);
-    const RateLimiter::Decision d = offences_.Check(name, clock_.Now());
-    if (!d.admit) return;
-    if (d.suppressed_before > 0) {
-      Log()->info("{}: {} ({} similar suppressed)", name, what, d.suppressed_before);
-    } else {
-      Log()->info("{}: {}", name, what);
-    }
+    LogLimited(peer, spdlog::level::info, table_.WorkerName(peer) + ": " + std::string(what));
   }
 
   void Offence(const std::string& peer, std::string_view what) {
     ++stats_.bad_messages;
-    const std::string name = table_.WorkerName(peer);
-    const RateLimiter::Decision d = offences_.Check(name, clock_.Now());
+    LogLimited(peer, spdlog::level::warn, "bad message from " + table_.WorkerName(peer) + ": " + std::string(what));
+  }
+
+  // One line per peer at the offence rate limit, saying how many were held back.
+  void LogLimited(const std::string& peer, spdlog::level::level_enum level, const std::string& line) {
+    const RateLimiter::Decision d = offences_.Check(table_.WorkerName(peer), clock_.Now());
     if (!d.admit) return;
     if (d.suppressed_before > 0) {
-      Log()->warn("bad message from {}: {} ({} similar suppressed)", name, what, d.suppressed_before);
+      Log()->log(level, "{} ({} similar suppressed)", line, d.suppressed_before);
     } else {
-      Log()->warn("bad message from {}: {}", name, what);
+      Log()->log(level, "{}", line);
     }
   }
 

@@ -33,6 +33,9 @@ add_test(NAME bench.fidelity_smoke
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fidelity_smoke_test.sh)
 set_tests_properties(bench.fidelity_smoke PROPERTIES LABELS bench TIMEOUT 120
   ENVIRONMENT "ERCS_BIN_DIR=${CMAKE_BINARY_DIR}/bin;ERCS_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+add_test(NAME bench.drive_calibration_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/drive_calibration_smoke_test.sh)
+set_tests_properties(bench.drive_calibration_smoke PROPERTIES LABELS bench TIMEOUT 240
+  ENVIRONMENT "ERCS_BIN_DIR=${CMAKE_BINARY_DIR}/bin;ERCS_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
 add_test(NAME bench.load_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/load_smoke_test.sh)
 set_tests_properties(bench.load_smoke PROPERTIES LABELS bench TIMEOUT 240
   ENVIRONMENT "ERCS_BIN_DIR=${CMAKE_BINARY_DIR}/bin;ERCS_SOURCE_DIR=${CMAKE_SOURCE_DIR}")

@@ -25,7 +25,7 @@ import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from report_agreement import spearman, normalise  # noqa: E402
+from report_agreement import load, normalise, spearman  # noqa: E402
 
 TASKS = ["level", "rotation", "slippery", "weighted", "unlevel", "rough"]
 CRITERION_TASKS = ["level", "rotation", "slippery", "weighted", "rough"]
@@ -47,17 +47,6 @@ def load_scores(paths):
                 evals[name] = evals.get(name, 0) + int(row["evaluations"])
                 invalid[name] = invalid.get(name, 0) + int(row.get("invalid") or 0)
     return runs, evals, invalid
-
-
-def load_report(path):
-    table = {}
-    with open(path, newline="") as f:
-        rows = [r for r in csv.reader(f) if r and not r[0].startswith("#")]
-    header = rows[0]
-    for r in rows[1:]:
-        d = dict(zip(header, r))
-        table[(d["morphology"], d["task_name"])] = float(d["score"])
-    return table
 
 
 def instance_scores(run, task, instances):
@@ -95,7 +84,7 @@ def main():
     ap.add_argument("--motionless", help="CSV drive_ratio,task,fitness of a motionless snake-1")
     a = ap.parse_args()
     runs, evals, invalid = load_scores(a.scores)
-    report = load_report(a.report)
+    report = load(a.report, "score")
     instances = sorted({inst for run in runs.values() for inst, _ in run}, key=lambda s: (TYPES.index(s.split("-")[0]), s))
     grid = sorted((n for n in runs if ratio_of(n) is not None), key=ratio_of)
     names = grid + (["default"] if "default" in runs else [])
