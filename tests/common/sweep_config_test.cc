@@ -378,3 +378,37 @@ TEST(ShippedSweeps, LargerOptimizerBudgetsKeepTheComparisonsShape) {
 
 }  // namespace
 }  // namespace ercs
+
+namespace ercs {
+namespace {
+
+TEST(ParseSweepConfig, TheDriveIsASettingAndServoIsTheDefault) {
+  StatusOr<SweepConfig> c = ParseSweepConfig(kMinimal, "t.toml");
+  ASSERT_TRUE(c.ok());
+  EXPECT_EQ(c->simulation.drive, Drive::kServo);
+  c = ParseSweepConfig(std::string(kMinimal) +
+                           "[simulation]\ndrive = \"spring\"\ndrive_ratio = 3.16\nspring_damping = 0.01\n"
+                           "spring_force_limit = 500\n",
+                       "t.toml");
+  ASSERT_TRUE(c.ok()) << c.status().message();
+  EXPECT_EQ(c->simulation.drive, Drive::kSpring);
+  EXPECT_EQ(c->simulation.drive_ratio, 3.16);
+  EXPECT_EQ(c->simulation.spring_damping, 0.01);
+  EXPECT_EQ(c->simulation.spring_force_limit, 500);
+  EXPECT_NE(ErrorWith("[simulation]\ndrive = \"pd\"\n").find("unknown drive 'pd' (expected servo or spring)"),
+            std::string::npos)
+      << ErrorWith("[simulation]\ndrive = \"pd\"\n");
+  EXPECT_NE(ErrorWith("[simulation]\ndrive_ratio = 0\n").find("drive_ratio"), std::string::npos);
+}
+
+TEST(ParseSweepConfig, RefusesWhatEveryWorkerWouldRefuseNamingTheField) {
+  EXPECT_EQ(ErrorWith("[simulation]\nlocomotion_seconds = 4000\n"),
+            "t.toml: simulation.locomotion_seconds is 4000, outside [0.001, 3600]: a worker refuses such a job");
+  EXPECT_EQ(ErrorWith("[simulation]\nphysics_hz = 100\ncontrol_hz = 30\n"),
+            "t.toml: simulation.physics_hz (100) is not a multiple of control_hz (30): a worker refuses such a job");
+  EXPECT_EQ(ErrorWith("[simulation]\nsolver_iterations = 5000\n"),
+            "t.toml: simulation.solver_iterations is 5000, outside [1, 1000]: a worker refuses such a job");
+}
+
+}  // namespace
+}  // namespace ercs

@@ -4,6 +4,8 @@
 // fault has none.
 #include "master/job_key.h"
 
+#include "master/job_wire.h"
+
 #include <gtest/gtest.h>
 
 #include <functional>
@@ -57,6 +59,11 @@ TEST(JobKey, ChangesWithEveryInputThatDecidesTheResult) {
       {"spawn jitter", [](Job& j) { j.simulation.spawn_jitter = 0.1; }},
       {"ground friction", [](Job& j) { j.simulation.ground_friction += 0.25; }},
       {"controller spring", [](Job& j) { j.controller.spring = 12; }},
+      {"spring drive", [](Job& j) { j.simulation.drive = Drive::kSpring; }},
+      {"spring drive ratio", [](Job& j) {
+         j.simulation.drive = Drive::kSpring;
+         j.simulation.drive_ratio = 3.16;
+       }},
       {"controller frequency", [](Job& j) { j.controller.max_frequency = 3; }},
       {"a nominal draw", [](Job& j) { j.perturbation = ScenarioDraw{}; }},
       {"a perturbation", [](Job& j) {
@@ -75,6 +82,26 @@ TEST(JobKey, ChangesWithEveryInputThatDecidesTheResult) {
     for (const std::string& s : seen) EXPECT_NE(key, s) << what << " collides with an earlier change";
     seen.push_back(key);
   }
+}
+
+// The key of a servo job is that of the same job before the drive was a
+// setting: the spring's fields travel only with a spring job, so every
+// stored servo result still matches (resume, reuse across sweeps).
+TEST(JobKey, TheSpringsFieldsDoNotChangeAServoJobsKey) {
+  const std::string base = Key(SampleJob());
+  Job job = SampleJob();
+  job.simulation.drive_ratio = 7;
+  job.simulation.spring_damping = 0.5;
+  job.simulation.spring_force_limit = 3;
+  EXPECT_EQ(Key(job), base);
+  // absent from the wire form: the bytes are those of a job without the fields
+  const wire::Job w = JobToWire(job);
+  EXPECT_FALSE(w.simulation().drive() || w.simulation().drive_ratio() || w.simulation().spring_damping() ||
+               w.simulation().spring_force_limit());
+  wire::Job stripped = w;
+  stripped.mutable_simulation()->clear_drive();
+  stripped.mutable_simulation()->clear_drive_ratio();
+  EXPECT_EQ(w.SerializeAsString(), stripped.SerializeAsString());
 }
 
 TEST(JobKey, DistinguishesTwoScenarioDraws) {
