@@ -158,6 +158,7 @@ def main():
               "", "| run | R | " + " | ".join(TASKS) + " | mean rho | snake | starfish | insect | best type |",
               "|---|---|" + "---|" * (len(TASKS) + 5)]
     csv_rows = []
+    servo_mean = None
     dat = ["# R rho_level rho_rotation rho_slippery rho_weighted rho_unlevel rho_rough mean_rho snake starfish insect"]
     for name in names:
         run = runs[name]
@@ -181,6 +182,8 @@ def main():
             q = quantiles(instance_scores(run, t, instances))
             csv_rows.append([name, DriveRatio(name), t, *("%.6g" % x for x in q), "%.6g" % d[t], "%.4f" % rhos[t]])
         r = ratio_of(name)
+        if r is None:
+            servo_mean = mean_rho
         if r is not None:
             dat.append(" ".join([f"{r:g}"] + [f"{rhos[t]:.4f}" for t in TASKS] + [f"{mean_rho:.4f}"] +
                                 [f"{per_task_means[tt]:.4f}" for tt in TYPES]))
@@ -208,6 +211,9 @@ def main():
     gp.append("set label 'servo (0.906)' at 0.906, graph 0.05 offset 0.5,0 tc rgb '#aa0000'")
     plots = [f"'agreement.dat' using 1:{i + 2} with linespoints title '{t}'" for i, t in enumerate(TASKS)]
     plots.append("'agreement.dat' using 1:8 with linespoints lw 3 lc rgb 'black' title 'mean'")
+    if servo_mean is not None:
+        plots.append(f"'+' using (0.906):({servo_mean:.4f}) every ::0::0 with points pt 7 ps 2 lc rgb '#aa0000' "
+                     "title 'servo, mean'")
     gp.append("plot " + ", ".join(plots))
     with open(os.path.join(a.out, "agreement.gp"), "w") as f:
         f.write("\n".join(gp) + "\n")
