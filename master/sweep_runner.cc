@@ -149,6 +149,9 @@ Status RunBroker(const RunOptions& options, const MasterAccess& access, JobBoard
     token = RandomToken();
     broker_options.local_token = token;
     broker_options.require_local_token = !options.bind_given;
+    // only its own workers connect: any free loopback port will do, so two
+    // such masters on one machine never collide
+    if (!options.bind_given) broker_options.bind = "tcp://127.0.0.1:*";
   }
   Broker broker(broker_options, board, clock);
   if (Status s = broker.Bind(); !s.ok()) return s;
