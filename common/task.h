@@ -52,6 +52,8 @@ enum class Drive : int {
   kSpring = 1,  // the report's PhysX D6 position drive: an implicit spring of stiffness force x k_f
 };
 StatusOr<Drive> ParseDrive(std::string_view text);  // "servo" | "spring"
+// The drives a worker implements, sent in its Hello (1: servo and spring).
+inline constexpr uint32_t kDrivesVersion = 1;
 std::string_view DriveName(Drive drive);
 
 // Version of the scene definitions (geometry and fitness rules not carried by

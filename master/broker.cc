@@ -339,6 +339,11 @@ class Broker::Impl {
                     "this master admits only the workers it started (--local-workers without --bind); bind an "
                     "endpoint to admit others (docs/security.md)");
     }
+    if (options_.require_spring_drive && hello.drives() < 1) {
+      return Refuse(peer, name,
+                    "this sweep uses the spring drive and this worker knows only the servo (it would run the jobs "
+                    "with the wrong physics); run a worker built since the drive setting");
+    }
     StatusOr<std::string> refusal = board_.AdmitWorker(name, hello.fingerprint());
     if (!refusal.ok()) return BoardFailed(refusal.status());
     if (!refusal->empty()) return Refuse(peer, name, *refusal);

@@ -72,6 +72,9 @@ struct BrokerOptions {
   // Admit only workers showing local_token (a master whose only workers are
   // its own: no --bind given); others are refused at Hello.
   bool require_local_token = false;
+  // The sweep uses the spring drive: workers whose Hello says they know only
+  // the servo (Hello.drives 0, older binaries) are refused.
+  bool require_spring_drive = false;
 };
 
 // Counters for progress display and tests.

@@ -204,7 +204,9 @@ StatusOr<RunEnd> RunSweep(const RunOptions& options, const std::atomic<bool>& st
 
   RunEnd end = RunEnd::kFinished;
   if (!(*board)->Finished()) {
-    Status ran = RunBroker(options, *access, **board, stop);
+    RunOptions run = options;
+    run.broker.require_spring_drive = sweep->config.simulation.drive == Drive::kSpring;
+    Status ran = RunBroker(run, *access, **board, stop);
     for (const auto& [from, n] : (*board)->ReusedFrom()) {
       spdlog::info("reused {} results from sweep '{}' (same job keys and physics; --no-reuse evaluates them)", n,
                    from);

@@ -42,6 +42,7 @@ std::string EncodeHello(const std::string& host, int capacity, int threads, bool
   hello->set_capacity(static_cast<uint32_t>(capacity));
   hello->set_threads(static_cast<uint32_t>(threads));
   hello->set_version(ERCS_VERSION);
+  hello->set_drives(kDrivesVersion);
   if (const char* token = std::getenv("ERCS_WORKER_TOKEN"); token != nullptr) hello->set_token(token);
   hello->set_fingerprint(null_evaluator ? "null evaluator (no physics); " + PhysicsFingerprint()
                                         : PhysicsFingerprint());

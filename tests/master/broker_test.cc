@@ -23,6 +23,7 @@
 #include <zmq.hpp>
 
 #include "common/clock.h"
+#include "common/task.h"
 #include "master/job_wire.h"
 #include "tests/master/broker_test_util.h"
 #include "tests/master/fake_board.h"
@@ -400,6 +401,23 @@ TEST_F(BrokerTest, TwoPeersClaimingOneHostAndPidAreTwoWorkers) {
   std::set<std::string> names;
   for (const auto& c : board_.commits) names.insert(c.worker);
   EXPECT_EQ(names, (std::set<std::string>{"testhost:42", "testhost:42#2"}));
+}
+
+TEST_F(BrokerTest, ASpringSweepRefusesAWorkerThatKnowsOnlyTheServo) {
+  BrokerOptions options;
+  options.require_spring_drive = true;
+  StartBroker(options);
+  AddJobs(1);
+  FakeWorker old(context_, endpoint_);  // its Hello says nothing of drives: older than them
+  old.Hello(1, 11);
+  old.Ready(1);
+  ASSERT_TRUE(Pump([&] { return old.byes == 1; }, [&] { old.Drain(); }));
+  EXPECT_TRUE(old.jobs.empty());
+  FakeWorker current(context_, endpoint_);
+  current.drives = kDrivesVersion;
+  current.Hello(1, 12);
+  current.Ready(1);
+  ASSERT_TRUE(Pump([&] { return current.jobs.size() == 1; }, [&] { current.Drain(); }));
 }
 
 TEST_F(BrokerTest, AMasterThatAdmitsOnlyItsOwnWorkersRefusesAStranger) {

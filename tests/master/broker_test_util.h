@@ -46,6 +46,7 @@ class FakeWorker {
     e.mutable_hello()->set_capacity(capacity);
     e.mutable_hello()->set_threads(threads);
     e.mutable_hello()->set_token(token);
+    e.mutable_hello()->set_drives(drives);
     Send(e);
   }
   void Ready(uint32_t credits) { SendFrames({EncodeReady(credits)}); }
@@ -79,6 +80,7 @@ class FakeWorker {
   void Close() { socket_.close(); }
 
   std::string token = kFakeWorkerToken;  // cleared: a stranger with no record
+  uint32_t drives = 0;                    // Hello.drives: 0 as a worker older than the drive
   std::vector<wire::Job> jobs;  // every job received, in order
   int heartbeats = 0;
   int byes = 0;
