@@ -5,6 +5,7 @@
 #include <array>
 #include <charconv>
 #include <cmath>
+#include <numbers>
 
 namespace ercs {
 namespace {
@@ -160,13 +161,16 @@ StatusOr<Drive> ParseDrive(std::string_view text) {
 
 std::string_view DriveName(Drive drive) { return drive == Drive::kSpring ? "spring" : "servo"; }
 
+double PartGravityTorque(double density, double length, double thickness) {
+  return density * length * thickness * thickness * kGravity * 0.5 * length;
+}
+
 double ReferenceHeadTorque(const SimulationSettings& s) {
-  const double mass = s.density * kReferenceHeadLength * kReferenceHeadThickness * kReferenceHeadThickness;
-  return mass * kGravity * 0.5 * kReferenceHeadLength;
+  return PartGravityTorque(s.density, kReferenceHeadLength, kReferenceHeadThickness);
 }
 
 double SpringStiffnessPerForce(const SimulationSettings& s) {
-  const double raise_rad = kReferenceRaiseDegrees * 3.14159265358979323846 / 180;
+  const double raise_rad = kReferenceRaiseDegrees * std::numbers::pi / 180;
   return s.drive_ratio * ReferenceHeadTorque(s) / (kReferenceSpring * raise_rad);
 }
 

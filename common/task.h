@@ -111,6 +111,9 @@ inline constexpr double kReferenceHeadLength = 1.0;
 inline constexpr double kReferenceHeadThickness = 0.30;
 inline constexpr double kGravity = 9.81;
 
+// The gravity torque about its joint (half its length) of a part of this
+// length and square thickness at `density` (N m).
+double PartGravityTorque(double density, double length, double thickness);
 // The gravity torque of the reference head about its joint (N m).
 double ReferenceHeadTorque(const SimulationSettings& s);
 // Spring stiffness (N m/rad) per unit of the controller's force.

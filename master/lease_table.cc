@@ -30,18 +30,17 @@ std::vector<Lease> LeaseTable::Hello(std::string_view peer, std::string_view hos
   // a second Hello on the same connection means the worker lost its state
   std::vector<Lease> old = TakeLeasesOf(peer);
   const double now = clock_.Now();
-  // the name the board knows it by: its host:pid, made unique over the run,
-  // so that two connections claiming one host:pid are two workers (a
-  // re-Hello on the same connection keeps its name)
-  const std::string claim = std::string(host.empty() ? "unknown" : host) + ":" + std::to_string(pid);
+  // the name the board knows it by (NameFor); a re-Hello on the same
+  // connection keeps its name and its record
+  const std::string claim = Claim(host, pid);
   auto known = workers_.find(peer);
   const bool same = known != workers_.end() && known->second.claim == claim;
+  const std::string name = NameFor(peer, host, pid);
   Worker& w = workers_[std::string(peer)];
   if (!same) {
     w.claim = claim;
-    w.name = claim;
-    for (int k = 2; names_.count(w.name) != 0; ++k) w.name = claim + "#" + std::to_string(k);
-    names_.insert(w.name);
+    w.name = name;
+    names_.insert(name);
     w.accepted = 0;
     w.trusted = false;
   }
@@ -64,8 +63,14 @@ std::vector<Lease> LeaseTable::Hello(std::string_view peer, std::string_view hos
 
 bool LeaseTable::Known(std::string_view peer) const { return workers_.find(peer) != workers_.end(); }
 
+std::string LeaseTable::Claim(std::string_view host, uint32_t pid) {
+  return std::string(host.empty() ? "unknown" : host) + ":" + std::to_string(pid);
+}
+
+// Its host:pid, made unique over the run, so that two connections claiming
+// one host:pid are two workers.
 std::string LeaseTable::NameFor(std::string_view peer, std::string_view host, uint32_t pid) const {
-  const std::string claim = std::string(host.empty() ? "unknown" : host) + ":" + std::to_string(pid);
+  const std::string claim = Claim(host, pid);
   auto known = workers_.find(peer);
   if (known != workers_.end() && known->second.claim == claim) return known->second.name;
   std::string name = claim;
@@ -85,7 +90,7 @@ void LeaseTable::Trust(std::string_view peer) {
 
 bool LeaseTable::Established(std::string_view peer) const {
   auto it = workers_.find(peer);
-  return it != workers_.end() && (it->second.accepted > 0 || it->second.trusted);
+  return it != workers_.end() && it->second.established();
 }
 
 std::string LeaseTable::Host(std::string_view peer) const {
@@ -272,7 +277,7 @@ std::vector<LeaseTable::DeadWorker> LeaseTable::ReapDeadWorkers() {
   std::vector<DeadWorker> dead;
   for (const std::string& peer : dead_peers) {
     const Worker& w = workers_.find(peer)->second;
-    DeadWorker d{peer, w.name, now - w.last_heard, {}, w.accepted > 0 || w.trusted};
+    DeadWorker d{peer, w.name, now - w.last_heard, {}, w.established()};
     d.leases = RemoveWorker(peer);
     dead.push_back(std::move(d));
   }

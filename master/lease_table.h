@@ -198,6 +198,7 @@ class LeaseTable {
     std::string claim;  // "host:pid" of its Hello
     int64_t accepted = 0;  // results the board accepted from this connection
     bool trusted = false;  // one of the master's own workers (its token)
+    bool established() const { return accepted > 0 || trusted; }
     std::string host;
     uint32_t pid = 0;
     bool drained = false;
@@ -213,6 +214,7 @@ class LeaseTable {
     uint64_t order = 0;  // registration order, breaks ties deterministically
   };
 
+  static std::string Claim(std::string_view host, uint32_t pid);  // "host:pid"
   std::vector<Lease> TakeLeasesOf(std::string_view peer);
   // Removes one lease, keeping its worker's counts.
   std::map<uint64_t, Lease>::iterator Drop(std::map<uint64_t, Lease>::iterator it);

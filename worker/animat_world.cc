@@ -345,8 +345,8 @@ void AnimatWorld::AddJoints(const BodyPlan& plan, const SpawnPose& spawn) {
 }
 
 // Motors: a servo per angular axis, off (no torque) until the first target;
-// for the spring drive a servo row made a spring (ImplicitSpringConstraint)
-// or Bullet's own spring.
+// for the spring drive Spring2's spring row, off until the first target
+// (its stiffness set per step by ImplicitSpringConstraint, or Bullet's own).
 void AnimatWorld::ConfigureMotors(btGeneric6DofSpring2Constraint& c) const {
   if (drive_ == Drive::kSpring) {
     const bool limited = options_.spring_model == WorldOptions::SpringModel::kBulletLimited;

@@ -65,11 +65,12 @@ struct WorldOptions {
   double max_position = 1e4;       // m; beyond this a body counts as exploded
   double max_speed = 1e3;          // m/s
   double max_angular_speed = 1e4;  // rad/s
-  // How the spring drive is solved (docs/simulation.md, "Drive"): implicitly,
-  // as a servo row whose error and constraint force mixing make it the
-  // implicit spring-damper (the default, as PhysX solves its D6 drive), or
-  // with Bullet's own Spring2 spring, which is explicit and, when limited,
-  // clamps the stiffness to m / (16 dt^2) of the lighter side (benchmarks).
+  // How the spring drive is solved (docs/simulation.md, "Drive"): by
+  // backward Euler (ImplicitSpringConstraint: Spring2's spring row, its
+  // stiffness and damping set each step from the joint's inverse inertia;
+  // the default), or with Bullet's own explicit Spring2 spring, which when
+  // limited clamps the stiffness to m / (16 dt^2) of the lighter side
+  // (benchmarks).
   enum class SpringModel { kImplicit, kBulletLimited, kBulletUnlimited };
   SpringModel spring_model = SpringModel::kImplicit;
 };

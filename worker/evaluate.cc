@@ -18,7 +18,6 @@
 namespace ercs {
 namespace {
 
-
 // Physics steps per control tick; settings already validated.
 int64_t StepsPerTick(const SimulationSettings& s) {
   return std::llround(s.physics_hz / s.control_hz);

@@ -31,10 +31,6 @@ Status CheckRange(const char* field, double v, double lo, double hi) {
                                  std::to_string(lo) + ", " + std::to_string(hi) + "]");
 }
 
-// Settings that would make the simulation meaningless or endless: the one
-// definition the sweep-file parser applies too (common/simulation_limits.h).
-Status CheckSettings(const SimulationSettings& s, const ControllerSettings& c) { return CheckJobSettings(s, c); }
-
 // A draw no range of [perturbation] can produce (common/perturbation.h).
 Status CheckDraw(const ScenarioDraw& d) {
   const std::pair<const char*, std::array<double, 3>> checks[] = {
@@ -122,7 +118,9 @@ StatusOr<PreparedJob> PrepareJob(const wire::Job& job) {
     input.perturbation = *draw;
   }
   if (Status s = ValidateGenes(input.genes, static_cast<int>(prepared.plan->spines.size())); !s.ok()) return s;
-  if (Status s = CheckSettings(input.simulation, input.controller); !s.ok()) return s;
+  // settings that would make the simulation meaningless or endless: the one
+  // definition the sweep-file parser applies too (common/simulation_limits.h)
+  if (Status s = CheckJobSettings(input.simulation, input.controller); !s.ok()) return s;
   return prepared;
 }
 

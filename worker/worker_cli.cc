@@ -194,7 +194,7 @@ int Describe(const std::vector<std::string>& args, std::ostream& out, std::ostre
   if (!plan->parts.empty()) {
     const Part& head = plan->parts[0];
     const double length = (head.end - head.start).norm();
-    const double torque = sim.density * length * head.thickness * head.thickness * kGravity * 0.5 * length;
+    const double torque = PartGravityTorque(sim.density, length, head.thickness);
     j["head_gravity_torque_nm"] = torque;
     j["drive_ratio_of_this_head"] = DriveRatio(sim) * ReferenceHeadTorque(sim) / torque;
   }
