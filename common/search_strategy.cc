@@ -172,4 +172,25 @@ Status ReplayStrategy(SearchStrategy& strategy, std::span<const std::vector<Indi
   return OkStatus();
 }
 
+std::optional<int> FirstDivergentGeneration(SearchStrategy& strategy,
+                                            std::span<const std::vector<Individual>> scored,
+                                            std::span<const std::vector<Offspring>> proposed,
+                                            const std::function<Rng(int)>& rng_of) {
+  ERCS_CHECK(scored.size() == proposed.size());
+  for (size_t k = 0; k < proposed.size(); ++k) {
+    Rng rng = rng_of(static_cast<int>(k));
+    const std::span<const Individual> previous =
+        k == 0 ? std::span<const Individual>() : std::span<const Individual>(scored[k - 1]);
+    const std::vector<Offspring> now = strategy.Propose(static_cast<int>(k), previous, rng);
+    const std::vector<Offspring>& want = proposed[k];
+    bool same = now.size() == want.size();
+    for (size_t i = 0; same && i < want.size(); ++i) {
+      same = SameBits(now[i].genes, want[i].genes) && now[i].origin == want[i].origin &&
+             now[i].parent_a == want[i].parent_a && now[i].parent_b == want[i].parent_b;
+    }
+    if (!same) return static_cast<int>(k);
+  }
+  return std::nullopt;
+}
+
 }  // namespace ercs

@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -55,5 +56,16 @@ Rng GenerationRng(uint64_t sweep_seed, uint64_t experiment_key, int generation);
 // another build or other settings); nothing else can fail.
 Status ReplayStrategy(SearchStrategy& strategy, std::span<const std::vector<Individual>> stored,
                       const std::function<Rng(int)>& rng_of);
+
+// The first generation k that a fresh strategy, replayed as ReplayStrategy
+// does from `scored` (generation k-1 with the fitnesses it has now), does not
+// propose exactly as `proposed[k]` holds it (genes bit for bit, origin and
+// parents); nullopt if it proposes every one so. What a corrected result
+// changes: generations 0..k-1 stand, k and later must be bred again.
+// `scored` and `proposed` have one entry per stored generation.
+std::optional<int> FirstDivergentGeneration(SearchStrategy& strategy,
+                                            std::span<const std::vector<Individual>> scored,
+                                            std::span<const std::vector<Offspring>> proposed,
+                                            const std::function<Rng(int)>& rng_of);
 
 }  // namespace ercs

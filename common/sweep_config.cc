@@ -319,7 +319,10 @@ std::vector<Field> LimitFields(const Parser& p, LimitSettings& limits) {
 }
 
 std::vector<Field> VerificationFields(const Parser& p, VerificationSettings& v) {
-  return {{"fraction", NumIn(p, 0, 1, v.fraction)}};
+  return {{"fraction", NumIn(p, 0, 1, v.fraction)},
+          {"newcomer_results", IntIn(p, 0, 1000000, v.newcomer_results)},
+          {"best_before_breeding",
+           [&p, &v](const toml::node& n, const std::string& f) { return p.Bool(n, f, v.best_before_breeding); }}};
 }
 
 // The nodes of the fields that were written, so that the final checks can

@@ -20,6 +20,20 @@ struct VerificationSettings {
   // time within its first hundred results or so (P(missed) = 0.98^n). Every
   // experiment's final champion is verified whatever the fraction.
   double fraction = 0.02;
+  // Trust is earned (docs/guarantees.md): every result of a worker's first
+  // `newcomer_results` is verified, then `fraction` of them. Ours: 100
+  // catches a worker wrong in 1 result of 25 before it is trusted with
+  // probability 1 - (24/25)^100 = 0.983 (the sampled share after it adds
+  // to that); it costs at most 100 evaluations per worker connection.
+  int newcomer_results = 100;
+  // Before a generation is bred from, its best result is verified unless a
+  // second worker has reproduced it already, so no experiment's best so far
+  // (the elites the report's GA carries, the CMA-ES mean's pull) stands on
+  // one worker's word. Ours; about one check per experiment and generation
+  // at most (the best changes less often), and a generation waits for it.
+  bool best_before_breeding = true;
+  // Both apply only with fraction > 0: fraction = 0 verifies the final
+  // champions alone.
 };
 
 // True if the job (sweep `seed`, `experiment`, first needed in `generation`,

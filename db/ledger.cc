@@ -968,6 +968,86 @@ StatusOr<std::vector<VerificationRecord>> Ledger::Verifications(int64_t sweep_id
   return out;
 }
 
+StatusOr<RebreedRecord> Ledger::RewindExperiment(int64_t sweep_id, int experiment, int kept_through,
+                                                 int64_t cause_job, std::string_view detail) {
+  RebreedRecord r;
+  r.experiment = experiment;
+  r.kept_through = kept_through;
+  r.cause_job = cause_job;
+  r.detail = std::string(detail);
+  // the jobs first needed after `kept_through`: no generation that stands refers to them
+  constexpr const char* kDiscarded =
+      "SELECT id FROM jobs WHERE sweep_id = ?1 AND experiment = ?2 AND generation > ?3 AND panel_id = 0";
+  auto bind = [&](Binder& b) { b.Bind(1, sweep_id).Bind(2, experiment).Bind(3, kept_through); };
+  Status s = impl_->Transaction(
+      "rewind experiment " + std::to_string(experiment) + " to generation " + std::to_string(kept_through),
+      [&]() -> Status {
+        Status q = impl_->Query(kDiscarded, bind, [&](const Binder& row) { r.discarded_job_ids.push_back(row.Int(0)); });
+        if (!q.ok()) return q;
+        r.discarded_jobs = static_cast<int64_t>(r.discarded_job_ids.size());
+        q = impl_->Query(std::string("SELECT COUNT(*) FROM evaluations WHERE job_id IN (") + kDiscarded + ")", bind,
+                         [&](const Binder& row) { r.discarded_evaluations = row.Int(0); });
+        if (!q.ok()) return q;
+        q = impl_->Query(
+            "SELECT COUNT(*) FROM generations WHERE sweep_id = ?1 AND experiment = ?2 AND generation > ?3", bind,
+            [&](const Binder& row) { r.discarded_generations = row.Int(0); });
+        if (!q.ok()) return q;
+        const std::string in = std::string(" IN (") + kDiscarded + ")";
+        for (const std::string& sql : {
+                 std::string("DELETE FROM robust_fitness WHERE sweep_id = ?1 AND experiment = ?2 AND generation > ?3"),
+                 std::string("DELETE FROM individuals WHERE sweep_id = ?1 AND experiment = ?2 AND generation > ?3"),
+                 std::string("DELETE FROM generations WHERE sweep_id = ?1 AND experiment = ?2 AND generation > ?3"),
+                 "DELETE FROM verifications WHERE job_id" + in,
+                 "UPDATE events SET job_id = NULL WHERE job_id" + in,
+                 "DELETE FROM evaluations WHERE job_id" + in,
+                 std::string("DELETE FROM jobs WHERE sweep_id = ?1 AND experiment = ?2 AND generation > ?3 "
+                             "AND panel_id = 0"),
+                 std::string("UPDATE experiments SET generation = ?3, finished = 0 WHERE sweep_id = ?1 AND idx = ?2"),
+             }) {
+          if (Status d = impl_->Run(sql, bind); !d.ok()) return d;
+        }
+        return impl_->Run(
+            "INSERT INTO rebreeds (sweep_id, experiment, kept_through, discarded_generations, discarded_jobs, "
+            "discarded_evaluations, cause_job, detail, at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
+            [&](Binder& b) {
+              b.Bind(1, sweep_id)
+                  .Bind(2, experiment)
+                  .Bind(3, kept_through)
+                  .Bind(4, r.discarded_generations)
+                  .Bind(5, r.discarded_jobs)
+                  .Bind(6, r.discarded_evaluations)
+                  .Bind(7, cause_job)
+                  .Bind(8, detail)
+                  .Bind(9, std::string_view(NowUtc()));
+            });
+      });
+  if (!s.ok()) return s;
+  return r;
+}
+
+StatusOr<std::vector<RebreedRecord>> Ledger::Rebreeds(int64_t sweep_id) {
+  std::vector<RebreedRecord> out;
+  Status s = impl_->Read("read rebreeds", [&] {
+    return impl_->Query(
+        "SELECT experiment, kept_through, discarded_generations, discarded_jobs, discarded_evaluations, cause_job, "
+        "detail FROM rebreeds WHERE sweep_id = ? ORDER BY id",
+        [&](Binder& b) { b.Bind(1, sweep_id); },
+        [&](const Binder& row) {
+          RebreedRecord r;
+          r.experiment = static_cast<int>(row.Int(0));
+          r.kept_through = static_cast<int>(row.Int(1));
+          r.discarded_generations = row.Int(2);
+          r.discarded_jobs = row.Int(3);
+          r.discarded_evaluations = row.Int(4);
+          r.cause_job = row.Int(5);
+          r.detail = row.Text(6);
+          out.push_back(std::move(r));
+        });
+  });
+  if (!s.ok()) return s;
+  return out;
+}
+
 StatusOr<int64_t> Ledger::PhysicsId(std::string_view fingerprint) {
   int64_t id = 0;
   Status s = impl_->Transaction("record a physics fingerprint", [&]() -> Status {
@@ -1211,6 +1291,16 @@ StatusOr<LedgerStats> Ledger::Stats(int64_t sweep_id) {
     q = impl_->Query("SELECT COUNT(*) FROM quarantined_workers WHERE sweep_id = ?",
                      [&](Binder& b) { b.Bind(1, sweep_id); },
                      [&](const Binder& r) { st.workers_quarantined = r.Int(0); });
+    if (!q.ok()) return q;
+    q = impl_->Query(
+        "SELECT COUNT(*), COALESCE(SUM(discarded_generations), 0), COALESCE(SUM(discarded_evaluations), 0) "
+        "FROM rebreeds WHERE sweep_id = ?",
+        [&](Binder& b) { b.Bind(1, sweep_id); },
+        [&](const Binder& r) {
+          st.rebreeds = r.Int(0);
+          st.rebred_generations = r.Int(1);
+          st.discarded_evaluations = r.Int(2);
+        });
     if (!q.ok()) return q;
     // releases are events of kind requeue or quarantine; their detail starts
     // with the broker's reason

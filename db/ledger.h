@@ -22,7 +22,7 @@
 
 namespace ercs {
 
-inline constexpr int kSchemaVersion = 6;
+inline constexpr int kSchemaVersion = 7;
 
 enum class OpenMode { kReadOnly, kMaster };
 
@@ -120,7 +120,7 @@ struct EvaluationRecord {
 // A concluded verification (docs/guarantees.md, "Results are verified").
 struct VerificationRecord {
   int64_t job_id = 0;
-  std::string purpose;          // "sample", "champion", "rerun"
+  std::string purpose;          // "sample", "champion", "rerun", "newcomer", "best"
   std::string outcome;          // "match", "mismatch", "unresolved", "unverified", "rerun"
   std::string first_worker;     // whose stored result was checked
   double first_fitness = 0;
@@ -128,6 +128,19 @@ struct VerificationRecord {
   std::optional<double> fitness;  // the result that stands, if any agreed
   bool corrected = false;       // the stored result was replaced
   std::string detail;
+};
+
+// Generations of an experiment bred again after a corrected result
+// (schema 7; Ledger::RewindExperiment).
+struct RebreedRecord {
+  int experiment = 0;
+  int kept_through = 0;             // generations 0..this stand
+  int64_t discarded_generations = 0;
+  int64_t discarded_jobs = 0;
+  int64_t discarded_evaluations = 0;
+  int64_t cause_job = 0;            // the job whose corrected result changed the breeding
+  std::string detail;
+  std::vector<int64_t> discarded_job_ids;  // RewindExperiment's answer only
 };
 
 enum class CommitOutcome { kAccepted, kDuplicate, kUnknownJob };
@@ -163,6 +176,11 @@ struct LedgerStats {
   int64_t workers_quarantined = 0;
   // results taken from another sweep of the database (schema 6, event 'reused')
   int64_t reused_across_sweeps = 0;
+  // rewinds after a corrected result (schema 7): how many, the generations
+  // bred again, and the evaluations of the discarded ones
+  int64_t rebreeds = 0;
+  int64_t rebred_generations = 0;
+  int64_t discarded_evaluations = 0;
 };
 
 // A result another sweep committed for a job with the same key
@@ -328,6 +346,14 @@ class Ledger {
   Status QuarantineWorker(int64_t sweep_id, std::string_view worker, std::string_view reason);
   StatusOr<std::vector<std::string>> QuarantinedWorkers(int64_t sweep_id);
   StatusOr<std::vector<VerificationRecord>> Verifications(int64_t sweep_id);
+  // Deletes generations kept_through+1.. of `experiment` with the jobs they
+  // first needed (and those jobs' results and verifications; their events
+  // keep their text, without the job), marks the experiment unfinished at
+  // generation kept_through, and records the rewind, all in one transaction.
+  // The board then breeds generation kept_through+1 again.
+  StatusOr<RebreedRecord> RewindExperiment(int64_t sweep_id, int experiment, int kept_through, int64_t cause_job,
+                                           std::string_view detail);
+  StatusOr<std::vector<RebreedRecord>> Rebreeds(int64_t sweep_id);
   // --- physics fingerprints (master) ---
   // The id of `fingerprint` in the physics table, added if new.
   StatusOr<int64_t> PhysicsId(std::string_view fingerprint);

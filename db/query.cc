@@ -356,7 +356,8 @@ class QueryRunner {
         {"verified", st->verified}, {"verification_mismatches", st->verification_mismatches},
         {"unverified", st->unverified}, {"reruns", st->reruns}, {"results_corrected", st->results_corrected},
         {"workers_quarantined", st->workers_quarantined},
-        {"reused_across_sweeps", st->reused_across_sweeps}};
+        {"reused_across_sweeps", st->reused_across_sweeps}, {"rebreeds", st->rebreeds},
+        {"rebred_generations", st->rebred_generations}, {"discarded_evaluations", st->discarded_evaluations}};
     if (opts_.json) {
       json j = {{"sweep", sweep_.name}};
       for (const auto& [k, v] : items) j[k] = v;

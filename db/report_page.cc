@@ -168,7 +168,10 @@ void Verification(const Model& m, Page& pg) {
                              std::to_string(st.verification_mismatches) + " not reproduced; " +
                              std::to_string(st.workers_quarantined) + " worker(s) quarantined, " +
                              std::to_string(st.reruns) + " of their results run again, " +
-                             std::to_string(st.results_corrected) + " stored result(s) corrected.";
+                             std::to_string(st.results_corrected) + " stored result(s) corrected, " +
+                             std::to_string(st.rebred_generations) + " generation(s) bred from a corrected result bred "
+                             "again (" + std::to_string(st.rebreeds) + " rewind(s), " +
+                             std::to_string(st.discarded_evaluations) + " evaluation(s) discarded).";
   if (st.verification_mismatches > 0 || st.workers_quarantined > 0) {
     pg.Raw("<div class=\"banner failure\"><b>VERIFICATION MISMATCH:</b> " + Html(counts) +
            " The tables use the results two workers agreed on; the table <code>verifications</code> of the ledger "

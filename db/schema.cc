@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <string>
 #include <vector>
 
 #include "db/ledger.h"
@@ -300,6 +301,10 @@ CREATE TABLE robust_fitness (
   FOREIGN KEY (sweep_id, experiment, generation, idx) REFERENCES individuals(sweep_id, experiment, generation, idx)
 );
 
+)sql";
+
+// The views of version 4 (also recreated by version 7, which rebuilds jobs).
+constexpr const char* kViewsV4 = R"sql(
 CREATE VIEW v_individuals AS
 SELECT s.name AS sweep, i.sweep_id, i.experiment, e.morphology, e.task, e.replicate,
        i.generation, i.idx AS "index", j.genes_text AS genes,
@@ -434,10 +439,93 @@ FROM events ev JOIN sweeps s ON s.id = ev.sweep_id
 GROUP BY ev.sweep_id, ev.kind;
 )sql";
 
+// Version 7 (a worker found wrong is undone completely, docs/guarantees.md):
+// the generations of an experiment bred from a result verification later
+// corrected are deleted and bred again from the corrected results; each such
+// rewind is a row of `rebreeds` (what was kept, what was discarded, the
+// corrected job). Verifications gain the purposes 'newcomer' (a new worker's
+// first results, all checked) and 'best' (a generation's best, checked before
+// anything is bred from it); the table is rebuilt for its CHECK as in
+// version 3. Job ids become AUTOINCREMENT, so that the id of a deleted job
+// is never given to another (a worker may still hold a lease on it).
+constexpr const char* kSchemaV7Rebreeds = R"sql(
+CREATE TABLE rebreeds (
+  id                     INTEGER PRIMARY KEY,
+  sweep_id               INTEGER NOT NULL REFERENCES sweeps(id),
+  experiment             INTEGER NOT NULL,
+  kept_through           INTEGER NOT NULL,  -- generations 0..this stand; the later ones are bred again
+  discarded_generations  INTEGER NOT NULL,
+  discarded_jobs         INTEGER NOT NULL,
+  discarded_evaluations  INTEGER NOT NULL,
+  cause_job              INTEGER NOT NULL,  -- the job whose corrected result changed the breeding
+  detail                 TEXT    NOT NULL DEFAULT '',
+  at                     TEXT    NOT NULL
+);
+CREATE INDEX rebreeds_by_sweep ON rebreeds(sweep_id, experiment);
+DROP VIEW v_panel_results;
+DROP VIEW v_scenario_results;
+DROP VIEW v_best;
+DROP VIEW v_generation_stats;
+DROP VIEW v_evaluated_individuals;
+DROP VIEW v_individuals;
+CREATE TABLE jobs_v7 (
+  id              INTEGER PRIMARY KEY AUTOINCREMENT,  -- never reused: a late answer for a deleted job finds no other
+  sweep_id        INTEGER NOT NULL,
+  experiment      INTEGER NOT NULL,
+  generation      INTEGER NOT NULL,
+  genes           BLOB    NOT NULL,
+  genes_text      TEXT    NOT NULL,
+  state           INTEGER NOT NULL DEFAULT 0 CHECK (state IN (0, 1, 2, 3)),
+  attempts        INTEGER NOT NULL DEFAULT 0,
+  deaths          INTEGER NOT NULL DEFAULT 0,
+  lease_worker    TEXT    NOT NULL DEFAULT '',
+  lease_expiry    REAL    NOT NULL DEFAULT 0,
+  failure         TEXT    NOT NULL DEFAULT '',
+  scenario        INTEGER NOT NULL DEFAULT -1,
+  draw            INTEGER NOT NULL DEFAULT -1,
+  panel_id        INTEGER NOT NULL DEFAULT 0,
+  task            INTEGER NOT NULL DEFAULT -1,
+  job_key         TEXT,
+  UNIQUE (sweep_id, experiment, genes, draw, scenario, panel_id, task),
+  FOREIGN KEY (sweep_id, experiment) REFERENCES experiments(sweep_id, idx)
+);
+INSERT INTO jobs_v7 (id, sweep_id, experiment, generation, genes, genes_text, state, attempts, deaths, lease_worker,
+                     lease_expiry, failure, scenario, draw, panel_id, task, job_key)
+  SELECT id, sweep_id, experiment, generation, genes, genes_text, state, attempts, deaths, lease_worker,
+         lease_expiry, failure, scenario, draw, panel_id, task, job_key FROM jobs;
+DROP TABLE jobs;
+ALTER TABLE jobs_v7 RENAME TO jobs;
+CREATE INDEX jobs_by_state ON jobs(sweep_id, state);
+CREATE INDEX jobs_by_draw ON jobs(sweep_id, experiment, draw, panel_id);
+CREATE INDEX jobs_by_key ON jobs(job_key);
+CREATE TABLE verifications_v7 (
+  id              INTEGER PRIMARY KEY,
+  sweep_id        INTEGER NOT NULL REFERENCES sweeps(id),
+  job_id          INTEGER NOT NULL REFERENCES jobs(id),
+  purpose         TEXT    NOT NULL CHECK (purpose IN ('sample', 'champion', 'rerun', 'newcomer', 'best')),
+  outcome         TEXT    NOT NULL
+                  CHECK (outcome IN ('match', 'mismatch', 'unresolved', 'unverified', 'rerun')),
+  first_worker    TEXT    NOT NULL,
+  first_fitness   REAL    NOT NULL,
+  workers         TEXT    NOT NULL DEFAULT '',
+  fitness         REAL,
+  corrected       INTEGER NOT NULL DEFAULT 0 CHECK (corrected IN (0, 1)),
+  detail          TEXT    NOT NULL DEFAULT '',
+  at              TEXT    NOT NULL
+);
+INSERT INTO verifications_v7 SELECT * FROM verifications;
+DROP TABLE verifications;
+ALTER TABLE verifications_v7 RENAME TO verifications;
+CREATE INDEX verifications_by_job ON verifications(sweep_id, job_id);
+)sql";
+
 // migrations[i] takes user_version i to i + 1.
 const std::vector<const char*>& Migrations() {
-  static const std::vector<const char*> steps = {kSchemaV1, kSchemaV2Optimizer, kSchemaV3Workers,
-                                                 kSchemaV4Scenarios, kSchemaV5Verification, kSchemaV6JobKeys};
+  static const std::string v4 = std::string(kSchemaV4Scenarios) + kViewsV4;
+  static const std::string v7 = std::string(kSchemaV7Rebreeds) + kViewsV4;
+  static const std::vector<const char*> steps = {kSchemaV1,        kSchemaV2Optimizer,    kSchemaV3Workers,
+                                                 v4.c_str(),       kSchemaV5Verification, kSchemaV6JobKeys,
+                                                 v7.c_str()};
   return steps;
 }
 

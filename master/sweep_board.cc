@@ -355,7 +355,8 @@ Status SweepBoard::StartGeneration(int experiment, int generation, std::vector<I
 
 Status SweepBoard::AdvanceIfComplete(int experiment) {
   ExperimentState& e = experiments_[experiment];
-  if (e.finished || e.unresolved > 0) return OkStatus();
+  if (e.finished || e.finishing || e.unresolved > 0) return OkStatus();
+  if (BreedingWaits(experiment)) return OkStatus();  // Conclude comes back here
   if (sweep_.config.robustness.scenarios > 0) {
     // the aggregates, for the views and the export (the board recomputes them)
     for (const IndividualRecord& ind : e.population) {
@@ -577,7 +578,12 @@ StatusOr<std::optional<Job>> SweepBoard::LeaseJob(std::string_view worker, doubl
 StatusOr<ResultDisposition> SweepBoard::CommitResult(const JobResult& result, std::string_view worker) {
   const int64_t id = static_cast<int64_t>(result.job_id);
   auto it = jobs_.find(id);
-  if (it == jobs_.end()) return ResultDisposition::kUnknown;
+  if (it == jobs_.end()) {
+    if (discarded_.count(id) == 0) return ResultDisposition::kUnknown;
+    // leased before its generation was bred again: not an offence
+    spdlog::info("job {} from {}: its generation was bred again since it was leased; ignored", id, worker);
+    return ResultDisposition::kDuplicate;
+  }
   if (quarantined_.count(worker) != 0) {
     // a late answer of a quarantined worker: never stored
     last_rejection_ = "job " + std::to_string(id) + ": its worker is quarantined (a result it sent was not reproduced)";
@@ -632,6 +638,15 @@ StatusOr<ResultDisposition> SweepBoard::CommitResult(const JobResult& result, st
   const bool was_open = info.state == JobState::kPending || info.state == JobState::kLeased;
   MarkDone(id, info, ev);
   ++evaluations_;
+  // trust is earned: a worker's first results are all verified
+  const VerificationSettings& verify = sweep_.config.verification;
+  if (verify.fraction > 0 && verify.newcomer_results > 0) {
+    int& queued = newcomer_checked_[std::string(worker)];
+    if (queued < verify.newcomer_results) {
+      ++queued;
+      QueueCheck(id, "newcomer");
+    }
+  }
   if (was_open) {
     if (Status s = Resolved(id); !s.ok()) return s;
   }

@@ -14,8 +14,12 @@
 // champion are run again on other workers and compared bit for bit. Two
 // workers that agree decide; a worker whose result differs from theirs is
 // quarantined for the rest of the sweep and every result it committed is
-// run again elsewhere. A corrected result replaces the stored one, so the
-// export is the same with or without verification.
+// run again elsewhere. A corrected result replaces the stored one, and the
+// generations bred from it are deleted and bred again from the corrected
+// results (RebreedIfDiverged), so the export is the same with or without
+// verification and with or without a wrong worker. A new worker's first
+// results are all verified, and a generation's best before it is bred from
+// (VerificationSettings).
 #pragma once
 
 #include <cstdint>
@@ -186,6 +190,7 @@ class SweepBoard final : public JobBoard {
     std::string worker;           // who the stored result came from
     bool trusted = false;         // reproduced by a second worker
     bool champion_checked = false;  // a champion verification concluded on it
+    bool verified_once = false;   // a verification of any purpose concluded on it
     std::string key;              // master/job_key.h; "": never reused nor a source
   };
   // One result of a job by one worker.
@@ -251,9 +256,14 @@ class SweepBoard final : public JobBoard {
   Status Conclude(int64_t job_id, const std::string& outcome, const Run* agreed, const std::string& detail);
   Status QuarantineWorker(const std::string& worker, const std::string& why);
   Status ReleaseCheck(int64_t job_id, uint32_t attempt, std::string_view reason, bool worker_died);
-  // True if replaying `experiment` with its current results no longer
-  // reproduces its stored generations (a corrected result was bred from).
-  StatusOr<bool> Diverged(int experiment);
+  // If `experiment`'s stored generations are no longer what its current
+  // results breed (the corrected result of `cause_job` was bred from), deletes
+  // them from the first that differs on and breeds that one again.
+  Status RebreedIfDiverged(int experiment, int64_t cause_job);
+  // Whether breeding from `experiment`'s complete current generation waits
+  // for a verification: one re-running a quarantined worker's result in it,
+  // or one of its best (queued here under best_before_breeding).
+  bool BreedingWaits(int experiment);
   EvaluationRecord StoredResult(int64_t job_id) const;
   Status Resolved(int64_t job_id);
   // Logs a ledger failure and rolls the open batch back; returns `status`.
@@ -305,6 +315,9 @@ class SweepBoard final : public JobBoard {
   std::deque<int64_t> check_queue_;             // those waiting for a worker
   std::set<std::pair<int64_t, int>> check_attempts_;  // (job, attempt) of every verification lease
   std::set<std::string, std::less<>> quarantined_;  // host:pid
+  std::map<std::string, int, std::less<>> newcomer_checked_;  // worker -> its results queued as newcomer checks
+  std::set<int64_t> discarded_;                 // jobs deleted by a rebreed this run
+  std::vector<std::string> present_;            // the workers at the last WorkersPresent
   std::vector<std::string> newly_quarantined_;  // for TakeQuarantinedWorkers
   bool sweep_marked_ = false;
   int64_t unverified_ = 0;  // this run

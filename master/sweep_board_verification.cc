@@ -97,6 +97,7 @@ Status SweepBoard::LoadChecks() {
     auto it = jobs_.find(v.job_id);
     if (it == jobs_.end()) continue;
     done.insert(v.job_id);
+    it->second.verified_once = true;
     if (v.outcome == "match" || (v.outcome == "mismatch" && v.fitness)) it->second.trusted = true;
     if (v.purpose == "champion") it->second.champion_checked = true;
   }
@@ -156,25 +157,24 @@ Status SweepBoard::CheckResult(int64_t id, const JobResult& result, std::string_
   EvaluationRecord& ev = run.result;
   if (auto p = worker_physics_.find(worker); p != worker_physics_.end()) ev.physics_id = p->second;
   if (c.runs.empty()) return Conclude(id, "rerun", &run, "");
-  for (const Run& r : c.runs) {
-    if (!SameResult(r.result, ev)) continue;
+  const bool agreed = std::any_of(c.runs.begin(), c.runs.end(), [&](const Run& r) { return SameResult(r.result, ev); });
+  if (agreed) {
     // two workers agree: every other result is wrong
     std::vector<std::string> dissent;
-    for (const Run& other : c.runs) {
-      if (!SameResult(other.result, ev)) dissent.push_back(other.worker);
-    }
-    const std::string outcome = dissent.empty() ? "match" : "mismatch";
     std::string detail;
     for (const Run& other : c.runs) {
+      if (!SameResult(other.result, ev)) dissent.push_back(other.worker);
       detail += (detail.empty() ? "" : "; ") + other.worker + ": " + Describe(other.result);
     }
     detail += "; " + std::string(worker) + ": " + Describe(ev);
-    if (Status s = Conclude(id, outcome, &run, dissent.empty() ? "" : detail); !s.ok()) return s;
+    // the dissenters first, so that their other results are queued to run
+    // again before this one is corrected: breeding then waits for all of
+    // them and is redone once, not once per correction
     for (const std::string& w : dissent) {
       const std::string why = "its result for job " + std::to_string(id) + " was not reproduced: " + detail;
       if (Status s = QuarantineWorker(w, why); !s.ok()) return s;
     }
-    return OkStatus();
+    return Conclude(id, dissent.empty() ? "match" : "mismatch", &run, dissent.empty() ? "" : detail);
   }
   spdlog::warn("verification of job {}: {} from {} differs from {} from {}; another worker decides", id,
                Describe(ev), worker, Describe(c.runs.front().result), c.runs.front().worker);
@@ -242,21 +242,15 @@ Status SweepBoard::Conclude(int64_t job_id, const std::string& outcome, const Ru
     spdlog::error("job {}: stored result {} from {} replaced by {} (verification: {})", job_id,
                   before, c.first_worker, Describe(agreed->result), outcome);
     if (Status s = RefreshRobustFitness(job_id); !s.ok()) return s;
-    const ExperimentState& e = experiments_[experiment];
-    if (e.record.generation > j.generation) {
-      auto diverged = Diverged(experiment);
-      if (!diverged.ok()) return diverged.status();
-      if (*diverged) {
-        const std::string why = "experiment " + std::to_string(experiment) + " was bred from the wrong result: its "
-                                "generations after " + std::to_string(j.generation) +
-                                " differ from a clean run's (run the experiment again for an exact export)";
-        spdlog::error("job {}: {}", job_id, why);
-        v.detail += (v.detail.empty() ? "" : "; ") + why;
-      }
-    }
   }
   if (c.purpose == "champion") j.champion_checked = true;
+  j.verified_once = true;
+  const bool corrected = v.corrected;
   if (Status s = ledger_.RecordVerification(sweep_id_, v); !s.ok()) return s;
+  // after the record: a rebreed may delete the job, and its verification with it
+  if (corrected) {
+    if (Status s = RebreedIfDiverged(experiment, job_id); !s.ok()) return s;
+  }
   if (outcome == "unresolved") spdlog::error("job {} is unresolved: {}", job_id, detail);
   if (outcome == "unverified") {
     // with one worker every check ends so: say it once, count the rest
@@ -266,7 +260,7 @@ Status SweepBoard::Conclude(int64_t job_id, const std::string& outcome, const Ru
   }
   const ExperimentState& e = experiments_[experiment];
   if (e.finishing || e.finished) return TryFinish(experiment);
-  return OkStatus();
+  return AdvanceIfComplete(experiment);  // breeding may have waited for this check
 }
 
 Status SweepBoard::TryFinish(int experiment) {
@@ -329,6 +323,7 @@ std::vector<std::string> SweepBoard::TakeQuarantinedWorkers() {
 }
 
 Status SweepBoard::WorkersPresent(const std::vector<std::string>& workers, double now) {
+  present_ = workers;
   if (check_queue_.empty() || workers.empty()) return OkStatus();  // nobody at all: wait for one
   std::vector<int64_t> stuck;
   for (int64_t id : check_queue_) {
@@ -357,25 +352,113 @@ Status SweepBoard::WorkersPresent(const std::vector<std::string>& workers, doubl
   return OkStatus();
 }
 
-StatusOr<bool> SweepBoard::Diverged(int experiment) {
+bool SweepBoard::BreedingWaits(int experiment) {
   const ExperimentState& e = experiments_[experiment];
+  // a quarantined worker's result in this generation, run again (a rerun,
+  // or a check queued before it was quarantined)
+  for (const IndividualRecord& ind : e.population) {
+    for (int64_t id : JobsOf(experiment, ind)) {
+      if (auto c = checks_.find(id); c != checks_.end() && quarantined_.count(c->second.first_worker) != 0) return true;
+    }
+  }
+  const VerificationSettings& v = sweep_.config.verification;
+  if (!v.best_before_breeding || v.fraction <= 0) return false;
+  // the generation's best (valid, highest fitness, ties to the lowest index)
+  const IndividualRecord* best = nullptr;
+  double best_fitness = 0;
+  for (const IndividualRecord& ind : e.population) {
+    const Individual scored = Score(experiment, ind);
+    if (!scored.valid || (best != nullptr && scored.fitness <= best_fitness)) continue;
+    best = &ind;
+    best_fitness = scored.fitness;
+  }
+  if (best == nullptr) return false;
+  bool waits = false;
+  for (int64_t id : JobsOf(experiment, *best)) {
+    const JobInfo& j = jobs_.at(id);
+    if (checks_.count(id) == 0 && j.state == JobState::kDone && !j.trusted && !j.verified_once) {
+      QueueCheck(id, "best");
+    }
+    // whatever its purpose, a check may change the best; it waits only if a
+    // present worker may run it (else it ends unverified, the generation
+    // would only wait for that)
+    auto c = checks_.find(id);
+    if (c == checks_.end()) continue;
+    waits = waits || std::any_of(present_.begin(), present_.end(), [&](const std::string& w) {
+              return c->second.ran.count(w) == 0 && quarantined_.count(w) == 0;
+            });
+  }
+  return waits;
+}
+
+Status SweepBoard::RebreedIfDiverged(int experiment, int64_t cause_job) {
+  ExperimentState& e = experiments_[experiment];
   const SweepConfig& c = sweep_.config;
-  const ExperimentSpec spec = ExpandExperiments(c).at(static_cast<size_t>(experiment));
-  std::unique_ptr<SearchStrategy> strategy =
-      MakeStrategy(c.optimizers.at(static_cast<size_t>(spec.optimizer)), c.ga, e.record.gene_count);
-  std::vector<std::vector<Individual>> stored;
-  for (int k = 0; k <= e.record.generation; ++k) {
+  const int last = e.record.generation;
+  if (last <= 0) return OkStatus();  // nothing was bred yet
+  std::vector<std::vector<Individual>> scored;
+  std::vector<std::vector<Offspring>> proposed;
+  for (int k = 0; k <= last; ++k) {
     auto individuals = ledger_.Individuals(sweep_id_, experiment, k);
     if (!individuals.ok()) return individuals.status();
-    std::vector<Individual> scored;
+    scored.emplace_back();
+    proposed.emplace_back();
     for (const IndividualRecord& p : *individuals) {
-      const JobInfo& j = jobs_.at(p.job_id);
-      scored.push_back(Individual{p.genes, j.fitness, j.state == JobState::kDone && j.valid});
+      scored.back().push_back(Score(experiment, p));
+      proposed.back().push_back(Offspring{p.genes, static_cast<Origin>(p.origin), p.parent_a, p.parent_b});
     }
-    stored.push_back(std::move(scored));
   }
-  const uint64_t seed = c.seed;
-  return !ReplayStrategy(*strategy, stored, [&](int k) { return GenerationRng(seed, experiment, k); }).ok();
+  const ExperimentSpec spec = ExpandExperiments(c).at(static_cast<size_t>(experiment));
+  const OptimizerSpec& optimizer = c.optimizers.at(static_cast<size_t>(spec.optimizer));
+  std::unique_ptr<SearchStrategy> fresh = MakeStrategy(optimizer, c.ga, e.record.gene_count);
+  const uint64_t seed = c.seed, key = e.seed_key;
+  const std::optional<int> differs =
+      FirstDivergentGeneration(*fresh, scored, proposed, [&](int k) { return GenerationRng(seed, key, k); });
+  if (!differs) return OkStatus();
+  if (*differs == 0) {
+    return Status::Corruption("ledger: experiment " + std::to_string(experiment) +
+                              " does not replay its generation 0 (written by another build or other settings?)");
+  }
+  const int keep = *differs - 1;
+  const std::string detail = "the corrected result of job " + std::to_string(cause_job) +
+                             " changes what generation " + std::to_string(keep) + " breeds: generations " +
+                             std::to_string(*differs) + "-" + std::to_string(last) + " bred again";
+  auto rewound = ledger_.RewindExperiment(sweep_id_, experiment, keep, cause_job, detail);
+  if (!rewound.ok()) return rewound.status();
+  for (int64_t id : rewound->discarded_job_ids) {
+    auto it = jobs_.find(id);
+    if (it == jobs_.end()) continue;
+    if (it->second.state == JobState::kDone || it->second.state == JobState::kQuarantined) --jobs_resolved_;
+    jobs_.erase(it);
+    checks_.erase(id);  // its check_queue_ entry is stale now
+    discarded_.insert(id);
+  }
+  std::erase_if(pending_, [&](int64_t id) { return discarded_.count(id) != 0; });
+  std::erase_if(scenario_jobs_, [&](const auto& kv) { return kv.first.experiment == experiment && kv.first.draw > keep; });
+  if (e.finished) {
+    e.finished = false;
+    --experiments_done_;
+  }
+  e.finishing = false;
+  e.record.finished = false;
+  e.strategy = MakeStrategy(optimizer, c.ga, e.record.gene_count);
+  e.individuals_before = 0;
+  if (Status s = ReplayExperiment(e, keep); !s.ok()) return s;
+  auto population = ledger_.Individuals(sweep_id_, experiment, keep);
+  if (!population.ok()) return population.status();
+  e.population = std::move(population).value();
+  e.record.generation = keep;
+  std::set<int64_t> open;
+  for (const IndividualRecord& ind : e.population) {
+    for (int64_t id : JobsOf(experiment, ind)) {
+      const JobState st = jobs_.at(id).state;
+      if (st == JobState::kPending || st == JobState::kLeased) open.insert(id);
+    }
+  }
+  e.unresolved = static_cast<int>(open.size());
+  spdlog::error("experiment {}: {} ({} job(s), {} evaluation(s) discarded)", experiment, detail,
+                rewound->discarded_jobs, rewound->discarded_evaluations);
+  return AdvanceIfComplete(experiment);
 }
 
 }  // namespace ercs

@@ -17,6 +17,7 @@
 #include "common/fitness.h"
 #include "common/genes.h"
 #include "common/morphology.h"
+#include "common/rng.h"
 #include "common/simulation_limits.h"
 #include "common/task.h"
 #include "proto/wire_codec.h"
@@ -131,6 +132,10 @@ StatusOr<wire::Result> RunJob(const wire::Job& job, std::string_view host, const
   wire::Result result = ToWireResult(job, Evaluate(prepared->input), host);
   if (options.enable_test_faults && options.perturb_fitness && result.valid()) {
     result.set_fitness(std::nextafter(result.fitness(), std::numeric_limits<double>::infinity()));
+  }
+  if (options.enable_test_faults && options.scale_fitness != 1 && result.valid() &&
+      MixSeed({options.lie_seed, job.job_id()}) % options.lie_one_in == 0) {
+    result.set_fitness(result.fitness() * options.scale_fitness);
   }
   return result;
 }

@@ -29,6 +29,12 @@ struct JobRunOptions {
   // by one bit, for the verification test (docs/guarantees.md). Invalid
   // results keep kInvalidFitness, so plausibility checks pass them.
   bool perturb_fitness = false;
+  // Test only (needs enable_test_faults): a liar. The valid results of the
+  // jobs it picks (MixSeed({lie_seed, job id}) % lie_one_in == 0) have their
+  // fitness multiplied by scale_fitness; 1 (the default) lies about none.
+  double scale_fitness = 1;
+  uint64_t lie_one_in = 1;
+  uint64_t lie_seed = 0;
 };
 
 // A job that passed every check, ready for Evaluate: `input.plan` points at

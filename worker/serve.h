@@ -58,6 +58,10 @@ struct ServeOptions {
   // Test only (with enable_test_faults): move every valid fitness by one
   // ulp (JobRunOptions::perturb_fitness), for the verification test.
   bool perturb_fitness = false;
+  // Test only (with enable_test_faults): a liar (JobRunOptions::scale_fitness).
+  double scale_fitness = 1;
+  uint64_t lie_one_in = 1;
+  uint64_t lie_seed = 0;
 };
 
 struct ServeOutcome {

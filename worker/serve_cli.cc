@@ -50,6 +50,16 @@ void AddOptions(CLI::App& app, ServeOptions& options) {
   app.add_flag("--fault-perturb-fitness", options.perturb_fitness,
                "test only (with --enable-test-faults): move every valid fitness by one ulp, a worker wrong by one bit")
       ->group("");
+  app.add_option("--fault-scale-fitness", options.scale_fitness,
+                 "test only (with --enable-test-faults): multiply the fitness of the jobs picked by "
+                 "--fault-lie-one-in by this, a liar")
+      ->check(CLI::Range(0.0, 10.0))
+      ->group("");
+  app.add_option("--fault-lie-one-in", options.lie_one_in,
+                 "test only: lie about one job in this many (picked by job id and --fault-lie-seed)")
+      ->check(CLI::Range(uint64_t{1}, uint64_t{1000000}))
+      ->group("");
+  app.add_option("--fault-lie-seed", options.lie_seed, "test only: which jobs the liar picks")->group("");
 }
 
 }  // namespace
@@ -85,9 +95,13 @@ ServeCommand ParseServeCommand(int argc, char** argv) {
     Logger("ercs.worker")->warn("connecting to {} without CURVE keys: a master off this host refuses plain workers",
                                 options.connect);
   }
-  if (options.perturb_fitness && !options.enable_test_faults) {
-    std::cerr << "ercs-worker serve: --fault-perturb-fitness needs --enable-test-faults\n";
+  if ((options.perturb_fitness || options.scale_fitness != 1) && !options.enable_test_faults) {
+    std::cerr << "ercs-worker serve: --fault-perturb-fitness and --fault-scale-fitness need --enable-test-faults\n";
     return {std::nullopt, kExitBadFlags};
+  }
+  if (options.scale_fitness != 1) {
+    Logger("ercs.worker")->warn("test fault hook enabled: the fitness of 1 job in {} is multiplied by {}",
+                                options.lie_one_in, options.scale_fitness);
   }
   if (options.perturb_fitness) {
     Logger("ercs.worker")->warn("test fault hook enabled: every valid fitness is moved by one ulp");

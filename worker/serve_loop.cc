@@ -61,7 +61,10 @@ void Poll(zmq::pollitem_t* items, size_t n, int timeout_ms) {
 EvaluatorPool::RunFn MakeRun(const ServeOptions& options, std::string host) {
   const bool null_evaluator = options.null_evaluator;
   const JobRunOptions run_options{.enable_test_faults = options.enable_test_faults,
-                                  .perturb_fitness = options.perturb_fitness};
+                                  .perturb_fitness = options.perturb_fitness,
+                                  .scale_fitness = options.scale_fitness,
+                                  .lie_one_in = options.lie_one_in,
+                                  .lie_seed = options.lie_seed};
   return [=](const wire::Job& job) -> StatusOr<wire::Result> {
     if (null_evaluator) return RunNullJob(job, host);
     return RunJob(job, host, run_options);

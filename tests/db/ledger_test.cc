@@ -914,7 +914,7 @@ TEST_F(LedgerTest, MigratesVersionFiveJobsWithoutKeysAndKeepsTheirEvents) {
           "INSERT INTO events (sweep_id, job_id, kind, detail, at) VALUES (1, 1, 'requeue', 'r', 't');");
   auto ledger = OpenMaster();
   ASSERT_NE(ledger, nullptr);
-  EXPECT_EQ(RawInt("PRAGMA user_version"), 6);
+  EXPECT_EQ(RawInt("PRAGMA user_version"), kSchemaVersion);
   EXPECT_EQ(RawInt("SELECT COUNT(*) FROM jobs WHERE job_key IS NULL"), 1);
   EXPECT_EQ(RawInt("SELECT COUNT(*) FROM events WHERE kind = 'requeue' AND detail = 'r'"), 1);
   EXPECT_EQ(RawInt("SELECT COUNT(*) FROM sqlite_master WHERE type = 'index' AND name = 'jobs_by_key'"), 1);
@@ -1005,6 +1005,97 @@ TEST_F(LedgerReuseTest, AReusedResultIsCommittedWithItsEventAndCounted) {
   // a second copy for the same job is a duplicate, with no second event
   EXPECT_EQ(*ledger_->CommitReusedResult(copy, "again"), CommitOutcome::kDuplicate);
   EXPECT_EQ(ledger_->Stats(b_)->reused_across_sweeps, 1);
+}
+
+// --- generations bred again (schema 7) ---
+
+// A version-6 ledger migrates: its verifications are kept, the new purposes
+// are accepted and the rebreeds table exists.
+TEST_F(LedgerTest, MigratesVersionSixVerificationsAndAcceptsTheNewPurposes) {
+  std::string v6;
+  for (int v = 0; v < 6; ++v) v6 += std::string(MigrationSql(v)) + ";";
+  RawExec(v6 + "PRAGMA user_version = 6;"
+          "INSERT INTO sweeps (id, name, seed, config_text, config_hash, ercs_version, git_revision,"
+          "                    bullet_version, created_at) VALUES (1, 's', 1, '', 'h', 'v', 'g', 'b', 't');"
+          "INSERT INTO experiments (sweep_id, idx, morphology, morphology_text, task, replicate, gene_count)"
+          "  VALUES (1, 0, 'snake-0', 'x', 0, 0, 1);"
+          "INSERT INTO jobs (id, sweep_id, experiment, generation, genes, genes_text) VALUES (1, 1, 0, 0, x'0000000000000000', '0');"
+          "INSERT INTO verifications (sweep_id, job_id, purpose, outcome, first_worker, first_fitness, at)"
+          "  VALUES (1, 1, 'sample', 'match', 'w:1', 2.5, 't');");
+  auto ledger = OpenMaster();
+  ASSERT_NE(ledger, nullptr);
+  EXPECT_EQ(RawInt("PRAGMA user_version"), kSchemaVersion);
+  auto v = ledger->Verifications(1);
+  ASSERT_TRUE(v.ok()) << v.status().message();
+  ASSERT_EQ(v->size(), 1u);
+  EXPECT_EQ((*v)[0].first_worker, "w:1");
+  VerificationRecord r;
+  r.job_id = 1;
+  r.first_worker = "w:2";
+  r.outcome = "match";
+  for (const char* purpose : {"newcomer", "best"}) {
+    r.purpose = purpose;
+    EXPECT_TRUE(ledger->RecordVerification(1, r).ok()) << purpose;
+  }
+  EXPECT_EQ(RawInt("SELECT COUNT(*) FROM rebreeds"), 0);
+  EXPECT_EQ(RawText("PRAGMA integrity_check"), "ok");
+}
+
+// Rewinding deletes the later generations and the jobs only they needed
+// (with their results), keeps every job an earlier generation uses, and
+// records what it discarded.
+TEST_F(LedgerTest, RewindExperimentDeletesTheLaterGenerationsAndTheJobsOnlyTheyNeeded) {
+  auto ledger = OpenMaster();
+  int64_t sweep = *ledger->CreateSweep(Sweep(), Experiments());
+  std::vector<IndividualRecord> gen0 = {Individual(0, {0.1, 0.2, 0.3, 0.4}), Individual(1, {0.5, 0.6, 0.7, 0.8})};
+  ASSERT_TRUE(ledger->InsertGeneration(sweep, 0, 0, gen0).ok());
+  for (const IndividualRecord& i : gen0) ASSERT_TRUE(ledger->CommitResult(Result(i.job_id, 1.0 + i.index)).ok());
+  // generation 1 carries an elite and adds one job; generation 2 adds another
+  std::vector<IndividualRecord> gen1 = {Individual(0, {0.5, 0.6, 0.7, 0.8}, 1), Individual(1, {0.9, 0.9, 0.9, 0.9}, 2)};
+  ASSERT_TRUE(ledger->InsertGeneration(sweep, 0, 1, gen1).ok());
+  ASSERT_TRUE(ledger->CommitResult(Result(gen1[1].job_id, 3.0)).ok());
+  std::vector<IndividualRecord> gen2 = {Individual(0, {0.9, 0.9, 0.9, 0.9}, 1), Individual(1, {0.3, 0.3, 0.3, 0.3}, 2)};
+  ASSERT_TRUE(ledger->InsertGeneration(sweep, 0, 2, gen2).ok());
+  ASSERT_TRUE(ledger->RecordLease(gen2[1].job_id, 1, "w:1", 10).ok());
+  ASSERT_TRUE(ledger->ReleaseJob(gen2[1].job_id, "lease deadline passed", false).ok());  // an event naming it
+  VerificationRecord v;
+  v.job_id = gen1[1].job_id;
+  v.purpose = "sample";
+  v.outcome = "match";
+  v.first_worker = "w:1";
+  ASSERT_TRUE(ledger->RecordVerification(sweep, v).ok());
+
+  auto r = ledger->RewindExperiment(sweep, 0, 0, gen0[1].job_id, "why");
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->discarded_generations, 2);
+  EXPECT_EQ(r->discarded_jobs, 2);
+  EXPECT_EQ(r->discarded_evaluations, 1);
+  EXPECT_EQ(r->discarded_job_ids, (std::vector<int64_t>{gen1[1].job_id, gen2[1].job_id}));
+  auto jobs = ledger->Jobs(sweep);
+  ASSERT_TRUE(jobs.ok());
+  ASSERT_EQ(jobs->size(), 2u);  // generation 0's, with their results
+  EXPECT_EQ(ledger->Individuals(sweep, 0, 1)->size(), 0u);
+  EXPECT_EQ(ledger->Individuals(sweep, 0, 0)->size(), 2u);
+  EXPECT_EQ((*ledger->Experiments(sweep))[0].generation, 0);
+  EXPECT_FALSE((*ledger->Experiments(sweep))[0].finished);
+  EXPECT_TRUE(ledger->Verifications(sweep)->empty());
+  EXPECT_EQ(RawInt("SELECT COUNT(*) FROM events WHERE job_id IS NULL AND kind = 'requeue'"), 1);
+  auto st = ledger->Stats(sweep);
+  EXPECT_EQ(st->evaluations, 2);
+  EXPECT_EQ(st->rebreeds, 1);
+  EXPECT_EQ(st->rebred_generations, 2);
+  EXPECT_EQ(st->discarded_evaluations, 1);
+  auto rebreeds = ledger->Rebreeds(sweep);
+  ASSERT_EQ(rebreeds->size(), 1u);
+  EXPECT_EQ((*rebreeds)[0].cause_job, gen0[1].job_id);
+  EXPECT_EQ((*rebreeds)[0].detail, "why");
+  // generation 1 is bred again: the same genes get a new job
+  std::vector<IndividualRecord> again = {Individual(0, {0.5, 0.6, 0.7, 0.8}, 1), Individual(1, {0.9, 0.9, 0.9, 0.9}, 2)};
+  ASSERT_TRUE(ledger->InsertGeneration(sweep, 0, 1, again).ok());
+  EXPECT_EQ(again[0].job_id, gen0[1].job_id);
+  EXPECT_EQ(ledger->Jobs(sweep)->back().state, JobState::kPending);
+  EXPECT_EQ(RawText("PRAGMA foreign_key_check"), "");
+  EXPECT_EQ(RawText("PRAGMA integrity_check"), "ok");
 }
 
 }  // namespace

@@ -107,7 +107,10 @@ TEST_F(QueryTest, StatsCounts) {
             "reruns: 0\n"
             "results_corrected: 0\n"
             "workers_quarantined: 0\n"
-            "reused_across_sweeps: 0\n");
+            "reused_across_sweeps: 0\n"
+            "rebreeds: 0\n"
+            "rebred_generations: 0\n"
+            "discarded_evaluations: 0\n");
   ASSERT_EQ(Run({"stats", "--json"}), 0) << err_.str();
   json j = json::parse(out_.str());
   EXPECT_EQ(j["evaluations"], 3);

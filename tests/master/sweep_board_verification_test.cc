@@ -12,7 +12,10 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <set>
 #include <string>
+#include <tuple>
+#include <vector>
 
 #include "common/eval_limit.h"
 #include "common/fitness.h"
@@ -238,3 +241,154 @@ TEST_F(SweepBoardVerificationTest, CorrectedScenarioResultsRefreshTheStoredRobus
 
 }  // namespace
 }  // namespace ercs
+
+namespace ercs {
+namespace {
+
+// What the export holds: one row per individual.
+using ExportRow = std::tuple<int, int, int, std::vector<double>, double, bool>;
+
+std::string LongSweepText(double fraction, const std::string& optimizers = "") {
+  return R"(name = "verify"
+seed = 5
+)" + optimizers + R"(
+morphologies = ["snake-0"]
+tasks = ["rotation"]
+replicates = 2
+
+[ga]
+population = 6
+generations = 5
+)" + (optimizers.find("cmaes") == std::string::npos ? "elitism = 2\n" : "\n[cmaes]\nlambda = 4\n") + R"(
+[verification]
+fraction = )" + std::to_string(fraction) + "\n";
+}
+
+class SweepBoardRebreedTest : public SweepBoardVerificationTest {
+ protected:
+  std::vector<ExportRow> Export() {
+    std::vector<ExportRow> rows;
+    Status s = ledger_->ForEachEvaluatedIndividual(board_->sweep_id(), [&](const EvaluatedIndividualRecord& r) {
+      rows.emplace_back(r.experiment, r.generation, r.index, r.genes, r.fitness, r.valid);
+      return OkStatus();
+    });
+    EXPECT_TRUE(s.ok()) << s.message();
+    return rows;
+  }
+  // `worker` takes one job and answers it with half the true fitness.
+  bool Lie(const std::string& worker) {
+    auto job = board_->LeaseJob(worker, 100, {});
+    EXPECT_TRUE(job.ok());
+    if (!job.ok() || !job->has_value()) return false;
+    JobResult r = Truth(**job);
+    r.fitness *= 0.5;
+    auto d = board_->CommitResult(r, worker);
+    EXPECT_TRUE(d.ok());
+    return true;
+  }
+  void Reopen(const std::string& text) {
+    board_.reset();
+    ledger_.reset();
+    std::filesystem::remove_all(dir_);
+    dir_.clear();
+    OpenText(text);
+  }
+};
+
+// A liar that scores half the truth runs generations 0-2 alone; when two
+// honest workers join, it is outvoted, quarantined, its results corrected
+// and every generation bred from them bred again: the export equals the
+// run without it.
+class SweepBoardRebreedOptimizerTest : public SweepBoardRebreedTest,
+                                       public ::testing::WithParamInterface<const char*> {};
+
+TEST_P(SweepBoardRebreedOptimizerTest, GenerationsBredFromAQuarantinedWorkersResultsAreBredAgainToTheCleanExport) {
+  const std::string optimizers = std::string("optimizers = [\"") + GetParam() + "\"]";
+  OpenText(LongSweepText(0.02, optimizers));
+  for (int round = 0; round < 2000 && !board_->Finished(); ++round) {
+    if (!Work("w:2") && !Work("w:3")) break;
+  }
+  ASSERT_TRUE(board_->Finished());
+  const std::vector<ExportRow> clean = Export();
+  ASSERT_GE(clean.size(), 2u * 5 * 6);
+
+  Reopen(LongSweepText(0.02, optimizers));
+  // the liar alone breeds generations of each experiment from its lies
+  for (int i = 0; i < 30; ++i) ASSERT_TRUE(Lie("w:1"));
+  ASSERT_GE(ledger_->Experiments(board_->sweep_id())->front().generation, 2);
+  for (int round = 0; round < 4000 && !board_->Finished(); ++round) {
+    const bool a = Work("w:2");
+    const bool b = Work("w:3");
+    if (!a && !b) break;
+  }
+  ASSERT_TRUE(board_->Finished());
+  EXPECT_EQ(board_->TakeQuarantinedWorkers(), std::vector<std::string>{"w:1"});
+  auto st = ledger_->Stats(board_->sweep_id());
+  EXPECT_GE(st->rebreeds, 1);
+  EXPECT_GE(st->rebred_generations, 2);
+  EXPECT_EQ(ledger_->Stats(board_->sweep_id())->pending, 0);
+  EXPECT_EQ(Export(), clean);
+  const std::vector<JobRecord> jobs = *ledger_->Jobs(board_->sweep_id());
+  for (const JobRecord& j : jobs) {
+    auto ev = ledger_->Evaluation(j.id);
+    ASSERT_TRUE(ev.ok() && ev->has_value());
+    EXPECT_NE((*ev)->worker, "w:1") << "job " << j.id;
+  }
+}
+
+// the GA (stateless) and CMA-ES (its state replayed up to the rewind)
+INSTANTIATE_TEST_SUITE_P(Optimizers, SweepBoardRebreedOptimizerTest, ::testing::Values("ga", "cmaes"));
+
+// A new worker's first results are all verified (newcomer_results), then
+// only the sampled share.
+TEST_F(SweepBoardRebreedTest, ANewWorkersFirstResultsAreAllVerified) {
+  OpenText(LongSweepText(0.02) + "newcomer_results = 5\n");
+  for (int i = 0; i < 12; ++i) ASSERT_TRUE(Work("w:1"));
+  for (int round = 0; round < 4000 && !board_->Finished(); ++round) {
+    if (!Work("w:2")) break;
+  }
+  std::vector<int64_t> first;  // w:1's first five results (jobs are leased in id order)
+  for (const auto& [id, workers] : leased_by_) {
+    if (workers.front() == "w:1" && first.size() < 5) first.push_back(static_cast<int64_t>(id));
+  }
+  ASSERT_EQ(first.size(), 5u);
+  std::set<int64_t> checked;
+  int newcomer = 0;
+  const std::vector<VerificationRecord> verifications = *ledger_->Verifications(board_->sweep_id());
+  for (const VerificationRecord& v : verifications) {
+    if (v.first_worker == "w:1") checked.insert(v.job_id);
+    if (v.first_worker == "w:1" && v.purpose == "newcomer") ++newcomer;
+  }
+  for (int64_t id : first) EXPECT_EQ(checked.count(id), 1u) << "job " << id;
+  EXPECT_LE(newcomer, 5);  // a result also sampled is checked once, as a sample
+}
+
+// With a second worker present, breeding waits until the generation's best
+// has been reproduced by another worker.
+TEST_F(SweepBoardRebreedTest, AGenerationWaitsForItsBestToBeVerifiedBeforeItIsBredFrom) {
+  OpenText(LongSweepText(0.02) + "newcomer_results = 0\n");
+  ASSERT_TRUE(board_->WorkersPresent({"w:1", "w:2"}, 0).ok());
+  // w:1 runs all of generation 0 of both experiments
+  for (int i = 0; i < 12; ++i) ASSERT_TRUE(Work("w:1"));
+  EXPECT_EQ(ledger_->Experiments(board_->sweep_id())->front().generation, 0);  // not bred yet
+  // what w:1 is offered next is none of its own: w:2 verifies the bests
+  auto job = board_->LeaseJob("w:1", 100, {});
+  ASSERT_TRUE(job.ok());
+  EXPECT_FALSE(job->has_value());
+  ASSERT_TRUE(Work("w:2"));
+  ASSERT_TRUE(Work("w:2"));
+  EXPECT_EQ(ledger_->Experiments(board_->sweep_id())->front().generation, 1);
+  int best = 0;
+  const std::vector<VerificationRecord> verifications = *ledger_->Verifications(board_->sweep_id());
+  for (const VerificationRecord& v : verifications) {
+    if (v.purpose == "best") {
+      ++best;
+      EXPECT_EQ(v.outcome, "match");
+    }
+  }
+  EXPECT_EQ(best, 2);
+}
+
+}  // namespace
+}  // namespace ercs
+
