@@ -24,7 +24,8 @@ struct VerificationSettings {
   // `newcomer_results` is verified, then `fraction` of them. Ours: 100
   // catches a worker wrong in 1 result of 25 before it is trusted with
   // probability 1 - (24/25)^100 = 0.983 (the sampled share after it adds
-  // to that); it costs at most 100 evaluations per worker connection.
+  // to that); it costs at most 100 evaluations per worker connection. The
+  // master's own local workers (its token) are exempt.
   int newcomer_results = 100;
   // Before a generation is bred from, its best result is verified unless a
   // second worker has reproduced it already, so no experiment's best so far

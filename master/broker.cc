@@ -350,7 +350,10 @@ class Broker::Impl {
     for (const Lease& lease : table_.Hello(peer, hello.host(), hello.pid(), hello.capacity(), hello.threads())) {
       if (Status s = Release(lease, "worker said hello again", false); !s.ok()) return s;
     }
-    if (trusted) table_.Trust(peer);
+    if (trusted) {
+      table_.Trust(peer);
+      board_.OwnWorker(table_.WorkerName(peer));
+    }
     // the same words as the worker's "connecting" line (threads 0: all of capacity)
     const uint32_t threads = hello.threads() == 0 ? hello.capacity() : std::min(hello.threads(), hello.capacity());
     Log()->info("worker {} {} (capacity {} jobs: {} evaluation thread(s) + {} prefetched, version {}{}{})",

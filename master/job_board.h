@@ -85,6 +85,10 @@ class JobBoard {
     return std::string();
   }
 
+  // `worker` (admitted) is one of the master's own workers: it showed the
+  // master's local token, so it runs the master's binary on its host.
+  virtual void OwnWorker(std::string_view worker) { (void)worker; }
+
   // Why the last CommitResult answered kRejected (for the broker's log).
   virtual std::string LastRejection() const { return {}; }
 

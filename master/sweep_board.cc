@@ -640,7 +640,7 @@ StatusOr<ResultDisposition> SweepBoard::CommitResult(const JobResult& result, st
   ++evaluations_;
   // trust is earned: a worker's first results are all verified
   const VerificationSettings& verify = sweep_.config.verification;
-  if (verify.fraction > 0 && verify.newcomer_results > 0) {
+  if (verify.fraction > 0 && verify.newcomer_results > 0 && own_workers_.count(worker) == 0) {
     int& queued = newcomer_checked_[std::string(worker)];
     if (queued < verify.newcomer_results) {
       ++queued;

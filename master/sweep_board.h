@@ -136,6 +136,8 @@ class SweepBoard final : public JobBoard {
   Status CommitBatch() override;
   StatusOr<std::string> AdmitWorker(std::string_view worker, std::string_view fingerprint) override;
   std::string LastRejection() const override { return last_rejection_; }
+  // An own worker earns no trust: its results are not newcomer-checked.
+  void OwnWorker(std::string_view worker) override { own_workers_.insert(std::string(worker)); }
   Status RecordWorkerEvent(std::string_view kind, std::string_view detail) override;
   std::vector<std::string> TakeQuarantinedWorkers() override;
   Status WorkersPresent(const std::vector<std::string>& workers, double now) override;
@@ -317,6 +319,7 @@ class SweepBoard final : public JobBoard {
   std::set<std::string, std::less<>> quarantined_;  // host:pid
   std::map<std::string, int, std::less<>> newcomer_checked_;  // worker -> its results queued as newcomer checks
   std::set<int64_t> discarded_;                 // jobs deleted by a rebreed this run
+  std::set<std::string, std::less<>> own_workers_;  // OwnWorker
   std::vector<std::string> present_;            // the workers at the last WorkersPresent
   std::vector<std::string> newly_quarantined_;  // for TakeQuarantinedWorkers
   bool sweep_marked_ = false;

@@ -170,10 +170,12 @@ Status SweepBoard::CheckResult(int64_t id, const JobResult& result, std::string_
     // the dissenters first, so that their other results are queued to run
     // again before this one is corrected: breeding then waits for all of
     // them and is redone once, not once per correction
+    const std::string purpose = c.purpose;  // QuarantineWorker relabels the checks of its results
     for (const std::string& w : dissent) {
       const std::string why = "its result for job " + std::to_string(id) + " was not reproduced: " + detail;
       if (Status s = QuarantineWorker(w, why); !s.ok()) return s;
     }
+    c.purpose = purpose;
     return Conclude(id, dissent.empty() ? "match" : "mismatch", &run, dissent.empty() ? "" : detail);
   }
   spdlog::warn("verification of job {}: {} from {} differs from {} from {}; another worker decides", id,
@@ -290,8 +292,10 @@ Status SweepBoard::QuarantineWorker(const std::string& worker, const std::string
   newly_quarantined_.push_back(worker);
   if (Status s = ledger_.QuarantineWorker(sweep_id_, worker, why); !s.ok()) return s;
   // its results in checks no longer count; its stored results run again
+  // (a check of one of them queued before is a re-run now)
   for (auto& [id, c] : checks_) {
     std::erase_if(c.runs, [&](const Run& r) { return r.worker == worker; });
+    if (c.first_worker == worker) c.purpose = "rerun";
   }
   std::vector<int64_t> ids;
   for (const auto& [id, j] : jobs_) {
