@@ -23,6 +23,7 @@ add_library(ercs_common
   ga.cc
   log.cc
   genes.cc
+  job.cc
   morphology_parse.cc
   optimizer.cc
   perturbation.cc

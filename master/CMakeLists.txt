@@ -2,7 +2,6 @@
 set(ERCS_MASTER_SOURCES
   broker.cc
   job_key.cc
-  job_wire.cc
   launcher.cc
   lease_planner.cc
   lease_table.cc

@@ -15,7 +15,7 @@
 
 #include "common/log.h"
 #include "common/rate_limiter.h"
-#include "master/job_wire.h"
+#include "proto/wire_codec.h"
 #include "master/lease_planner.h"
 #include "master/lease_table.h"
 #include "master/master_access.h"

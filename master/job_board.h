@@ -2,7 +2,7 @@
 //
 // The broker owns sockets, worker liveness, credits and lease deadlines; the
 // board owns which jobs exist, their payloads and their durable outcome. The
-// board speaks master/job.h (no protobuf: the broker translates at its
+// board speaks common/job.h (no protobuf: the broker translates at its
 // edge). A board reports a failure to make something durable (a full disk)
 // as a non-ok Status and never throws; the broker then stops with that
 // Status and the master exits. All calls come from the broker's single
@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "common/status.h"
-#include "master/job.h"
+#include "common/job.h"
 
 namespace ercs {
 

@@ -5,7 +5,7 @@
 
 #include "common/check.h"
 #include "common/sha256.h"
-#include "master/job_wire.h"
+#include "proto/wire_codec.h"
 
 namespace ercs {
 

@@ -4,7 +4,7 @@
 // (docs/usage.md, "Results reused across sweeps").
 //
 // The key is SHA-256 (common/sha256.h) over a version tag and the wire::Job
-// the worker would receive (master/job_wire.h), serialized deterministically
+// the worker would receive (JobToWire, proto/wire_codec.h), serialized deterministically
 // with the fields that do not change the result cleared: job_id and attempt
 // (who asks, and how often) and time_limit_s (a worker past it reports a
 // timeout, never a result). A worker computes its result from the parsed
@@ -21,7 +21,7 @@
 #include <optional>
 #include <string>
 
-#include "master/job.h"
+#include "common/job.h"
 
 namespace ercs {
 

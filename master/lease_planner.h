@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "common/status.h"
-#include "master/job.h"
+#include "common/job.h"
 #include "master/job_board.h"
 #include "master/lease_table.h"
 

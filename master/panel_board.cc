@@ -9,7 +9,7 @@
 
 #include "common/eval_limit.h"
 #include "common/fitness.h"
-#include "common/job_seed.h"
+#include "common/job.h"
 #include "db/seed_key.h"
 #include "master/result_record.h"
 
@@ -106,20 +106,13 @@ Status PanelBoard::CreateJobs(const std::vector<ExperimentRecord>& experiments) 
 Job PanelBoard::MakeJob(const JobInfo& info) const {
   const JobRecord& j = info.record;
   const ExperimentRecord& e = experiments_.at(static_cast<size_t>(j.experiment));
-  Job job;
+  // seeded as the sweep seeded it (so an identity-seeded sweep's nominal
+  // scores are the panel's too when spawn_jitter draws from the seed)
+  const JobSpec spec{e.morphology_text, static_cast<Task>(j.task), StoredSeedKey(config_.experiment_seeds, e),
+                     j.generation, j.genes, info.draw};
+  Job job = BuildJob(config_, spec);
   job.id = static_cast<uint64_t>(j.id);
   job.attempt = static_cast<uint32_t>(j.attempts);
-  job.morphology_text = e.morphology_text;
-  job.task = static_cast<uint32_t>(j.task);
-  job.genes = j.genes;
-  // as the sweep seeded it (so an identity-seeded sweep's nominal scores are
-  // the panel's too when spawn_jitter draws from the seed)
-  const uint64_t key = StoredSeedKey(config_.experiment_seeds, e);
-  job.seed = JobSeed(config_.seed, key, j.generation);
-  job.simulation = config_.simulation;
-  job.controller = config_.controller;
-  job.time_limit_s = config_.limits.evaluation_seconds;
-  job.perturbation = info.draw;
   return job;
 }
 

@@ -7,7 +7,7 @@
 #include <utility>
 
 #include "db/ledger.h"
-#include "master/job.h"
+#include "common/job.h"
 
 namespace ercs {
 

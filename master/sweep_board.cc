@@ -14,7 +14,7 @@
 #include "common/check.h"
 #include "common/eval_limit.h"
 #include "common/fitness.h"
-#include "common/job_seed.h"
+#include "common/job.h"
 #include "common/perturbation.h"
 #include "common/rng.h"
 #include "common/verification.h"
@@ -446,23 +446,17 @@ Status SweepBoard::Resolved(int64_t job_id) {
 }
 
 Job SweepBoard::MakeJob(int64_t job_id, const JobInfo& info) const {
-  const ExperimentRecord& rec = experiments_[info.experiment].record;
+  const ExperimentState& e = experiments_[info.experiment];
   const SweepConfig& c = sweep_.config;
-  Job job;
+  JobSpec spec{e.record.morphology_text, static_cast<Task>(e.record.task), e.seed_key, info.generation, info.genes,
+               std::nullopt};
+  if (info.scenario >= 0) {
+    spec.perturbation = DrawTrainingScenario(c.perturbation, c.seed, e.seed_key, info.draw, info.scenario);
+  }
+  Job job = BuildJob(c, spec);
   job.id = static_cast<uint64_t>(job_id);
   job.attempt = static_cast<uint32_t>(info.attempts);
-  job.morphology_text = rec.morphology_text;
-  job.task = static_cast<uint32_t>(rec.task);
-  job.genes = info.genes;
-  job.seed = JobSeed(c.seed, experiments_[info.experiment].seed_key, info.generation);
-  job.simulation = c.simulation;
-  job.controller = c.controller;
   if (!fault_.empty() && info.genes == fault_genes_) job.fault = fault_;
-  job.time_limit_s = c.limits.evaluation_seconds;
-  if (info.scenario >= 0) {
-    job.perturbation = DrawTrainingScenario(c.perturbation, c.seed, experiments_[info.experiment].seed_key, info.draw,
-                                            info.scenario);
-  }
   return job;
 }
 

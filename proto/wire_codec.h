@@ -11,6 +11,7 @@
 #include <string>
 #include <string_view>
 
+#include "common/job.h"
 #include "common/perturbation.h"
 #include "common/spine_controller.h"
 #include "common/status.h"
@@ -52,5 +53,10 @@ ControllerSettings FromWire(const wire::ControllerSettings& w);
 wire::Perturbation ToWire(const ScenarioDraw& d);
 // Error if an array has the wrong length (a job from another ERCS).
 StatusOr<ScenarioDraw> FromWire(const wire::Perturbation& w);
+
+// A board's Job and JobResult (common/job.h) and the wire's Job and Result,
+// field for field: the broker's edge.
+wire::Job JobToWire(const Job& job);
+JobResult JobResultFromWire(const wire::Result& result);
 
 }  // namespace ercs

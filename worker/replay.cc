@@ -19,9 +19,10 @@
 #include "common/build_info.h"
 #include "common/body_plan.h"
 #include "common/genes.h"
-#include "common/job_seed.h"
+#include "common/job.h"
 #include "common/perturbation.h"
 #include "common/morphology.h"
+#include "common/simulation_limits.h"
 #include "common/status.h"
 #include "common/sweep_config.h"
 #include "common/task.h"
@@ -217,38 +218,41 @@ struct ReplayJob {
   Task task;
   BodyPlan plan;
   uint64_t seed;
+  Job sent;  // what the master sent (BuildJob), but id and attempt
 };
 
-// The job exactly as the master sent it (master/sweep_board.cc MakeJob,
-// master/panel_board.cc MakeJob for a panel's job, which names its task).
+// The job exactly as the master sent it: built by the function both boards
+// build theirs with (common/job.h BuildJob; a panel's job names its task).
 ReplayJob RebuildJob(const Target& t) {
   const ExperimentRecord& e = t.experiment;
   const int task = t.panel ? t.job.task : e.task;
   if (task < 0 || task >= kNumTasks)
     throw BadInput{"experiment " + std::to_string(e.index) + " has task " + std::to_string(task) +
                    ", not one of 0.." + std::to_string(kNumTasks - 1)};
-  MorphologyGraph graph = Unwrap(ParseMorphology(e.morphology_text, "experiment " + std::to_string(e.index) +
-                                                                        " morphology (in the ledger)"),
+  const Job sent = BuildJob(t.config, JobSpec{e.morphology_text, static_cast<Task>(task), replay::TargetSeedKey(t),
+                                              t.job.generation, t.job.genes, t.draw});
+  MorphologyGraph graph = Unwrap(ParseMorphology(sent.morphology_text, "experiment " + std::to_string(e.index) +
+                                                                          " morphology (in the ledger)"),
                                  "morphology");
-  ReplayJob job{static_cast<Task>(task), Unwrap(BuildBodyPlan(graph), "morphology '" + e.morphology + "'"),
-                JobSeed(t.config.seed, replay::TargetSeedKey(t), t.job.generation)};
-  if (Status s = ValidateGenes(t.job.genes, static_cast<int>(job.plan.spines.size())); !s.ok())
+  ReplayJob job{static_cast<Task>(sent.task), Unwrap(BuildBodyPlan(graph), "morphology '" + e.morphology + "'"),
+                sent.seed, sent};
+  if (Status s = ValidateGenes(sent.genes, static_cast<int>(job.plan.spines.size())); !s.ok())
     throw BadInput{"genes of job " + std::to_string(t.job.id) + ": " + s.message()};
-  if (Status s = ValidateSimulationSettings(t.config.simulation); !s.ok())
+  if (Status s = CheckJobSettings(sent.simulation, sent.controller); !s.ok())
     throw BadInput{"settings of sweep '" + t.sweep.name + "': " + s.message()};
   return job;
 }
 
 // Re-runs the job, recording every frame the evaluation reports.
-EvaluationResult Resimulate(const Target& t, const ReplayJob& job, std::vector<Frame>& frames) {
+EvaluationResult Resimulate(const ReplayJob& job, std::vector<Frame>& frames) {
   EvaluationInput input;
   input.plan = &job.plan;
   input.task = job.task;
-  input.genes = t.job.genes;
+  input.genes = job.sent.genes;
   input.seed = job.seed;
-  input.simulation = t.config.simulation;
-  input.controller = t.config.controller;
-  if (t.draw) input.perturbation = *t.draw;
+  input.simulation = job.sent.simulation;
+  input.controller = job.sent.controller;
+  input.perturbation = job.sent.perturbation.value_or(ScenarioDraw{});
   return Evaluate(input, [&](const Frame& frame) { frames.push_back(frame); });
 }
 
@@ -386,7 +390,7 @@ int Replay(const ReplayFlags& f, std::ostream& out, std::ostream& err) {
   const ReplayJob job = RebuildJob(t);
   PrintJob(out, t, job);
   std::vector<Frame> frames;
-  const EvaluationResult result = Resimulate(t, job, frames);
+  const EvaluationResult result = Resimulate(job, frames);
   const bool same = std::bit_cast<uint64_t>(result.fitness) == std::bit_cast<uint64_t>(t.stored.fitness) &&
                     result.valid == t.stored.valid;
   const Outcome outcome{t, job, result, same};

@@ -44,7 +44,7 @@
 
 #include "common/clock.h"
 #include "master/broker.h"
-#include "master/job.h"
+#include "common/job.h"
 #include "master/job_board.h"
 #include "proto/wire_codec.h"
 #include "proto/zmq_retry.h"

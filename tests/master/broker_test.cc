@@ -24,7 +24,7 @@
 
 #include "common/clock.h"
 #include "common/task.h"
-#include "master/job_wire.h"
+#include "proto/wire_codec.h"
 #include "tests/master/broker_test_util.h"
 #include "tests/master/fake_board.h"
 

@@ -21,7 +21,7 @@
 #include "common/clock.h"
 #include "common/morphology.h"
 #include "master/broker.h"
-#include "master/job_wire.h"
+#include "proto/wire_codec.h"
 #include "master/launcher.h"
 #include "proto/wire_codec.h"
 #include "tests/master/broker_test_util.h"

@@ -11,7 +11,7 @@
 #include <utility>
 #include <vector>
 
-#include "master/job.h"
+#include "common/job.h"
 #include "master/job_board.h"
 
 namespace ercs::testing {

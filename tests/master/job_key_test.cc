@@ -4,7 +4,7 @@
 // fault has none.
 #include "master/job_key.h"
 
-#include "master/job_wire.h"
+#include "proto/wire_codec.h"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 // The broker's edge between the board's Job/JobResult and the wire: every
 // field crosses, and a Job encodes to exactly the bytes of the wire::Job the
 // board used to build itself (the protocol bytes do not change).
-#include "master/job_wire.h"
+#include "proto/wire_codec.h"
 
 #include <string>
 

@@ -1,7 +1,9 @@
 // Job and JobResult: what a JobBoard hands out and what it takes back, in
-// the master's own terms. The broker translates them to and from the wire
-// messages (master/job_wire.h, proto/ercs.proto) at its edge, so the board
-// and its tests never see protobuf. Plain values.
+// the master's own terms, and BuildJob, the one definition of what a sweep's
+// job holds (the sweep board, the panel board and replay all build theirs
+// with it). The broker translates them to and from the wire messages
+// (proto/wire_codec.h, proto/ercs.proto) at its edge, so the board and its
+// tests never see protobuf. Plain values; BuildJob is pure.
 #pragma once
 
 #include <cstdint>
@@ -11,6 +13,7 @@
 
 #include "common/perturbation.h"
 #include "common/spine_controller.h"
+#include "common/sweep_config.h"
 #include "common/task.h"
 
 namespace ercs {
@@ -42,5 +45,21 @@ struct JobResult {
   std::string host;  // as the worker says; the board prefers the registered name
   std::string invalid_reason;
 };
+
+// Where a job sits in its sweep: everything but the sweep's settings that
+// decides what a worker runs.
+struct JobSpec {
+  std::string morphology_text;      // canonical, as the experiment stores it
+  Task task = Task::kLevel;
+  uint64_t experiment_key = 0;      // ExperimentSeedKey: what the job's seed derives from
+  int generation = 0;               // the generation that first needed these genes
+  std::vector<double> genes;
+  std::optional<ScenarioDraw> perturbation;  // a training or panel scenario; none: nominal
+};
+
+// The job `spec` is under `config`: its seed (common/job_seed.h), the
+// sweep's simulation and controller settings and its evaluation time limit.
+// id, attempt and fault are the caller's.
+Job BuildJob(const SweepConfig& config, const JobSpec& spec);
 
 }  // namespace ercs
