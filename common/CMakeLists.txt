@@ -13,6 +13,7 @@ add_custom_command(
   COMMENT "Embedding built-in morphologies" VERBATIM)
 
 add_library(ercs_common
+  body_genome.cc
   body_plan.cc
   check.cc
   eval_limit.cc
