@@ -14,6 +14,7 @@ add_custom_command(
 
 add_library(ercs_common
   body_genome.cc
+  body_search.cc
   body_plan.cc
   check.cc
   eval_limit.cc

@@ -16,6 +16,7 @@
 #include <limits>
 #include <optional>
 #include <set>
+#include <sstream>
 #include <string>
 #include <variant>
 
@@ -325,6 +326,26 @@ std::vector<Field> VerificationFields(const Parser& p, VerificationSettings& v) 
            [&p, &v](const toml::node& n, const std::string& f) { return p.Bool(n, f, v.best_before_breeding); }}};
 }
 
+StatusOr<BodyOrigin> ParseBodyOrigin(std::string_view text) {
+  if (text == "morphologies") return BodyOrigin::kMorphologies;
+  if (text == "random") return BodyOrigin::kRandom;
+  return Status::InvalidArgument("unknown origin '" + std::string(text) + "' (known: morphologies, random)");
+}
+
+std::vector<Field> BodySearchFields(const Parser& p, BodySearchSettings& b) {
+  return {{"population", IntIn(p, 2, 10000, b.population)},
+          {"generations", IntIn(p, 1, 10000, b.generations)},
+          {"elitism", IntIn(p, 0, 10000, b.elitism)},
+          {"selection_power", NumIn(p, 0, 100, b.selection_power)},
+          {"crossover_rate", NumIn(p, 0, 1, b.crossover_rate)},
+          {"origin", Named(p, &ParseBodyOrigin, b.origin)},
+          {"random_nodes", IntIn(p, 1, kMaxNodes, b.random_nodes)},
+          {"max_parts", IntIn(p, 2, kMaxParts, b.rules.max_parts)},
+          {"max_nodes", IntIn(p, 1, kMaxNodes, b.rules.max_nodes)},
+          {"max_edges_per_node", IntIn(p, 1, kMaxEdgesPerNode, b.rules.max_edges_per_node)},
+          {"max_depth", IntIn(p, 1, kMaxDepthLimit, b.rules.max_depth)}};
+}
+
 // The nodes of the fields that were written, so that the final checks can
 // tell a missing field from a default and point at the right line.
 struct WrittenFields {
@@ -463,6 +484,10 @@ Status ReadTopLevelField(const Parser& p, std::string_view k, const toml::node& 
   if (k == "verification") {
     return ReadSection(p, value, "verification", VerificationFields(p, config.verification));
   }
+  if (k == "body_search") {
+    config.body_search.enabled = true;
+    return ReadSection(p, value, "body_search", BodySearchFields(p, config.body_search));
+  }
   return p.At(value, "unknown field '" + std::string(k) + "'");
 }
 
@@ -551,6 +576,18 @@ Status CheckWholeConfig(const Parser& p, std::string_view source, SweepConfig& c
                                         " but [perturbation] sets no perturbation: every scenario would be the "
                                         "nominal evaluation");
   }
+  if (config.body_search.enabled) {
+    const BodySearchSettings& b = config.body_search;
+    if (b.elitism > b.population) {
+      return Status::InvalidArgument(std::string(source) + ": field 'body_search.elitism' is " +
+                                     std::to_string(b.elitism) + " but 'body_search.population' is " +
+                                     std::to_string(b.population) + "; elitism must not exceed the population");
+    }
+    if (config.experiment_seeds != ExperimentSeeds::kIdentity) {
+      return Status::InvalidArgument(std::string(source) + ": a [body_search] needs experiment_seeds = \"identity\", "
+                                     "so that a body carried to the next generation keeps its seeds (and its results)");
+    }
+  }
   if (config.robustness.scenarios > 0 && sim.spawn_jitter > 0) {
     return p.At(*written.spawn_jitter, "field 'simulation.spawn_jitter' cannot be combined with "
                                        "'robustness.scenarios' > 0; use 'perturbation.heading_degrees'");
@@ -611,6 +648,24 @@ std::vector<ExperimentSpec> ExpandExperiments(const SweepConfig& config) {
     }
   }
   return out;
+}
+
+StatusOr<std::string> BodyGenerationSweepText(std::string_view text, std::string_view source, const std::string& name,
+                                              const std::vector<std::string>& morphologies) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    return Status::InvalidArgument(std::string(source) + ": " + std::string(e.description()));
+  }
+  root.erase("body_search");
+  root.insert_or_assign("name", name);
+  toml::array list;
+  for (const std::string& m : morphologies) list.push_back(m);
+  root.insert_or_assign("morphologies", std::move(list));
+  std::ostringstream out;
+  out << "# outer generation of a body search (" << source << "), written by ercs-master\n" << root << "\n";
+  return out.str();
 }
 
 }  // namespace ercs

@@ -17,6 +17,7 @@
 //   [perturbation] friction = 0.2, ...                   (PerturbationSettings, common/perturbation.h)
 //   [robustness]  scenarios = 4, aggregate = "mean"      (RobustnessSettings)
 //   [verification] fraction = 0.02                       (VerificationSettings)
+//   [body_search] population = 8, generations = 3, ...   (BodySearchSettings, common/body_search.h)
 //
 // Parsing is pure: the caller reads the file and resolves morphology paths.
 #pragma once
@@ -32,6 +33,7 @@
 #include "common/spine_controller.h"
 #include "common/status.h"
 #include "common/task.h"
+#include "common/body_search.h"
 #include "common/verification.h"
 
 namespace ercs {
@@ -71,7 +73,17 @@ struct SweepConfig {
   // Not in the settings hash either: verification never changes a result
   // that is exported (docs/guarantees.md), so a resume may change it.
   VerificationSettings verification;
+  // [body_search]: the sweep is an outer GA over bodies (master/body_search.h);
+  // each outer generation runs as a sweep of its own without this section.
+  BodySearchSettings body_search;
 };
+
+// The sweep file of outer generation `generation` of the body search in
+// `text` (a file with [body_search]): the same file without that section,
+// named `name`, with `morphologies` the generation's bodies. Its text is what
+// the ledger stores for that sweep.
+StatusOr<std::string> BodyGenerationSweepText(std::string_view text, std::string_view source, const std::string& name,
+                                              const std::vector<std::string>& morphologies);
 
 // Errors name the source, the line and the field: "demo.toml:7: field
 // 'ga.population' must be an integer in [2, 100000], got -3". Unknown keys are

@@ -1,5 +1,6 @@
 # ercs_master: the GA sweep runner, the ZeroMQ broker, and the ercs-master binary.
 set(ERCS_MASTER_SOURCES
+  body_search.cc
   broker.cc
   job_key.cc
   launcher.cc

@@ -1,10 +1,13 @@
 // `ercs-master run`.
 #include "master/sweep_runner.h"
 
+#include "master/body_search.h"
+
 #include "master/sweep_extension.h"
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -46,10 +49,14 @@ void PrintBest(Ledger& ledger, int64_t sweep_id, std::ostream& out) {
   auto experiments = ledger.Experiments(sweep_id);
   auto best = ledger.BestPerExperiment(sweep_id);
   if (!experiments.ok() || !best.ok()) return;
-  out << "experiment  morphology    task      rep  best fitness          best found in\n";
+  size_t width = 14;  // the morphology column fits the longest name (bodies: "body-" + 12 hex digits)
+  for (const ExperimentRecord& e : *experiments) width = std::max(width, e.morphology.size() + 2);
+  out << "experiment  " << std::left << std::setw(static_cast<int>(width)) << "morphology"
+      << "task      rep  best fitness          best found in\n";
   for (const BestRecord& b : *best) {
     const ExperimentRecord& e = (*experiments)[b.experiment];
-    out << std::left << std::setw(12) << b.experiment << std::setw(14) << e.morphology << std::setw(10)
+    out << std::left << std::setw(12) << b.experiment << std::setw(static_cast<int>(width)) << e.morphology
+        << std::setw(10)
         << TaskName(static_cast<Task>(e.task)) << std::setw(5) << e.replicate << std::setw(22)
         << std::setprecision(10) << b.fitness << b.generation << "\n";
   }
@@ -172,8 +179,17 @@ Status RunBroker(const RunOptions& options, const MasterAccess& access, JobBoard
 
 StatusOr<RunEnd> RunSweep(const RunOptions& options, const std::atomic<bool>& stop, std::ostream& out) {
   // Everything that can be refused is checked before the database is touched.
-  auto sweep = LoadSweep(options.sweep_path);
+  auto text = ReadFile(options.sweep_path);
+  if (!text.ok()) return text.status().WithContext("sweep file");
+  auto sweep = ResolveSweep(*text, options.sweep_path, ReadFile);
   if (!sweep.ok()) return sweep.status();
+  if (sweep->config.body_search.enabled) return RunBodySearch(options, *sweep, ReadFile, stop, out);
+  return RunResolvedSweep(options, *sweep, stop, out);
+}
+
+StatusOr<RunEnd> RunResolvedSweep(const RunOptions& options, const ResolvedSweep& resolved,
+                                  const std::atomic<bool>& stop, std::ostream& out) {
+  const ResolvedSweep* sweep = &resolved;
   // access rules: a bind reachable from other hosts needs CURVE
   auto access = ResolveMasterAccess(options.broker.bind, options.curve_secret_key_file, options.curve_allow);
   if (!access.ok()) return access.status();

@@ -56,6 +56,12 @@ enum class RunEnd { kFinished, kInterrupted, kQuarantined };
 // stays intact). main() turns these into exit codes (README).
 StatusOr<RunEnd> RunSweep(const RunOptions& options, const std::atomic<bool>& stop, std::ostream& out);
 
+// RunSweep for a sweep resolved already (options.sweep_path is only named
+// in messages): one outer generation of a body search is one.
+struct ResolvedSweep;
+StatusOr<RunEnd> RunResolvedSweep(const RunOptions& options, const ResolvedSweep& sweep,
+                                  const std::atomic<bool>& stop, std::ostream& out);
+
 // Runs the broker (and `options.local_workers` local workers) until `board`
 // is finished or `stop` is set; `run` and `panel` share it.
 struct MasterAccess;

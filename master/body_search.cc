@@ -1,0 +1,145 @@
+#include "master/body_search.h"
+
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <map>
+
+#include <spdlog/spdlog.h>
+
+#include "db/ledger.h"
+
+namespace ercs {
+namespace {
+
+// Generation 0's given bodies: the base file's morphologies as resolved.
+std::vector<MorphologyGraph> GivenBodies(const ResolvedSweep& base) {
+  std::vector<MorphologyGraph> given;
+  for (size_t i = 0; i < base.morphology_texts.size(); ++i) {
+    auto g = ParseMorphology(base.morphology_texts[i], base.config.morphologies[i]);
+    if (g.ok()) given.push_back(*g);  // resolved already: it parses
+  }
+  return given;
+}
+
+// Each experiment's best of the finished sweep `name`, as BodyResults.
+StatusOr<std::vector<BodyResult>> ReadResults(const std::string& db_path, const std::string& name,
+                                              const std::vector<BodyIndividual>& bodies, const SweepConfig& config) {
+  auto ledger = Ledger::Open(db_path, OpenMode::kReadOnly);
+  if (!ledger.ok()) return ledger.status();
+  auto sweep = (*ledger)->FindSweep(name);
+  if (!sweep.ok()) return sweep.status();
+  if (!sweep->has_value()) return Status::Internal("body search: sweep '" + name + "' is not in the ledger");
+  auto experiments = (*ledger)->Experiments((**sweep).id);
+  if (!experiments.ok()) return experiments.status();
+  auto best = (*ledger)->BestPerExperiment((**sweep).id);
+  if (!best.ok()) return best.status();
+  std::map<std::string, int> body_of;
+  for (size_t i = 0; i < bodies.size(); ++i) body_of[bodies[i].graph.name] = static_cast<int>(i);
+  std::map<int, int> task_of;
+  for (size_t t = 0; t < config.tasks.size(); ++t) task_of[static_cast<int>(config.tasks[t])] = static_cast<int>(t);
+  std::vector<BodyResult> out;
+  for (const ExperimentRecord& e : *experiments) {
+    BodyResult r;
+    r.body = body_of.at(e.morphology);
+    r.task = task_of.at(e.task);
+    r.valid = false;
+    for (const BestRecord& b : *best) {
+      if (b.experiment == e.index) {
+        r.best = b.fitness;
+        r.valid = b.valid;
+      }
+    }
+    out.push_back(r);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<double> BodyFitness(int bodies, int tasks, const std::vector<BodyResult>& results) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<std::vector<double>> sum(static_cast<size_t>(bodies), std::vector<double>(static_cast<size_t>(tasks), 0));
+  std::vector<std::vector<int>> n(static_cast<size_t>(bodies), std::vector<int>(static_cast<size_t>(tasks), 0));
+  std::vector<std::vector<bool>> bad(static_cast<size_t>(bodies), std::vector<bool>(static_cast<size_t>(tasks), false));
+  for (const BodyResult& r : results) {
+    if (!r.valid) {
+      bad[r.body][r.task] = true;
+      continue;
+    }
+    sum[r.body][r.task] += r.best;
+    ++n[r.body][r.task];
+  }
+  std::vector<double> fitness(static_cast<size_t>(bodies), 0);
+  for (int t = 0; t < tasks; ++t) {
+    double top = -std::numeric_limits<double>::infinity();
+    for (int b = 0; b < bodies; ++b) {
+      if (n[b][t] > 0 && !bad[b][t]) top = std::max(top, sum[b][t] / n[b][t]);
+    }
+    for (int b = 0; b < bodies; ++b) {
+      if (n[b][t] == 0 || bad[b][t]) {
+        fitness[b] = nan;
+        continue;
+      }
+      const double mean = sum[b][t] / n[b][t];
+      fitness[b] += (top > 0 ? mean / top : mean) / tasks;
+    }
+  }
+  return fitness;
+}
+
+StatusOr<RunEnd> RunBodySearch(const RunOptions& options, const ResolvedSweep& base,
+                               const std::function<StatusOr<std::string>(const std::string&)>& read_file,
+                               const std::atomic<bool>& stop, std::ostream& out) {
+  (void)read_file;
+  const SweepConfig& c = base.config;
+  const BodySearchSettings& settings = c.body_search;
+  Rng rng0 = BodyGenerationRng(c.seed, 0);
+  auto initial = InitialBodies(settings, GivenBodies(base), rng0);
+  if (!initial.ok()) return initial.status();
+  std::vector<BodyIndividual> bodies = std::move(initial).value();
+  RunEnd end = RunEnd::kFinished;
+  for (int g = 0; g < settings.generations; ++g) {
+    std::vector<std::string> names;
+    std::map<std::string, std::string> texts;
+    for (const BodyIndividual& b : bodies) {
+      names.push_back(b.graph.name);
+      texts[b.graph.name] = FormatMorphology(b.graph);
+    }
+    const std::string name = c.name + ".g" + std::to_string(g);
+    auto text = BodyGenerationSweepText(base.config_text, options.sweep_path, name, names);
+    if (!text.ok()) return text.status();
+    auto sweep = ResolveSweep(*text, options.sweep_path + " (outer generation " + std::to_string(g) + ")",
+                              [&](const std::string& body) -> StatusOr<std::string> {
+                                auto it = texts.find(body);
+                                if (it == texts.end()) return Status::NotFound("no body " + body);
+                                return it->second;
+                              });
+    if (!sweep.ok()) return sweep.status();
+    spdlog::info("body search '{}': outer generation {} of {} ({} bodies), sweep '{}'", c.name, g,
+                 settings.generations, bodies.size(), name);
+    auto ran = RunResolvedSweep(options, *sweep, stop, out);
+    if (!ran.ok()) return ran.status();
+    if (*ran == RunEnd::kInterrupted) return RunEnd::kInterrupted;
+    if (*ran == RunEnd::kQuarantined) end = RunEnd::kQuarantined;
+    auto results = ReadResults(options.db_path, name, bodies, c);
+    if (!results.ok()) return results.status();
+    const std::vector<double> fitness =
+        BodyFitness(static_cast<int>(bodies.size()), static_cast<int>(c.tasks.size()), *results);
+    out << "body search '" << c.name << "' outer generation " << g << ":\n";
+    for (size_t i = 0; i < bodies.size(); ++i) {
+      std::string ops;
+      for (const std::string& o : bodies[i].operators) ops += (ops.empty() ? "" : ", ") + o;
+      out << "  " << std::left << std::setw(18) << bodies[i].graph.name << " fitness " << std::setw(12)
+          << std::setprecision(6) << fitness[i] << " parents " << bodies[i].parent_a << "," << bodies[i].parent_b
+          << "  " << ops << "\n";
+    }
+    if (g + 1 < settings.generations) {
+      Rng rng = BodyGenerationRng(c.seed, g + 1);
+      bodies = BreedBodies(bodies, fitness, settings, rng);
+    }
+  }
+  return end;
+}
+
+}  // namespace ercs

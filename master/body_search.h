@@ -1,0 +1,47 @@
+// `ercs-master run` of a sweep file with [body_search] (issue 30): the outer
+// GA over bodies (common/body_search.h), each outer generation run as an
+// ordinary sweep of the ledger named "<name>.g<k>" whose morphologies are
+// that generation's bodies. So leases, resume, verification, quarantine and
+// cross-sweep reuse apply unchanged (an elite carried to the next generation
+// keeps its seeds, experiment_seeds = "identity", and so takes its results
+// from the earlier sweep instead of running again), and a resumed search
+// reads its finished generations back and breeds the same bodies.
+//
+// A body's fitness (the stated rule): per task, the mean over replicates of
+// its experiments' best fitness, divided by the largest such mean among the
+// generation's bodies (when it is positive); then the mean over the tasks.
+// A body with no valid result on a task has none (it is never selected).
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "common/body_search.h"
+#include "common/status.h"
+#include "master/sweep_board.h"
+#include "master/sweep_runner.h"
+
+namespace ercs {
+
+// The fitness of each body from its experiments' best results: `best[e]` and
+// the body and task of experiment e (the stated rule above); NaN for a body
+// without a valid result on some task.
+struct BodyResult {
+  int body = 0;
+  int task = 0;
+  double best = 0;
+  bool valid = false;
+};
+std::vector<double> BodyFitness(int bodies, int tasks, const std::vector<BodyResult>& results);
+
+// Runs (or resumes) the body search `base` (a resolved file with
+// [body_search]) to its last outer generation. `read_file` resolves the
+// base file's morphologies (generation 0 from "morphologies").
+StatusOr<RunEnd> RunBodySearch(const RunOptions& options, const ResolvedSweep& base,
+                               const std::function<StatusOr<std::string>(const std::string&)>& read_file,
+                               const std::atomic<bool>& stop, std::ostream& out);
+
+}  // namespace ercs
