@@ -1,7 +1,7 @@
 ercs_add_test(ercs_common_test
   SOURCES morphology_parse_test.cc body_plan_test.cc spine_controller_test.cc fitness_test.cc task_test.cc
           perturbation_test.cc
-          verification_test.cc sha256_test.cc body_genome_test.cc
+          verification_test.cc sha256_test.cc body_genome_test.cc body_search_test.cc
   LIBS ercs_common LABELS unit)
 include(${CMAKE_CURRENT_SOURCE_DIR}/h3_tests.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/findings_tests.cmake)

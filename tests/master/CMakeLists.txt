@@ -4,6 +4,7 @@
 ercs_add_test(ercs_lease_table_test SOURCES lease_table_test.cc LIBS ercs_master LABELS unit)
 ercs_add_test(ercs_lease_planner_test SOURCES lease_planner_test.cc LIBS ercs_master LABELS unit)
 ercs_add_test(ercs_job_wire_test SOURCES job_wire_test.cc LIBS ercs_master LABELS unit)
+ercs_add_test(ercs_body_search_fitness_test SOURCES body_search_fitness_test.cc LIBS ercs_master LABELS unit)
 ercs_add_test(ercs_job_key_test SOURCES job_key_test.cc LIBS ercs_master LABELS unit)
 ercs_add_test(ercs_sweep_board_test SOURCES sweep_board_test.cc LIBS ercs_master LABELS unit)
 ercs_add_test(ercs_sweep_extension_test SOURCES sweep_extension_test.cc LIBS ercs_master LABELS unit)
