@@ -275,6 +275,13 @@ Status CheckSweep(const std::string& sweep_path, const std::string& db_path, std
   for (size_t i = 0; i < c.morphologies.size(); ++i) {
     out << "  " << c.morphologies[i] << ": " << sweep->gene_counts[i] << " genes\n";
   }
+  if (c.body_search.enabled) {
+    const BodySearchSettings& b = c.body_search;
+    out << "  body search: " << b.population << " bodies x " << b.generations
+        << " outer generations, each a sweep '" << c.name << ".g<k>' of the experiments above with its bodies "
+        << "for morphologies (generation 0 from " << (b.origin == BodyOrigin::kRandom ? "random bodies" : "these")
+        << "); the database check below is of the file itself\n";
+  }
   if (db_path.empty()) return OkStatus();
   auto ledger = Ledger::Open(db_path, OpenMode::kReadOnly);
   if (!ledger.ok()) {
