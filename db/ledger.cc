@@ -1048,6 +1048,62 @@ StatusOr<std::vector<RebreedRecord>> Ledger::Rebreeds(int64_t sweep_id) {
   return out;
 }
 
+Status Ledger::RecordBodies(int64_t sweep_id, const std::vector<BodyRecord>& bodies) {
+  return impl_->Transaction("record the bodies of sweep " + std::to_string(sweep_id), [&]() -> Status {
+    for (const BodyRecord& b : bodies) {
+      Status s = impl_->Run(
+          "INSERT OR REPLACE INTO bodies (sweep_id, search, generation, idx, body, parent_a, parent_b, operators, "
+          "fitness, text) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+          [&](Binder& bind) {
+            bind.Bind(1, sweep_id)
+                .Bind(2, std::string_view(b.search))
+                .Bind(3, b.generation)
+                .Bind(4, b.index)
+                .Bind(5, std::string_view(b.body))
+                .Bind(6, b.parent_a)
+                .Bind(7, b.parent_b)
+                .Bind(8, std::string_view(b.operators));
+            if (b.fitness) {
+              bind.Bind(9, *b.fitness);
+            } else {
+              bind.BindNull(9);
+            }
+            bind.Bind(10, std::string_view(b.text));
+          });
+      if (!s.ok()) return s;
+    }
+    return OkStatus();
+  });
+}
+
+StatusOr<std::vector<BodyRecord>> Ledger::Bodies(std::string_view search) {
+  std::vector<BodyRecord> out;
+  Status s = impl_->Read("read bodies", [&] {
+    return impl_->Query(
+        "SELECT b.search, b.generation, b.idx, b.body, b.parent_a, b.parent_b, b.operators, b.fitness, s.name, "
+        "b.text "
+        "FROM bodies b JOIN sweeps s ON s.id = b.sweep_id WHERE ?1 = '' OR b.search = ?1 "
+        "ORDER BY b.search, b.generation, b.idx",
+        [&](Binder& b) { b.Bind(1, search); },
+        [&](const Binder& r) {
+          BodyRecord b;
+          b.search = r.Text(0);
+          b.generation = static_cast<int>(r.Int(1));
+          b.index = static_cast<int>(r.Int(2));
+          b.body = r.Text(3);
+          b.parent_a = static_cast<int>(r.Int(4));
+          b.parent_b = static_cast<int>(r.Int(5));
+          b.operators = r.Text(6);
+          if (!r.IsNull(7)) b.fitness = r.Real(7);
+          b.sweep = r.Text(8);
+          b.text = r.Text(9);
+          out.push_back(std::move(b));
+        });
+  });
+  if (!s.ok()) return s;
+  return out;
+}
+
 StatusOr<int64_t> Ledger::PhysicsId(std::string_view fingerprint) {
   int64_t id = 0;
   Status s = impl_->Transaction("record a physics fingerprint", [&]() -> Status {

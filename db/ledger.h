@@ -143,6 +143,20 @@ struct RebreedRecord {
   std::vector<int64_t> discarded_job_ids;  // RewindExperiment's answer only
 };
 
+// One body of a body search's outer generation (schema 7, table bodies).
+struct BodyRecord {
+  std::string search;
+  int generation = 0;
+  int index = 0;
+  std::string body;
+  std::string text;        // the .ercs file
+  int parent_a = -1;
+  int parent_b = -1;
+  std::string operators;  // '; '-separated
+  std::optional<double> fitness;
+  std::string sweep;       // Bodies' answer: the generation's sweep
+};
+
 enum class CommitOutcome { kAccepted, kDuplicate, kUnknownJob };
 
 struct LedgerStats {
@@ -354,6 +368,11 @@ class Ledger {
   StatusOr<RebreedRecord> RewindExperiment(int64_t sweep_id, int experiment, int kept_through, int64_t cause_job,
                                            std::string_view detail);
   StatusOr<std::vector<RebreedRecord>> Rebreeds(int64_t sweep_id);
+  // The bodies of one outer generation, its sweep `sweep_id` (replaces what
+  // a previous run stored for it: the same bodies, bred again identically).
+  Status RecordBodies(int64_t sweep_id, const std::vector<BodyRecord>& bodies);
+  // Every body of the search `search` ("": of every search), by generation and index.
+  StatusOr<std::vector<BodyRecord>> Bodies(std::string_view search);
   // --- physics fingerprints (master) ---
   // The id of `fingerprint` in the physics table, added if new.
   StatusOr<int64_t> PhysicsId(std::string_view fingerprint);

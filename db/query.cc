@@ -9,6 +9,7 @@
 #include <optional>
 #include <tuple>
 
+#include "common/body_genome.h"
 #include "common/format.h"
 #include "common/perturbation.h"
 #include "common/task.h"
@@ -37,6 +38,8 @@ struct QueryOptions {
   std::string worker_binary;        // report
   int jobs = 0;                     // report
   std::string optimizer;            // report
+  std::string search;               // bodies, lineage
+  std::string body;                 // lineage, body
 };
 
 std::string TaskLabel(int task) {
@@ -102,6 +105,91 @@ class QueryRunner {
     if (sweeps->empty()) return Status::NotFound("no sweeps in " + opts_.db);
     sweep_ = sweeps->back();
     return OkStatus();
+  }
+
+  // The bodies of a body search (master/body_search.h) with their traits.
+  Status Bodies() {
+    StatusOr<std::vector<BodyRecord>> bodies = ledger_->Bodies(opts_.search);
+    if (!bodies.ok()) return bodies.status();
+    if (bodies->empty()) {
+      return Status::NotFound(opts_.search.empty() ? "the ledger holds no body search"
+                                                   : "the ledger holds no body search named '" + opts_.search + "'");
+    }
+    json j = json::array();
+    std::vector<std::vector<std::string>> rows;
+    for (const BodyRecord& b : *bodies) {
+      auto graph = ParseMorphology(b.text, b.body);
+      if (!graph.ok()) return Status::Corruption("ledger: body " + b.body + ": " + graph.status().message());
+      auto traits = MeasureBody(*graph);
+      if (!traits.ok()) return Status::Corruption("ledger: body " + b.body + ": " + traits.status().message());
+      const std::string fitness = b.fitness ? FormatExact(*b.fitness) : "";
+      if (opts_.json) {
+        j.push_back({{"search", b.search}, {"generation", b.generation}, {"index", b.index}, {"body", b.body},
+                     {"parent_a", b.parent_a}, {"parent_b", b.parent_b}, {"operators", b.operators},
+                     {"parts", traits->parts}, {"spines", traits->spines}, {"length", traits->length},
+                     {"symmetry", traits->symmetry},
+                     {"fitness", b.fitness ? json(*b.fitness) : json(nullptr)}, {"sweep", b.sweep}});
+      } else {
+        rows.push_back({b.search, std::to_string(b.generation), std::to_string(b.index), b.body,
+                        std::to_string(b.parent_a) + "," + std::to_string(b.parent_b), std::to_string(traits->parts),
+                        std::to_string(traits->spines), std::to_string(traits->length),
+                        FormatExact(traits->symmetry), fitness, b.operators});
+      }
+    }
+    if (opts_.json) {
+      out_ << j.dump(2) << '\n';
+    } else {
+      PrintTable(out_, {"search", "gen", "idx", "body", "parents", "parts", "spines", "length", "symmetry", "fitness",
+                        "operators"},
+                 rows);
+    }
+    return OkStatus();
+  }
+
+  // One body's ancestors, generation by generation back to generation 0.
+  Status Lineage() {
+    StatusOr<std::vector<BodyRecord>> bodies = ledger_->Bodies(opts_.search);
+    if (!bodies.ok()) return bodies.status();
+    const BodyRecord* at = nullptr;
+    for (const BodyRecord& b : *bodies) {
+      if (b.body == opts_.body && (at == nullptr || b.generation > at->generation)) at = &b;
+    }
+    if (at == nullptr) return Status::NotFound("no body '" + opts_.body + "' in the ledger's body searches");
+    auto find = [&](int generation, int index) -> const BodyRecord* {
+      for (const BodyRecord& b : *bodies) {
+        if (b.search == at->search && b.generation == generation && b.index == index) return &b;
+      }
+      return nullptr;
+    };
+    // breadth first over both parents, one line per ancestor
+    std::vector<const BodyRecord*> frontier = {at};
+    while (!frontier.empty()) {
+      std::vector<const BodyRecord*> next;
+      for (const BodyRecord* b : frontier) {
+        out_ << "generation " << b->generation << " #" << b->index << " " << b->body << " (" << b->operators << ")"
+             << (b->fitness ? " fitness " + FormatExact(*b->fitness) : std::string()) << "\n";
+        for (int p : {b->parent_a, b->parent_b}) {
+          if (p < 0 || b->generation == 0) continue;
+          const BodyRecord* parent = find(b->generation - 1, p);
+          if (parent != nullptr && std::find(next.begin(), next.end(), parent) == next.end()) next.push_back(parent);
+        }
+      }
+      frontier = std::move(next);
+    }
+    return OkStatus();
+  }
+
+  // One body's .ercs file, for ercs-worker describe and eval and an ordinary sweep.
+  Status Body() {
+    StatusOr<std::vector<BodyRecord>> bodies = ledger_->Bodies("");
+    if (!bodies.ok()) return bodies.status();
+    for (const BodyRecord& b : *bodies) {
+      if (b.body == opts_.body) {
+        out_ << b.text;
+        return OkStatus();
+      }
+    }
+    return Status::NotFound("no body '" + opts_.body + "' in the ledger's body searches");
   }
 
   Status Sweeps() {
@@ -453,6 +541,13 @@ int RunQuery(const std::vector<std::string>& args, std::ostream& out, std::ostre
   app.add_flag("--json", opts.json, "machine-readable output");
 
   CLI::App* sweeps = app.add_subcommand("sweeps", "list the sweeps in the ledger");
+  CLI::App* bodies = app.add_subcommand("bodies", "the bodies of a body search: parents, operators, traits, fitness");
+  bodies->add_option("--search", opts.search, "the body search (default: every one)");
+  CLI::App* lineage = app.add_subcommand("lineage", "a body's ancestors back to generation 0");
+  lineage->add_option("body", opts.body, "body name (body-...)")->required();
+  lineage->add_option("--search", opts.search, "the body search (default: every one)");
+  CLI::App* body = app.add_subcommand("body", "a body's .ercs file (for ercs-worker describe, eval, a sweep)");
+  body->add_option("name", opts.body, "body name (body-...)")->required();
   CLI::App* experiments = app.add_subcommand("experiments", "experiments with state, generation, best so far");
   CLI::App* best = app.add_subcommand("best", "per experiment: best fitness, its genes, generation found");
   CLI::App* history = app.add_subcommand("history", "best and mean fitness per generation of one experiment");
@@ -497,6 +592,12 @@ int RunQuery(const std::vector<std::string>& args, std::ostream& out, std::ostre
   if (s.ok() && (exporter->parsed() || report->parsed())) s = runner.CheckIntegrity();
   if (s.ok() && sweeps->parsed()) {
     s = runner.Sweeps();
+  } else if (s.ok() && bodies->parsed()) {
+    s = runner.Bodies();
+  } else if (s.ok() && lineage->parsed()) {
+    s = runner.Lineage();
+  } else if (s.ok() && body->parsed()) {
+    s = runner.Body();
   } else if (s.ok()) {
     s = runner.SelectSweep();
     if (s.ok() && experiments->parsed()) s = runner.Experiments();

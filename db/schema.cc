@@ -447,7 +447,9 @@ GROUP BY ev.sweep_id, ev.kind;
 // first results, all checked) and 'best' (a generation's best, checked before
 // anything is bred from it); the table is rebuilt for its CHECK as in
 // version 3. Job ids become AUTOINCREMENT, so that the id of a deleted job
-// is never given to another (a worker may still hold a lease on it).
+// is never given to another (a worker may still hold a lease on it). And
+// `bodies`: the lineage of a body search (master/body_search.h), one row per
+// body of each outer generation.
 constexpr const char* kSchemaV7Rebreeds = R"sql(
 CREATE TABLE rebreeds (
   id                     INTEGER PRIMARY KEY,
@@ -462,6 +464,20 @@ CREATE TABLE rebreeds (
   at                     TEXT    NOT NULL
 );
 CREATE INDEX rebreeds_by_sweep ON rebreeds(sweep_id, experiment);
+CREATE TABLE bodies (
+  sweep_id        INTEGER NOT NULL REFERENCES sweeps(id),  -- the outer generation's sweep
+  search          TEXT    NOT NULL,          -- the body search's name
+  generation      INTEGER NOT NULL,          -- outer generation
+  idx             INTEGER NOT NULL,          -- position in it
+  body            TEXT    NOT NULL,          -- the genome's name: its experiments' morphology
+  text            TEXT    NOT NULL,          -- the genome: its .ercs file (common/body_genome.h)
+  parent_a        INTEGER NOT NULL,          -- indices into the previous generation, -1: none
+  parent_b        INTEGER NOT NULL,
+  operators       TEXT    NOT NULL,          -- how it was made, '; '-separated
+  fitness         REAL,                      -- the body's fitness (NULL: none)
+  PRIMARY KEY (sweep_id, idx)
+);
+CREATE INDEX bodies_by_search ON bodies(search, generation);
 DROP VIEW v_panel_results;
 DROP VIEW v_scenario_results;
 DROP VIEW v_best;

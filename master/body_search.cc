@@ -55,6 +55,32 @@ StatusOr<std::vector<BodyResult>> ReadResults(const std::string& db_path, const 
   return out;
 }
 
+// The generation's lineage into the ledger's bodies table (replacing what a
+// previous run stored for it: the same rows).
+Status RecordGeneration(const std::string& db_path, const std::string& sweep_name, const std::string& search,
+                        int generation, const std::vector<BodyIndividual>& bodies, const std::vector<double>& fitness) {
+  auto ledger = Ledger::Open(db_path, OpenMode::kMaster);
+  if (!ledger.ok()) return ledger.status();
+  auto sweep = (*ledger)->FindSweep(sweep_name);
+  if (!sweep.ok()) return sweep.status();
+  if (!sweep->has_value()) return Status::Internal("body search: sweep '" + sweep_name + "' is not in the ledger");
+  std::vector<BodyRecord> rows;
+  for (size_t i = 0; i < bodies.size(); ++i) {
+    BodyRecord r;
+    r.search = search;
+    r.generation = generation;
+    r.index = static_cast<int>(i);
+    r.body = bodies[i].graph.name;
+    r.text = FormatMorphology(bodies[i].graph);
+    r.parent_a = bodies[i].parent_a;
+    r.parent_b = bodies[i].parent_b;
+    for (const std::string& o : bodies[i].operators) r.operators += (r.operators.empty() ? "" : "; ") + o;
+    if (std::isfinite(fitness[i])) r.fitness = fitness[i];
+    rows.push_back(std::move(r));
+  }
+  return (*ledger)->RecordBodies((**sweep).id, rows);
+}
+
 }  // namespace
 
 std::vector<double> BodyFitness(int bodies, int tasks, const std::vector<BodyResult>& results) {
@@ -134,6 +160,7 @@ StatusOr<RunEnd> RunBodySearch(const RunOptions& options, const ResolvedSweep& b
           << std::setprecision(6) << fitness[i] << " parents " << bodies[i].parent_a << "," << bodies[i].parent_b
           << "  " << ops << "\n";
     }
+    if (Status s = RecordGeneration(options.db_path, name, c.name, g, bodies, fitness); !s.ok()) return s;
     if (g + 1 < settings.generations) {
       Rng rng = BodyGenerationRng(c.seed, g + 1);
       bodies = BreedBodies(bodies, fitness, settings, rng);

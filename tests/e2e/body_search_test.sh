@@ -25,6 +25,17 @@ exports "$TMP/one.db" "$TMP/one.csv"
 [ "$(grep -c "^body search 'bodies' outer generation" "$TMP/one.out")" -eq 3 ] || fail "not 3 outer generations"
 [ "$(wc -l <"$TMP/one.csv")" -gt 100 ] || fail "the export is suspiciously short"
 grep -q "reused [0-9]* results from sweep 'bodies.g0'" "$TMP/one.out" || fail "no elite reused its results"
+# the lineage: 24 bodies, each last one's ancestors back to generation 0, and
+# any body as an .ercs file that ercs-worker accepts
+"$BIN/ercs-query" --db "$TMP/one.db" bodies >"$TMP/one.bodies" || fail "ercs-query bodies failed"
+[ "$(grep -c "^bodies " "$TMP/one.bodies")" -eq 24 ] || fail "ercs-query bodies lists $(grep -c "^bodies " "$TMP/one.bodies") bodies, not 24"
+last=$(awk '$1 == "bodies" { b = $4 } END { print b }' "$TMP/one.bodies")
+"$BIN/ercs-query" --db "$TMP/one.db" lineage "$last" >"$TMP/lineage.txt" || fail "ercs-query lineage failed"
+head -1 "$TMP/lineage.txt" | grep -q "^generation 2 .*$last" || fail "the lineage does not start at $last"
+tail -1 "$TMP/lineage.txt" | grep -q "^generation 0 " || fail "the lineage does not reach generation 0"
+"$BIN/ercs-query" --db "$TMP/one.db" body "$last" >"$TMP/body.ercs" || fail "ercs-query body failed"
+"$BIN/ercs-worker" describe --morphology "$TMP/body.ercs" | grep -q "\"name\":\"$last\"" ||
+  fail "ercs-worker describe does not accept the exported body"
 
 : >"$TMP/master.log"
 run_sweep "$TMP/two.db" 2 || fail "the 2-worker body search failed"
@@ -32,6 +43,7 @@ cp "$TMP/master.log" "$TMP/two.out"
 exports "$TMP/two.db" "$TMP/two.csv"
 cmp "$TMP/one.csv" "$TMP/two.csv" || fail "1 and 2 workers give different exports"
 diff <(grep "^  body-" "$TMP/one.out") <(grep "^  body-" "$TMP/two.out") || fail "1 and 2 workers bred other bodies"
+"$BIN/ercs-query" --db "$TMP/two.db" bodies | cmp - "$TMP/one.bodies" || fail "1 and 2 workers stored other lineages"
 
 # kill -9 of the master once outer generation 1 has results, then resume
 : >"$TMP/master.log"
@@ -47,4 +59,5 @@ pkill -9 -f "ercs-worker serve --connect tcp://127.0.0.1:$PORT" 2>/dev/null || t
 run_sweep "$TMP/kill.db" 2 || fail "the resumed body search failed"
 exports "$TMP/kill.db" "$TMP/kill.csv"
 cmp "$TMP/one.csv" "$TMP/kill.csv" || fail "the export after a kill -9 and a resume differs"
+"$BIN/ercs-query" --db "$TMP/kill.db" bodies | cmp - "$TMP/one.bodies" || fail "the lineage after a resume differs"
 echo "ok: 3 outer generations of 8 bodies; the same export with 1 and 2 workers and after a kill -9 of the master"
