@@ -1,17 +1,31 @@
 #include "common/log.h"
 
 #include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/sinks/stdout_sinks.h>
 
+#include <cstdlib>
 #include <mutex>
 
 namespace ercs {
+namespace {
+
+bool ColourWanted() {
+  const char* no_color = std::getenv("NO_COLOR");  // https://no-color.org: set and not empty
+  return no_color == nullptr || no_color[0] == '\0';
+}
+
+}  // namespace
+
+std::shared_ptr<spdlog::logger> StderrLogger(const std::string& name) {
+  return ColourWanted() ? spdlog::stderr_color_mt(name) : spdlog::stderr_logger_mt(name);
+}
 
 std::shared_ptr<spdlog::logger> Logger(const std::string& name) {
   // spdlog's registry is thread-safe, but get-then-create is not atomic.
   static std::mutex mu;
   std::lock_guard<std::mutex> lock(mu);
   if (auto existing = spdlog::get(name)) return existing;
-  return spdlog::stderr_color_mt(name);
+  return StderrLogger(name);
 }
 
 }  // namespace ercs

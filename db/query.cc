@@ -10,6 +10,7 @@
 #include <tuple>
 
 #include "common/body_genome.h"
+#include "common/build_info.h"
 #include "common/format.h"
 #include "common/perturbation.h"
 #include "common/task.h"
@@ -535,6 +536,7 @@ int RunQuery(const std::vector<std::string>& args, std::ostream& out, std::ostre
   QueryOptions opts;
   CLI::App app{"Reports over an ERCS ledger (opened read-only).", "ercs-query"};
   app.fallthrough();
+  app.set_version_flag("--version", std::string("ercs-query ") + ERCS_VERSION + " (" + GitRevision() + ")");
   app.require_subcommand(1);
   app.add_option("--db", opts.db, "ledger file")->required();
   app.add_option("--sweep", opts.sweep, "sweep name (default: the newest)");

@@ -17,7 +17,9 @@ std::vector<MorphologyGraph> GivenBodies(const ResolvedSweep& base) {
   std::vector<MorphologyGraph> given;
   for (size_t i = 0; i < base.morphology_texts.size(); ++i) {
     auto g = ParseMorphology(base.morphology_texts[i], base.config.morphologies[i]);
-    if (g.ok()) given.push_back(*g);  // resolved already: it parses
+    if (!g.ok()) continue;  // resolved already: it parses
+    g->name = base.config.morphologies[i];  // as written: what a refusal names
+    given.push_back(*g);
   }
   return given;
 }
@@ -122,7 +124,7 @@ StatusOr<RunEnd> RunBodySearch(const RunOptions& options, const ResolvedSweep& b
   const BodySearchSettings& settings = c.body_search;
   Rng rng0 = BodyGenerationRng(c.seed, 0);
   auto initial = InitialBodies(settings, GivenBodies(base), rng0);
-  if (!initial.ok()) return initial.status();
+  if (!initial.ok()) return Status::InvalidArgument(options.sweep_path + ": " + initial.status().message());
   std::vector<BodyIndividual> bodies = std::move(initial).value();
   RunEnd end = RunEnd::kFinished;
   for (int g = 0; g < settings.generations; ++g) {

@@ -6,6 +6,8 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "common/build_info.h"
+#include "common/log.h"
 #include "master/sweep_runner.h"
 #include "proto/curve_keys.h"
 
@@ -128,10 +130,11 @@ int Run(RunFlags& flags) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  spdlog::set_default_logger(spdlog::stderr_color_mt("ercs-master"));
+  spdlog::set_default_logger(ercs::StderrLogger("ercs-master"));
   spdlog::set_pattern("%H:%M:%S.%e %^%l%$ %v");
 
   CLI::App app{"ERCS master: runs genetic-algorithm sweeps over ZeroMQ workers"};
+  app.set_version_flag("--version", std::string("ercs-master ") + ERCS_VERSION + " (" + ercs::GitRevision() + ")");
   app.require_subcommand(1);
   RunFlags run;
   AddRunCommand(app, run);

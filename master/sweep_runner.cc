@@ -253,6 +253,21 @@ Status CheckSweep(const std::string& sweep_path, const std::string& db_path, std
   auto sweep = LoadSweep(sweep_path);
   if (!sweep.ok()) return sweep.status();
   const SweepConfig& c = sweep->config;
+  if (c.body_search.enabled) {
+    const BodySearchSettings& b = c.body_search;
+    // generation 0 as run would breed it: a body past the rules is refused here too
+    std::vector<MorphologyGraph> given;
+    for (size_t i = 0; i < sweep->morphology_texts.size(); ++i) {
+      auto g = ParseMorphology(sweep->morphology_texts[i], c.morphologies[i]);
+      if (!g.ok()) return g.status();
+      g->name = c.morphologies[i];
+      given.push_back(*g);
+    }
+    Rng rng0 = BodyGenerationRng(c.seed, 0);
+    if (auto bodies = InitialBodies(b, given, rng0); !bodies.ok()) {
+      return Status::InvalidArgument(sweep_path + ": " + bodies.status().message());
+    }
+  }
   const int experiments = static_cast<int>(ExpandExperiments(c).size());
   std::string optimizers;
   for (const OptimizerSpec& o : c.optimizers) {

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "common/build_info.h"
 #include "common/clock.h"
 #include "common/log.h"
 #include "worker/physics_fingerprint.h"
@@ -61,6 +62,10 @@ int main(int argc, char** argv) {
   const std::string command = argv[1];
   if (command == "--help" || command == "-h" || command == "help") {
     std::cout << kUsage;
+    return ercs::kExitOk;
+  }
+  if (command == "--version") {
+    std::cout << "ercs-worker " << ERCS_VERSION << " (" << ercs::GitRevision() << ")\n";
     return ercs::kExitOk;
   }
   if (command == "serve") return RunServe(argc - 1, argv + 1);

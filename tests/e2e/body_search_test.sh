@@ -60,4 +60,17 @@ run_sweep "$TMP/kill.db" 2 || fail "the resumed body search failed"
 exports "$TMP/kill.db" "$TMP/kill.csv"
 cmp "$TMP/one.csv" "$TMP/kill.csv" || fail "the export after a kill -9 and a resume differs"
 "$BIN/ercs-query" --db "$TMP/kill.db" bodies | cmp - "$TMP/one.bodies" || fail "the lineage after a resume differs"
+# a body past the rules is refused by check and run (exit 2), naming the
+# body and the rule, and nothing is written
+sed 's/^\[body_search\]/[body_search]\nmax_parts = 20/' "$SWEEP" >"$TMP/capped.toml"
+set +e
+"$BIN/ercs-master" check --sweep "$TMP/capped.toml" >"$TMP/check.out" 2>&1
+rc=$?
+SWEEP=$TMP/capped.toml run_sweep "$TMP/capped.db" 1
+run_rc=$?
+set -e
+[ "$rc" -eq 2 ] && [ "$run_rc" -eq 2 ] || fail "a body over the part cap: check exited $rc, run $run_rc (expected 2)"
+grep -q "body insect-1: 42 parts, more than the cap of 20" "$TMP/check.out" || fail "check does not name the body and the rule"
+grep -q "body insect-1: 42 parts, more than the cap of 20" "$TMP/master.log" || fail "run does not name the body and the rule"
+[ ! -e "$TMP/capped.db" ] || fail "a refused body search created its database"
 echo "ok: 3 outer generations of 8 bodies; the same export with 1 and 2 workers and after a kill -9 of the master"
