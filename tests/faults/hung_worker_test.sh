@@ -126,10 +126,15 @@ done
 [ "$logged" -eq 1 ] || fail "the master did not log the deadline of any of ${stuck[*]}"
 [ "$(stat "$db" requeued)" -eq "${#stuck[@]}" ] ||
   fail "other requeues: $(sql "$db" "SELECT job_id || ':' || detail FROM events WHERE kind = 'requeue'")"
-# a strike only if the stopped worker held that job alone
-if [ "${#stuck[@]}" -gt 1 ]; then
+# a strike only if the stopped worker held that job alone: the leases it
+# held are the drain line's count (verification leases are the board's, not
+# the ledger's, so `stuck` may not show them all)
+released=$(grep -oE "worker $name let a lease pass its deadline \([0-9]+ lease" "$TMP/master.log" | head -1 |
+  grep -oE "[0-9]+ lease" | grep -oE "^[0-9]+")
+[ -n "$released" ] || fail "no drain line with a lease count for $name"
+if [ "${#stuck[@]}" -gt 1 ] || [ "$released" -gt 1 ]; then
   [ "$(sql "$db" "SELECT count(*) FROM jobs WHERE deaths > 0")" -eq 0 ] ||
-    fail "a job got a strike though the stopped worker held ${#stuck[@]}"
+    fail "a job got a strike though the stopped worker held $released lease(s)"
 else
   read -r job attempt <<<"${stuck[0]}"
   [ "$(sql "$db" "SELECT count(*) FROM jobs WHERE deaths > 0 AND id != $job")" -eq 0 ] || fail "another job got a strike"
