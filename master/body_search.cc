@@ -146,7 +146,11 @@ StatusOr<RunEnd> RunBodySearch(const RunOptions& options, const ResolvedSweep& b
     if (!sweep.ok()) return sweep.status();
     spdlog::info("body search '{}': outer generation {} of {} ({} bodies), sweep '{}'", c.name, g,
                  settings.generations, bodies.size(), name);
-    auto ran = RunResolvedSweep(options, *sweep, stop, out);
+    // --resume asks that the search exist: its first generation; the later
+    // ones are created as the search reaches them
+    RunOptions run = options;
+    run.resume_only = options.resume_only && g == 0;
+    auto ran = RunResolvedSweep(run, *sweep, stop, out);
     if (!ran.ok()) return ran.status();
     if (*ran == RunEnd::kInterrupted) return RunEnd::kInterrupted;
     if (*ran == RunEnd::kQuarantined) end = RunEnd::kQuarantined;
