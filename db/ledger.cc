@@ -1668,4 +1668,13 @@ Status Ledger::ExecuteForTesting(const std::string& sql) {
   return sqlite::Exec(impl_->db.get(), sql, "execute for testing");
 }
 
+StatusOr<std::string> Ledger::QueryTextForTesting(const std::string& sql) {
+  std::string out;
+  Status s = impl_->Query(sql, [](Binder&) {}, [&](const Binder& r) {
+    if (out.empty()) out = r.Text(0);
+  });
+  if (!s.ok()) return s;
+  return out;
+}
+
 }  // namespace ercs

@@ -436,6 +436,9 @@ class Ledger {
   // Runs raw SQL on this connection (e.g. "PRAGMA max_page_count = 10" to
   // simulate a full disk). Tests only.
   Status ExecuteForTesting(const std::string& sql);
+  // The first column of the first row of `sql` on this connection, as text
+  // (e.g. "PRAGMA synchronous", a per-connection setting). Tests only.
+  StatusOr<std::string> QueryTextForTesting(const std::string& sql);
 
   struct Impl;
 

@@ -127,6 +127,20 @@ TEST_F(LedgerTest, UsesWalJournal) {
   EXPECT_EQ(RawText("PRAGMA journal_mode"), "wal");
 }
 
+// Every commit is on disk when the call returns (a crash of the machine, not
+// only of the process, keeps it): FULL is 2. A process kill alone could not
+// tell (AcknowledgedResultsSurviveKill9 passes with OFF too).
+TEST_F(LedgerTest, MasterConnectionSyncsEveryCommit) {
+  auto ledger = OpenMaster();
+  ASSERT_NE(ledger, nullptr);
+  auto sync = ledger->QueryTextForTesting("PRAGMA synchronous");
+  ASSERT_TRUE(sync.ok()) << sync.status().message();
+  EXPECT_EQ(*sync, "2");
+  auto fk = ledger->QueryTextForTesting("PRAGMA foreign_keys");
+  ASSERT_TRUE(fk.ok());
+  EXPECT_EQ(*fk, "1");
+}
+
 TEST_F(LedgerTest, RefusesNewerSchema) {
   OpenMaster().reset();
   RawExec("PRAGMA user_version = 99");
