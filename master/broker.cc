@@ -551,12 +551,30 @@ class Broker::Impl {
       }
     }
     if (Status s = BoardFailed(board_.WorkersPresent(present, now)); !s.ok()) return s;
+    NoWorkerHint(present.empty(), now);
     if (now - last_tick_ >= 1.0) {
       last_tick_ = now;
       offences_.Prune(now);
       board_.Tick(now);
     }
     return OkStatus();
+  }
+
+  // A sweep with work left and no worker to do it for kNoWorkerHintS says
+  // how to start one, once per such stretch.
+  void NoWorkerHint(bool none, double now) {
+    if (!none) {
+      no_worker_since_ = -1;
+      no_worker_hinted_ = false;
+      return;
+    }
+    if (no_worker_since_ < 0) no_worker_since_ = now;
+    if (no_worker_hinted_ || now - no_worker_since_ < kNoWorkerHintS || board_.Finished()) return;
+    no_worker_hinted_ = true;
+    ++stats_.no_worker_hints;
+    Log()->warn("no worker for {:.0f} s: start one with `ercs-worker serve --connect {}` (on another host, the "
+                "master's address for the host part), or run the master with --local-workers N",
+                now - no_worker_since_, endpoint_);
   }
 
   // Leases past their deadline. The worker holding one is taken for hung
@@ -755,6 +773,8 @@ class Broker::Impl {
   bool bound_ = false;
   std::string endpoint_;
   double last_tick_ = 0;
+  double no_worker_since_ = -1;  // NoWorkerHint: since when no worker was present (-1: one is)
+  bool no_worker_hinted_ = false;
   BrokerStats stats_;
 };
 

@@ -99,7 +99,12 @@ struct BrokerStats {
   int64_t workers_barred = 0;      // for bad results (lease_table.h)
   int64_t workers_refused = 0;     // Hellos refused by the board (other physics)
   int64_t workers_quarantined = 0; // by the board's verification (a result not reproduced)
+  int64_t no_worker_hints = 0;     // "no worker for 10 s: start one with ..." lines
 };
+
+// Ours: how long a sweep with work left waits without any worker before the
+// master says how to start one.
+inline constexpr double kNoWorkerHintS = 10;
 
 class Broker {
  public:

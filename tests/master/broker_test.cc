@@ -108,6 +108,28 @@ TEST_F(BrokerTest, JobsFlowAndEveryResultIsCommitted) {
   for (const wire::Job& j : w.jobs) EXPECT_EQ(j.attempt(), 1u);
 }
 
+TEST_F(BrokerTest, NoWorkerForTenSecondsSaysHowToStartOneOncePerStretch) {
+  StartBroker();
+  AddJobs(2);
+  Pump([] { return false; }, [] {}, 0.1);
+  clock_.Advance(kNoWorkerHintS - 1);
+  Pump([] { return false; }, [] {}, 0.1);
+  EXPECT_EQ(broker_->stats().no_worker_hints, 0);
+  clock_.Advance(2);
+  ASSERT_TRUE(Pump([&] { return broker_->stats().no_worker_hints == 1; }));
+  clock_.Advance(60);
+  Pump([] { return false; }, [] {}, 0.1);
+  EXPECT_EQ(broker_->stats().no_worker_hints, 1);  // once per stretch
+  // a worker comes and goes: the next stretch says it again
+  FakeWorker w(context_, endpoint_);
+  ASSERT_TRUE(JoinAndTake(w, 1, 77, 1));
+  w.Bye();
+  ASSERT_TRUE(Pump([&] { return broker_->stats().workers_left == 1; }));
+  Pump([] { return false; }, [] {}, 0.1);
+  clock_.Advance(kNoWorkerHintS + 1);
+  ASSERT_TRUE(Pump([&] { return broker_->stats().no_worker_hints == 2; }));
+}
+
 TEST_F(BrokerTest, WorkerGetsNoMoreJobsThanItsCredits) {
   StartBroker();
   AddJobs(5);
