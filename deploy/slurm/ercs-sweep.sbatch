@@ -114,9 +114,15 @@ esac
 copy=${ERCS_DB_COPY:-}
 evaluations() { sqlite3 -readonly "$1" "SELECT count(*) FROM evaluations" 2>/dev/null || echo -1; }
 # A consistent snapshot even while the master writes (one read transaction).
+# save_copy [TMP]: VACUUM INTO TMP (default COPY.tmp), then renamed over COPY.
+# VACUUM INTO refuses a target that exists, and a copier stopped mid-copy
+# leaves its partial file (or a sqlite3 still writing it): the final copy
+# uses a name of its own.
 save_copy() {
-  sqlite3 "file:$db?mode=ro" "VACUUM INTO '$copy.tmp'" 2>/dev/null && mv -f "$copy.tmp" "$copy" ||
-    { rm -f "$copy.tmp"; say "warning: could not copy $db to $copy"; return 1; }
+  local tmp=${1:-$copy.tmp}
+  rm -f "$tmp"
+  sqlite3 "file:$db?mode=ro" "VACUUM INTO '$tmp'" 2>/dev/null && mv -f "$tmp" "$copy" ||
+    { rm -f "$tmp"; say "warning: could not copy $db to $copy"; return 1; }
 }
 if [ -n "$copy" ]; then
   command -v sqlite3 >/dev/null || refuse "ERCS_DB_COPY needs the sqlite3 command"
@@ -277,7 +283,7 @@ wait "$step" 2>/dev/null
 if [ -n "$copier" ]; then
   kill "$copier" 2>/dev/null
   wait "$copier" 2>/dev/null
-  save_copy && say "database copied to $copy"
+  save_copy "$copy.final" && say "database copied to $copy"
 fi
 
 if [ "$requeue" = 1 ] && [ "$rc" -eq 130 ]; then
