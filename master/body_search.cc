@@ -12,18 +12,6 @@
 namespace ercs {
 namespace {
 
-// Generation 0's given bodies: the base file's morphologies as resolved.
-std::vector<MorphologyGraph> GivenBodies(const ResolvedSweep& base) {
-  std::vector<MorphologyGraph> given;
-  for (size_t i = 0; i < base.morphology_texts.size(); ++i) {
-    auto g = ParseMorphology(base.morphology_texts[i], base.config.morphologies[i]);
-    if (!g.ok()) continue;  // resolved already: it parses
-    g->name = base.config.morphologies[i];  // as written: what a refusal names
-    given.push_back(*g);
-  }
-  return given;
-}
-
 // Each experiment's best of the finished sweep `name`, as BodyResults.
 StatusOr<std::vector<BodyResult>> ReadResults(const std::string& db_path, const std::string& name,
                                               const std::vector<BodyIndividual>& bodies, const SweepConfig& config) {
@@ -85,6 +73,17 @@ Status RecordGeneration(const std::string& db_path, const std::string& sweep_nam
 
 }  // namespace
 
+std::vector<MorphologyGraph> GivenBodies(const ResolvedSweep& base) {
+  std::vector<MorphologyGraph> given;
+  for (size_t i = 0; i < base.morphology_texts.size(); ++i) {
+    auto g = ParseMorphology(base.morphology_texts[i], base.config.morphologies[i]);
+    if (!g.ok()) continue;  // resolved already: it parses
+    g->name = base.config.morphologies[i];
+    given.push_back(*g);
+  }
+  return given;
+}
+
 std::vector<double> BodyFitness(int bodies, int tasks, const std::vector<BodyResult>& results) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   std::vector<std::vector<double>> sum(static_cast<size_t>(bodies), std::vector<double>(static_cast<size_t>(tasks), 0));
@@ -116,10 +115,8 @@ std::vector<double> BodyFitness(int bodies, int tasks, const std::vector<BodyRes
   return fitness;
 }
 
-StatusOr<RunEnd> RunBodySearch(const RunOptions& options, const ResolvedSweep& base,
-                               const std::function<StatusOr<std::string>(const std::string&)>& read_file,
-                               const std::atomic<bool>& stop, std::ostream& out) {
-  (void)read_file;
+StatusOr<RunEnd> RunBodySearch(const RunOptions& options, const ResolvedSweep& base, const std::atomic<bool>& stop,
+                               std::ostream& out) {
   const SweepConfig& c = base.config;
   const BodySearchSettings& settings = c.body_search;
   Rng rng0 = BodyGenerationRng(c.seed, 0);

@@ -14,7 +14,6 @@
 #pragma once
 
 #include <atomic>
-#include <functional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -37,11 +36,13 @@ struct BodyResult {
 };
 std::vector<double> BodyFitness(int bodies, int tasks, const std::vector<BodyResult>& results);
 
+// Generation 0's given bodies: `base`'s morphologies as resolved, each named
+// as the file writes it (what a refusal names).
+std::vector<MorphologyGraph> GivenBodies(const ResolvedSweep& base);
+
 // Runs (or resumes) the body search `base` (a resolved file with
-// [body_search]) to its last outer generation. `read_file` resolves the
-// base file's morphologies (generation 0 from "morphologies").
-StatusOr<RunEnd> RunBodySearch(const RunOptions& options, const ResolvedSweep& base,
-                               const std::function<StatusOr<std::string>(const std::string&)>& read_file,
-                               const std::atomic<bool>& stop, std::ostream& out);
+// [body_search]) to its last outer generation.
+StatusOr<RunEnd> RunBodySearch(const RunOptions& options, const ResolvedSweep& base, const std::atomic<bool>& stop,
+                               std::ostream& out);
 
 }  // namespace ercs

@@ -179,17 +179,14 @@ Status RunBroker(const RunOptions& options, const MasterAccess& access, JobBoard
 
 StatusOr<RunEnd> RunSweep(const RunOptions& options, const std::atomic<bool>& stop, std::ostream& out) {
   // Everything that can be refused is checked before the database is touched.
-  auto text = ReadFile(options.sweep_path);
-  if (!text.ok()) return text.status().WithContext("sweep file");
-  auto sweep = ResolveSweep(*text, options.sweep_path, ReadFile);
+  auto sweep = LoadSweep(options.sweep_path);
   if (!sweep.ok()) return sweep.status();
-  if (sweep->config.body_search.enabled) return RunBodySearch(options, *sweep, ReadFile, stop, out);
+  if (sweep->config.body_search.enabled) return RunBodySearch(options, *sweep, stop, out);
   return RunResolvedSweep(options, *sweep, stop, out);
 }
 
-StatusOr<RunEnd> RunResolvedSweep(const RunOptions& options, const ResolvedSweep& resolved,
+StatusOr<RunEnd> RunResolvedSweep(const RunOptions& options, const ResolvedSweep& sweep,
                                   const std::atomic<bool>& stop, std::ostream& out) {
-  const ResolvedSweep* sweep = &resolved;
   // access rules: a bind reachable from other hosts needs CURVE
   auto access = ResolveMasterAccess(options.broker.bind, options.curve_secret_key_file, options.curve_allow);
   if (!access.ok()) return access.status();
@@ -199,29 +196,29 @@ StatusOr<RunEnd> RunResolvedSweep(const RunOptions& options, const ResolvedSweep
     if (!g.ok()) return g.status().WithContext("--fault-genes");
     fault_genes = *g;
   }
-  if (sweep->config.limits.evaluation_seconds > options.broker.job_deadline_s) {
+  if (sweep.config.limits.evaluation_seconds > options.broker.job_deadline_s) {
     // the lease then expires first: the same outcome, later and without the worker's own report
     spdlog::warn("[limits] evaluation_seconds = {} exceeds --job-deadline {} s: hung jobs will end at the deadline",
-                 sweep->config.limits.evaluation_seconds, options.broker.job_deadline_s);
+                 sweep.config.limits.evaluation_seconds, options.broker.job_deadline_s);
   }
   if (options.resume_only) {
-    if (Status s = CheckResumable(options.db_path, sweep->config.name); !s.ok()) return s;
+    if (Status s = CheckResumable(options.db_path, sweep.config.name); !s.ok()) return s;
   }
   auto ledger = Ledger::Open(options.db_path, OpenMode::kMaster);
   if (!ledger.ok()) return ledger.status();
-  auto board = SweepBoard::Open(**ledger, *sweep);
+  auto board = SweepBoard::Open(**ledger, sweep);
   if (!board.ok()) return board.status();
   if (!options.fault.empty()) (*board)->SetFaultForTesting(options.fault, fault_genes);
   (*board)->SetAllowMixedPhysics(options.allow_mixed_physics);
   (*board)->SetReuse(options.reuse);
   const SweepProgress start = (*board)->Progress();
-  spdlog::info("sweep '{}': {} experiments, {} ({} of {} jobs done)", sweep->config.name, start.experiments,
+  spdlog::info("sweep '{}': {} experiments, {} ({} of {} jobs done)", sweep.config.name, start.experiments,
                (*board)->resumed() ? "resuming" : "new", start.jobs_done, start.jobs_total);
 
   RunEnd end = RunEnd::kFinished;
   if (!(*board)->Finished()) {
     RunOptions run = options;
-    run.broker.require_spring_drive = sweep->config.simulation.drive == Drive::kSpring;
+    run.broker.require_spring_drive = sweep.config.simulation.drive == Drive::kSpring;
     Status ran = RunBroker(run, *access, **board, stop);
     for (const auto& [from, n] : (*board)->ReusedFrom()) {
       spdlog::info("reused {} results from sweep '{}' (same job keys and physics; --no-reuse evaluates them)", n,
@@ -235,14 +232,14 @@ StatusOr<RunEnd> RunResolvedSweep(const RunOptions& options, const ResolvedSweep
   }
   if ((*board)->Finished()) {
     const SweepProgress p = (*board)->Progress();
-    spdlog::info("sweep '{}' finished: {} evaluations this run", sweep->config.name, p.evaluations);
+    spdlog::info("sweep '{}' finished: {} evaluations this run", sweep.config.name, p.evaluations);
     PrintBest(**ledger, (*board)->sweep_id(), out);
     auto stats = (*ledger)->Stats((*board)->sweep_id());
     if (!stats.ok()) return stats.status();
     if (stats->quarantined > 0) {
       spdlog::error("sweep '{}' finished with {} quarantined job(s): they count as invalid, so these results are not "
                     "a fault-free run's (ercs-query stats; exit 3, --allow-quarantined for 0)",
-                    sweep->config.name, stats->quarantined);
+                    sweep.config.name, stats->quarantined);
       end = RunEnd::kQuarantined;
     }
   }
@@ -256,15 +253,8 @@ Status CheckSweep(const std::string& sweep_path, const std::string& db_path, std
   if (c.body_search.enabled) {
     const BodySearchSettings& b = c.body_search;
     // generation 0 as run would breed it: a body past the rules is refused here too
-    std::vector<MorphologyGraph> given;
-    for (size_t i = 0; i < sweep->morphology_texts.size(); ++i) {
-      auto g = ParseMorphology(sweep->morphology_texts[i], c.morphologies[i]);
-      if (!g.ok()) return g.status();
-      g->name = c.morphologies[i];
-      given.push_back(*g);
-    }
     Rng rng0 = BodyGenerationRng(c.seed, 0);
-    if (auto bodies = InitialBodies(b, given, rng0); !bodies.ok()) {
+    if (auto bodies = InitialBodies(b, GivenBodies(*sweep), rng0); !bodies.ok()) {
       return Status::InvalidArgument(sweep_path + ": " + bodies.status().message());
     }
   }

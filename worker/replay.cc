@@ -215,10 +215,10 @@ void CheckFlags(const ReplayFlags& f, const OutputPaths& paths, bool with_html) 
 
 // The job to re-run, rebuilt from the ledger's records.
 struct ReplayJob {
-  Task task;
   BodyPlan plan;
-  uint64_t seed;
   Job sent;  // what the master sent (BuildJob), but id and attempt
+  Task task() const { return static_cast<Task>(sent.task); }
+  uint64_t seed() const { return sent.seed; }
 };
 
 // The job exactly as the master sent it: built by the function both boards
@@ -234,8 +234,7 @@ ReplayJob RebuildJob(const Target& t) {
   MorphologyGraph graph = Unwrap(ParseMorphology(sent.morphology_text, "experiment " + std::to_string(e.index) +
                                                                           " morphology (in the ledger)"),
                                  "morphology");
-  ReplayJob job{static_cast<Task>(sent.task), Unwrap(BuildBodyPlan(graph), "morphology '" + e.morphology + "'"),
-                sent.seed, sent};
+  ReplayJob job{Unwrap(BuildBodyPlan(graph), "morphology '" + e.morphology + "'"), sent};
   if (Status s = ValidateGenes(sent.genes, static_cast<int>(job.plan.spines.size())); !s.ok())
     throw BadInput{"genes of job " + std::to_string(t.job.id) + ": " + s.message()};
   if (Status s = CheckJobSettings(sent.simulation, sent.controller); !s.ok())
@@ -247,9 +246,9 @@ ReplayJob RebuildJob(const Target& t) {
 EvaluationResult Resimulate(const ReplayJob& job, std::vector<Frame>& frames) {
   EvaluationInput input;
   input.plan = &job.plan;
-  input.task = job.task;
+  input.task = job.task();
   input.genes = job.sent.genes;
-  input.seed = job.seed;
+  input.seed = job.seed();
   input.simulation = job.sent.simulation;
   input.controller = job.sent.controller;
   input.perturbation = job.sent.perturbation.value_or(ScenarioDraw{});
@@ -267,13 +266,13 @@ struct Outcome {
 void PrintJob(std::ostream& out, const Target& t, const ReplayJob& job) {
   const ExperimentRecord& e = t.experiment;
   out << "replay: sweep '" << t.sweep.name << "', experiment " << e.index << " (" << e.morphology << ", "
-      << TaskName(job.task) << ", replicate " << e.replicate << "): generation " << t.individual.generation
+      << TaskName(job.task()) << ", replicate " << e.replicate << "): generation " << t.individual.generation
       << ", individual " << t.individual.index << ", job " << t.job.id << " (first needed in generation "
-      << t.job.generation << "), seed " << job.seed << "\n";
+      << t.job.generation << "), seed " << job.seed() << "\n";
   if (t.panel) {
     out << "panel " << t.panel->id << " (seed " << t.panel->seed << "): "
         << (t.draw ? "held-out scenario " + std::to_string(t.job.scenario) : std::string("nominal evaluation"))
-        << " on " << TaskName(job.task) << (t.draw ? ": " + DescribeDraw(*t.draw) : std::string()) << "\n";
+        << " on " << TaskName(job.task()) << (t.draw ? ": " + DescribeDraw(*t.draw) : std::string()) << "\n";
     if (t.job.genes != t.individual.genes) out << "(the panel scored an earlier champion: its genes are replayed)\n";
   } else if (t.draw) {
     out << "scenario " << t.job.scenario << " of generation " << t.job.draw << ": " << DescribeDraw(*t.draw) << "\n";
@@ -306,7 +305,7 @@ nlohmann::ordered_json ReplayMeta(const Outcome& o, const GltfReplay& replay) {
   meta["sweep"] = t.sweep.name;
   meta["experiment"] = t.experiment.index;
   meta["morphology"] = t.experiment.morphology;
-  meta["task"] = TaskName(o.job.task);
+  meta["task"] = TaskName(o.job.task());
   meta["replicate"] = t.experiment.replicate;
   meta["generation"] = t.individual.generation;
   meta["index"] = t.individual.index;
@@ -315,7 +314,7 @@ nlohmann::ordered_json ReplayMeta(const Outcome& o, const GltfReplay& replay) {
     meta["panel"] = t.panel->id;
     meta["panel_scenario"] = t.job.scenario;
   }
-  meta["seed"] = std::to_string(o.job.seed);
+  meta["seed"] = std::to_string(o.job.seed());
   meta["stored_fitness"] = G17(t.stored.fitness);
   meta["replayed_fitness"] = G17(o.result.fitness);
   meta["deterministic"] = o.same;
@@ -398,12 +397,12 @@ int Replay(const ReplayFlags& f, std::ostream& out, std::ostream& err) {
 
   // the files, whether or not the fitness matched: they show what happened
   const ScenarioDraw draw = t.draw.value_or(ScenarioDraw{});
-  const TaskScene scene = SceneForTask(job.task, PerturbedSettings(t.config.simulation, draw), draw.terrain);
+  const TaskScene scene = SceneForTask(job.task(), PerturbedSettings(t.config.simulation, draw), draw.terrain);
   GltfReplay replay;
   replay.plan = &job.plan;
   replay.scene = &scene;
   replay.frames = SubsampleFrames(frames, f.fps);
-  replay.title = ReplayTitle(t, job.task);
+  replay.title = ReplayTitle(t, job.task());
   int status = WriteReplayFiles(f, paths, with_html, outcome, replay, err);
   if (status == kReplayOk) PrintWritten(out, err, f, paths, with_html, outcome, scene, replay);
 
