@@ -135,8 +135,15 @@ class Broker::Impl {
     monitor_.Close();
     socket_.close();
     bound_ = false;
-    Log()->info("broker stopped: {} jobs sent, {} results committed, {} bad messages",
-                stats_.jobs_sent, stats_.results_committed, stats_.bad_messages);
+    Log()->info("broker stopped: {} jobs sent, {} results committed, {} bad messages", stats_.jobs_sent,
+                stats_.results_committed, stats_.bad_messages);
+    if (stats_.results_unheld + stats_.results_unknown_peer > 0) {
+      // only leased work is stored: say what was not, once
+      Log()->warn("dropped {} result(s) never leased to their sender: {} from admitted workers for jobs they did "
+                  "not hold, {} from peers that never said hello",
+                  stats_.results_unheld + stats_.results_unknown_peer, stats_.results_unheld,
+                  stats_.results_unknown_peer);
+    }
   }
 
   Status Run(const std::atomic<bool>& stop, const std::function<void()>& each_loop) {
@@ -353,6 +360,8 @@ class Broker::Impl {
     if (trusted) {
       table_.Trust(peer);
       board_.OwnWorker(table_.WorkerName(peer));
+    } else if (!current_key_.empty()) {
+      board_.KeyedWorker(table_.WorkerName(peer), current_key_);
     }
     // the same words as the worker's "connecting" line (threads 0: all of capacity)
     const uint32_t threads = hello.threads() == 0 ? hello.capacity() : std::min(hello.threads(), hello.capacity());

@@ -89,6 +89,13 @@ class JobBoard {
   // master's local token, so it runs the master's binary on its host.
   virtual void OwnWorker(std::string_view worker) { (void)worker; }
 
+  // `worker` (admitted) authenticated with CURVE public key `key` (Z85):
+  // every connection holding that key speaks with one voice in verification.
+  virtual void KeyedWorker(std::string_view worker, std::string_view key) {
+    (void)worker;
+    (void)key;
+  }
+
   // Why the last CommitResult answered kRejected (for the broker's log).
   virtual std::string LastRejection() const { return {}; }
 

@@ -138,6 +138,9 @@ class SweepBoard final : public JobBoard {
   std::string LastRejection() const override { return last_rejection_; }
   // An own worker earns no trust: its results are not newcomer-checked.
   void OwnWorker(std::string_view worker) override { own_workers_.insert(std::string(worker)); }
+  void KeyedWorker(std::string_view worker, std::string_view key) override {
+    worker_keys_.insert_or_assign(std::string(worker), std::string(key));
+  }
   Status RecordWorkerEvent(std::string_view kind, std::string_view detail) override;
   std::vector<std::string> TakeQuarantinedWorkers() override;
   Status WorkersPresent(const std::vector<std::string>& workers, double now) override;
@@ -251,6 +254,14 @@ class SweepBoard final : public JobBoard {
   Status TryFinish(int experiment);
   Status MarkFinished(int experiment);
   std::optional<Job> LeaseCheck(std::string_view worker, const JobChoice& choice);
+  // Who vouches for a worker's results in verification: "own:NAME" (the
+  // master's own workers), "key:KEY" (CURVE: every connection holding the
+  // key), "plain:NAME" (a plain peer: nobody). Vouched: own or keyed.
+  std::string VoiceOf(std::string_view worker) const;
+  bool Vouched(std::string_view worker) const;
+  // Whether `worker` may run check `c` now: not quarantined, its voice has
+  // not run it, and a plain peer only when no present vouched worker may.
+  bool MayRunCheck(const Check& c, std::string_view worker) const;
   Status CheckResult(int64_t job_id, const JobResult& result, std::string_view worker);
   // Stores the aggregate of `ind`'s scenario results (robust sweeps).
   Status StoreRobustFitness(int experiment, const IndividualRecord& ind);
@@ -320,6 +331,7 @@ class SweepBoard final : public JobBoard {
   std::map<std::string, int, std::less<>> newcomer_checked_;  // worker -> its results queued as newcomer checks
   std::set<int64_t> discarded_;                 // jobs deleted by a rebreed this run
   std::set<std::string, std::less<>> own_workers_;  // OwnWorker
+  std::map<std::string, std::string, std::less<>> worker_keys_;  // KeyedWorker: worker -> CURVE key
   std::vector<std::string> present_;            // the workers at the last WorkersPresent
   std::vector<std::string> newly_quarantined_;  // for TakeQuarantinedWorkers
   bool sweep_marked_ = false;

@@ -121,6 +121,30 @@ Status SweepBoard::LoadChecks() {
   return OkStatus();
 }
 
+std::string SweepBoard::VoiceOf(std::string_view worker) const {
+  if (own_workers_.count(worker) != 0) return "own:" + std::string(worker);
+  if (auto k = worker_keys_.find(worker); k != worker_keys_.end()) return "key:" + k->second;
+  return "plain:" + std::string(worker);
+}
+
+bool SweepBoard::Vouched(std::string_view worker) const {
+  return own_workers_.count(worker) != 0 || worker_keys_.count(worker) != 0;
+}
+
+bool SweepBoard::MayRunCheck(const Check& c, std::string_view worker) const {
+  if (quarantined_.count(worker) != 0 || c.ran.count(worker) != 0) return false;
+  const std::string voice = VoiceOf(worker);
+  for (const std::string& r : c.ran) {
+    if (VoiceOf(r) == voice) return false;  // another connection of one key
+  }
+  if (Vouched(worker)) return true;
+  // plain peers may all be one operator's: while a vouched worker that may
+  // run the check is present, they do not check each other
+  return std::none_of(present_.begin(), present_.end(), [&](const std::string& w) {
+    return w != worker && Vouched(w) && MayRunCheck(c, w);
+  });
+}
+
 std::optional<Job> SweepBoard::LeaseCheck(std::string_view worker, const JobChoice& choice) {
   if (choice.only || quarantined_.count(worker) != 0) return std::nullopt;
   for (auto it = check_queue_.begin(); it != check_queue_.end();) {
@@ -130,7 +154,7 @@ std::optional<Job> SweepBoard::LeaseCheck(std::string_view worker, const JobChoi
       it = check_queue_.erase(it);
       continue;
     }
-    if (c->second.ran.count(worker) != 0 ||
+    if (!MayRunCheck(c->second, worker) ||
         (choice.skip != nullptr && choice.skip->count(static_cast<uint64_t>(id)) != 0)) {
       ++it;
       continue;
@@ -157,16 +181,36 @@ Status SweepBoard::CheckResult(int64_t id, const JobResult& result, std::string_
   EvaluationRecord& ev = run.result;
   if (auto p = worker_physics_.find(worker); p != worker_physics_.end()) ev.physics_id = p->second;
   if (c.runs.empty()) return Conclude(id, "rerun", &run, "");
-  const bool agreed = std::any_of(c.runs.begin(), c.runs.end(), [&](const Run& r) { return SameResult(r.result, ev); });
+  std::vector<Run> all = c.runs;
+  all.push_back(run);
+  // A vouched worker's result (own or CURVE-keyed) outranks plain peers',
+  // which may all be one operator's connections: when the vouched results
+  // agree with each other and a plain one differs, the vouched one stands.
+  const Run* vouched = nullptr;
+  bool vouched_agree = true;
+  for (const Run& r : all) {
+    if (!Vouched(r.worker)) continue;
+    if (vouched == nullptr) vouched = &r;
+    else if (!SameResult(vouched->result, r.result)) vouched_agree = false;
+  }
+  std::optional<Run> agreed;
+  if (vouched != nullptr && vouched_agree &&
+      std::any_of(all.begin(), all.end(),
+                  [&](const Run& r) { return !Vouched(r.worker) && !SameResult(r.result, vouched->result); })) {
+    agreed = *vouched;
+  } else if (std::any_of(c.runs.begin(), c.runs.end(), [&](const Run& r) {
+               return SameResult(r.result, ev) && VoiceOf(r.worker) != VoiceOf(worker);
+             })) {
+    agreed = run;  // two voices agree
+  }
   if (agreed) {
-    // two workers agree: every other result is wrong
+    // every other result is wrong
     std::vector<std::string> dissent;
     std::string detail;
-    for (const Run& other : c.runs) {
-      if (!SameResult(other.result, ev)) dissent.push_back(other.worker);
+    for (const Run& other : all) {
+      if (!SameResult(other.result, agreed->result)) dissent.push_back(other.worker);
       detail += (detail.empty() ? "" : "; ") + other.worker + ": " + Describe(other.result);
     }
-    detail += "; " + std::string(worker) + ": " + Describe(ev);
     // the dissenters first, so that their other results are queued to run
     // again before this one is corrected: breeding then waits for all of
     // them and is redone once, not once per correction
@@ -176,7 +220,7 @@ Status SweepBoard::CheckResult(int64_t id, const JobResult& result, std::string_
       if (Status s = QuarantineWorker(w, why); !s.ok()) return s;
     }
     c.purpose = purpose;
-    return Conclude(id, dissent.empty() ? "match" : "mismatch", &run, dissent.empty() ? "" : detail);
+    return Conclude(id, dissent.empty() ? "match" : "mismatch", &*agreed, dissent.empty() ? "" : detail);
   }
   spdlog::warn("verification of job {}: {} from {} differs from {} from {}; another worker decides", id,
                Describe(ev), worker, Describe(c.runs.front().result), c.runs.front().worker);
@@ -334,9 +378,8 @@ Status SweepBoard::WorkersPresent(const std::vector<std::string>& workers, doubl
     auto it = checks_.find(id);
     if (it == checks_.end() || it->second.leased_attempt != 0) continue;
     Check& c = it->second;
-    const bool someone = std::any_of(workers.begin(), workers.end(), [&](const std::string& w) {
-      return c.ran.count(w) == 0 && quarantined_.count(w) == 0;
-    });
+    const bool someone =
+        std::any_of(workers.begin(), workers.end(), [&](const std::string& w) { return MayRunCheck(c, w); });
     if (someone) {
       c.stuck_since = -1;
     } else if (c.stuck_since < 0) {
@@ -388,9 +431,8 @@ bool SweepBoard::BreedingWaits(int experiment) {
     // would only wait for that)
     auto c = checks_.find(id);
     if (c == checks_.end()) continue;
-    waits = waits || std::any_of(present_.begin(), present_.end(), [&](const std::string& w) {
-              return c->second.ran.count(w) == 0 && quarantined_.count(w) == 0;
-            });
+    waits = waits || std::any_of(present_.begin(), present_.end(),
+                                 [&](const std::string& w) { return MayRunCheck(c->second, w); });
   }
   return waits;
 }

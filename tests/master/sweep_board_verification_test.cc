@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -334,6 +335,67 @@ TEST_P(SweepBoardRebreedOptimizerTest, GenerationsBredFromAQuarantinedWorkersRes
     ASSERT_TRUE(ev.ok() && ev->has_value());
     EXPECT_NE((*ev)->worker, "w:1") << "job " << j.id;
   }
+}
+
+// Plain peers may all be one operator's connections (a forger changing its
+// pid). Two of them telling the same lie never outvote the master's own
+// worker: while it is present they do not check each other, and where its
+// result and theirs differ, its result stands and they are quarantined.
+TEST_F(SweepBoardRebreedTest, ColludingPlainPeersNeverOutvoteTheMastersOwnWorker) {
+  OpenText(LongSweepText(0.02));
+  board_->OwnWorker("own:1");
+  ASSERT_TRUE(board_->WorkersPresent({"own:1", "r:1", "r:2"}, 0).ok());
+  for (int i = 0; i < 6; ++i) ASSERT_TRUE(Work("r:1", /*liar=*/true));
+  for (int round = 0; round < 4000 && !board_->Finished(); ++round) {
+    // (a quarantined worker is barred by the broker: it is offered nothing more)
+    const std::vector<std::string> q = *ledger_->QuarantinedWorkers(board_->sweep_id());
+    if (std::find(q.begin(), q.end(), "r:2") == q.end()) Work("r:2", /*liar=*/true);
+    Work("own:1");
+    // checks of own:1's results that nobody else may run end unverified
+    ASSERT_TRUE(board_->WorkersPresent({"own:1", "r:1", "r:2"}, round).ok());
+  }
+  ASSERT_TRUE(board_->Finished());
+  std::vector<std::string> quarantined = *ledger_->QuarantinedWorkers(board_->sweep_id());
+  std::sort(quarantined.begin(), quarantined.end());
+  EXPECT_EQ(quarantined, (std::vector<std::string>{"r:1", "r:2"}));
+  for (const JobRecord& j : *ledger_->Jobs(board_->sweep_id())) {
+    auto ev = ledger_->Evaluation(j.id);
+    ASSERT_TRUE(ev.ok() && ev->has_value());
+    EXPECT_EQ((*ev)->worker, "own:1") << "job " << j.id;
+  }
+  // no check of a plain peer's result was decided by another plain peer
+  for (const VerificationRecord& v : *ledger_->Verifications(board_->sweep_id())) {
+    if (v.first_worker != "own:1") EXPECT_NE(v.workers.find("own:1"), std::string::npos) << "job " << v.job_id;
+  }
+}
+
+// Two connections holding one CURVE key are one voice: neither checks the
+// other's results, and their agreement decides nothing. Here KEY-A (two
+// connections, the same lie) against KEY-B: no two voices agree, so its
+// checks end unresolved, never as a match of KEY-A with itself.
+TEST_F(SweepBoardRebreedTest, ConnectionsOfOneCurveKeySpeakWithOneVoice) {
+  OpenText(SweepText(1));
+  board_->KeyedWorker("k:1", "KEY-A");
+  board_->KeyedWorker("k:2", "KEY-A");
+  board_->KeyedWorker("k:3", "KEY-B");
+  for (int t = 0; t < 400 && !board_->Finished(); ++t) {
+    ASSERT_TRUE(board_->WorkersPresent({"k:1", "k:2", "k:3"}, t).ok());
+    Work("k:1", /*liar=*/true);
+    Work("k:2", /*liar=*/true);
+    Work("k:3");
+  }
+  ASSERT_TRUE(board_->Finished());
+  int of_key_a = 0, unresolved = 0;
+  for (const VerificationRecord& v : *ledger_->Verifications(board_->sweep_id())) {
+    if (v.first_worker == "k:3") continue;
+    ++of_key_a;
+    unresolved += v.outcome == "unresolved";
+    EXPECT_NE(v.outcome, "match") << "job " << v.job_id << ": " << v.workers;
+    const std::string other = v.first_worker == "k:1" ? "k:2" : "k:1";
+    EXPECT_EQ(v.workers.find(other), std::string::npos) << "job " << v.job_id << ": " << v.workers;
+  }
+  EXPECT_GE(of_key_a, 1);
+  EXPECT_GE(unresolved, 1);
 }
 
 // the GA (stateless) and CMA-ES (its state replayed up to the rewind)
