@@ -1,5 +1,6 @@
 #include "master/lease_planner.h"
 
+#include <algorithm>
 #include <optional>
 #include <utility>
 
@@ -21,20 +22,34 @@ Status BoardFailed(const Status& s) { return s.WithContext("job board failed"); 
 
 StatusOr<std::vector<PlannedLease>> LeasePlanner::Plan() {
   std::vector<PlannedLease> out;
-  for (const bool queues : {false, true}) {
-    StatusOr<bool> more = Pass(queues, out);
-    if (!more.ok()) return more.status();
-    if (!*more) break;
+  // established workers first, threads then queues; connections without a
+  // record get what is left, within their budget
+  int budget = 0;
+  for (const bool proven : {true, false}) {
+    if (!proven) {
+      int established = 0, unproven = 0;
+      for (const std::string& peer : table_.Peers()) {
+        (table_.Established(peer) ? established : unproven) += table_.LeaseCount(peer);
+      }
+      budget = std::max(kUnprovenLeaseFloor, established) - unproven;
+    }
+    for (const bool queues : {false, true}) {
+      StatusOr<bool> more = Pass(queues, proven, proven ? nullptr : &budget, out);
+      if (!more.ok()) return more.status();
+      if (!*more) return out;
+    }
   }
   return out;
 }
 
-StatusOr<bool> LeasePlanner::Pass(bool queues, std::vector<PlannedLease>& out) {
+StatusOr<bool> LeasePlanner::Pass(bool queues, bool proven, int* budget, std::vector<PlannedLease>& out) {
   for (const std::string& peer : table_.WorkersWithCredit()) {
+    if (table_.Established(peer) != proven) continue;
     // a worker that let a lease expire gets nothing until it answers; a
     // barred one nothing at all (lease_table.h)
     if (table_.Drained(peer) || table_.Barred(peer)) continue;
     while (table_.Known(peer) && table_.Credits(peer) > 0 && !table_.HoldsSolo(peer)) {
+      if (budget != nullptr && *budget <= 0) return true;
       if (!queues && table_.LeaseCount(peer) >= static_cast<int>(table_.Threads(peer))) break;
       const bool empty = table_.LeaseCount(peer) == 0;
       std::optional<Job> job;
@@ -62,6 +77,7 @@ StatusOr<bool> LeasePlanner::Pass(bool queues, std::vector<PlannedLease>& out) {
       }
       const Lease lease = table_.AddLease(peer, job->id, job->attempt);
       out.push_back(PlannedLease{peer, lease, std::move(*job)});
+      if (budget != nullptr) --*budget;
     }
   }
   return true;

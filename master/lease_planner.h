@@ -10,7 +10,12 @@
 // nothing (prefetch pauses) so that one empties for it soon; other jobs go
 // around the suspects. Drained workers (a lease of theirs passed its
 // deadline, and they have not answered since) and barred ones (bad results)
-// get nothing, so a worker that hoards jobs costs one deadline. Each lease is recorded in the table (and, through
+// get nothing, so a worker that hoards jobs costs one deadline. Trust is
+// earned: established workers (an accepted result, or the master's own) are
+// served first, and connections without a record share what is left, at
+// most max(kUnprovenLeaseFloor, leases of established workers) leases in
+// all, so that peers that take jobs and vanish (churn, preemption, a
+// forger changing identity) hold a bounded share of the work. Each lease is recorded in the table (and, through
 // the board, in the current batch); the caller sends the jobs once that is
 // durable. Single-threaded, like the broker.
 #pragma once
@@ -31,6 +36,12 @@ struct PlannedLease {
   Job job;
 };
 
+// Ours: the least number of leases connections without a record may hold
+// in all (the cap grows with the established workers' leases). Enough for
+// a cluster of new workers to start; each that answers becomes established,
+// so a fresh cluster reaches full width in about log2(width / 4) job times.
+inline constexpr int kUnprovenLeaseFloor = 4;
+
 class LeasePlanner {
  public:
   LeasePlanner(LeaseTable& table, JobBoard& board) : table_(table), board_(board) {}
@@ -40,9 +51,10 @@ class LeasePlanner {
   [[nodiscard]] StatusOr<std::vector<PlannedLease>> Plan();
 
  private:
-  // One pass (threads, or with `queues` also the queues); false once
-  // nothing is left to lease to anyone.
-  StatusOr<bool> Pass(bool queues, std::vector<PlannedLease>& out);
+  // One pass over the established (`proven`) or the other workers
+  // (threads, or with `queues` also the queues), leasing at most `*budget`
+  // jobs if set; false once nothing is left to lease to anyone.
+  StatusOr<bool> Pass(bool queues, bool proven, int* budget, std::vector<PlannedLease>& out);
   // A waiting suspect leased to `peer`, which holds nothing. Suspects the
   // board no longer has pending (done, quarantined) are dropped.
   StatusOr<std::optional<Job>> LeaseSuspect(const std::string& peer);

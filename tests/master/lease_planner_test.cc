@@ -66,6 +66,31 @@ TEST_F(LeasePlannerTest, FillsEveryWorkersThreadsBeforeAnyQueue) {
   EXPECT_EQ(leased["B"].size(), 1u);
 }
 
+// Trust is earned: established workers are served first, and connections
+// with no record share at most max(kUnprovenLeaseFloor, the established
+// workers' leases), so 50 peers that take jobs and vanish hold a bounded
+// share of the work.
+TEST_F(LeasePlannerTest, ConnectionsWithoutARecordShareABoundedNumberOfLeases) {
+  for (int i = 0; i < 50; ++i) Join("new" + std::to_string(i), 1, 1);
+  AddJobs(100);
+  auto leased = Plan();
+  size_t unproven = 0;
+  for (const auto& [peer, ids] : leased) unproven += ids.size();
+  EXPECT_EQ(unproven, static_cast<size_t>(kUnprovenLeaseFloor));  // a fresh cluster starts
+  Join("A", 3, 2);
+  Join("B", 3, 2);
+  table_.Trust("A");
+  table_.Trust("B");
+  leased = Plan();
+  // A and B fill first (threads and queues); the newcomers may now hold as
+  // many leases as they do (6), of which 4 are held already
+  EXPECT_EQ(leased["A"].size(), 3u);
+  EXPECT_EQ(leased["B"].size(), 3u);
+  unproven = 0;
+  for (int i = 0; i < 50; ++i) unproven += static_cast<size_t>(table_.LeaseCount("new" + std::to_string(i)));
+  EXPECT_EQ(unproven, 6u);
+}
+
 TEST_F(LeasePlannerTest, QueuesOnlyWhatIsLeftAfterTheThreads) {
   Join("A", 2, 1);
   Join("B", 2, 1);
