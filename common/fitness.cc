@@ -1,6 +1,9 @@
 // Fitness bookkeeping (report eqs. 3.1-3.3).
 #include "common/fitness.h"
 
+#include <cstdio>
+#include <cstdlib>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -82,27 +85,38 @@ FitnessRange FitnessBounds(Task task, const SimulationSettings& settings) {
 
 Status CheckResultPlausible(Task task, const SimulationSettings& settings, int64_t expected_steps, double fitness,
                             bool valid, double energy, int64_t steps) {
+  // shortest round-trip text: 1e+300, not 301 digits; 0.1, not 0.100000
+  auto num = [](double x) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.17g", x);
+    for (int precision = 1; precision < 17; ++precision) {
+      char shorter[32];
+      std::snprintf(shorter, sizeof shorter, "%.*g", precision, x);
+      if (std::strtod(shorter, nullptr) == x) return std::string(shorter);
+    }
+    return std::string(buf);
+  };
   auto bad = [&](const std::string& what) {
     return Status::InvalidArgument(std::string(valid ? "valid" : "invalid") + " result for task " +
                                    std::string(TaskName(task)) + ": " + what);
   };
-  if (!std::isfinite(fitness)) return bad("fitness " + std::to_string(fitness) + " is not finite");
+  if (!std::isfinite(fitness)) return bad("fitness " + num(fitness) + " is not finite");
   if (!valid) {
     if (fitness != kInvalidFitness) {
-      return bad("fitness " + std::to_string(fitness) + " is not the invalid fitness " +
-                 std::to_string(kInvalidFitness));
+      return bad("fitness " + num(fitness) + " is not the invalid fitness " +
+                 num(kInvalidFitness));
     }
     return OkStatus();
   }
   const FitnessRange range = FitnessBounds(task, settings);
   if (!(fitness >= range.lo && fitness <= range.hi)) {
-    return bad("fitness " + std::to_string(fitness) + " is outside [" + std::to_string(range.lo) + ", " +
-               std::to_string(range.hi) + "], what the task can score");
+    return bad("fitness " + num(fitness) + " is outside [" + num(range.lo) + ", " +
+               num(range.hi) + "], what the task can score");
   }
   if (steps != expected_steps) {
     return bad(std::to_string(steps) + " steps, not the job's " + std::to_string(expected_steps));
   }
-  if (!std::isfinite(energy)) return bad("energy " + std::to_string(energy) + " is not finite");
+  if (!std::isfinite(energy)) return bad("energy " + num(energy) + " is not finite");
   return OkStatus();
 }
 

@@ -453,6 +453,7 @@ class Broker::Impl {
     }
     if (!table_.Known(peer) || !table_.BadResult(peer, result.job_id())) return OkStatus();
     ++stats_.workers_barred;
+    last_bar_why_ = why.empty() ? "results rejected by the board" : why;
     std::vector<Lease> leases = table_.TakeLeases(peer);
     Log()->error("worker {} is barred for the rest of this run: {} of its results were outside what their tasks can "
                  "produce (last: {}); {} lease(s) it held go to other workers",
@@ -471,6 +472,7 @@ class Broker::Impl {
     for (const std::string& name : board_.TakeQuarantinedWorkers()) {
       if (!table_.Bar(name)) continue;
       ++stats_.workers_quarantined;
+      last_bar_why_ = "quarantined by verification";
       for (const std::string& peer : table_.Peers()) {
         if (table_.WorkerName(peer) != name) continue;
         std::vector<Lease> leases = table_.TakeLeases(peer);
@@ -571,19 +573,42 @@ class Broker::Impl {
 
   // A sweep with work left and no worker to do it for kNoWorkerHintS says
   // how to start one, once per such stretch.
+  // With work left and no usable worker for kNoWorkerHintS: if nobody is
+  // connected, how to start one (once per stretch); if workers are
+  // connected but none may take work, why not (again every
+  // kNoUsableWorkerRepeatS while it lasts).
   void NoWorkerHint(bool none, double now) {
     if (!none) {
       no_worker_since_ = -1;
-      no_worker_hinted_ = false;
+      no_worker_hinted_ = -1;
       return;
     }
     if (no_worker_since_ < 0) no_worker_since_ = now;
-    if (no_worker_hinted_ || now - no_worker_since_ < kNoWorkerHintS || board_.Finished()) return;
-    no_worker_hinted_ = true;
+    if (now - no_worker_since_ < kNoWorkerHintS || board_.Finished()) return;
+    const std::vector<std::string> peers = table_.Peers();
+    if (peers.empty()) {
+      if (no_worker_hinted_ >= 0) return;
+      no_worker_hinted_ = now;
+      ++stats_.no_worker_hints;
+      Log()->warn("no worker for {:.0f} s: start one with `ercs-worker serve --connect {}` (on another host, the "
+                  "master's address for the host part), or run the master with --local-workers N",
+                  now - no_worker_since_, endpoint_);
+      return;
+    }
+    if (no_worker_hinted_ >= 0 && now - no_worker_hinted_ < kNoUsableWorkerRepeatS) return;
+    no_worker_hinted_ = now;
     ++stats_.no_worker_hints;
-    Log()->warn("no worker for {:.0f} s: start one with `ercs-worker serve --connect {}` (on another host, the "
-                "master's address for the host part), or run the master with --local-workers N",
-                now - no_worker_since_, endpoint_);
+    int barred = 0, drained = 0, unready = 0;
+    for (const std::string& peer : peers) {
+      if (table_.Barred(peer)) ++barred;
+      else if (table_.Drained(peer)) ++drained;
+      else if (!table_.EverReady(peer)) ++unready;
+    }
+    Log()->error("no usable worker for {:.0f} s: {} connected, {} barred{}, {} drained (a lease past its deadline, "
+                 "no answer since), {} never ready; the sweep cannot progress until a worker that can run its jobs "
+                 "connects (ercs-query stats)",
+                 now - no_worker_since_, peers.size(), barred,
+                 last_bar_why_.empty() ? "" : " (last for: " + last_bar_why_ + ")", drained, unready);
   }
 
   // Leases past their deadline. The worker holding one is taken for hung
@@ -783,7 +808,8 @@ class Broker::Impl {
   std::string endpoint_;
   double last_tick_ = 0;
   double no_worker_since_ = -1;  // NoWorkerHint: since when no worker was present (-1: one is)
-  bool no_worker_hinted_ = false;
+  double no_worker_hinted_ = -1;  // NoWorkerHint: when it last spoke this stretch (-1: not yet)
+  std::string last_bar_why_;      // why the last worker was barred, for NoWorkerHint
   BrokerStats stats_;
 };
 

@@ -99,12 +99,15 @@ struct BrokerStats {
   int64_t workers_barred = 0;      // for bad results (lease_table.h)
   int64_t workers_refused = 0;     // Hellos refused by the board (other physics)
   int64_t workers_quarantined = 0; // by the board's verification (a result not reproduced)
-  int64_t no_worker_hints = 0;     // "no worker for 10 s: start one with ..." lines
+  int64_t no_worker_hints = 0;     // "no worker for 10 s: start one with ..." and "no usable worker" lines
 };
 
 // Ours: how long a sweep with work left waits without any worker before the
 // master says how to start one.
 inline constexpr double kNoWorkerHintS = 10;
+// Ours: how often the master repeats that workers are connected but none is
+// usable (all barred, drained or never ready), while that lasts.
+inline constexpr double kNoUsableWorkerRepeatS = 60;
 
 class Broker {
  public:

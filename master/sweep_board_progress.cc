@@ -111,9 +111,10 @@ void SweepBoard::Tick(double now) {
     std::snprintf(buf, sizeof buf, "%dm%02ds", s / 60, s % 60);
     eta = buf;
   }
-  spdlog::info("experiments {}/{} done | generation {:.1f}/{} | {:.1f} evals/s | ETA {} | best {:.4g} ({})",
+  spdlog::info("experiments {}/{} done | generation {:.1f}/{} | {:.1f} evals/s | ETA {} | {} usable worker(s) | best "
+               "{:.4g} ({})",
                p.experiments_done, p.experiments, p.mean_generation, sweep_.config.ga.generations, rate, eta,
-               p.best_fitness, p.best_experiment.empty() ? "-" : p.best_experiment);
+               present_.size(), p.best_fitness, p.best_experiment.empty() ? "-" : p.best_experiment);
 }
 
 }  // namespace ercs
