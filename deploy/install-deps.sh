@@ -30,6 +30,7 @@ fi
 if ((!build_only)); then
   packages+=(
     python3 python3-yaml  # shell tests' helpers; tests/deploy's manifest checks
+    python3-pandas        # python/ercs (the ledger as DataFrames) and examples/
     iproute2              # ss (tests/lib.sh free_port), ip netns (multihost, faults partition)
     iptables              # tests/faults: the network-partition case
     slurm-wlm munge       # tests/slurm: a private single-node Slurm cluster
@@ -47,4 +48,20 @@ if ((${#missing[@]})); then
   [ "$(id -u)" -eq 0 ] || SUDO=sudo
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+# python/ercs on the path of Debian's interpreter (`import ercs` from
+# anywhere; python3-pandas is built for it): a .pth file naming this
+# checkout's python/ folder in its first site-packages folder, when that is
+# writable (root); otherwise the line to use instead. Another python3 first
+# on PATH (pyenv, a venv) does not see Debian's pandas: use /usr/bin/python3.
+py=/usr/bin/python3
+[ -x "$py" ] || py=$(command -v python3 || true)
+if [ -n "$py" ]; then
+  here=$(cd "$(dirname "$0")/.." && pwd)
+  site=$("$py" -c 'import site; print(site.getsitepackages()[0])' 2>/dev/null || true)
+  if [ -n "$site" ] && { mkdir -p "$site" 2>/dev/null && [ -w "$site" ]; }; then
+    echo "$here/python" >"$site/ercs.pth"
+  else
+    echo "python/ercs: add $here/python to PYTHONPATH to import ercs" >&2
+  fi
 fi
