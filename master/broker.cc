@@ -826,6 +826,19 @@ Status Broker::Run(const std::atomic<bool>& stop, const std::function<void()>& e
   return impl_->Run(stop, each_loop);
 }
 const BrokerStats& Broker::stats() const { return impl_->stats(); }
+
+Status ProbeBind(const std::string& endpoint) {
+  try {
+    zmq::context_t context(1);
+    zmq::socket_t socket(context, zmq::socket_type::router);
+    socket.set(zmq::sockopt::linger, 0);
+    socket.bind(BindableEndpoint(endpoint));
+    socket.unbind(socket.get(zmq::sockopt::last_endpoint));
+  } catch (const zmq::error_t& e) {
+    return Status::InvalidArgument("cannot bind " + endpoint + ": " + e.what());
+  }
+  return OkStatus();
+}
 size_t Broker::worker_count() const { return impl_->worker_count(); }
 size_t Broker::lease_count() const { return impl_->lease_count(); }
 int64_t Broker::curve_refusals() const { return impl_->curve_refusals(); }

@@ -149,6 +149,12 @@ class Broker {
   std::unique_ptr<Impl> impl_;
 };
 
+// Whether `endpoint` can be bound now (bound on a throw-away socket and
+// released at once), so that a master refuses an address in use or a bad
+// endpoint before it creates or touches its database. InvalidArgument
+// ("cannot bind ...") if not. A "*" port always binds.
+[[nodiscard]] Status ProbeBind(const std::string& endpoint);
+
 // Convenience: Broker(options, board, clock).Run(stop).
 [[nodiscard]] Status RunBroker(const BrokerOptions& options, JobBoard& board, const Clock& clock,
                                const std::atomic<bool>& stop);

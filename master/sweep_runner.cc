@@ -190,6 +190,11 @@ StatusOr<RunEnd> RunResolvedSweep(const RunOptions& options, const ResolvedSweep
   // access rules: a bind reachable from other hosts needs CURVE
   auto access = ResolveMasterAccess(options.broker.bind, options.curve_secret_key_file, options.curve_allow);
   if (!access.ok()) return access.status();
+  // an address in use or a bad endpoint is refused before the database is
+  // created or touched (the master's own workers alone bind any free port)
+  if (options.local_workers == 0 || options.bind_given) {
+    if (Status s = ProbeBind(options.broker.bind); !s.ok()) return s;
+  }
   std::vector<double> fault_genes;
   if (!options.fault.empty()) {
     auto g = ParseGeneList(options.fault_genes);

@@ -21,7 +21,8 @@ grep -q "snake-42" "$TMP/err.log" || fail "unknown morphology not named"
 
 # A second master on a database in use is refused, and the first is unharmed.
 # The first has no workers, so it waits with the database held.
-"$BIN/ercs-master" run --sweep "$SWEEP" --db "$TMP/busy.db" --bind "tcp://127.0.0.1:$(free_port)" \
+first_port=$(free_port)
+"$BIN/ercs-master" run --sweep "$SWEEP" --db "$TMP/busy.db" --bind "tcp://127.0.0.1:$first_port" \
   >>"$TMP/first.log" 2>&1 & first=$!
 PIDS+=("$first")
 for _ in $(seq 1 100); do grep -q "listening" "$TMP/first.log" && break; sleep 0.1; done
@@ -30,6 +31,13 @@ set +e
 set -e
 [ $rc -eq 2 ] || fail "second master: exit $rc, expected 2"
 grep -q "in use by another master" "$TMP/err.log" || fail "no clear message: $(cat "$TMP/err.log")"
+# Another master on the first's address: refused before its database exists.
+set +e
+"$BIN/ercs-master" run --sweep "$SWEEP" --db "$TMP/port.db" --bind "tcp://127.0.0.1:$first_port" 2>"$TMP/err.log"; rc=$?
+set -e
+[ $rc -eq 2 ] || fail "address in use: exit $rc, expected 2"
+grep -q "cannot bind tcp://127.0.0.1:$first_port" "$TMP/err.log" || fail "address in use not named: $(cat "$TMP/err.log")"
+[ ! -e "$TMP/port.db" ] || fail "a master refused for its address created its database"
 # SIGTERM stops the first cleanly (status 130, resumable); then it finishes.
 kill -TERM "$first"
 set +e
