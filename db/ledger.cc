@@ -1424,6 +1424,51 @@ StatusOr<std::vector<EvaluationCountRecord>> Ledger::EvaluationCounts(int64_t sw
   return out;
 }
 
+StatusOr<std::vector<GenerationStatsRecord>> Ledger::GenerationBests(int64_t sweep_id) {
+  std::vector<GenerationStatsRecord> out;
+  Status s = impl_->Read("read generation bests of sweep " + std::to_string(sweep_id), [&] {
+    return impl_->Query(
+        "SELECT i.experiment, i.generation, COUNT(*), MAX(CASE WHEN " kValid " = 1 THEN " kFitness " END) "
+        "FROM individuals i JOIN jobs j ON j.id = i.job_id " kJoinFitness
+        "WHERE i.sweep_id = ? AND " kFitness " IS NOT NULL GROUP BY i.experiment, i.generation "
+        "ORDER BY i.experiment, i.generation",
+        [&](Binder& b) { b.Bind(1, sweep_id); },
+        [&](const Binder& r) {
+          GenerationStatsRecord g;
+          g.experiment = static_cast<int>(r.Int(0));
+          g.generation = static_cast<int>(r.Int(1));
+          g.evaluated = r.Int(2);
+          if (!r.IsNull(3)) g.best = r.Real(3);
+          out.push_back(g);
+        });
+  });
+  if (!s.ok()) return s;
+  return out;
+}
+
+StatusOr<std::vector<std::pair<std::string, int64_t>>> Ledger::EvaluationTimeline(int64_t sweep_id, int buckets) {
+  std::vector<std::pair<std::string, int64_t>> out;
+  Status s = impl_->Read("read the evaluation timeline of sweep " + std::to_string(sweep_id), [&] {
+    return impl_->Query(
+        "SELECT * FROM (SELECT substr(v.committed_at, 1, 18) || '0' AS t, COUNT(*) FROM evaluations v "
+        "JOIN jobs j ON j.id = v.job_id WHERE j.sweep_id = ? GROUP BY t ORDER BY t DESC LIMIT ?) ORDER BY t",
+        [&](Binder& b) {
+          b.Bind(1, sweep_id);
+          b.Bind(2, static_cast<int64_t>(buckets));
+        },
+        [&](const Binder& r) { out.emplace_back(r.Text(0), r.Int(1)); });
+  });
+  if (!s.ok()) return s;
+  return out;
+}
+
+StatusOr<int64_t> Ledger::DataVersion() {
+  int64_t v = 0;
+  Status s = impl_->Query("PRAGMA data_version", [](Binder&) {}, [&](const Binder& r) { v = r.Int(0); });
+  if (!s.ok()) return s;
+  return v;
+}
+
 StatusOr<std::vector<BestRecord>> Ledger::BestPerExperiment(int64_t sweep_id) {
   std::vector<BestRecord> out;
   Status s = impl_->Read("read best individuals of sweep " + std::to_string(sweep_id), [&] {

@@ -429,6 +429,15 @@ class Ledger {
   StatusOr<std::vector<BestRecord>> BestPerExperiment(int64_t sweep_id);
   // Per experiment and generation, ordered so; generations without any left out.
   StatusOr<std::vector<EvaluationCountRecord>> EvaluationCounts(int64_t sweep_id);
+  // Per experiment and generation, the best valid fitness (an individual of
+  // K > 0 scenarios: its aggregate), ordered so; one query for the sweep.
+  StatusOr<std::vector<GenerationStatsRecord>> GenerationBests(int64_t sweep_id);
+  // Evaluations committed per 10 s of wall clock (UTC "YYYY-MM-DDTHH:MM:S0"),
+  // oldest first, at most the last `buckets`.
+  StatusOr<std::vector<std::pair<std::string, int64_t>>> EvaluationTimeline(int64_t sweep_id, int buckets);
+  // SQLite's PRAGMA data_version: changes when another connection commits
+  // (a reader's cache key).
+  StatusOr<int64_t> DataVersion();
   // Calls `fn` for every evaluated individual ordered by experiment,
   // generation, index; stops at (and returns) the first non-ok Status.
   Status ForEachEvaluatedIndividual(int64_t sweep_id,

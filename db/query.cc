@@ -1,7 +1,13 @@
 #include "db/query.h"
 
 #include <CLI/CLI.hpp>
+#include <atomic>
+#include <csignal>
+#include <cstdlib>
+
 #include <nlohmann/json.hpp>
+
+#include "db/serve.h"
 
 #include <algorithm>
 #include <filesystem>
@@ -569,6 +575,9 @@ int RunQuery(const std::vector<std::string>& args, std::ostream& out, std::ostre
   report->add_option("--worker-binary", opts.worker_binary,
                      "ercs-worker for the gaits (default: the one beside ercs-query)");
   report->add_option("--jobs", opts.jobs, "replays at a time (default: one per CPU)")->check(CLI::PositiveNumber);
+  CLI::App* serve = app.add_subcommand("serve", "a live dashboard in the browser (read-only; loopback by default)");
+  std::string bind = "127.0.0.1:8765";
+  serve->add_option("--bind", bind, "HOST:PORT to listen on (default 127.0.0.1:8765; port 0: any free port)");
 
   // CLI11 wants argv; it writes help and errors through the streams we pass.
   std::vector<std::string> storage = {"ercs-query"};
@@ -586,6 +595,27 @@ int RunQuery(const std::vector<std::string>& args, std::ostream& out, std::ostre
     return kExitError;
   }
 
+  if (serve->parsed()) {
+    const size_t colon = bind.rfind(':');
+    ServeOptions so;
+    so.db = opts.db;
+    char* end = nullptr;
+    const long port = colon == std::string::npos ? -1 : std::strtol(bind.c_str() + colon + 1, &end, 10);
+    if (colon == std::string::npos || colon == 0 || end == nullptr || *end != '\0' || port < 0 || port > 65535) {
+      err << "ercs-query serve: --bind '" << bind << "' is not HOST:PORT (e.g. 127.0.0.1:8765)\n";
+      return kExitError;
+    }
+    so.host = bind.substr(0, colon);
+    so.port = static_cast<int>(port);
+    static std::atomic<bool> stop{false};
+    std::signal(SIGINT, [](int) { stop = true; });
+    std::signal(SIGTERM, [](int) { stop = true; });
+    if (Status st = Serve(so, stop, out, err); !st.ok()) {
+      err << "ercs-query: " << st.message() << '\n';
+      return kExitError;
+    }
+    return 0;
+  }
   QueryRunner runner(opts, out, err);
   Status s = runner.Open();
   // what becomes findings is read only from a ledger whose pages and

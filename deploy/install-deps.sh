@@ -19,6 +19,7 @@ packages=(
   libbullet-dev libeigen3-dev libzmq3-dev cppzmq-dev libprotobuf-dev protobuf-compiler
   libsqlite3-dev sqlite3 libspdlog-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
+  libcpp-httplib-dev libssl-dev zlib1g-dev libbrotli-dev  # ercs-query serve (httplib.h includes their headers)
   gnuplot-nox  # ercs-query report's plots
   libtinygltf-dev
 )

@@ -1,0 +1,77 @@
+#!/usr/bin/env bash
+# ercs-query serve while a real sweep runs (issue 32): the JSON documents
+# show the evaluation count grow and a best-so-far curve gain points; headless
+# Chromium, opening the page twice, sees the count rise in the rendered page
+# and the heat map fill; the server refuses every method but GET, path
+# traversal (nothing is served from disk) and oversized requests; after the
+# sweep the heat map has every (morphology, task) cell. Chromium's part is
+# skipped (with a message) where chromium is missing.
+source "$(dirname "$0")/lib.sh"
+need_tool curl
+SWEEP=$SRC/tests/faults/storm.toml  # about 0.4 s a job: long enough to watch
+db=$TMP/live.db
+start_sweep "$db" 1
+wait_for_evaluations "$db" 1
+"$BIN/ercs-query" --db "$db" serve --bind 127.0.0.1:0 >"$TMP/serve.log" 2>&1 &
+SERVER=$!
+PIDS+=("$SERVER")
+for _ in $(seq 1 100); do grep -q "http://" "$TMP/serve.log" && break; sleep 0.1; done
+URL=$(grep -o "http://[^ ]*/" "$TMP/serve.log") || fail "serve printed no URL: $(cat "$TMP/serve.log")"
+
+count() { curl -sf "${URL}api/sweeps" | grep -o '"evaluations":[0-9]*' | head -1 | grep -o '[0-9]*$'; }
+points() { curl -sf "${URL}api/sweep?name=storm" | grep -o '"curve":\[\[[^]]*\]\(,\[[^]]*\]\)*\]' | head -1 | grep -o '\[' | wc -l; }
+first=$(count)
+[ -n "$first" ] || fail "/api/sweeps gave no evaluation count"
+p1=$(points)
+grows() { [ "$(count)" -gt "$first" ]; }
+for _ in $(seq 1 600); do grows && break; sleep 0.1; done
+grows || fail "the evaluation count stayed at $first"
+# a curve gains a point when a generation completes
+more_points() { [ "$(points)" -gt "$p1" ]; }
+for _ in $(seq 1 1200); do more_points && break; sleep 0.1; done
+more_points || fail "no best-so-far curve gained a point (still $p1 brackets)"
+
+code() { curl -s -o /dev/null -w "%{http_code}" "$@"; }
+[ "$(code -X POST "${URL}api/sweeps")" = 405 ] || fail "POST was not refused with 405"
+[ "$(code -X DELETE "${URL}")" = 405 ] || fail "DELETE was not refused with 405"
+[ "$(code --path-as-is "${URL}../../etc/passwd")" = 404 ] || fail "path traversal did not give 404"
+[ "$(code "${URL}api/sweep?name=nope")" = 404 ] || fail "an unknown sweep did not give 404"
+big=$(head -c 20000 /dev/zero | tr '\0' a)
+c=$(code "${URL}?$big"); [ "$c" = 414 ] || fail "a 20 kB URL gave $c, not 414"
+c=$(code -H "X-Big: $big" "$URL"); [ "${c:0:1}" = 4 ] || fail "a 20 kB header gave $c, not 4xx"
+kill -0 "$SERVER" || fail "the server died on bad requests"
+
+browser=$(command -v chromium || command -v chromium-browser || true)
+if [ -n "$browser" ]; then
+  dom() {
+    local profile
+    profile=$(mktemp -d "$TMP/profile.XXXXXX")
+    timeout 120 "$browser" --headless --no-sandbox --disable-gpu --disable-background-networking \
+      --disable-component-update --disable-sync --no-first-run --user-data-dir="$profile" \
+      --window-size=1400,1000 --virtual-time-budget=3000 "$@" "$URL" 2>>"$TMP/chromium.log"
+  }
+  shown() { grep -o 'id="evaluations">[0-9,]* evaluations' "$1" | grep -o '[0-9,]*' | head -1 | tr -d ,; }
+  dom --dump-dom >"$TMP/dom1.html"
+  a=$(shown "$TMP/dom1.html")
+  [ -n "$a" ] || fail "the rendered page shows no evaluation count (dom1.html)"
+  [ "$(grep -c 'class="curve"' "$TMP/dom1.html")" -ge 1 ] || fail "the rendered page draws no curve"
+  sleep 3
+  dom --dump-dom >"$TMP/dom2.html"
+  b=$(shown "$TMP/dom2.html")
+  [ "${b:-0}" -gt "$a" ] || fail "the rendered count did not rise ($a, then ${b:-none})"
+  [ "$(grep -o 'class="filled"' "$TMP/dom2.html" | wc -l)" -ge 1 ] || fail "the heat map has no filled cell"
+  dom --screenshot="$TMP/dashboard.png" >/dev/null
+  [ "$(head -c 8 "$TMP/dashboard.png" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a ] ||
+    fail "no PNG screenshot"
+  echo "chromium: the page showed $a, then $b evaluations; screenshot $(wc -c <"$TMP/dashboard.png") bytes"
+else
+  echo "note: no chromium on PATH (deploy/install-deps.sh installs it): the browser part was skipped"
+fi
+
+wait_exit_master() { for _ in $(seq 1 3000); do kill -0 "$MASTER" 2>/dev/null || return 0; sleep 0.1; done; return 1; }
+wait_exit_master || fail "the sweep did not finish"
+cells=$(curl -sf "${URL}api/sweep?name=storm" | grep -o '"normalised":' | wc -l)
+[ "$cells" -eq 4 ] || fail "the finished sweep's heat map has $cells cells, expected 4 (2 morphologies x 2 tasks)"
+kill -TERM "$SERVER"
+wait "$SERVER" || fail "serve did not exit 0 on SIGTERM"
+echo "ok: the dashboard followed the live sweep ($first, then more evaluations; curves grew) and refused bad requests"
