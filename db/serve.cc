@@ -1,8 +1,13 @@
 // ercs-query serve (db/serve.h).
 #include "db/serve.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <cmath>
 #include <map>
 #include <mutex>
@@ -15,6 +20,7 @@
 
 #include "common/sweep_config.h"
 #include "common/task.h"
+#include "db/report_gaits.h"
 // last: it includes <resolv.h>, whose `_res` macro breaks Eigen's headers
 // (included above through common/)
 #include <httplib.h>
@@ -231,6 +237,78 @@ Status Serve(const ServeOptions& options, const std::atomic<bool>& stop, std::os
     }
     reply(res, document("sweep:" + name, [&] { return DashboardSweepJson(*ledger, name); }), "application/json");
   });
+  // an experiment's best gait in the viewer: replayed on first request by
+  // the ercs-worker beside this binary (bit for bit against the ledger, as
+  // `ercs-worker replay` checks), kept for the life of the server
+  std::string scratch = (std::filesystem::temp_directory_path() / "ercs-serve-XXXXXX").string();
+  if (mkdtemp(scratch.data()) == nullptr) return Status::IOError("cannot create a scratch folder for gaits");
+  std::mutex gait_mu;  // one replay at a time
+  std::map<std::string, std::string> gait_pages;  // key -> page path
+  int gait_dirs = 0;
+  server.Get("/gait", [&](const httplib::Request& req, httplib::Response& res) {
+    const std::string name = req.get_param_value("name");
+    const std::string which = req.get_param_value("experiment");
+    char* end = nullptr;
+    const long experiment = std::strtol(which.c_str(), &end, 10);
+    if (name.empty() || which.empty() || end == nullptr || *end != '\0' || experiment < 0) {
+      reply(res, Status::NotFound("/gait needs ?name=SWEEP&experiment=N"), "application/json");
+      return;
+    }
+    std::optional<BestRecord> best;
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      auto sweep = FindByName(*ledger, name);
+      if (!sweep.ok()) return reply(res, sweep.status(), "application/json");
+      auto bests = ledger->BestPerExperiment(sweep->id);
+      if (!bests.ok()) return reply(res, bests.status(), "application/json");
+      for (const BestRecord& b : *bests) {
+        if (b.experiment == experiment) best = b;
+      }
+    }
+    if (!best) {
+      return reply(res, Status::NotFound("sweep '" + name + "' has no evaluated experiment " + which),
+                   "application/json");
+    }
+    std::lock_guard<std::mutex> lock(gait_mu);
+    const std::string key =
+        name + "/" + which + "/" + std::to_string(best->generation) + "/" + std::to_string(best->index);
+    auto cached = gait_pages.find(key);
+    if (cached == gait_pages.end()) {
+      const std::string dir = scratch + "/g" + std::to_string(gait_dirs++);
+      GaitOptions go;
+      go.db_path = options.db;
+      go.sweep = name;
+      go.jobs = 1;
+      GaitRun run = RenderGaits(dir, {GaitRequest{static_cast<int>(experiment), best->generation, best->index,
+                                                  name + " experiment " + which, std::nullopt}},
+                                go);
+      if (!run.note.empty() || run.gaits.empty() || run.gaits[0].page.empty()) {
+        const std::string why = !run.note.empty() ? run.note : run.gaits.empty() ? "no replay" : run.gaits[0].message;
+        return reply(res, Status::Internal("the replay failed: " + why), "application/json");
+      }
+      cached = gait_pages.emplace(key, dir + "/" + run.gaits[0].page).first;
+    }
+    std::ifstream in(cached->second, std::ios::binary);
+    std::ostringstream page;
+    page << in.rdbuf();
+    reply(res, page.str(), "text/html; charset=utf-8");
+  });
+  // the viewer's script that the gait pages load (relative "viewer.js"),
+  // as the replays wrote it beside their pages
+  server.Get("/viewer.js", [&](const httplib::Request&, httplib::Response& res) {
+    std::string path;
+    {
+      std::lock_guard<std::mutex> lock(gait_mu);
+      if (!gait_pages.empty()) {
+        path = (std::filesystem::path(gait_pages.begin()->second).parent_path() / "viewer.js").string();
+      }
+    }
+    std::ifstream in(path, std::ios::binary);
+    if (path.empty() || !in) return reply(res, Status::NotFound("no gait was replayed yet"), "application/json");
+    std::ostringstream script;
+    script << in.rdbuf();
+    reply(res, script.str(), "text/javascript");
+  });
   // nothing else exists (no files are served): 404 for every other path
 
   int port = options.port;
@@ -251,6 +329,8 @@ Status Serve(const ServeOptions& options, const std::atomic<bool>& stop, std::os
   while (!stop.load()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   server.stop();
   listener.join();
+  std::error_code ec;
+  std::filesystem::remove_all(scratch, ec);
   return OkStatus();
 }
 

@@ -32,6 +32,7 @@ table.heat td{color:#000;min-width:70px}
 <section class="wide"><h2>Best score: morphology x task (normalised per task; mean over replicates)</h2><div id="heat"></div></section>
 <section><h2>Best-so-far fitness per experiment</h2><svg id="curves" width="640" height="320"></svg><div id="legend" class="muted"></div></section>
 <section><h2>Evaluations per 10 s</h2><svg id="rate" width="640" height="320"></svg></section>
+<section class="wide"><h2>Experiments</h2><div id="experiments" style="max-height:360px;overflow:auto"></div></section>
 </main>
 <script>
 "use strict";
@@ -92,6 +93,13 @@ function render(d) {
       .appendChild(document.createElementNS("http://www.w3.org/2000/svg", "title")).textContent = `${e.morphology}/${e.task}/${e.replicate}`;
   });
   $("legend").textContent = `${exps.length} experiment(s) with results` + (exps.length > 200 ? " (first 200 drawn)" : "");
+  $("experiments").innerHTML = `<table class="heat" id="experiment-table"><tr><th>#</th><th>morphology</th><th>task</th>` +
+    `<th>replicate</th><th>optimizer</th><th>generation</th><th>best</th><th>gait</th></tr>` +
+    d.experiments_detail.slice(0, 1000).map(e => `<tr><td>${e.index}</td><td>${esc(e.morphology)}</td><td>${esc(e.task)}</td>` +
+      `<td>${e.replicate}</td><td>${esc(e.optimizer)}</td><td>${e.generation}${e.finished ? " (done)" : ""}</td>` +
+      `<td>${e.best === undefined ? "&ndash;" : e.best.toPrecision(5)}</td><td>${e.best === undefined ? "" :
+        `<a target="_blank" href="/gait?name=${encodeURIComponent(d.name)}&amp;experiment=${e.index}">view</a>`}</td></tr>`).join("") +
+    "</table>" + (d.experiments_detail.length > 1000 ? `<p class="muted">first 1000 of ${d.experiments_detail.length}</p>` : "");
   const t = d.timeline;
   const rmax = Math.max(1, ...t.map(r => r[1]));
   const rx = axes($("rate"), Math.max(1, t.length), 0, rmax, "10-s buckets (oldest left)", "evaluations");

@@ -45,3 +45,6 @@ add_test(NAME bench.sensitivity_smoke
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sensitivity_smoke_test.sh)
 set_tests_properties(bench.sensitivity_smoke PROPERTIES LABELS bench TIMEOUT 120
   ENVIRONMENT "ERCS_BIN_DIR=${CMAKE_BINARY_DIR}/bin;ERCS_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+add_test(NAME bench.dashboard_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/dashboard_smoke_test.sh)
+set_tests_properties(bench.dashboard_smoke PROPERTIES LABELS bench RUN_SERIAL TRUE TIMEOUT 240
+  ENVIRONMENT "ERCS_BIN_DIR=${CMAKE_BINARY_DIR}/bin;ERCS_SOURCE_DIR=${CMAKE_SOURCE_DIR}")

@@ -68,6 +68,16 @@ else
   echo "note: no chromium on PATH (deploy/install-deps.sh installs it): the browser part was skipped"
 fi
 
+# an experiment's best gait, replayed on request into the existing viewer
+c=$(curl -s -o "$TMP/gait.html" -w "%{http_code}" "${URL}gait?name=storm&experiment=0")
+[ "$c" = 200 ] || fail "/gait gave $c: $(head -c 300 "$TMP/gait.html")"
+grep -q 'id="ercs-replay"' "$TMP/gait.html" || fail "/gait is not the replay viewer"
+stored=$(grep -o '"stored_fitness":"[^"]*"' "$TMP/gait.html" | grep -o '[-0-9.e+]*"$')
+replayed=$(grep -o '"replayed_fitness":"[^"]*"' "$TMP/gait.html" | grep -o '[-0-9.e+]*"$')
+[ -n "$stored" ] && [ "$stored" = "$replayed" ] || fail "the gait page's replay: stored $stored, replayed $replayed"
+[ "$(code "${URL}viewer.js")" = 200 ] || fail "/viewer.js, which the gait page loads, is missing"
+[ "$(code "${URL}gait?name=storm&experiment=99")" = 404 ] || fail "a gait of no experiment did not give 404"
+
 wait_exit_master() { for _ in $(seq 1 3000); do kill -0 "$MASTER" 2>/dev/null || return 0; sleep 0.1; done; return 1; }
 wait_exit_master || fail "the sweep did not finish"
 cells=$(curl -sf "${URL}api/sweep?name=storm" | grep -o '"normalised":' | wc -l)
