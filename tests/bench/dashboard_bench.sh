@@ -47,14 +47,29 @@ locomotion_seconds = $SECONDS_SIM
 rotation_seconds = $SECONDS_SIM
 TOML
 
-# poll URL COUNT_FILE: what the page does, every second, until killed
+# poll URL COUNT_FILE: what the page does (both documents every second, on
+# one kept-alive connection, as a browser would), until killed; one
+# interpreter, so that the poller itself costs little (a curl process per
+# request cost more CPU than the server it polled)
 poll() {
-  local n=0
-  while true; do
-    curl -sf "${1}api/sweeps" >/dev/null && curl -sf "${1}api/sweep?name=dash" >/dev/null && n=$((n + 2))
-    echo "$n" >"$2"
-    sleep 1
-  done
+  python3 - "$1" "$2" <<'PY'
+import http.client, sys, time, urllib.parse
+url, out = urllib.parse.urlparse(sys.argv[1]), sys.argv[2]
+conn, n = http.client.HTTPConnection(url.hostname, url.port, timeout=10), 0
+while True:
+    for path in ("/api/sweeps", "/api/sweep?name=dash"):
+        try:
+            conn.request("GET", path)
+            r = conn.getresponse()
+            r.read()
+            n += r.status == 200
+        except (http.client.HTTPException, OSError):  # the server closed a kept-alive connection
+            conn.close()
+            conn = http.client.HTTPConnection(url.hostname, url.port, timeout=10)
+    with open(out, "w") as f:
+        f.write(str(n))
+    time.sleep(1)
+PY
 }
 
 # run MODE ROUND: prints the master's wall time in ms and the requests served
@@ -69,30 +84,43 @@ run() {
     "$BIN/ercs-query" --db "$db" serve --bind 127.0.0.1:0 >"$TMP/serve.log" 2>&1 &
     server=$!
     local url=""
-    for _ in $(seq 1 100); do url=$(grep -o "http://[^ ]*/" "$TMP/serve.log" || true); [ -n "$url" ] && break; sleep 0.05; done
+    for _ in $(seq 1 600); do url=$(grep -o "http://[^ ]*/" "$TMP/serve.log" || true); [ -n "$url" ] && break; sleep 0.05; done
+    [ -n "$url" ] || { echo "dashboard_bench.sh: serve printed no URL: $(cat "$TMP/serve.log")" >&2; exit 1; }
     poll "$url" "$TMP/polls" &
     poller=$!
   fi
   wait "$master" || { echo "dashboard_bench.sh: the sweep failed; its log:" >&2; cat "$TMP/master.log" >&2; exit 1; }
   local ms=$((($(date +%s%N) - started) / 1000000))
-  [ -z "$poller" ] || { kill "$poller"; wait "$poller" 2>/dev/null || true; }
-  [ -z "$server" ] || { kill "$server"; wait "$server" || true; }
-  echo "$ms $(cat "$TMP/polls")"
+  [ -z "$poller" ] || { kill "$poller" 2>/dev/null || true; wait "$poller" 2>/dev/null || true; }
+  local cpu_ms=0
+  if [ -n "$server" ]; then
+    # the server's own CPU time (utime + stime, clock ticks), before it stops
+    cpu_ms=$(awk -v hz="$(getconf CLK_TCK)" '{print int(($14 + $15) * 1000 / hz)}' "/proc/$server/stat")
+    kill "$server"
+    wait "$server" || true
+  fi
+  echo "$ms $(cat "$TMP/polls") $cpu_ms"
 }
 
 median() { sort -n | awk '{a[NR] = $1} END {print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2}'; }
 : >"$TMP/plain"
 : >"$TMP/polled"
 requests=0
+server_cpu=0
+polled_wall=0
 for r in $(seq 1 "$ROUNDS"); do
-  read -r ms _ < <(run plain "$r")
+  read -r ms _ _ < <(run plain "$r")
   echo "$ms" >>"$TMP/plain"
-  read -r ms polls < <(run polled "$r")
+  read -r ms polls cpu < <(run polled "$r")
   echo "$ms" >>"$TMP/polled"
   requests=$((requests + polls))
-  echo "round $r: plain $(tail -1 "$TMP/plain") ms, polled $ms ms ($polls requests)"
+  server_cpu=$((server_cpu + cpu))
+  polled_wall=$((polled_wall + ms))
+  echo "round $r: plain $(tail -1 "$TMP/plain") ms, polled $ms ms ($polls requests, server CPU $cpu ms)"
 done
 plain=$(median <"$TMP/plain")
 polled=$(median <"$TMP/polled")
 echo "median wall: plain $plain ms, polled $polled ms; ratio $(awk -v a="$polled" -v b="$plain" 'BEGIN {printf "%.3f", a / b}');" \
   "$requests requests served in $ROUNDS polled runs"
+echo "server CPU: $server_cpu ms over $polled_wall ms of polled sweeps on $(nproc) cores:" \
+  "$(awk -v c="$server_cpu" -v w="$polled_wall" -v n="$(nproc)" 'BEGIN {printf "%.2f", 100 * c / (w * n)}')% of the machine"

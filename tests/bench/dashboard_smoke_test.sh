@@ -11,5 +11,5 @@ ERCS_BIN_DIR=$BIN timeout 180 bash "$SRC/tests/bench/dashboard_bench.sh" --round
   --seconds 2 >"$out" 2>&1 || { cat "$out"; fail "dashboard_bench.sh did not finish"; }
 cat "$out"
 grep -q "^median wall: plain [0-9]* ms, polled [0-9]* ms; ratio [0-9.]*;" "$out" || fail "no ratio line"
-grep -q "polled [0-9]* ms ([1-9][0-9]* requests)" "$out" || fail "the dashboard answered no request"
+grep -q "polled [0-9]* ms ([1-9][0-9]* requests" "$out" || fail "the dashboard answered no request"
 echo "ok: the dashboard bench runs"
