@@ -34,7 +34,7 @@ foreach(script ${ERCS_FAULTS_TESTS})
     LABELS faults TIMEOUT 400 FIXTURES_REQUIRED faults_reference SKIP_RETURN_CODE 77
     ENVIRONMENT "${ERCS_FAULTS_ENV}")
 endforeach()
-set_tests_properties(faults.worker_kill_storm_test PROPERTIES FIXTURES_REQUIRED faults_reference_storm)
+set_tests_properties(faults.worker_kill_storm_test faults.churn_test PROPERTIES FIXTURES_REQUIRED faults_reference_storm)
 
 # A worker that misbehaves on purpose (hoards jobs, lies), for the cases that
 # need one; a bare DEALER, test only (never installed).

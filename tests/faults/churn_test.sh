@@ -7,7 +7,11 @@
 # record share a bounded number of leases (master/lease_planner.h), served
 # after established workers, so the sweep takes at most twice the
 # fault-free run's wall time measured here (plus one hold: the last job a
-# churner took), and the export equals the fault-free one.
+# churner took), and the export equals the fault-free one. The storm sweep
+# (about 0.4 s a job, some 30 s on 2 workers): each generation can wait for
+# one churned job (a hold and its detection), a fixed cost that would
+# dominate a sweep of a few seconds.
+FAULTS_SWEEP=$(dirname "$0")/storm.toml
 source "$(dirname "$0")/lib.sh"
 use_reference
 

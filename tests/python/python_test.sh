@@ -36,7 +36,7 @@ grep -q "tiny: 4 experiments" "$TMP/query.log" || fail "query.py: $(cat "$TMP/qu
   fail "compare_sweeps.py failed: $(cat "$TMP/compare.log")"
 grep -q "0.0000" "$TMP/compare.log" || fail "compare_sweeps.py: a sweep against itself: $(cat "$TMP/compare.log")"
 
-ERCS_TEST_DB=$db "$PY" -m unittest -v "$SRC/tests/python/test_ercs.py" >"$TMP/unittest.log" 2>&1 ||
+ERCS_TEST_DB=$db "$PY" "$SRC/tests/python/test_ercs.py" -v >"$TMP/unittest.log" 2>&1 ||
   { cat "$TMP/unittest.log"; fail "tests/python/test_ercs.py failed"; }
 tail -3 "$TMP/unittest.log"
 echo "ok: import ercs after the set-up; the package's tests and 5 examples pass on a real ledger"
