@@ -300,6 +300,22 @@ void AnalyseTypeTests(const Model& m, Analysis& a) {
       k += g.empty() ? 0 : 1;
     }
     sizes.emplace_back(k, n);
+    // a type with one instance has no spread of its own: the tests would
+    // lean on the other types' alone (a 1-instance type gave F = 4.2e5 on
+    // df2 = 1), so they are not computed and the page says why
+    std::string singletons;
+    for (size_t ty = 0; ty < groups.size(); ++ty) {
+      if (groups[ty].size() == 1) singletons += (singletons.empty() ? "" : ", ") + m.types[ty];
+    }
+    if (!singletons.empty()) {
+      if (a.type_tests_missing.empty()) {
+        a.type_tests_missing = "not computed: a type with a single instance has no spread to test against (" +
+                               singletons + "); a sweep needs at least 2 instances of every type";
+      }
+      anova.push_back(std::nullopt);
+      kruskal.push_back(std::nullopt);
+      continue;
+    }
     anova.push_back(OneWayAnova(groups));
     kruskal.push_back(KruskalWallis(groups));
   }

@@ -572,6 +572,9 @@ SoFar RunningTotals(const Model& m, const ExperimentRecord& e) {
   return s;
 }
 
+// Ours: the fewest instance means a convergence band is drawn from.
+constexpr size_t kMinBandInstances = 3;
+
 // Per task and type and generation: each instance's mean best-so-far over
 // its replicates that have reached it, then the mean and a 95% t interval
 // over the instances; x is the mean evaluations run by those replicates.
@@ -609,7 +612,11 @@ Table Convergence(const Model& m, int stored) {
           if (!reps.empty()) means.push_back(Mean(reps));
         }
         if (means.empty()) continue;
-        const std::optional<MeanInterval> ci = ConfidenceInterval(means, kConfidenceLevel);
+        // a band from fewer than kMinBandInstances means is not shown (from 2,
+        // t(0.975, 1) = 12.7 stretches it far past what the task can score)
+        const std::optional<MeanInterval> ci = means.size() >= kMinBandInstances
+                                                   ? ConfidenceInterval(means, kConfidenceLevel)
+                                                   : std::nullopt;
         c.rows.push_back({Value::Int(m.tasks[t]), Value::Text(TaskLabel(m.tasks[t])), Value::Text(m.types[ty]),
                           Value::Int(g), Value::Int(static_cast<int64_t>(means.size())),
                           Value::Num(chromosomes / replicates), Value::Num(evaluations / replicates),

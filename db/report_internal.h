@@ -272,6 +272,9 @@ struct Analysis {
   int significant_correlations = 0, tested_correlations = 0;
   std::vector<std::array<int, 3>> triples;  // task positions
   std::string test_unit;                    // "replicates" or "instances"
+  // Why the type tests were not computed (a type with a single instance:
+  // no within-type spread to test against); empty when they were.
+  std::string type_tests_missing;
   ReplicateAnalysis replicates;
   RobustnessAnalysis robustness;
   OptimizerAnalysis optimizers;

@@ -398,6 +398,10 @@ void Significance(const PageInput& in, Page& pg) {
   for (const auto& row : in.a.type_tests.rows) {
     if (row[8].number && *row[8].number < kSignificance) sig += (sig.empty() ? "" : ", ") + row[1].text;
   }
+  if (!in.a.type_tests_missing.empty()) {
+    pg.P("Type tests " + Html(in.a.type_tests_missing) + ".");
+    return;
+  }
   pg.P(sig.empty() ? "At no task is the difference between types significant by ANOVA at p &lt; 0.05."
                    : "The difference between types is significant by ANOVA at p &lt; 0.05 (uncorrected) at: " +
                          Html(sig) + "; the Holm-adjusted p across tasks is in column anova_p_holm.");

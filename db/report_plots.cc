@@ -314,7 +314,7 @@ std::optional<Plot> ConvergencePlot(const Model& m, const Analysis& a, size_t t)
   Plot p;
   p.name = "convergence_" + std::to_string(task) + "_" + FileToken(TaskLabel(task));
   p.caption = TaskLabel(task) + ": best fitness so far against evaluations run, mean over instances of a type "
-              "with its 95% band.";
+              "with its 95% band (drawn from 3 or more instances; from fewer, none).";
   std::string series;
   int block = 0;
   for (size_t ty = 0; ty < m.types.size(); ++ty) {

@@ -184,19 +184,18 @@ TEST_F(ReportTest, FeaturesAndCorrelationsAreExact) {
 TEST_F(ReportTest, TypeTestsAcrossInstancesWithoutReplicates) {
   BuildSmall();
   ASSERT_EQ(Run({"report", "--no-gaits", "--out", report_dir(), "--gnuplot", ""}), 0) << err_.str();
-  // level: snake {2, 4}, starfish {6}: F = 6 / 2 = 3 on (1, 1) df, p = 1/3;
-  //   ranks 1 2 | 3, H = 1.5, p = erfc(sqrt(0.75)) (chi-square, 1 df).
-  // rotation: snake {1, 1}, starfish {3}: no spread within, F = inf, p = 0;
-  //   ranks 1.5 1.5 | 3, H = 1.5 / 0.75 = 2, p = erfc(1).
-  // effect sizes: level eta^2 = SSB / SST = 6 / 8, epsilon^2 = H / (N - 1) = 1.5 / 2;
-  //   rotation eta^2 = 1 (no spread within), epsilon^2 = 2 / 2.
-  // Holm over the two tasks: ANOVA 0 * 2, max(0, 1/3 * 1); Kruskal-Wallis
-  //   0.1573 * 2, then max(0.3146, 0.2207 * 1).
+  // snake {2, 4}, starfish {6}: starfish has a single instance, no spread
+  // of its own, so the type tests are not computed (before: F = 3 on (1, 1)
+  // df at level, inf at rotation) and the page says why. OneWayAnova's and
+  // KruskalWallis's arithmetic is tested in tests/common/findings_test.cc.
   EXPECT_EQ(Out("type_tests.csv"),
             "task,task_name,unit,groups,n,anova_f,anova_df1,anova_df2,anova_p,kruskal_h,kruskal_df,kruskal_p,"
             "anova_eta2,anova_p_holm,kruskal_epsilon2,kruskal_p_holm\n"
-            "0,level,instances,2,3,3,1,1,0.333333333333,1.5,1,0.22067136192,0.75,0.333333333333,0.75,0.314598414101\n"
-            "1,rotation,instances,2,3,inf,1,1,0,2,1,0.15729920705,1,0,1,0.314598414101\n");
+            "0,level,instances,2,3,,,,,,,,,,,\n"
+            "1,rotation,instances,2,3,,,,,,,,,,,\n");
+  EXPECT_NE(Out("index.html").find("Type tests not computed: a type with a single instance has no spread to test "
+                                   "against (starfish)"),
+            std::string::npos);
   const std::string page = Out("index.html");
   EXPECT_NE(page.find("treat the instances (morphologies) of a type as its observations"), std::string::npos);
   // one replicate: the interval columns are empty
@@ -323,13 +322,12 @@ TEST_F(ReportTest, FinishedSweepWithReplicatesHasIntervalsAndTests) {
             "snake-1,snake,0,level,2,4,1.41421356237,-8.70620473617,16.7062047362\n"
             "starfish-0,starfish,0,level,2,11,1.41421356237,-1.70620473617,23.7062047362\n");
   // instances as units, not the replicates pooled: snake {3, 4}, starfish
-  // {11}; grand 6, SSB = 2 * 6.25 + 25 = 37.5, SSW = 0.5, F = 37.5 / 0.5 on
-  // (1, 1) df, eta^2 = 37.5 / 38; ranks 1 2 | 3: H = 1.5, epsilon^2 = 0.75.
+  // {11}; starfish's one instance leaves the tests uncomputed (before: F =
+  // 75 on (1, 1) df from the two snakes' spread alone)
   EXPECT_EQ(Out("type_tests.csv"),
             "task,task_name,unit,groups,n,anova_f,anova_df1,anova_df2,anova_p,kruskal_h,kruskal_df,kruskal_p,"
             "anova_eta2,anova_p_holm,kruskal_epsilon2,kruskal_p_holm\n"
-            "0,level,instances,2,3,75,1,1,0.0731863950403,1.5,1,0.22067136192,0.986842105263,0.0731863950403,0.75,"
-            "0.22067136192\n");
+            "0,level,instances,2,3,,,,,,,,,,,\n");
   EXPECT_EQ(Out("scores.csv"),
             "morphology,type,task,task_name,replicates,unfinished,score,normalised\n"
             "snake-0,snake,0,level,2,0,3,0\n"
