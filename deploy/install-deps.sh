@@ -32,6 +32,7 @@ if ((!build_only)); then
   packages+=(
     python3 python3-yaml  # shell tests' helpers; tests/deploy's manifest checks
     python3-pandas        # python/ercs (the ledger as DataFrames) and examples/
+    curl                  # tests/e2e/dashboard_test.sh: requests to ercs-query serve
     iproute2              # ss (tests/lib.sh free_port), ip netns (multihost, faults partition)
     iptables              # tests/faults: the network-partition case
     slurm-wlm munge       # tests/slurm: a private single-node Slurm cluster
