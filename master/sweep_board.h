@@ -141,6 +141,11 @@ class SweepBoard final : public JobBoard {
   void KeyedWorker(std::string_view worker, std::string_view key) override {
     worker_keys_.insert_or_assign(std::string(worker), std::string(key));
   }
+  // The master runs workers of its own (--local-workers): plain peers then
+  // never run checks (their connections may all be one operator's), and
+  // while none of its own workers is present (before they join, while one
+  // restarts) no check is given up as unverified.
+  void ExpectOwnWorkers(bool expect) { expect_own_ = expect; }
   Status RecordWorkerEvent(std::string_view kind, std::string_view detail) override;
   std::vector<std::string> TakeQuarantinedWorkers() override;
   Status WorkersPresent(const std::vector<std::string>& workers, double now) override;
@@ -262,6 +267,8 @@ class SweepBoard final : public JobBoard {
   // Whether `worker` may run check `c` now: not quarantined, its voice has
   // not run it, and a plain peer only when no present vouched worker may.
   bool MayRunCheck(const Check& c, std::string_view worker) const;
+  // Whether the master expects its own workers and none is present now.
+  bool AwaitingOwnWorkers() const;
   Status CheckResult(int64_t job_id, const JobResult& result, std::string_view worker);
   // Stores the aggregate of `ind`'s scenario results (robust sweeps).
   Status StoreRobustFitness(int experiment, const IndividualRecord& ind);
@@ -332,6 +339,7 @@ class SweepBoard final : public JobBoard {
   std::set<int64_t> discarded_;                 // jobs deleted by a rebreed this run
   std::set<std::string, std::less<>> own_workers_;  // OwnWorker
   std::map<std::string, std::string, std::less<>> worker_keys_;  // KeyedWorker: worker -> CURVE key
+  bool expect_own_ = false;                                       // ExpectOwnWorkers
   std::vector<std::string> present_;            // the workers at the last WorkersPresent
   std::vector<std::string> newly_quarantined_;  // for TakeQuarantinedWorkers
   bool sweep_marked_ = false;

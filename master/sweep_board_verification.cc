@@ -138,11 +138,18 @@ bool SweepBoard::MayRunCheck(const Check& c, std::string_view worker) const {
     if (VoiceOf(r) == voice) return false;  // another connection of one key
   }
   if (Vouched(worker)) return true;
-  // plain peers may all be one operator's: while a vouched worker that may
-  // run the check is present, they do not check each other
+  // plain peers may all be one operator's: with the master's own workers
+  // they check nothing, and otherwise not while a vouched worker that may
+  // run the check is present
+  if (expect_own_) return false;
   return std::none_of(present_.begin(), present_.end(), [&](const std::string& w) {
     return w != worker && Vouched(w) && MayRunCheck(c, w);
   });
+}
+
+bool SweepBoard::AwaitingOwnWorkers() const {
+  return expect_own_ && std::none_of(present_.begin(), present_.end(),
+                                     [&](const std::string& w) { return own_workers_.count(w) != 0; });
 }
 
 std::optional<Job> SweepBoard::LeaseCheck(std::string_view worker, const JobChoice& choice) {
@@ -378,8 +385,8 @@ Status SweepBoard::WorkersPresent(const std::vector<std::string>& workers, doubl
     auto it = checks_.find(id);
     if (it == checks_.end() || it->second.leased_attempt != 0) continue;
     Check& c = it->second;
-    const bool someone =
-        std::any_of(workers.begin(), workers.end(), [&](const std::string& w) { return MayRunCheck(c, w); });
+    const bool someone = AwaitingOwnWorkers() || std::any_of(workers.begin(), workers.end(),
+                                                             [&](const std::string& w) { return MayRunCheck(c, w); });
     if (someone) {
       c.stuck_since = -1;
     } else if (c.stuck_since < 0) {
@@ -431,8 +438,9 @@ bool SweepBoard::BreedingWaits(int experiment) {
     // would only wait for that)
     auto c = checks_.find(id);
     if (c == checks_.end()) continue;
-    waits = waits || std::any_of(present_.begin(), present_.end(),
-                                 [&](const std::string& w) { return MayRunCheck(c->second, w); });
+    waits = waits || AwaitingOwnWorkers() ||
+            std::any_of(present_.begin(), present_.end(),
+                        [&](const std::string& w) { return MayRunCheck(c->second, w); });
   }
   return waits;
 }

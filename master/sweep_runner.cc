@@ -216,6 +216,7 @@ StatusOr<RunEnd> RunResolvedSweep(const RunOptions& options, const ResolvedSweep
   if (!options.fault.empty()) (*board)->SetFaultForTesting(options.fault, fault_genes);
   (*board)->SetAllowMixedPhysics(options.allow_mixed_physics);
   (*board)->SetReuse(options.reuse);
+  (*board)->ExpectOwnWorkers(options.local_workers > 0);
   const SweepProgress start = (*board)->Progress();
   spdlog::info("sweep '{}': {} experiments, {} ({} of {} jobs done)", sweep.config.name, start.experiments,
                (*board)->resumed() ? "resuming" : "new", start.jobs_done, start.jobs_total);

@@ -358,14 +358,47 @@ TEST_F(SweepBoardRebreedTest, ColludingPlainPeersNeverOutvoteTheMastersOwnWorker
   std::vector<std::string> quarantined = *ledger_->QuarantinedWorkers(board_->sweep_id());
   std::sort(quarantined.begin(), quarantined.end());
   EXPECT_EQ(quarantined, (std::vector<std::string>{"r:1", "r:2"}));
-  for (const JobRecord& j : *ledger_->Jobs(board_->sweep_id())) {
+  const std::vector<JobRecord> jobs = *ledger_->Jobs(board_->sweep_id());
+  for (const JobRecord& j : jobs) {
     auto ev = ledger_->Evaluation(j.id);
     ASSERT_TRUE(ev.ok() && ev->has_value());
     EXPECT_EQ((*ev)->worker, "own:1") << "job " << j.id;
   }
   // no check of a plain peer's result was decided by another plain peer
-  for (const VerificationRecord& v : *ledger_->Verifications(board_->sweep_id())) {
+  const std::vector<VerificationRecord> verifications = *ledger_->Verifications(board_->sweep_id());
+  for (const VerificationRecord& v : verifications) {
     if (v.first_worker != "own:1") EXPECT_NE(v.workers.find("own:1"), std::string::npos) << "job " << v.job_id;
+  }
+}
+
+// With the master's own workers expected (--local-workers), plain peers check
+// nothing even before those workers join (a slow start under a sanitizer let
+// two forger identities confirm each other's lies), and no check is given up
+// as unverified while none of them is present.
+TEST_F(SweepBoardRebreedTest, WithOwnWorkersExpectedPlainPeersCheckNothingEvenBeforeTheyJoin) {
+  OpenText(LongSweepText(0.02));
+  board_->ExpectOwnWorkers(true);
+  for (int t = 0; t < 20; ++t) {
+    ASSERT_TRUE(board_->WorkersPresent({"r:1", "r:2"}, t).ok());
+    Work("r:1", /*liar=*/true);
+    Work("r:2", /*liar=*/true);
+  }
+  // nothing concluded while the own worker was away: no match of two plain peers, nothing unverified
+  EXPECT_TRUE(ledger_->Verifications(board_->sweep_id())->empty());
+  board_->OwnWorker("own:1");
+  for (int round = 0; round < 4000 && !board_->Finished(); ++round) {
+    Work("own:1");
+    ASSERT_TRUE(board_->WorkersPresent({"own:1", "r:1", "r:2"}, 20 + round).ok());
+  }
+  ASSERT_TRUE(board_->Finished());
+  std::vector<std::string> quarantined = *ledger_->QuarantinedWorkers(board_->sweep_id());
+  std::sort(quarantined.begin(), quarantined.end());
+  EXPECT_EQ(quarantined, (std::vector<std::string>{"r:1", "r:2"}));
+  const std::vector<JobRecord> jobs = *ledger_->Jobs(board_->sweep_id());
+  for (const JobRecord& j : jobs) {
+    auto ev = ledger_->Evaluation(j.id);
+    ASSERT_TRUE(ev.ok() && ev->has_value());
+    EXPECT_EQ((*ev)->worker, "own:1") << "job " << j.id;
   }
 }
 
@@ -386,7 +419,8 @@ TEST_F(SweepBoardRebreedTest, ConnectionsOfOneCurveKeySpeakWithOneVoice) {
   }
   ASSERT_TRUE(board_->Finished());
   int of_key_a = 0, unresolved = 0;
-  for (const VerificationRecord& v : *ledger_->Verifications(board_->sweep_id())) {
+  const std::vector<VerificationRecord> verifications = *ledger_->Verifications(board_->sweep_id());
+  for (const VerificationRecord& v : verifications) {
     if (v.first_worker == "k:3") continue;
     ++of_key_a;
     unresolved += v.outcome == "unresolved";
