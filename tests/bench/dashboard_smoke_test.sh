@@ -7,8 +7,8 @@ BIN=${ERCS_BIN_DIR:?}
 SRC=${ERCS_SOURCE_DIR:?}
 out=$(mktemp)
 trap 'rm -f "$out"' EXIT
-ERCS_BIN_DIR=$BIN timeout 180 bash "$SRC/tests/bench/dashboard_bench.sh" --rounds 1 --population 10 --generations 3 \
-  --seconds 2 >"$out" 2>&1 || { cat "$out"; fail "dashboard_bench.sh did not finish"; }
+ERCS_BIN_DIR=$BIN timeout 180 bash "$SRC/tests/bench/dashboard_bench.sh" --rounds 1 --population 10 --generations 6 \
+  --seconds 4 >"$out" 2>&1 || { cat "$out"; fail "dashboard_bench.sh did not finish"; }
 cat "$out"
 grep -q "^median wall: plain [0-9]* ms, polled [0-9]* ms; ratio [0-9.]*;" "$out" || fail "no ratio line"
 grep -q "polled [0-9]* ms ([1-9][0-9]* requests" "$out" || fail "the dashboard answered no request"
