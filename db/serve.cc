@@ -135,6 +135,7 @@ StatusOr<std::string> DashboardSweepJson(Ledger& ledger, const std::string& name
   std::vector<std::string> morphologies;
   std::vector<int> tasks;
   std::map<std::pair<std::string, int>, std::pair<double, int>> sums;
+  std::map<std::pair<std::string, int>, int> champion;  // the replicate with the highest best: its gait
   for (const ExperimentRecord& e : *experiments) {
     if (std::find(morphologies.begin(), morphologies.end(), e.morphology) == morphologies.end())
       morphologies.push_back(e.morphology);
@@ -143,6 +144,8 @@ StatusOr<std::string> DashboardSweepJson(Ledger& ledger, const std::string& name
     auto& [sum, n] = sums[{e.morphology, e.task}];
     sum += best_of[e.index];
     ++n;
+    auto [c, fresh] = champion.try_emplace({e.morphology, e.task}, e.index);
+    if (!fresh && best_of[e.index] > best_of[c->second]) c->second = e.index;
   }
   std::sort(tasks.begin(), tasks.end());
   json cells = json::array();
@@ -163,6 +166,7 @@ StatusOr<std::string> DashboardSweepJson(Ledger& ledger, const std::string& name
                        {"task", std::string(TaskName(static_cast<Task>(t)))},
                        {"score", mean},
                        {"replicates", it->second.second},
+                       {"champion", champion[{m, t}]},
                        {"normalised", hi > lo ? (mean - lo) / (hi - lo) : 1.0}});
     }
   }

@@ -80,7 +80,8 @@ function render(d) {
       const c = cell(m, t);
       if (!c) return `<td class="muted">&ndash;</td>`;
       const light = 95 - 55 * c.normalised;
-      return `<td class="filled" style="background:hsl(150,55%,${light}%)" title="score ${c.score.toPrecision(4)}, ${c.replicates} replicate(s)">${c.normalised.toFixed(2)}</td>`;
+      return `<td class="filled" style="background:hsl(150,55%,${light}%)" title="score ${c.score.toPrecision(4)}, ${c.replicates} replicate(s); click: the best replicate's gait">` +
+        `<a style="color:inherit;text-decoration:none" target="_blank" href="/gait?name=${encodeURIComponent(d.name)}&amp;experiment=${c.champion}">${c.normalised.toFixed(2)}</a></td>`;
     }).join("") + "</tr>").join("") + "</table>";
   const exps = d.experiments_detail.filter(e => e.curve.length);
   let gmax = 1, lo = Infinity, hi = -Infinity;

@@ -82,6 +82,9 @@ wait_exit_master() { for _ in $(seq 1 3000); do kill -0 "$MASTER" 2>/dev/null ||
 wait_exit_master || fail "the sweep did not finish"
 cells=$(curl -sf "${URL}api/sweep?name=storm" | grep -o '"normalised":' | wc -l)
 [ "$cells" -eq 4 ] || fail "the finished sweep's heat map has $cells cells, expected 4 (2 morphologies x 2 tasks)"
+# each cell names the experiment whose gait it links to (one replicate here: its own)
+[ "$(curl -sf "${URL}api/sweep?name=storm" | grep -o '"champion":[0-9]*' | sort -u | wc -l)" -eq 4 ] ||
+  fail "the heat map's cells do not name 4 distinct champion experiments"
 kill -TERM "$SERVER"
 wait "$SERVER" || fail "serve did not exit 0 on SIGTERM"
 echo "ok: the dashboard followed the live sweep ($first, then more evaluations; curves grew) and refused bad requests"
