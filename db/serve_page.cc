@@ -25,11 +25,13 @@ table.heat td{color:#000;min-width:70px}
 </style></head>
 <body>
 <header><h1>ERCS dashboard</h1><label>sweep <select id="sweep"></select></label>
+<label>compare with <select id="compare"></select></label>
 <span id="updated" class="muted"></span></header>
 <main>
 <section><h2>Progress</h2><div id="progress"></div></section>
 <section><h2>Verification and workers</h2><div id="counters" class="counters"></div><p id="workers" class="muted"></p></section>
-<section class="wide"><h2>Best score: morphology x task (normalised per task; mean over replicates)</h2><div id="heat"></div></section>
+<section class="wide"><h2>Best score: morphology x task (normalised per task; mean over replicates)</h2><div id="heat"></div>
+<div id="heat2"></div></section>
 <section><h2>Best-so-far fitness per experiment</h2><svg id="curves" width="640" height="320"></svg><div id="legend" class="muted"></div></section>
 <section><h2>Evaluations per 10 s</h2><svg id="rate" width="640" height="320"></svg></section>
 <section class="wide"><h2>Experiments</h2><div id="experiments" style="max-height:360px;overflow:auto"></div></section>
@@ -37,9 +39,12 @@ table.heat td{color:#000;min-width:70px}
 <script>
 "use strict";
 let current = decodeURIComponent((location.hash.match(/sweep=([^&]*)/) || [])[1] || "");
+let compare = decodeURIComponent((location.hash.match(/compare=([^&]*)/) || [])[1] || "");
 const $ = id => document.getElementById(id);
+const setHash = () => { location.hash = "sweep=" + encodeURIComponent(current) + (compare ? "&compare=" + encodeURIComponent(compare) : ""); };
 const esc = s => String(s).replace(/[&<>"]/g, c => ({"&":"&amp;","<":"&lt;",">":"&gt;",'"':"&quot;"})[c]);
-$("sweep").onchange = e => { current = e.target.value; location.hash = "sweep=" + encodeURIComponent(current); tick(); };
+$("sweep").onchange = e => { current = e.target.value; setHash(); tick(); };
+$("compare").onchange = e => { compare = e.target.value; setHash(); tick(); };
 function svgEl(svg, tag, attrs, text) {
   const el = document.createElementNS("http://www.w3.org/2000/svg", tag);
   for (const k in attrs) el.setAttribute(k, attrs[k]);
@@ -59,6 +64,18 @@ function axes(svg, xmax, ylo, yhi, xlabel, ylabel) {
   return {x: v => M + (W - 10 - M) * v / Math.max(1e-9, xmax), y: v => H - M - (H - M - 10) * (v - ylo) / Math.max(1e-9, yhi - ylo)};
 }
 const colours = ["#1b9e77","#d95f02","#7570b3","#e7298a","#66a61e","#e6ab02","#a6761d","#666666"];
+function heatTable(d, id) {
+  const h = d.heatmap;
+  const cell = (m, t) => h.cells.find(c => c.morphology === m && c.task === t);
+  return `<table class="heat" id="${id}"><tr><th></th>${h.tasks.map(t => `<th>${esc(t)}</th>`).join("")}</tr>` +
+    h.morphologies.map(m => `<tr><th>${esc(m)}</th>` + h.tasks.map(t => {
+      const c = cell(m, t);
+      if (!c) return `<td class="muted">&ndash;</td>`;
+      const light = 95 - 55 * c.normalised;
+      return `<td class="filled" style="background:hsl(150,55%,${light}%)" title="score ${c.score.toPrecision(4)}, ${c.replicates} replicate(s); click: the best replicate's gait">` +
+        `<a style="color:inherit;text-decoration:none" target="_blank" href="/gait?name=${encodeURIComponent(d.name)}&amp;experiment=${c.champion}">${c.normalised.toFixed(2)}</a></td>`;
+    }).join("") + "</tr>").join("") + "</table>";
+}
 function render(d) {
   const pct = d.experiments ? 100 * d.experiments_done / d.experiments : 0;
   $("progress").innerHTML =
@@ -73,16 +90,7 @@ function render(d) {
     ["requeued", s.requeued], ["reused", s.results_reused]];
   $("counters").innerHTML = items.map(([k, v]) => `<div><span>${k}</span>${v}</div>`).join("");
   $("workers").textContent = d.workers_note;
-  const h = d.heatmap;
-  const cell = (m, t) => h.cells.find(c => c.morphology === m && c.task === t);
-  $("heat").innerHTML = `<table class="heat" id="heatmap"><tr><th></th>${h.tasks.map(t => `<th>${esc(t)}</th>`).join("")}</tr>` +
-    h.morphologies.map(m => `<tr><th>${esc(m)}</th>` + h.tasks.map(t => {
-      const c = cell(m, t);
-      if (!c) return `<td class="muted">&ndash;</td>`;
-      const light = 95 - 55 * c.normalised;
-      return `<td class="filled" style="background:hsl(150,55%,${light}%)" title="score ${c.score.toPrecision(4)}, ${c.replicates} replicate(s); click: the best replicate's gait">` +
-        `<a style="color:inherit;text-decoration:none" target="_blank" href="/gait?name=${encodeURIComponent(d.name)}&amp;experiment=${c.champion}">${c.normalised.toFixed(2)}</a></td>`;
-    }).join("") + "</tr>").join("") + "</table>";
+  $("heat").innerHTML = heatTable(d, "heatmap");
   const exps = d.experiments_detail.filter(e => e.curve.length);
   let gmax = 1, lo = Infinity, hi = -Infinity;
   for (const e of exps) for (const [g, f] of e.curve) { gmax = Math.max(gmax, g); lo = Math.min(lo, f); hi = Math.max(hi, f); }
@@ -114,7 +122,16 @@ async function tick() {
     const sel = $("sweep");
     if (!current && sweeps.length) current = (sweeps.find(s => !s.finished) || sweeps[sweeps.length - 1]).name;
     sel.innerHTML = sweeps.map(s => `<option${s.name === current ? " selected" : ""}>${esc(s.name)}</option>`).join("");
+    $("compare").innerHTML = `<option value="">none</option>` +
+      sweeps.map(s => `<option${s.name === compare ? " selected" : ""}>${esc(s.name)}</option>`).join("");
     if (current) render(await (await fetch("/api/sweep?name=" + encodeURIComponent(current))).json());
+    if (compare) {
+      const o = await (await fetch("/api/sweep?name=" + encodeURIComponent(compare))).json();
+      $("heat2").innerHTML = o.heatmap ? `<h2>compared with ${esc(o.name)} (${o.evaluations.toLocaleString("en")} evaluations)</h2>` +
+        heatTable(o, "heatmap-compare") : `<p class="muted">${esc(o.error || "no such sweep")}</p>`;
+    } else {
+      $("heat2").innerHTML = "";
+    }
     $("updated").textContent = "updated " + new Date().toLocaleTimeString();
   } catch (e) {
     $("updated").textContent = "server unreachable: " + e;

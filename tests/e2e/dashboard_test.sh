@@ -60,6 +60,9 @@ if [ -n "$browser" ]; then
   b=$(shown "$TMP/dom2.html")
   [ "${b:-0}" -gt "$a" ] || fail "the rendered count did not rise ($a, then ${b:-none})"
   [ "$(grep -o 'class="filled"' "$TMP/dom2.html" | wc -l)" -ge 1 ] || fail "the heat map has no filled cell"
+  # comparing studies: a second sweep's heat map beside the first (here the same sweep)
+  URL="${URL}#sweep=storm&compare=storm" dom --dump-dom >"$TMP/dom3.html"
+  grep -q 'id="heatmap-compare"' "$TMP/dom3.html" || fail "the page did not draw the compared sweep's heat map"
   dom --screenshot="$TMP/dashboard.png" >/dev/null
   [ "$(head -c 8 "$TMP/dashboard.png" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a ] ||
     fail "no PNG screenshot"
