@@ -48,3 +48,6 @@ set_tests_properties(bench.sensitivity_smoke PROPERTIES LABELS bench TIMEOUT 120
 add_test(NAME bench.dashboard_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/dashboard_smoke_test.sh)
 set_tests_properties(bench.dashboard_smoke PROPERTIES LABELS bench RUN_SERIAL TRUE TIMEOUT 240
   ENVIRONMENT "ERCS_BIN_DIR=${CMAKE_BINARY_DIR}/bin;ERCS_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+add_test(NAME bench.body_search_busy_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/body_search_busy_smoke_test.sh)
+set_tests_properties(bench.body_search_busy_smoke PROPERTIES LABELS bench RUN_SERIAL TRUE TIMEOUT 300
+  ENVIRONMENT "ERCS_BIN_DIR=${CMAKE_BINARY_DIR}/bin;ERCS_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
