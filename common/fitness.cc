@@ -1,13 +1,12 @@
 // Fitness bookkeeping (report eqs. 3.1-3.3).
 #include "common/fitness.h"
 
-#include <cstdio>
-#include <cstdlib>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
+
+#include "common/format.h"
 
 namespace ercs {
 namespace {
@@ -85,17 +84,7 @@ FitnessRange FitnessBounds(Task task, const SimulationSettings& settings) {
 
 Status CheckResultPlausible(Task task, const SimulationSettings& settings, int64_t expected_steps, double fitness,
                             bool valid, double energy, int64_t steps) {
-  // shortest round-trip text: 1e+300, not 301 digits; 0.1, not 0.100000
-  auto num = [](double x) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.17g", x);
-    for (int precision = 1; precision < 17; ++precision) {
-      char shorter[32];
-      std::snprintf(shorter, sizeof shorter, "%.*g", precision, x);
-      if (std::strtod(shorter, nullptr) == x) return std::string(shorter);
-    }
-    return std::string(buf);
-  };
+  const auto num = FormatShortestExact;  // 1e+300, not 301 digits
   auto bad = [&](const std::string& what) {
     return Status::InvalidArgument(std::string(valid ? "valid" : "invalid") + " result for task " +
                                    std::string(TaskName(task)) + ": " + what);
