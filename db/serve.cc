@@ -5,19 +5,17 @@
 
 #include <algorithm>
 #include <chrono>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <mutex>
-#include <set>
 #include <thread>
 #include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "common/os/file.h"
 #include "common/sweep_config.h"
 #include "common/task.h"
 #include "db/report_gaits.h"
@@ -292,10 +290,7 @@ Status Serve(const ServeOptions& options, const std::atomic<bool>& stop, std::os
       }
       cached = gait_pages.emplace(key, dir + "/" + run.gaits[0].page).first;
     }
-    std::ifstream in(cached->second, std::ios::binary);
-    std::ostringstream page;
-    page << in.rdbuf();
-    reply(res, page.str(), "text/html; charset=utf-8");
+    reply(res, ReadFile(cached->second), "text/html; charset=utf-8");
   });
   // the viewer's script that the gait pages load (relative "viewer.js"),
   // as the replays wrote it beside their pages
@@ -307,11 +302,8 @@ Status Serve(const ServeOptions& options, const std::atomic<bool>& stop, std::os
         path = (std::filesystem::path(gait_pages.begin()->second).parent_path() / "viewer.js").string();
       }
     }
-    std::ifstream in(path, std::ios::binary);
-    if (path.empty() || !in) return reply(res, Status::NotFound("no gait was replayed yet"), "application/json");
-    std::ostringstream script;
-    script << in.rdbuf();
-    reply(res, script.str(), "text/javascript");
+    if (path.empty()) return reply(res, Status::NotFound("no gait was replayed yet"), "application/json");
+    reply(res, ReadFile(path), "text/javascript");
   });
   // nothing else exists (no files are served): 404 for every other path
 
