@@ -22,7 +22,11 @@
 # To be sure the worker really holds a job when stopped: after the stop, a
 # job the ledger shows leased to it must reach its deadline (a requeue event)
 # instead of being completed by a result that was already on its way; if all
-# its results were in flight we resume the worker and try again.
+# its results were in flight we resume the worker and try again. The worker
+# stopped is one the ledger shows holding a job at that moment: a newcomer's
+# results are all verified first (common/verification.h), and a worker that
+# falls behind may spend the whole of this short sweep running those checks,
+# whose leases are the board's and not the ledger's.
 source "$(dirname "$0")/lib.sh"
 use_reference
 total=$(stat "$REF_DB" evaluations)
@@ -40,9 +44,9 @@ for i in 1 2; do
   workers+=($!)
   PIDS+=($!)
 done
-victim=${workers[0]}
-name=$(worker_name "$victim")
 wait_until 60 "the first results" evaluations_at_least "$db" 4
+victim=
+name=
 
 # held_jobs: "JOB ATTEMPT" per lease the ledger shows the victim holding (a
 # worker may hold more than one: a running job and prefetched ones)
@@ -64,7 +68,22 @@ all_resolved() {
 }
 # stuck: the victim's leases that passed their deadline ("JOB ATTEMPT" each)
 stuck=()
+# leaseholder: the pid of a worker the ledger shows holding a job, if any
+leaseholder() {
+  local w
+  for w in "${workers[@]}"; do
+    [ -n "$(sql "$db" "SELECT 1 FROM jobs WHERE state = 1 AND lease_worker = '$(worker_name "$w")' LIMIT 1")" ] &&
+      { echo "$w"; return 0; }
+  done
+  return 0
+}
 for try in $(seq 1 20); do
+  victim=$(leaseholder)
+  if [ -z "$victim" ]; then
+    sleep 0.1
+    continue
+  fi
+  name=$(worker_name "$victim")
   kill -STOP "$victim"
   mapfile -t held < <(held_jobs)
   if [ "${#held[@]}" -gt 0 ]; then
@@ -117,13 +136,10 @@ for lease in "${stuck[@]}"; do
   [ "$(sql "$db" "SELECT count(*) FROM events WHERE kind = 'requeue' AND job_id = $job
         AND detail LIKE 'lease deadline passed%'")" -eq 1 ] || fail "job $job was not requeued at its deadline"
 done
-# the first lease to expire is logged; the others go back with it
-logged=0
-for lease in "${stuck[@]}"; do
-  read -r job attempt <<<"$lease"
-  grep -qF "lease of job $job attempt $attempt on $name passed its deadline" "$TMP/master.log" && logged=1
-done
-[ "$logged" -eq 1 ] || fail "the master did not log the deadline of any of ${stuck[*]}"
+# the first lease to expire is logged; the others go back with it (the
+# first may be a verification lease, which `stuck` does not show)
+grep -qE "lease of job [0-9]+ attempt [0-9]+ on $name passed its deadline" "$TMP/master.log" ||
+  fail "the master did not log the deadline of any lease of $name"
 [ "$(stat "$db" requeued)" -eq "${#stuck[@]}" ] ||
   fail "other requeues: $(sql "$db" "SELECT job_id || ':' || detail FROM events WHERE kind = 'requeue'")"
 # a strike only if the stopped worker held that job alone: the leases it
