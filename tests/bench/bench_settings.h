@@ -14,7 +14,8 @@
 //   cache interleave separate random, or an integer), torque
 //   torque_per_force, density, servo servo_speed, gain servo_gain, drive
 //   (servo | spring), ratio drive_ratio, damping spring_damping, flimit
-//   spring_force_limit, spring spring_model (implicit | bullet | bullet-unlimited).
+//   spring_force_limit, spring spring_model (implicit | bullet | bullet-unlimited),
+//   weight weight_mass, blocks block_scale, clearance spawn_clearance.
 #pragma once
 
 #include <time.h>
@@ -118,6 +119,9 @@ inline Status ApplyKey(const std::string& key, const std::string& value, const S
   if (key == "ratio") return number(base.sim.drive_ratio, s.sim.drive_ratio, 1e-9);
   if (key == "damping") return number(base.sim.spring_damping, s.sim.spring_damping, 0);
   if (key == "flimit") return number(base.sim.spring_force_limit, s.sim.spring_force_limit, 0);
+  if (key == "weight") return number(base.sim.weight_mass, s.sim.weight_mass, 1e-9);
+  if (key == "blocks") return number(base.sim.block_scale, s.sim.block_scale, 0);
+  if (key == "clearance") return number(base.world.spawn_clearance, s.world.spawn_clearance, 0);
   if (key == "drive") {
     StatusOr<Drive> d = ParseDrive(value);
     if (!d.ok()) return d.status();
@@ -144,7 +148,7 @@ inline Status ApplyKey(const std::string& key, const std::string& value, const S
   }
   return Status::InvalidArgument("unknown key '" + key +
                                  "' (known: hz iters control residual lazy margin erp split mode torque density "
-                                 "servo gain drive ratio damping flimit spring)");
+                                 "servo gain drive ratio damping flimit spring weight blocks clearance)");
 }
 
 // "NAME:k=v,..." | "k=v,..." | "default", over `base`. The error names the setting.

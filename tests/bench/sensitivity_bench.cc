@@ -55,6 +55,9 @@ default's, beside noise baselines (the default with other GA seeds).
   --threads T        worker threads (default 2)
   --csv FILE         also write one row per run and task as CSV
   --scores FILE      also write every experiment's best fitness as CSV
+  --motionless FILE  also write, per run, a motionless snake-1's fitness (every
+                     frequency gene 0) at level and weighted as CSV: the
+                     report's floor (0.456), a calibration's gate
   --seconds S        shorten every simulation to S s (smoke tests only)
   --help             this text
 )";
@@ -86,6 +89,7 @@ struct Options {
   int threads = 2;
   std::string csv;
   std::string scores;
+  std::string motionless;
   double seconds = 0;
   bool list = false;
 };
@@ -140,6 +144,8 @@ StatusOr<Options> ParseOptions(int argc, char** argv) {
       o.csv = value;
     } else if (arg == "--scores") {
       o.scores = value;
+    } else if (arg == "--motionless") {
+      o.motionless = value;
     } else if (arg == "--seconds") {
       const std::optional<double> s = bench::ParseNumber(value);
       if (!s || *s <= 0) return Status::InvalidArgument("--seconds must be a positive number, got '" + value + "'");
@@ -504,6 +510,33 @@ Status WriteScores(const std::string& path, const std::vector<Run>& runs, const 
   return OkStatus();
 }
 
+// A motionless snake-1 (frequency genes 0, the others mid-range) per run at
+// level and weighted, under each run's settings.
+Status WriteMotionless(const std::string& path, const std::vector<Run>& runs) {
+  FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) return Status::IOError("--motionless: cannot write '" + path + "'");
+  const BodyPlan plan = testing::BuiltinPlan("snake-1");
+  std::vector<double> genes;
+  for (size_t k = 0; k < plan.spines.size(); ++k) genes.insert(genes.end(), {0, 0.5, 0.5, 0.5});
+  std::fprintf(f, "run,task,fitness,valid\n");
+  for (const Run& run : runs) {
+    if (run.seed != runs[0].seed) continue;  // noise baselines share the default's settings
+    for (Task task : {Task::kLevel, Task::kWeighted}) {
+      EvaluationInput input;
+      input.plan = &plan;
+      input.task = task;
+      input.genes = genes;
+      input.simulation = run.setting.sim;
+      input.world = run.setting.world;
+      const EvaluationResult r = Evaluate(input);
+      std::fprintf(f, "%s,%s,%.17g,%d\n", run.setting.name.c_str(), std::string(TaskName(task)).c_str(), r.fitness,
+                   r.valid ? 1 : 0);
+    }
+  }
+  if (std::fclose(f) != 0) return Status::IOError("--motionless: error writing '" + path + "'");
+  return OkStatus();
+}
+
 int Main(int argc, char** argv) {
   StatusOr<Options> parsed = ParseOptions(argc, argv);
   if (!parsed.ok() && parsed.status().code() == StatusCode::kNotFound) {
@@ -533,6 +566,12 @@ int Main(int argc, char** argv) {
   }
   if (!o.scores.empty()) {
     if (Status s = WriteScores(o.scores, *runs, o, results); !s.ok()) {
+      std::fprintf(stderr, "ercs-bench-sensitivity: %s\n", s.message().c_str());
+      return 1;
+    }
+  }
+  if (!o.motionless.empty()) {
+    if (Status s = WriteMotionless(o.motionless, *runs); !s.ok()) {
       std::fprintf(stderr, "ercs-bench-sensitivity: %s\n", s.message().c_str());
       return 1;
     }
