@@ -51,3 +51,6 @@ set_tests_properties(bench.dashboard_smoke PROPERTIES LABELS bench RUN_SERIAL TR
 add_test(NAME bench.body_search_busy_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/body_search_busy_smoke_test.sh)
 set_tests_properties(bench.body_search_busy_smoke PROPERTIES LABELS bench RUN_SERIAL TRUE TIMEOUT 300
   ENVIRONMENT "ERCS_BIN_DIR=${CMAKE_BINARY_DIR}/bin;ERCS_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+add_test(NAME bench.scene_calibration_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scene_calibration_smoke_test.sh)
+set_tests_properties(bench.scene_calibration_smoke PROPERTIES LABELS bench TIMEOUT 240
+  ENVIRONMENT "ERCS_BIN_DIR=${CMAKE_BINARY_DIR}/bin;ERCS_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
