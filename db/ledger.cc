@@ -1304,8 +1304,14 @@ StatusOr<LedgerStats> Ledger::Stats(int64_t sweep_id) {
           st.results_reused = r.Int(1);
         });
     if (!q.ok()) return q;
-    q = impl_->Query("SELECT COUNT(*) FROM evaluations v JOIN jobs j ON j.id = v.job_id WHERE j.sweep_id = ?",
-                     [&](Binder& b) { b.Bind(1, sweep_id); }, [&](const Binder& r) { st.evaluations = r.Int(0); });
+    q = impl_->Query(
+        "SELECT COUNT(*), COUNT(DISTINCT CASE WHEN v.attempt > 0 THEN v.worker END) "
+        "FROM evaluations v JOIN jobs j ON j.id = v.job_id WHERE j.sweep_id = ?",
+        [&](Binder& b) { b.Bind(1, sweep_id); },
+        [&](const Binder& r) {
+          st.evaluations = r.Int(0);
+          st.result_workers = r.Int(1);
+        });
     if (!q.ok()) return q;
     q = impl_->Query("SELECT state, COUNT(*) FROM jobs WHERE sweep_id = ? GROUP BY state",
                      [&](Binder& b) { b.Bind(1, sweep_id); },
@@ -1334,7 +1340,7 @@ StatusOr<LedgerStats> Ledger::Stats(int64_t sweep_id) {
     q = impl_->Query(
         "SELECT COALESCE(SUM(outcome = 'match'), 0), COALESCE(SUM(outcome IN ('mismatch', 'unresolved')), 0), "
         "COALESCE(SUM(outcome = 'unverified'), 0), COALESCE(SUM(outcome = 'rerun'), 0), "
-        "COALESCE(SUM(corrected), 0) FROM verifications WHERE sweep_id = ?",
+        "COALESCE(SUM(corrected), 0), COALESCE(SUM(outcome = 'unresolved'), 0) FROM verifications WHERE sweep_id = ?",
         [&](Binder& b) { b.Bind(1, sweep_id); },
         [&](const Binder& r) {
           st.verified = r.Int(0);
@@ -1342,6 +1348,7 @@ StatusOr<LedgerStats> Ledger::Stats(int64_t sweep_id) {
           st.unverified = r.Int(2);
           st.reruns = r.Int(3);
           st.results_corrected = r.Int(4);
+          st.unresolved = r.Int(5);
         });
     if (!q.ok()) return q;
     q = impl_->Query("SELECT COUNT(*) FROM quarantined_workers WHERE sweep_id = ?",

@@ -161,7 +161,8 @@ enum class CommitOutcome { kAccepted, kDuplicate, kUnknownJob };
 
 struct LedgerStats {
   int64_t individuals = 0;
-  int64_t evaluations = 0;       // results accepted (evaluations actually used)
+  int64_t evaluations = 0;
+  int64_t result_workers = 0;  // distinct workers among the stored results this sweep evaluated itself       // results accepted (evaluations actually used)
   int64_t results_reused = 0;    // individuals whose genes were already evaluated
   int64_t requeues = 0;          // leases lost and requeued
   int64_t duplicates = 0;        // late or repeated results ignored
@@ -184,6 +185,7 @@ struct LedgerStats {
   // quarantined
   int64_t verified = 0;
   int64_t verification_mismatches = 0;
+  int64_t unresolved = 0;  // of the mismatches: results that differed and no third worker settled
   int64_t unverified = 0;
   int64_t reruns = 0;
   int64_t results_corrected = 0;

@@ -448,8 +448,8 @@ class QueryRunner {
         {"lease_expiries", st->lease_expiries}, {"timeouts", st->timeouts},
         {"workers_drained", st->workers_drained}, {"workers_barred", st->workers_barred},
         {"workers_refused", st->workers_refused},
-        {"verified", st->verified}, {"verification_mismatches", st->verification_mismatches},
-        {"unverified", st->unverified}, {"reruns", st->reruns}, {"results_corrected", st->results_corrected},
+        {"result_workers", st->result_workers}, {"verified", st->verified}, {"verification_mismatches", st->verification_mismatches},
+        {"unresolved", st->unresolved}, {"unverified", st->unverified}, {"reruns", st->reruns}, {"results_corrected", st->results_corrected},
         {"workers_quarantined", st->workers_quarantined},
         {"reused_across_sweeps", st->reused_across_sweeps}, {"rebreeds", st->rebreeds},
         {"rebred_generations", st->rebred_generations}, {"discarded_evaluations", st->discarded_evaluations}};

@@ -151,6 +151,7 @@ StatusOr<RunEnd> RunBodySearch(const RunOptions& options, const ResolvedSweep& b
     if (!ran.ok()) return ran.status();
     if (*ran == RunEnd::kInterrupted) return RunEnd::kInterrupted;
     if (*ran == RunEnd::kQuarantined) end = RunEnd::kQuarantined;
+    if (*ran == RunEnd::kUnverified && end == RunEnd::kFinished) end = RunEnd::kUnverified;
     auto results = ReadResults(options.db_path, name, bodies, c);
     if (!results.ok()) return results.status();
     const std::vector<double> fitness =

@@ -46,6 +46,7 @@ struct RunFlags {
   bool no_batch = false;
   bool no_reuse = false;
   bool allow_quarantined = false;
+  bool allow_unverified = false;
   CLI::Option* bind_option = nullptr;
 };
 
@@ -81,6 +82,9 @@ void AddRunCommand(CLI::App& app, RunFlags& flags) {
                 "(by default its result is reused: docs/usage.md, \"Results reused across sweeps\")");
   cmd->add_flag("--allow-quarantined", flags.allow_quarantined,
                 "exit 0 even if the sweep finished with quarantined jobs (else exit 3)");
+  cmd->add_flag("--allow-unverified", flags.allow_unverified,
+                "exit 0 even if results the verification policy asked to check are left unverified or "
+                "unresolved by two or more workers (else exit 4)");
   cmd->add_option("--heartbeat-ms", flags.heartbeat_ms, "heartbeat interval")->check(CLI::Range(10.0, 60000.0));
   cmd->add_option("--liveness", run.broker.liveness, "missed heartbeats before a worker is dead")
       ->check(CLI::Range(1, 100));
@@ -125,6 +129,7 @@ int Run(RunFlags& flags) {
   ercs::StatusOr<ercs::RunEnd> end = ercs::RunSweep(flags.run, g_stop, std::cout);
   if (!end.ok()) return ReportFailure(end.status());
   if (*end == ercs::RunEnd::kQuarantined) return flags.allow_quarantined ? 0 : 3;
+  if (*end == ercs::RunEnd::kUnverified) return flags.allow_unverified ? 0 : 4;
   return *end == ercs::RunEnd::kInterrupted ? 130 : 0;
 }
 }  // namespace

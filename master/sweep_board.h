@@ -264,9 +264,13 @@ class SweepBoard final : public JobBoard {
   // key), "plain:NAME" (a plain peer: nobody). Vouched: own or keyed.
   std::string VoiceOf(std::string_view worker) const;
   bool Vouched(std::string_view worker) const;
-  // Whether `worker` may run check `c` now: not quarantined, its voice has
-  // not run it, and a plain peer only when no present vouched worker may.
+  // Whether `worker` may run check `c` now: not quarantined, not run by it;
+  // a voice that ran it only through another connection of its key, when no
+  // present vouched worker of a fresh voice may; a plain peer only when no
+  // present vouched worker may.
   bool MayRunCheck(const Check& c, std::string_view worker) const;
+  // Whether a worker of `worker`'s voice has run check `c`.
+  bool VoiceRan(const Check& c, std::string_view worker) const;
   // Whether the master expects its own workers and none is present now.
   bool AwaitingOwnWorkers() const;
   Status CheckResult(int64_t job_id, const JobResult& result, std::string_view worker);

@@ -131,11 +131,21 @@ bool SweepBoard::Vouched(std::string_view worker) const {
   return own_workers_.count(worker) != 0 || worker_keys_.count(worker) != 0;
 }
 
+bool SweepBoard::VoiceRan(const Check& c, std::string_view worker) const {
+  const std::string voice = VoiceOf(worker);
+  return std::any_of(c.ran.begin(), c.ran.end(), [&](const std::string& r) { return VoiceOf(r) == voice; });
+}
+
 bool SweepBoard::MayRunCheck(const Check& c, std::string_view worker) const {
   if (quarantined_.count(worker) != 0 || c.ran.count(worker) != 0) return false;
-  const std::string voice = VoiceOf(worker);
-  for (const std::string& r : c.ran) {
-    if (VoiceOf(r) == voice) return false;  // another connection of one key
+  if (VoiceRan(c, worker)) {
+    // another connection of a key that ran it: a process of its own (it
+    // catches a faulty node or build), but the same principal, so only when
+    // no present vouched worker of a voice that has not run it may
+    if (worker_keys_.count(worker) == 0) return false;
+    return std::none_of(present_.begin(), present_.end(), [&](const std::string& w) {
+      return w != worker && Vouched(w) && quarantined_.count(w) == 0 && c.ran.count(w) == 0 && !VoiceRan(c, w);
+    });
   }
   if (Vouched(worker)) return true;
   // plain peers may all be one operator's: with the master's own workers
@@ -209,6 +219,15 @@ Status SweepBoard::CheckResult(int64_t id, const JobResult& result, std::string_
                return SameResult(r.result, ev) && VoiceOf(r.worker) != VoiceOf(worker);
              })) {
     agreed = run;  // two voices agree
+  } else if (worker_keys_.count(worker) != 0 &&
+             std::any_of(c.runs.begin(), c.runs.end(), [&](const Run& r) { return SameResult(r.result, ev); }) &&
+             std::all_of(all.begin(), all.end(), [&](const Run& r) {
+               return SameResult(r.result, ev) || VoiceOf(r.worker) == VoiceOf(worker);
+             })) {
+    // two connections of one key agree and no other voice differs: one
+    // key's workers check each other (a cluster sharing one key), but never
+    // outvote another voice
+    agreed = run;
   }
   if (agreed) {
     // every other result is wrong

@@ -248,6 +248,17 @@ StatusOr<RunEnd> RunResolvedSweep(const RunOptions& options, const ResolvedSweep
                     sweep.config.name, stats->quarantined);
       end = RunEnd::kQuarantined;
     }
+    const int64_t unchecked = stats->unverified + stats->unresolved;
+    if (unchecked > 0 && stats->result_workers < 2) {
+      spdlog::warn("sweep '{}': {} result(s) unverified: one worker ran this sweep, and verification needs a second "
+                   "(docs/guarantees.md)", sweep.config.name, unchecked);
+    } else if (unchecked > 0) {
+      spdlog::error("sweep '{}' finished with {} result(s) the verification policy asked to check left unverified "
+                    "and {} unresolved (two workers differed, no third settled it): their values stand on one "
+                    "worker's word (ercs-query verifications; exit 4, --allow-unverified for 0)",
+                    sweep.config.name, stats->unverified, stats->unresolved);
+      if (end == RunEnd::kFinished) end = RunEnd::kUnverified;
+    }
   }
   return end;
 }

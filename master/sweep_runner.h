@@ -46,7 +46,12 @@ struct RunOptions {
 
 // kQuarantined: finished, but some jobs were given up on (they count as
 // invalid), so the results are not those of a fault-free run.
-enum class RunEnd { kFinished, kInterrupted, kQuarantined };
+// kUnverified: finished, but results the verification policy asked to check
+// stand unchecked (their verifiers were lost, or every worker left had run
+// them) or unsettled (two workers differed, no third): only for a sweep whose
+// results came from two or more workers; with one worker there is nobody to
+// check, which the summary says.
+enum class RunEnd { kFinished, kInterrupted, kQuarantined, kUnverified };
 
 // Runs the sweep until it is finished or `stop` is set (then it stays
 // resumable). Errors: InvalidArgument/NotFound/Busy when the run is refused

@@ -402,10 +402,12 @@ TEST_F(SweepBoardRebreedTest, WithOwnWorkersExpectedPlainPeersCheckNothingEvenBe
   }
 }
 
-// Two connections holding one CURVE key are one voice: neither checks the
-// other's results, and their agreement decides nothing. Here KEY-A (two
+// Two connections holding one CURVE key are one voice: while a worker of
+// another key may run a check, the key's other connection does not, and
+// their agreement never outvotes another voice. Here KEY-A (two
 // connections, the same lie) against KEY-B: no two voices agree, so its
-// checks end unresolved, never as a match of KEY-A with itself.
+// checks end unresolved, never as a match of KEY-A with itself, and KEY-B
+// always ran them before KEY-A's second connection.
 TEST_F(SweepBoardRebreedTest, ConnectionsOfOneCurveKeySpeakWithOneVoice) {
   OpenText(SweepText(1));
   board_->KeyedWorker("k:1", "KEY-A");
@@ -426,10 +428,62 @@ TEST_F(SweepBoardRebreedTest, ConnectionsOfOneCurveKeySpeakWithOneVoice) {
     unresolved += v.outcome == "unresolved";
     EXPECT_NE(v.outcome, "match") << "job " << v.job_id << ": " << v.workers;
     const std::string other = v.first_worker == "k:1" ? "k:2" : "k:1";
-    EXPECT_EQ(v.workers.find(other), std::string::npos) << "job " << v.job_id << ": " << v.workers;
+    const size_t at_other = v.workers.find(other), at_b = v.workers.find("k:3");
+    EXPECT_NE(at_b, std::string::npos) << "job " << v.job_id << ": " << v.workers;
+    if (at_other != std::string::npos) EXPECT_LT(at_b, at_other) << "job " << v.job_id << ": " << v.workers;
   }
   EXPECT_GE(of_key_a, 1);
   EXPECT_GE(unresolved, 1);
+}
+
+// A cluster whose workers share one key (docs/cluster.md, the simplest
+// set-up) is verified: with no other voice present, the key's connections
+// check each other, and nothing is left unverified.
+TEST_F(SweepBoardRebreedTest, ConnectionsOfOneKeyCheckEachOtherWhenNoOtherVoiceIsPresent) {
+  OpenText(SweepText(1));
+  board_->KeyedWorker("k:1", "KEY-A");
+  board_->KeyedWorker("k:2", "KEY-A");
+  for (int t = 0; t < 400 && !board_->Finished(); ++t) {
+    ASSERT_TRUE(board_->WorkersPresent({"k:1", "k:2"}, t).ok());
+    Work("k:1");
+    Work("k:2");
+  }
+  ASSERT_TRUE(board_->Finished());
+  auto st = ledger_->Stats(board_->sweep_id());
+  ASSERT_TRUE(st.ok());
+  EXPECT_GE(st->verified, 1);
+  EXPECT_EQ(st->unverified, 0);
+  EXPECT_EQ(st->verification_mismatches, 0);
+}
+
+// Within one key the majority of its connections decides: a faulty node
+// (one connection, wrong by one ulp) among three of one key is outvoted,
+// quarantined and its results replaced.
+TEST_F(SweepBoardRebreedTest, AFaultyConnectionOfOneKeyIsOutvotedByTheKeysOthers) {
+  OpenText(SweepText(1));
+  for (const char* w : {"k:1", "k:2", "k:3"}) board_->KeyedWorker(w, "KEY-A");
+  std::vector<std::string> quarantined;
+  for (int t = 0; t < 400 && !board_->Finished(); ++t) {
+    // a quarantined worker is barred (the broker's part): it gets no more work
+    for (const std::string& w : board_->TakeQuarantinedWorkers()) quarantined.push_back(w);
+    const bool faulty_in = quarantined.empty();
+    ASSERT_TRUE(board_->WorkersPresent(faulty_in ? std::vector<std::string>{"k:1", "k:2", "k:3"}
+                                                 : std::vector<std::string>{"k:2", "k:3"},
+                                       t)
+                    .ok());
+    if (faulty_in) Work("k:1", /*liar=*/true);
+    Work("k:2");
+    Work("k:3");
+  }
+  ASSERT_TRUE(board_->Finished());
+  for (const std::string& w : board_->TakeQuarantinedWorkers()) quarantined.push_back(w);
+  EXPECT_EQ(quarantined, std::vector<std::string>{"k:1"});
+  const std::vector<JobRecord> jobs = *ledger_->Jobs(board_->sweep_id());
+  for (const JobRecord& j : jobs) {
+    auto ev = ledger_->Evaluation(j.id);
+    ASSERT_TRUE(ev.ok() && ev->has_value());
+    EXPECT_NE((*ev)->worker, "k:1") << "job " << j.id;
+  }
 }
 
 // the GA (stateless) and CMA-ES (its state replayed up to the rewind)
