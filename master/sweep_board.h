@@ -83,8 +83,14 @@ struct SweepProgress {
   int64_t reused = 0;            // results taken from other sweeps this run
   int64_t jobs_total = 0;        // jobs created so far (all runs)
   int64_t jobs_done = 0;         // done or quarantined (all runs)
-  double best_fitness = 0;
-  std::string best_experiment;   // "starfish-2/level/0"
+  // per task, in the sweep's order, the best valid result so far (a task's
+  // scores are in its own unit: metres, degrees): "level", 11.95, "snake-1/0"
+  struct TaskBest {
+    std::string task;
+    double fitness = 0;
+    std::string experiment;  // "morphology/replicate"
+  };
+  std::vector<TaskBest> best;
 };
 
 // The evaluations an experiment is expected to run in its first

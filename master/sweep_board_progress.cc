@@ -12,8 +12,17 @@
 namespace ercs {
 namespace {
 
-std::string Label(const ExperimentRecord& e) {
-  return e.morphology + "/" + std::string(TaskName(static_cast<Task>(e.task))) + "/" + std::to_string(e.replicate);
+std::string Label(const ExperimentRecord& e) { return e.morphology + "/" + std::to_string(e.replicate); }
+
+// "level 11.95 (snake-1/0), rotation 89.93 (snake-0/0)"; "-" before any
+std::string BestText(const std::vector<SweepProgress::TaskBest>& best) {
+  std::string out;
+  for (const SweepProgress::TaskBest& b : best) {
+    char num[32];
+    std::snprintf(num, sizeof num, "%.4g", b.fitness);
+    out += (out.empty() ? "" : ", ") + b.task + " " + num + " (" + b.experiment + ")";
+  }
+  return out.empty() ? "-" : out;
 }
 
 }  // namespace
@@ -30,7 +39,6 @@ SweepProgress SweepBoard::Progress() const {
   // population sizes) reads on the same scale as the GA
   const GaSettings& ga = sweep_.config.ga;
   double gen = 0;
-  bool have_best = false;
   std::vector<ExperimentWork> work;
   work.reserve(experiments_.size());
   for (const ExperimentState& e : experiments_) {
@@ -43,14 +51,24 @@ SweepProgress SweepBoard::Progress() const {
   }
   p.mean_generation = experiments_.empty() ? 0 : gen / experiments_.size();
   p.work_fraction = CostWeightedFraction(work);
+  // the sweep's tasks in its order; a task's best over its experiments
+  std::vector<int> slot(kNumTasks, -1);
+  for (Task t : sweep_.config.tasks) {
+    if (slot[static_cast<int>(t)] >= 0) continue;
+    slot[static_cast<int>(t)] = static_cast<int>(p.best.size());
+    p.best.push_back({std::string(TaskName(t)), 0, ""});
+  }
   for (const auto& [id, j] : jobs_) {
     if (j.state != JobState::kDone || !j.valid) continue;
-    if (!have_best || j.fitness > p.best_fitness) {
-      p.best_fitness = j.fitness;
-      p.best_experiment = Label(experiments_[j.experiment].record);
-      have_best = true;
+    const ExperimentRecord& e = experiments_[j.experiment].record;
+    if (e.task < 0 || e.task >= kNumTasks || slot[e.task] < 0) continue;
+    SweepProgress::TaskBest& b = p.best[slot[e.task]];
+    if (b.experiment.empty() || j.fitness > b.fitness) {
+      b.fitness = j.fitness;
+      b.experiment = Label(e);
     }
   }
+  std::erase_if(p.best, [](const SweepProgress::TaskBest& b) { return b.experiment.empty(); });
   return p;
 }
 
@@ -112,9 +130,9 @@ void SweepBoard::Tick(double now) {
     eta = buf;
   }
   spdlog::info("experiments {}/{} done | generation {:.1f}/{} | {:.1f} evals/s | ETA {} | {} usable worker(s) | best "
-               "{:.4g} ({})",
+               "{}",
                p.experiments_done, p.experiments, p.mean_generation, sweep_.config.ga.generations, rate, eta,
-               present_.size(), p.best_fitness, p.best_experiment.empty() ? "-" : p.best_experiment);
+               present_.size(), BestText(p.best));
 }
 
 }  // namespace ercs

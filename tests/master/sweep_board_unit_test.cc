@@ -638,4 +638,22 @@ TEST(RemainingSeconds, ExtrapolatesFromThisRunsProgressNotFromWorkResumed) {
 }
 
 }  // namespace
+// The progress line's best is per task (metres and degrees are not one
+// scale): the task's name, its best valid result and where it came from.
+TEST_F(SweepBoardUnitTest, ProgressNamesTheBestResultPerTaskWithItsExperiment) {
+  BoardRun run(dir_ / "sweep.db", 2, 4);
+  ASSERT_TRUE(run.Open());
+  EXPECT_TRUE(run.board().Progress().best.empty());
+  double best = 0;
+  for (const Job& job : run.LeaseAll()) {
+    run.Answer(job);
+    best = std::max(best, FitnessOf(GenesOf(job)));
+  }
+  const SweepProgress p = run.board().Progress();
+  ASSERT_EQ(p.best.size(), 1u);
+  EXPECT_EQ(p.best[0].task, "rotation");
+  EXPECT_EQ(p.best[0].experiment, "snake-0/0");
+  EXPECT_EQ(p.best[0].fitness, best);
+}
+
 }  // namespace ercs
