@@ -507,6 +507,10 @@ StatusOr<std::unique_ptr<Ledger>> Ledger::Open(const std::string& path, OpenMode
     if (!s.ok()) return s.WithContext(what);
     if (journal != "wal") return Status::IOError(what + ": cannot enable WAL (journal_mode is " + journal + ")");
     if (Status e = sqlite::Exec(db, "PRAGMA synchronous = FULL", what); !e.ok()) return e;
+    // Ours: a 64 MB page cache (SQLite's default is 2 MB). The master's
+    // indexes outgrow 2 MB within a paper-sized sweep, and each commit then
+    // reads pages back from the file (BENCHMARKS.md, master capacity).
+    if (Status e = sqlite::Exec(db, "PRAGMA cache_size = -65536", what); !e.ok()) return e;
     // foreign keys on after migrating: a migration that rebuilds a table
     // (version 4) must not have its rows checked half-way (SQLite's
     // "making other kinds of table schema changes")

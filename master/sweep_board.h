@@ -245,6 +245,7 @@ class SweepBoard final : public JobBoard {
     bool finishing = false;                    // bred its last generation; waits for its checks
     double wall_s = 0;                         // summed over its results (the ETA's cost weights)
     int64_t results = 0;
+    int open_checks = 0;                       // entries of checks_ for its jobs
   };
 
   SweepBoard(Ledger& ledger, const ResolvedSweep& sweep) : ledger_(ledger), sweep_(sweep) {}

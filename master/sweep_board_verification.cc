@@ -83,6 +83,7 @@ void SweepBoard::QueueCheck(int64_t job_id, std::string purpose) {
   // a quarantined worker's result does not count: the next result is adopted
   if (quarantined_.count(j.worker) == 0) c.runs.push_back(Run{j.worker, StoredResult(job_id)});
   checks_.emplace(job_id, std::move(c));
+  ++experiments_[j.experiment].open_checks;
   check_queue_.push_back(job_id);
 }
 
@@ -283,6 +284,7 @@ Status SweepBoard::Conclude(int64_t job_id, const std::string& outcome, const Ru
   auto node = checks_.extract(job_id);
   Check& c = node.mapped();
   JobInfo& j = jobs_.at(job_id);
+  --experiments_[j.experiment].open_checks;
   VerificationRecord v;
   v.job_id = job_id;
   v.purpose = c.purpose;
@@ -336,9 +338,7 @@ Status SweepBoard::Conclude(int64_t job_id, const std::string& outcome, const Ru
 }
 
 Status SweepBoard::TryFinish(int experiment) {
-  for (const auto& [id, c] : checks_) {
-    if (jobs_.at(id).experiment == experiment) return OkStatus();  // a check may still change a result
-  }
+  if (experiments_[experiment].open_checks > 0) return OkStatus();  // a check may still change a result
   // the champion: the best valid result, ties to the earliest generation, then the lowest job id
   int64_t champion = -1;
   for (const auto& [id, j] : jobs_) {
@@ -503,7 +503,7 @@ Status SweepBoard::RebreedIfDiverged(int experiment, int64_t cause_job) {
     if (it == jobs_.end()) continue;
     if (it->second.state == JobState::kDone || it->second.state == JobState::kQuarantined) --jobs_resolved_;
     jobs_.erase(it);
-    checks_.erase(id);  // its check_queue_ entry is stale now
+    if (checks_.erase(id) != 0) --e.open_checks;  // its check_queue_ entry is stale now
     discarded_.insert(id);
   }
   std::erase_if(pending_, [&](int64_t id) { return discarded_.count(id) != 0; });

@@ -10,7 +10,8 @@
 #
 # Prints one line per mode: evaluations, master wall time, steady rate
 # (evaluations between the first and the last commit, from committed_at) and
-# the master's peak RSS. Exit 1 if a check fails.
+# the master's peak RSS. Exit 1 if a check fails. PERF_OUT=PREFIX records the
+# master's CPU profile per mode with perf (PREFIX-MODE.data; `perf report -i`).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 WORKERS=64 POPULATION=200 GENERATIONS=10 CAPACITY=1 PREFETCH=1 MODES="batched unbatched" BIN=build/bin
@@ -59,7 +60,9 @@ for mode in $MODES; do
   port=$(free_port)
   extra=()
   [ "$mode" = unbatched ] && extra=(--no-batch-commits)
-  /usr/bin/time -f '%e %M' -o "$TMP/$mode.time" \
+  profile=()
+  [ -n "${PERF_OUT:-}" ] && profile=(perf record -F 999 -g -o "$PERF_OUT-$mode.data" --)
+  /usr/bin/time -f '%e %M' -o "$TMP/$mode.time" "${profile[@]}" \
     "$BIN/ercs-master" run --sweep "$TMP/load.toml" --db "$db" --bind "tcp://127.0.0.1:$port" \
     --local-workers 0 "${extra[@]}" >"$TMP/$mode.log" 2>&1 &
   master=$!
