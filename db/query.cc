@@ -587,6 +587,21 @@ int RunQuery(const std::vector<std::string>& args, std::ostream& out, std::ostre
   try {
     app.parse(static_cast<int>(argv.size()), argv.data());
   } catch (const CLI::ParseError& e) {
+    // the first word that is neither an option nor a global option's value
+    // is the command: name it if it is none of ours
+    for (size_t i = 0; e.get_exit_code() != 0 && i < args.size(); ++i) {
+      if (args[i] == "--db" || args[i] == "--sweep") {
+        ++i;
+        continue;
+      }
+      if (args[i].empty() || args[i][0] == '-') continue;
+      if (!app.get_subcommands([&](CLI::App* sub) { return sub->get_name() == args[i]; }).empty()) break;
+      std::string known;
+      for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
+        known += (known.empty() ? "" : ", ") + sub->get_name();
+      err << "ercs-query: unknown command '" << args[i] << "' (expected one of: " << known << ")\n";
+      return kExitError;
+    }
     int code = app.exit(e, out, err);
     return code == 0 ? 0 : kExitError;
   }

@@ -182,6 +182,12 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);
+    // the command comes first: name it if it is none of ours
+    const auto ours = app.get_subcommands([&](CLI::App* sub) { return argc > 1 && sub->get_name() == argv[1]; });
+    if (argc > 1 && argv[1][0] != '-' && ours.empty()) {
+      std::cerr << "ercs-master: unknown command '" << argv[1] << "' (expected run, check, panel or keygen)\n";
+      return 2;
+    }
     std::cerr << "ercs-master: " << e.what() << "\n";
     return 2;
   }

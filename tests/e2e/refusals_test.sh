@@ -11,6 +11,20 @@ set -e
 grep -q "bad.toml:6: field 'ga.population'" "$TMP/err.log" || fail "error does not name file, line and field: $(cat "$TMP/err.log")"
 [ ! -e "$TMP/bad.db" ] || fail "a refused run created the database"
 
+# An unknown command is named, by the master and by the query tool.
+set +e
+"$BIN/ercs-master" frobnicate 2>"$TMP/err.log"; rc=$?
+set -e
+[ $rc -eq 2 ] || fail "unknown master command: exit $rc, expected 2"
+grep -qF "ercs-master: unknown command 'frobnicate' (expected run, check, panel or keygen)" "$TMP/err.log" ||
+  fail "the master does not name the unknown command: $(cat "$TMP/err.log")"
+set +e
+"$BIN/ercs-query" --db "$TMP/none.db" frobnicate 2>"$TMP/err.log"; rc=$?
+set -e
+[ $rc -eq 2 ] || fail "unknown query command: exit $rc, expected 2"
+grep -qF "ercs-query: unknown command 'frobnicate' (expected one of: sweeps," "$TMP/err.log" ||
+  fail "ercs-query does not name the unknown command: $(cat "$TMP/err.log")"
+
 # An unknown morphology is named.
 printf 'name = "x"\nseed = 1\nmorphologies = ["snake-42"]\ntasks = ["level"]\n' >"$TMP/unknown.toml"
 set +e
