@@ -6,7 +6,10 @@
 # off, side by side, and checks that every result was stored exactly once.
 #
 #   tests/bench/load_bench.sh [--workers 64] [--population 200] [--generations 10]
-#                             [--capacity 1] [--prefetch 1] [--modes "batched unbatched"] [--bin build/bin]
+#                             [--replicates 1] [--capacity 1] [--prefetch 1]
+#                             [--modes "batched unbatched"] [--bin build/bin]
+#
+# --replicates R runs 72 x R experiments (720 with R = 10).
 #
 # Prints one line per mode: evaluations, master wall time, steady rate
 # (evaluations between the first and the last commit, from committed_at) and
@@ -14,12 +17,13 @@
 # master's CPU profile per mode with perf (PREFIX-MODE.data; `perf report -i`).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-WORKERS=64 POPULATION=200 GENERATIONS=10 CAPACITY=1 PREFETCH=1 MODES="batched unbatched" BIN=build/bin
+WORKERS=64 POPULATION=200 GENERATIONS=10 REPLICATES=1 CAPACITY=1 PREFETCH=1 MODES="batched unbatched" BIN=build/bin
 while [ $# -gt 0 ]; do
   case $1 in
     --workers) WORKERS=$2; shift 2 ;;
     --population) POPULATION=$2; shift 2 ;;
     --generations) GENERATIONS=$2; shift 2 ;;
+    --replicates) REPLICATES=$2; shift 2 ;;
     --capacity) CAPACITY=$2; shift 2 ;;
     --prefetch) PREFETCH=$2; shift 2 ;;
     --modes) MODES=$2; shift 2 ;;
@@ -37,9 +41,10 @@ cleanup() {
 trap cleanup EXIT
 
 cat >"$TMP/load.toml" <<EOF
-# null-evaluator load sweep: 72 experiments
+# null-evaluator load sweep: 72 x $REPLICATES experiments
 name = "load"
 seed = 7
+replicates = $REPLICATES
 morphologies = ["snake-0", "snake-1", "snake-2", "snake-3", "starfish-0", "starfish-1",
                 "starfish-2", "starfish-3", "insect-0", "insect-1", "insect-2", "insect-3"]
 tasks = ["level", "rotation", "slippery", "weighted", "unlevel", "rough"]
@@ -51,7 +56,7 @@ EOF
 
 source "$(dirname "$0")/../lib.sh"  # free_port
 
-echo "load benchmark: $WORKERS null workers (capacity $CAPACITY, prefetch $PREFETCH), 72 experiments x $POPULATION x $GENERATIONS," \
+echo "load benchmark: $WORKERS null workers (capacity $CAPACITY, prefetch $PREFETCH), $((72 * REPLICATES)) experiments x $POPULATION x $GENERATIONS," \
   "synchronous=FULL; load average $(cut -d' ' -f1-3 /proc/loadavg); $(nproc) cores"
 printf '%-10s %12s %10s %14s %12s %10s\n' mode evaluations wall_s steady_eval/s master_MB duplicates
 status=0
