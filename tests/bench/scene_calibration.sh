@@ -24,8 +24,9 @@ seeds=${SEEDS:-"2009 2010 2011"}
 bench_opts=("$@")
 mkdir -p "$out"
 
-# run_part PART KEY TASKS VALUES...: the runs PART-VALUE (key=VALUE) and the
-# default at TASKS for every seed; a seed's file holds every value asked so far
+# run_part PART KEY TASKS VALUES...: the runs PART-VALUE (key=VALUE) at TASKS
+# for every seed, beside the default (today's values) that the bench always
+# runs; a seed's file holds every value asked so far and the default once
 run_part() {
   local part=$1 key=$2 tasks=$3
   shift 3
@@ -37,7 +38,6 @@ run_part() {
       if [ ! -s "$f" ] || ! grep -q "^$part-$v," "$f"; then variants+=(--variant "$part-$v:$key=$v"); fi
     done
     if [ -s "$f" ] && [ "${#variants[@]}" -eq 0 ]; then continue; fi
-    [ -s "$f" ] || variants+=(--variant default)  # today's values, once per seed
     local start=$SECONDS
     "$bin/ercs-bench-sensitivity" --seed "$seed" --noise-seeds 0 --tasks "$tasks" "${variants[@]}" \
       --scores "$f.tmp" --motionless "$out/motionless-$part-$seed.tmp" "${bench_opts[@]}" \

@@ -21,4 +21,6 @@ grep -qF '## Spearman against Tables A.1-A.3 (read after the choices)' "$md" || 
 for run in $(tail -n +2 "$TMP/cal/scores-weight-5.csv" | cut -d, -f1 | sort -u); do
   grep -q "^$run,weighted," "$TMP/cal/motionless-weight.csv" || fail "no motionless row for $run"
 done
+# today's values are run once per seed and instance (the bench's default)
+[ "$(grep -c '^default,' "$TMP/cal/scores-weight-5.csv")" -eq 3 ] || fail "the default is not in scores-weight-5.csv once per instance"
 echo "ok: $(grep -E '^\*\*Chosen' "$md" | tr '\n' ' ')"
