@@ -1,6 +1,9 @@
 // ercs-master: runs sweeps. See README "Running a sweep".
+#include <algorithm>
 #include <csignal>
 #include <iostream>
+#include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -183,10 +186,16 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);
     // the command comes first: name it if it is none of ours
-    const auto ours = app.get_subcommands([&](CLI::App* sub) { return argc > 1 && sub->get_name() == argv[1]; });
-    if (argc > 1 && argv[1][0] != '-' && ours.empty()) {
-      std::cerr << "ercs-master: unknown command '" << argv[1] << "' (expected run, check, panel or keygen)\n";
-      return 2;
+    if (argc > 1 && argv[1][0] != '-') {
+      std::vector<std::string> names;
+      for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) names.push_back(sub->get_name());
+      if (std::find(names.begin(), names.end(), argv[1]) == names.end()) {
+        std::string known;
+        for (size_t i = 0; i < names.size(); ++i)
+          known += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
+        std::cerr << "ercs-master: unknown command '" << argv[1] << "' (expected " << known << ")\n";
+        return 2;
+      }
     }
     std::cerr << "ercs-master: " << e.what() << "\n";
     return 2;

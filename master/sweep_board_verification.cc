@@ -145,7 +145,7 @@ bool SweepBoard::MayRunCheck(const Check& c, std::string_view worker) const {
     // no present vouched worker of a voice that has not run it may
     if (worker_keys_.count(worker) == 0) return false;
     return std::none_of(present_.begin(), present_.end(), [&](const std::string& w) {
-      return w != worker && Vouched(w) && quarantined_.count(w) == 0 && c.ran.count(w) == 0 && !VoiceRan(c, w);
+      return w != worker && Vouched(w) && quarantined_.count(w) == 0 && !VoiceRan(c, w);
     });
   }
   if (Vouched(worker)) return true;

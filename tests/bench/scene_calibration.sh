@@ -24,22 +24,31 @@ seeds=${SEEDS:-"2009 2010 2011"}
 bench_opts=("$@")
 mkdir -p "$out"
 
-# run_part PART KEY TASKS VALUES...: the runs PART-VALUE (key=VALUE) at TASKS
-# for every seed, beside the default (today's values) that the bench always
-# runs; a seed's file holds every value asked so far and the default once
+# tasks_of PART: the tasks a part runs at (docs/simulation.md, the pre-registration)
+tasks_of() {
+  case $1 in
+    weight) echo weighted ;;
+    blocks) echo rough ;;
+    clearance) echo level,rotation,slippery,weighted,unlevel,rough ;;
+  esac
+}
+# run_part PART VALUES...: the runs PART-VALUE (the bench key PART = VALUE) at
+# the part's tasks for every seed, beside the default (today's values) that
+# the bench always runs; a seed's file holds every value asked so far and the
+# default once
 run_part() {
-  local part=$1 key=$2 tasks=$3
-  shift 3
-  local seed v f variants missing
+  local part=$1
+  shift
+  local seed v f variants
   for seed in $seeds; do
     f="$out/scores-$part-$seed.csv"
     variants=()
     for v in "$@"; do
-      if [ ! -s "$f" ] || ! grep -q "^$part-$v," "$f"; then variants+=(--variant "$part-$v:$key=$v"); fi
+      if [ ! -s "$f" ] || ! grep -q "^$part-$v," "$f"; then variants+=(--variant "$part-$v:$part=$v"); fi
     done
     if [ -s "$f" ] && [ "${#variants[@]}" -eq 0 ]; then continue; fi
     local start=$SECONDS
-    "$bin/ercs-bench-sensitivity" --seed "$seed" --noise-seeds 0 --tasks "$tasks" "${variants[@]}" \
+    "$bin/ercs-bench-sensitivity" --seed "$seed" --noise-seeds 0 --tasks "$(tasks_of "$part")" "${variants[@]}" \
       --scores "$f.tmp" --motionless "$out/motionless-$part-$seed.tmp" "${bench_opts[@]}" \
       > "$out/bench-$part-$seed.txt" 2>"$out/bench-$part-$seed.err" || {
         tail -5 "$out/bench-$part-$seed.err" >&2; exit 1; }
@@ -57,19 +66,13 @@ run_part() {
 analyse() {
   python3 tests/bench/scene_calibration.py --dir "$out" --seeds "$seeds"
 }
-run_part weight weight weighted $weights
-run_part blocks blocks rough $blocks
-run_part clearance clearance level,rotation,slippery,weighted,unlevel,rough $clearances
+run_part weight $weights
+run_part blocks $blocks
+run_part clearance $clearances
 for step in 1 2 3 4; do
   analyse > "$out/analysis.txt"
   grow=$(grep -E '^GROW ' "$out/analysis.txt" || true)
   [ -n "$grow" ] || break
-  while read -r _ part value; do
-    case $part in
-      weight) run_part weight weight weighted "$value" ;;
-      blocks) run_part blocks blocks rough "$value" ;;
-      clearance) run_part clearance clearance level,rotation,slippery,weighted,unlevel,rough "$value" ;;
-    esac
-  done <<<"$grow"
+  while read -r _ part value; do run_part "$part" "$value"; done <<<"$grow"
 done
 cat "$out/calibration.md"

@@ -287,6 +287,20 @@ class SweepBoardRebreedTest : public SweepBoardVerificationTest {
     EXPECT_TRUE(d.ok());
     return true;
   }
+  // The worker of each job's stored result, by job id.
+  std::map<int64_t, std::string> StoredWorkers() {
+    std::map<int64_t, std::string> out;
+    const std::vector<JobRecord> jobs = *ledger_->Jobs(board_->sweep_id());
+    for (const JobRecord& j : jobs) {
+      auto ev = ledger_->Evaluation(j.id);
+      if (!ev.ok() || !ev->has_value()) {
+        ADD_FAILURE() << "job " << j.id << " has no stored result";
+        continue;
+      }
+      out[j.id] = (*ev)->worker;
+    }
+    return out;
+  }
   void Reopen(const std::string& text) {
     board_.reset();
     ledger_.reset();
@@ -329,12 +343,7 @@ TEST_P(SweepBoardRebreedOptimizerTest, GenerationsBredFromAQuarantinedWorkersRes
   EXPECT_GE(st->rebred_generations, 2);
   EXPECT_EQ(ledger_->Stats(board_->sweep_id())->pending, 0);
   EXPECT_EQ(Export(), clean);
-  const std::vector<JobRecord> jobs = *ledger_->Jobs(board_->sweep_id());
-  for (const JobRecord& j : jobs) {
-    auto ev = ledger_->Evaluation(j.id);
-    ASSERT_TRUE(ev.ok() && ev->has_value());
-    EXPECT_NE((*ev)->worker, "w:1") << "job " << j.id;
-  }
+  for (const auto& [id, worker] : StoredWorkers()) EXPECT_NE(worker, "w:1") << "job " << id;
 }
 
 // Plain peers may all be one operator's connections (a forger changing its
@@ -358,12 +367,7 @@ TEST_F(SweepBoardRebreedTest, ColludingPlainPeersNeverOutvoteTheMastersOwnWorker
   std::vector<std::string> quarantined = *ledger_->QuarantinedWorkers(board_->sweep_id());
   std::sort(quarantined.begin(), quarantined.end());
   EXPECT_EQ(quarantined, (std::vector<std::string>{"r:1", "r:2"}));
-  const std::vector<JobRecord> jobs = *ledger_->Jobs(board_->sweep_id());
-  for (const JobRecord& j : jobs) {
-    auto ev = ledger_->Evaluation(j.id);
-    ASSERT_TRUE(ev.ok() && ev->has_value());
-    EXPECT_EQ((*ev)->worker, "own:1") << "job " << j.id;
-  }
+  for (const auto& [id, worker] : StoredWorkers()) EXPECT_EQ(worker, "own:1") << "job " << id;
   // no check of a plain peer's result was decided by another plain peer
   const std::vector<VerificationRecord> verifications = *ledger_->Verifications(board_->sweep_id());
   for (const VerificationRecord& v : verifications) {
@@ -394,12 +398,7 @@ TEST_F(SweepBoardRebreedTest, WithOwnWorkersExpectedPlainPeersCheckNothingEvenBe
   std::vector<std::string> quarantined = *ledger_->QuarantinedWorkers(board_->sweep_id());
   std::sort(quarantined.begin(), quarantined.end());
   EXPECT_EQ(quarantined, (std::vector<std::string>{"r:1", "r:2"}));
-  const std::vector<JobRecord> jobs = *ledger_->Jobs(board_->sweep_id());
-  for (const JobRecord& j : jobs) {
-    auto ev = ledger_->Evaluation(j.id);
-    ASSERT_TRUE(ev.ok() && ev->has_value());
-    EXPECT_EQ((*ev)->worker, "own:1") << "job " << j.id;
-  }
+  for (const auto& [id, worker] : StoredWorkers()) EXPECT_EQ(worker, "own:1") << "job " << id;
 }
 
 // Two connections holding one CURVE key are one voice: while a worker of
@@ -478,12 +477,7 @@ TEST_F(SweepBoardRebreedTest, AFaultyConnectionOfOneKeyIsOutvotedByTheKeysOthers
   ASSERT_TRUE(board_->Finished());
   for (const std::string& w : board_->TakeQuarantinedWorkers()) quarantined.push_back(w);
   EXPECT_EQ(quarantined, std::vector<std::string>{"k:1"});
-  const std::vector<JobRecord> jobs = *ledger_->Jobs(board_->sweep_id());
-  for (const JobRecord& j : jobs) {
-    auto ev = ledger_->Evaluation(j.id);
-    ASSERT_TRUE(ev.ok() && ev->has_value());
-    EXPECT_NE((*ev)->worker, "k:1") << "job " << j.id;
-  }
+  for (const auto& [id, worker] : StoredWorkers()) EXPECT_NE(worker, "k:1") << "job " << id;
 }
 
 // the GA (stateless) and CMA-ES (its state replayed up to the rewind)
