@@ -54,3 +54,6 @@ set_tests_properties(bench.body_search_busy_smoke PROPERTIES LABELS bench RUN_SE
 add_test(NAME bench.scene_calibration_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scene_calibration_smoke_test.sh)
 set_tests_properties(bench.scene_calibration_smoke PROPERTIES LABELS bench TIMEOUT 240
   ENVIRONMENT "ERCS_BIN_DIR=${CMAKE_BINARY_DIR}/bin;ERCS_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+add_test(NAME bench.body_finding_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/body_finding_smoke_test.sh)
+set_tests_properties(bench.body_finding_smoke PROPERTIES LABELS bench TIMEOUT 300
+  ENVIRONMENT "ERCS_BIN_DIR=${CMAKE_BINARY_DIR}/bin;ERCS_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
