@@ -117,6 +117,8 @@ def main():
         for b in bodies:
             by_gen[b["generation"]].append(b)
         last = max(by_gen)
+        given = {b["body"]: b["operators"][len("given "):] for b in by_gen[0] if b["operators"].startswith("given ")}
+        champ_rows[-1]["champion_is"] = f"hand-drawn {given[champion]}" if champion in given else "evolved"
         row = {"task": task, "replicate": rep, "search": name, "champion": champion, "last_generation": last}
         for trait in TRAITS:
             row[f"{trait}_g0"] = statistics.fmean(b[trait] for b in by_gen[0])
@@ -150,10 +152,10 @@ def main():
              "Protocol: docs/study.md, \"Evolved bodies (pre-registered)\". Intervals are 95% t intervals.", ""]
     groups = [(t, [r for r in champ_rows if r["task"] == t]) for t in fresh] + [("all", champ_rows)]
     lines += ["## Champions against the best hand-drawn body (fresh replicates)", "",
-              "| task | best hand-drawn (mean) | champion | champion mean | difference [95% Welch] |",
-              "|---|---|---|---|---|"]
+              "| task | best hand-drawn (mean) | champion | champion is | champion mean | difference [95% Welch] |",
+              "|---|---|---|---|---|---|"]
     for r in champ_rows:
-        lines.append(f"| {r['task']} | {r['best_hand_drawn']} ({r['hand_drawn_mean']:.3g}) | {r['champion']} | "
+        lines.append(f"| {r['task']} | {r['best_hand_drawn']} ({r['hand_drawn_mean']:.3g}) | {r['champion']} | {r['champion_is']} | "
                      f"{r['champion_mean']:.3g} | {r['difference']:.3g} [{r['ci95_low']:.3g}, {r['ci95_high']:.3g}] |")
     lines += ["", "| task | searches | mean difference over the searches [95% t] | champions above, CI clear of 0 |",
               "|---|---|---|---|"]
