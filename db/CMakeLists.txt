@@ -5,6 +5,9 @@
 add_library(ercs_ledger
   gene_blob.cc
   ledger.cc
+  ledger_extras.cc
+  ledger_read.cc
+  ledger_trust.cc
   schema.cc)
 ercs_include_root(ercs_ledger db)
 target_link_libraries(ercs_ledger
