@@ -22,7 +22,7 @@
 
 namespace ercs {
 
-inline constexpr int kSchemaVersion = 7;
+inline constexpr int kSchemaVersion = 8;
 
 enum class OpenMode { kReadOnly, kMaster };
 
@@ -155,6 +155,18 @@ struct BodyRecord {
   std::string operators;  // '; '-separated
   std::optional<double> fitness;
   std::string sweep;       // Bodies' answer: the generation's sweep
+};
+
+// A worker connection of a sweep as the master last saw it (schema 8).
+struct WorkerRecord {
+  std::string worker;  // host:pid, or host:pid#k
+  bool own = false;    // one of the master's own workers
+  std::string state;   // waiting (no Ready yet), ready, drained, barred, left
+  int threads = 1;
+  int leases = 0;
+  int64_t results = 0;  // accepted from this connection
+  std::string joined_at, seen_at;  // set by the ledger
+  std::optional<std::string> left_at;
 };
 
 enum class CommitOutcome { kAccepted, kDuplicate, kUnknownJob };
@@ -353,6 +365,13 @@ class Ledger {
   // An event about a worker, not a job ("worker_drained", "worker_barred",
   // "worker_refused", "mixed_physics").
   Status RecordWorkerEvent(int64_t sweep_id, std::string_view kind, std::string_view detail);
+  // The workers connected now (`present`: worker, own, state, threads,
+  // leases, results), about once a second: each row is added or updated and
+  // seen now; every other open row of the sweep is closed (left when last
+  // seen). An empty `present` closes them all (the master stops).
+  Status RecordWorkers(int64_t sweep_id, const std::vector<WorkerRecord>& present);
+  // Every worker connection the sweep has had, by join time.
+  StatusOr<std::vector<WorkerRecord>> Workers(int64_t sweep_id);
   // --- verification (master) ---
   Status RecordVerification(int64_t sweep_id, const VerificationRecord& record);
   // Rewrites the stored result of a done job with one another worker

@@ -197,4 +197,61 @@ StatusOr<std::vector<RebreedRecord>> Ledger::Rebreeds(int64_t sweep_id) {
   return out;
 }
 
+Status Ledger::RecordWorkers(int64_t sweep_id, const std::vector<WorkerRecord>& present) {
+  const std::string now = NowUtc();
+  return impl_->Transaction("record the workers", [&]() -> Status {
+    for (const WorkerRecord& w : present) {
+      // a name seen again after it left (a pid reused by a later run) joins again
+      Status s = impl_->Run(
+          "INSERT INTO workers (sweep_id, worker, own, state, threads, leases, results, joined_at, seen_at) "
+          "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?8) ON CONFLICT (sweep_id, worker) DO UPDATE SET "
+          "own = excluded.own, state = excluded.state, threads = excluded.threads, leases = excluded.leases, "
+          "results = excluded.results, seen_at = excluded.seen_at, "
+          "joined_at = CASE WHEN workers.left_at IS NULL THEN workers.joined_at ELSE excluded.joined_at END, "
+          "left_at = NULL",
+          [&](Binder& b) {
+            b.Bind(1, sweep_id)
+                .Bind(2, w.worker)
+                .Bind(3, w.own ? 1 : 0)
+                .Bind(4, w.state)
+                .Bind(5, w.threads)
+                .Bind(6, w.leases)
+                .Bind(7, w.results)
+                .Bind(8, now);
+          });
+      if (!s.ok()) return AsBadInput(s, "record worker " + w.worker);
+    }
+    // what was not seen now has gone (or belongs to an earlier run)
+    return impl_->Run(
+        "UPDATE workers SET state = 'left', leases = 0, left_at = seen_at "
+        "WHERE sweep_id = ?1 AND left_at IS NULL AND (?3 OR seen_at <> ?2)",
+        [&](Binder& b) { b.Bind(1, sweep_id).Bind(2, now).Bind(3, present.empty() ? 1 : 0); });
+  });
+}
+
+StatusOr<std::vector<WorkerRecord>> Ledger::Workers(int64_t sweep_id) {
+  std::vector<WorkerRecord> out;
+  Status s = impl_->Read("read workers", [&] {
+    return impl_->Query(
+        "SELECT worker, own, state, threads, leases, results, joined_at, seen_at, left_at FROM workers "
+        "WHERE sweep_id = ? ORDER BY joined_at, worker",
+        [&](Binder& b) { b.Bind(1, sweep_id); },
+        [&](const Binder& r) {
+          WorkerRecord w;
+          w.worker = r.Text(0);
+          w.own = r.Int(1) != 0;
+          w.state = r.Text(2);
+          w.threads = static_cast<int>(r.Int(3));
+          w.leases = static_cast<int>(r.Int(4));
+          w.results = r.Int(5);
+          w.joined_at = r.Text(6);
+          w.seen_at = r.Text(7);
+          if (!r.IsNull(8)) w.left_at = r.Text(8);
+          out.push_back(std::move(w));
+        });
+  });
+  if (!s.ok()) return s;
+  return out;
+}
+
 }  // namespace ercs

@@ -437,6 +437,38 @@ class QueryRunner {
     return OkStatus();
   }
 
+  // The sweep's worker connections as the master recorded them (schema 8).
+  Status Workers() {
+    StatusOr<std::vector<WorkerRecord>> workers = ledger_->Workers(sweep_.id);
+    if (!workers.ok()) return workers.status();
+    StatusOr<std::vector<std::string>> quarantined = ledger_->QuarantinedWorkers(sweep_.id);
+    if (!quarantined.ok()) return quarantined.status();
+    json j = json::array();
+    std::vector<std::vector<std::string>> rows;
+    for (const WorkerRecord& w : *workers) {
+      const bool q = std::find(quarantined->begin(), quarantined->end(), w.worker) != quarantined->end();
+      if (opts_.json) {
+        j.push_back({{"worker", w.worker}, {"own", w.own}, {"state", w.state}, {"quarantined", q},
+                     {"threads", w.threads}, {"leases", w.leases}, {"results", w.results},
+                     {"joined_at", w.joined_at}, {"seen_at", w.seen_at},
+                     {"left_at", w.left_at ? json(*w.left_at) : json(nullptr)}});
+      } else {
+        rows.push_back({w.worker, w.state + (q ? " (quarantined)" : ""), w.own ? "yes" : "no",
+                        std::to_string(w.threads), std::to_string(w.leases), std::to_string(w.results), w.joined_at,
+                        w.left_at ? *w.left_at : w.seen_at});
+      }
+    }
+    if (opts_.json) {
+      out_ << j.dump(2) << '\n';
+    } else if (rows.empty()) {
+      out_ << "no worker has connected to sweep '" << sweep_.name << "'\n";
+    } else {
+      PrintTable(out_, {"worker", "state", "own", "threads", "leases", "results", "joined", "left or last seen"},
+                 rows);
+    }
+    return OkStatus();
+  }
+
   Status Stats() {
     StatusOr<LedgerStats> st = ledger_->Stats(sweep_.id);
     if (!st.ok()) return st.status();
@@ -557,6 +589,7 @@ int RunQuery(const std::vector<std::string>& args, std::ostream& out, std::ostre
   CLI::App* body = app.add_subcommand("body", "a body's .ercs file (for ercs-worker describe, eval, a sweep)");
   body->add_option("name", opts.body, "body name (body-...)")->required();
   CLI::App* experiments = app.add_subcommand("experiments", "experiments with state, generation, best so far");
+  CLI::App* workers = app.add_subcommand("workers", "the sweep's worker connections: state, jobs held, results, times");
   CLI::App* best = app.add_subcommand("best", "per experiment: best fitness, its genes, generation found");
   CLI::App* history = app.add_subcommand("history", "best and mean fitness per generation of one experiment");
   history->add_option("experiment", opts.experiment, "experiment index")->required();
@@ -653,6 +686,7 @@ int RunQuery(const std::vector<std::string>& args, std::ostream& out, std::ostre
     if (s.ok() && exporter->parsed()) s = runner.Export();
     if (s.ok() && robustness->parsed()) s = runner.Robustness();
     if (s.ok() && stats->parsed()) s = runner.Stats();
+    if (s.ok() && workers->parsed()) s = runner.Workers();
     if (s.ok() && report->parsed()) s = runner.Report();
   }
   if (!s.ok()) {

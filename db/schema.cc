@@ -535,13 +535,35 @@ ALTER TABLE verifications_v7 RENAME TO verifications;
 CREATE INDEX verifications_by_job ON verifications(sweep_id, job_id);
 )sql";
 
+// Version 8 (the dashboard's workers, issue 32): one row per worker
+// connection of a sweep, written by the master about once a second while the
+// connection lasts (its state, leases and accepted results) and closed
+// (state 'left') when it goes or the master stops. A master killed outright
+// leaves rows open; the next run of the sweep closes them at its first
+// write. Read-only readers tell a stale row by its seen_at.
+constexpr const char* kSchemaV8Workers = R"sql(
+CREATE TABLE workers (
+  sweep_id   INTEGER NOT NULL REFERENCES sweeps(id),
+  worker     TEXT    NOT NULL,  -- the connection's name: host:pid, or host:pid#k
+  own        INTEGER NOT NULL CHECK (own IN (0, 1)),  -- one of the master's own (--local-workers)
+  state      TEXT    NOT NULL CHECK (state IN ('waiting', 'ready', 'drained', 'barred', 'left')),
+  threads    INTEGER NOT NULL,  -- jobs it runs at once
+  leases     INTEGER NOT NULL,  -- jobs it held when last seen
+  results    INTEGER NOT NULL,  -- its results the board accepted (this connection)
+  joined_at  TEXT    NOT NULL,
+  seen_at    TEXT    NOT NULL,
+  left_at    TEXT,
+  PRIMARY KEY (sweep_id, worker)
+);
+)sql";
+
 // migrations[i] takes user_version i to i + 1.
 const std::vector<const char*>& Migrations() {
   static const std::string v4 = std::string(kSchemaV4Scenarios) + kViewsV4;
   static const std::string v7 = std::string(kSchemaV7Rebreeds) + kViewsV4;
   static const std::vector<const char*> steps = {kSchemaV1,        kSchemaV2Optimizer,    kSchemaV3Workers,
                                                  v4.c_str(),       kSchemaV5Verification, kSchemaV6JobKeys,
-                                                 v7.c_str()};
+                                                 v7.c_str(),       kSchemaV8Workers};
   return steps;
 }
 

@@ -177,8 +177,21 @@ StatusOr<std::string> DashboardSweepJson(Ledger& ledger, const std::string& name
   json rate = json::array();
   for (const auto& [t, n] : *timeline) rate.push_back({t, n});
   doc["timeline"] = std::move(rate);
-  doc["workers_note"] =
-      "worker connections are not recorded in the ledger yet: see the master's log and ercs-query stats";
+  // the worker connections the master recorded (schema 8), with the ones
+  // verification quarantined marked
+  auto workers = ledger.Workers(sweep->id);
+  if (!workers.ok()) return workers.status();
+  auto quarantined = ledger.QuarantinedWorkers(sweep->id);
+  if (!quarantined.ok()) return quarantined.status();
+  json ws = json::array();
+  for (const WorkerRecord& w : *workers) {
+    const bool q = std::find(quarantined->begin(), quarantined->end(), w.worker) != quarantined->end();
+    ws.push_back({{"worker", w.worker}, {"own", w.own}, {"state", w.state}, {"threads", w.threads},
+                  {"leases", w.leases}, {"results", w.results}, {"joined_at", w.joined_at},
+                  {"seen_at", w.seen_at}, {"left_at", w.left_at ? json(*w.left_at) : json(nullptr)},
+                  {"quarantined", q}});
+  }
+  doc["workers"] = std::move(ws);
   return doc.dump();
 }
 

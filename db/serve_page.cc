@@ -30,6 +30,7 @@ table.heat td{color:#000;min-width:70px}
 <main>
 <section><h2>Progress</h2><div id="progress"></div></section>
 <section><h2>Verification and workers</h2><div id="counters" class="counters"></div><p id="workers" class="muted"></p></section>
+<section class="wide"><h2>Workers</h2><div id="worker-list" style="max-height:300px;overflow:auto"></div></section>
 <section class="wide"><h2>Best score: morphology x task (normalised per task; mean over replicates)</h2><div id="heat"></div>
 <div id="heat2"></div></section>
 <section><h2>Best-so-far fitness per experiment</h2><svg id="curves" width="640" height="320"></svg><div id="legend" class="muted"></div></section>
@@ -41,6 +42,7 @@ table.heat td{color:#000;min-width:70px}
 let current = decodeURIComponent((location.hash.match(/sweep=([^&]*)/) || [])[1] || "");
 let compare = decodeURIComponent((location.hash.match(/compare=([^&]*)/) || [])[1] || "");
 const $ = id => document.getElementById(id);
+const lastResults = {};  // per worker: its result count at the previous poll, for the rate now
 const setHash = () => { location.hash = "sweep=" + encodeURIComponent(current) + (compare ? "&compare=" + encodeURIComponent(compare) : ""); };
 const esc = s => String(s).replace(/[&<>"]/g, c => ({"&":"&amp;","<":"&lt;",">":"&gt;",'"':"&quot;"})[c]);
 $("sweep").onchange = e => { current = e.target.value; setHash(); tick(); };
@@ -89,7 +91,25 @@ function render(d) {
     ["workers barred", s.workers_barred], ["workers drained", s.workers_drained], ["jobs quarantined", s.quarantined_jobs],
     ["requeued", s.requeued], ["reused", s.results_reused]];
   $("counters").innerHTML = items.map(([k, v]) => `<div><span>${k}</span>${v}</div>`).join("");
-  $("workers").textContent = d.workers_note;
+  const ws = d.workers || [];
+  const now = Date.now();
+  const open = ws.filter(w => !w.left_at);
+  $("workers").textContent = `${open.length} connected now, ${ws.length} connection(s) in all` +
+    (open.some(w => now - Date.parse(w.seen_at) > 10000) ? "; some not seen for over 10 s (is the master running?)" : "");
+  const secs = (a, b) => Math.max(1e-3, (Date.parse(b) - Date.parse(a)) / 1000);
+  $("worker-list").innerHTML = ws.length === 0 ? `<p class="muted">no worker has connected to this sweep</p>` :
+    `<table class="heat" id="worker-table"><tr><th>worker</th><th>state</th><th>own</th><th>threads</th><th>jobs held</th>` +
+    `<th>results</th><th>results/s now</th><th>results/s mean</th><th>joined</th><th>last seen</th></tr>` +
+    ws.map(w => {
+      const key = d.name + " " + w.worker, prev = lastResults[key];
+      const rate = prev && !w.left_at && now > prev.t ? (w.results - prev.n) * 1000 / (now - prev.t) : null;
+      lastResults[key] = {n: w.results, t: now};
+      const state = w.quarantined ? "quarantined" : w.state;
+      return `<tr class="worker ${esc(state)}"><td>${esc(w.worker)}</td><td>${esc(state)}</td><td>${w.own ? "yes" : "no"}</td>` +
+        `<td>${w.threads}</td><td>${w.leases}</td><td>${w.results.toLocaleString("en")}</td>` +
+        `<td>${rate === null ? "&ndash;" : rate.toFixed(1)}</td><td>${(w.results / secs(w.joined_at, w.seen_at)).toFixed(2)}</td>` +
+        `<td>${esc(w.joined_at)}</td><td>${esc(w.left_at ? "left " + w.left_at : w.seen_at)}</td></tr>`;
+    }).join("") + "</table>";
   $("heat").innerHTML = heatTable(d, "heatmap");
   const exps = d.experiments_detail.filter(e => e.curve.length);
   let gmax = 1, lo = Infinity, hi = -Infinity;

@@ -156,7 +156,11 @@ class Broker::Impl {
       if (!status.ok()) break;
       if (each_loop) each_loop();
     }
+    // the dashboard's workers: as they ended, then every connection gone
+    const std::vector<JobBoard::WorkerSighting> last = Sightings();
     Shutdown();
+    if (status.ok()) status = BoardFailed(board_.RecordWorkers(last));
+    if (status.ok()) status = BoardFailed(board_.RecordWorkers({}));
     return status;
   }
 
@@ -563,12 +567,39 @@ class Broker::Impl {
     }
     if (Status s = BoardFailed(board_.WorkersPresent(present, now)); !s.ok()) return s;
     NoWorkerHint(present.empty(), now);
+    // the dashboard's workers: each second, and at once when one joins or goes
+    const bool joined_or_left = table_.WorkerCount() != recorded_workers_ ||
+                                table_.stats().workers_joined != recorded_joins_;
+    if (now - last_tick_ >= 1.0 || joined_or_left) {
+      recorded_workers_ = table_.WorkerCount();
+      recorded_joins_ = table_.stats().workers_joined;
+      if (Status s = BoardFailed(board_.RecordWorkers(Sightings())); !s.ok()) return s;
+    }
     if (now - last_tick_ >= 1.0) {
       last_tick_ = now;
       offences_.Prune(now);
       board_.Tick(now);
     }
     return OkStatus();
+  }
+
+  // Every registered connection as the dashboard shows it.
+  std::vector<JobBoard::WorkerSighting> Sightings() const {
+    std::vector<JobBoard::WorkerSighting> out;
+    for (const std::string& peer : table_.Peers()) {
+      JobBoard::WorkerSighting w;
+      w.name = table_.WorkerName(peer);
+      w.own = table_.Trusted(peer);
+      w.state = table_.Barred(peer)        ? "barred"
+                : table_.Drained(peer)     ? "drained"
+                : table_.EverReady(peer)   ? "ready"
+                                           : "waiting";
+      w.threads = static_cast<int>(table_.Threads(peer));
+      w.leases = table_.LeaseCount(peer);
+      w.results = table_.AcceptedCount(peer);
+      out.push_back(std::move(w));
+    }
+    return out;
   }
 
   // A sweep with work left and no worker to do it for kNoWorkerHintS says
@@ -807,6 +838,8 @@ class Broker::Impl {
   bool bound_ = false;
   std::string endpoint_;
   double last_tick_ = 0;
+  size_t recorded_workers_ = 0;  // the connections and joins the workers were last recorded at
+  int64_t recorded_joins_ = 0;
   double no_worker_since_ = -1;  // NoWorkerHint: since when no worker was present (-1: one is)
   double no_worker_hinted_ = -1;  // NoWorkerHint: when it last spoke this stretch (-1: not yet)
   std::string last_bar_why_;      // why the last worker was barred, for NoWorkerHint

@@ -123,6 +123,22 @@ class JobBoard {
     return OkStatus();
   }
 
+  // The worker connections present now, about once a second, and an empty
+  // list when the broker stops: the board records them for the dashboard
+  // (schema 8's workers). Error if the ledger fails.
+  struct WorkerSighting {
+    std::string name;  // host:pid, or host:pid#k
+    bool own = false;  // showed the master's token
+    std::string state;  // waiting, ready, drained, barred
+    int threads = 1;
+    int leases = 0;
+    int64_t results = 0;  // accepted from this connection
+  };
+  [[nodiscard]] virtual Status RecordWorkers(const std::vector<WorkerSighting>& workers) {
+    (void)workers;
+    return OkStatus();
+  }
+
   // True when every experiment is finished: the broker stops.
   virtual bool Finished() const = 0;
 

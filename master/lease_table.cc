@@ -93,6 +93,16 @@ bool LeaseTable::Established(std::string_view peer) const {
   return it != workers_.end() && it->second.established();
 }
 
+int64_t LeaseTable::AcceptedCount(std::string_view peer) const {
+  auto it = workers_.find(peer);
+  return it == workers_.end() ? 0 : it->second.accepted;
+}
+
+bool LeaseTable::Trusted(std::string_view peer) const {
+  auto it = workers_.find(peer);
+  return it != workers_.end() && it->second.trusted;
+}
+
 std::string LeaseTable::Host(std::string_view peer) const {
   auto it = workers_.find(peer);
   return it == workers_.end() ? std::string() : it->second.host;

@@ -98,6 +98,9 @@ class LeaseTable {
   // The worker showed this master's local token: established from the start.
   void Trust(std::string_view peer);
   bool Established(std::string_view peer) const;
+  // Results the board accepted from `peer`, and whether it showed the token.
+  int64_t AcceptedCount(std::string_view peer) const;
+  bool Trusted(std::string_view peer) const;
   // The host and pid of its Hello (empty, 0 for an unknown peer).
   std::string Host(std::string_view peer) const;
   uint32_t Pid(std::string_view peer) const;

@@ -737,6 +737,23 @@ StatusOr<std::string> SweepBoard::AdmitWorker(std::string_view worker, std::stri
   return std::string();
 }
 
+Status SweepBoard::RecordWorkers(const std::vector<WorkerSighting>& workers) {
+  std::vector<WorkerRecord> rows;
+  rows.reserve(workers.size());
+  for (const WorkerSighting& w : workers) {
+    WorkerRecord r;
+    r.worker = w.name;
+    r.own = w.own;
+    r.state = w.state;
+    r.threads = w.threads;
+    r.leases = w.leases;
+    r.results = w.results;
+    rows.push_back(std::move(r));
+  }
+  if (Status s = ledger_.RecordWorkers(sweep_id_, rows); !s.ok()) return Fail(s);
+  return OkStatus();
+}
+
 Status SweepBoard::RecordWorkerEvent(std::string_view kind, std::string_view detail) {
   if (Status s = ledger_.RecordWorkerEvent(sweep_id_, kind, detail); !s.ok()) return Fail(s);
   return OkStatus();

@@ -155,6 +155,7 @@ class SweepBoard final : public JobBoard {
   Status RecordWorkerEvent(std::string_view kind, std::string_view detail) override;
   std::vector<std::string> TakeQuarantinedWorkers() override;
   Status WorkersPresent(const std::vector<std::string>& workers, double now) override;
+  Status RecordWorkers(const std::vector<WorkerSighting>& workers) override;
   // Every experiment finished and every verification concluded.
   bool Finished() const override {
     return experiments_done_ == static_cast<int>(experiments_.size()) && checks_.empty();

@@ -156,6 +156,18 @@ class Ledger:
             "b.operators, b.fitness FROM bodies b JOIN sweeps s ON s.id = b.sweep_id" + where +
             " ORDER BY b.search, b.generation, b.idx", params)
 
+    def workers(self, sweep: Optional[str] = None) -> pd.DataFrame:
+        """The worker connections the master recorded (schema 8): state, jobs held, accepted results, times;
+        empty for a ledger written before them."""
+        if "workers" not in self._names:
+            return pd.DataFrame(columns=["sweep", "worker", "own", "state", "threads", "leases", "results",
+                                         "joined_at", "seen_at", "left_at"])
+        where, params = ("", []) if sweep is None else (" WHERE s.name = ?", [sweep])
+        return self._frame(
+            "SELECT s.name AS sweep, w.worker, w.own, w.state, w.threads, w.leases, w.results, w.joined_at, "
+            "w.seen_at, w.left_at FROM workers w JOIN sweeps s ON s.id = w.sweep_id" + where +
+            " ORDER BY s.name, w.joined_at, w.worker", params)
+
     def verifications(self, sweep: Optional[str] = None) -> pd.DataFrame:
         """Every concluded verification: job, purpose, outcome, who ran it."""
         if sweep is None:

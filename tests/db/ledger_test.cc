@@ -121,6 +121,63 @@ TEST_F(LedgerTest, ExtendSweepMovesStoredExperimentsWithTheirRowsAndAddsNewOnes)
   EXPECT_EQ(RawText("PRAGMA foreign_key_check"), "");
 }
 
+TEST_F(LedgerTest, RecordWorkersKeepsThePresentOpenAndClosesTheRest) {
+  auto ledger = OpenMaster();
+  auto id = ledger->CreateSweep(Sweep(), Experiments());
+  ASSERT_TRUE(id.ok()) << id.status().message();
+  auto worker = [](std::string name, std::string state, int leases, int64_t results) {
+    WorkerRecord w;
+    w.worker = std::move(name);
+    w.own = true;
+    w.state = std::move(state);
+    w.threads = 2;
+    w.leases = leases;
+    w.results = results;
+    return w;
+  };
+  ASSERT_TRUE(ledger->RecordWorkers(*id, {worker("h:1", "waiting", 0, 0), worker("h:2", "ready", 2, 5)}).ok());
+  usleep(3000);  // timestamps have millisecond resolution
+  ASSERT_TRUE(ledger->RecordWorkers(*id, {worker("h:2", "drained", 1, 9)}).ok());
+  auto rows = ledger->Workers(*id);
+  ASSERT_TRUE(rows.ok()) << rows.status().message();
+  ASSERT_EQ(rows->size(), 2u);
+  const WorkerRecord& one = (*rows)[0].worker == "h:1" ? (*rows)[0] : (*rows)[1];
+  const WorkerRecord& two = (*rows)[0].worker == "h:2" ? (*rows)[0] : (*rows)[1];
+  // h:1 was not seen the second time: it left when last seen
+  EXPECT_EQ(one.state, "left");
+  ASSERT_TRUE(one.left_at.has_value());
+  EXPECT_EQ(*one.left_at, one.seen_at);
+  // h:2 is open with what was seen last; it joined at the first sighting
+  EXPECT_EQ(two.state, "drained");
+  EXPECT_FALSE(two.left_at.has_value());
+  EXPECT_EQ(two.leases, 1);
+  EXPECT_EQ(two.results, 9);
+  EXPECT_EQ(two.threads, 2);
+  EXPECT_TRUE(two.own);
+  EXPECT_LT(two.joined_at, two.seen_at);
+  EXPECT_EQ(two.joined_at, one.joined_at);
+  // the master stops: every row closes, holding nothing
+  ASSERT_TRUE(ledger->RecordWorkers(*id, {}).ok());
+  rows = ledger->Workers(*id);
+  for (const WorkerRecord& w : *rows) {
+    EXPECT_EQ(w.state, "left") << w.worker;
+    EXPECT_EQ(w.leases, 0) << w.worker;
+    EXPECT_TRUE(w.left_at.has_value()) << w.worker;
+  }
+  // a name seen again (a later run's pid) joins again
+  usleep(3000);
+  ASSERT_TRUE(ledger->RecordWorkers(*id, {worker("h:1", "ready", 0, 1)}).ok());
+  rows = ledger->Workers(*id);
+  const WorkerRecord& back = (*rows)[0].worker == "h:1" ? (*rows)[0] : (*rows)[1];
+  EXPECT_EQ(back.state, "ready");
+  EXPECT_FALSE(back.left_at.has_value());
+  EXPECT_GT(back.joined_at, one.joined_at);
+  // a state the schema does not know is refused, naming the worker
+  Status bad = ledger->RecordWorkers(*id, {worker("h:3", "sleeping", 0, 0)});
+  EXPECT_TRUE(bad.IsInvalidArgument()) << bad.message();
+  EXPECT_NE(bad.message().find("h:3"), std::string::npos) << bad.message();
+}
+
 TEST_F(LedgerTest, UsesWalJournal) {
   auto ledger = OpenMaster();
   ASSERT_NE(ledger, nullptr);

@@ -31,6 +31,16 @@ more_points() { [ "$(points)" -gt "$p1" ]; }
 for _ in $(seq 1 1200); do more_points && break; sleep 0.1; done
 more_points || fail "no best-so-far curve gained a point (still $p1 brackets)"
 
+# the workers panel: the master records its connections in the ledger
+# (schema 8) about once a second; the local worker shows as its own, ready
+workers_json() { curl -sf "${URL}api/sweep?name=storm" | python3 -c 'import json, sys; print(json.dumps(json.load(sys.stdin)["workers"]))'; }
+live_worker() { workers_json | python3 -c '
+import json, sys
+w = json.load(sys.stdin)
+sys.exit(0 if any(x["own"] and x["state"] == "ready" and x["left_at"] is None and x["threads"] >= 1 for x in w) else 1)'; }
+for _ in $(seq 1 100); do live_worker && break; sleep 0.1; done
+live_worker || fail "the workers panel shows no connected own worker: $(workers_json)"
+
 code() { curl -s -o /dev/null -w "%{http_code}" "$@"; }
 [ "$(code -X POST "${URL}api/sweeps")" = 405 ] || fail "POST was not refused with 405"
 [ "$(code -X DELETE "${URL}")" = 405 ] || fail "DELETE was not refused with 405"
@@ -60,6 +70,8 @@ if [ -n "$browser" ]; then
   b=$(shown "$TMP/dom2.html")
   [ "${b:-0}" -gt "$a" ] || fail "the rendered count did not rise ($a, then ${b:-none})"
   [ "$(grep -o 'class="filled"' "$TMP/dom2.html" | wc -l)" -ge 1 ] || fail "the heat map has no filled cell"
+  grep -q 'id="worker-table"' "$TMP/dom2.html" || fail "the page shows no workers table"
+  grep -q '<tr class="worker ready">' "$TMP/dom2.html" || fail "the workers table shows no ready worker"
   # comparing studies: a second sweep's heat map beside the first (here the same sweep)
   URL="${URL}#sweep=storm&compare=storm" dom --dump-dom >"$TMP/dom3.html"
   grep -q 'id="heatmap-compare"' "$TMP/dom3.html" || fail "the page did not draw the compared sweep's heat map"
@@ -88,6 +100,17 @@ cells=$(curl -sf "${URL}api/sweep?name=storm" | grep -o '"normalised":' | wc -l)
 # each cell names the experiment whose gait it links to (one replicate here: its own)
 [ "$(curl -sf "${URL}api/sweep?name=storm" | grep -o '"champion":[0-9]*' | sort -u | wc -l)" -eq 4 ] ||
   fail "the heat map's cells do not name 4 distinct champion experiments"
+# after the sweep every connection has left, and their accepted results
+# are the sweep's evaluations (one worker, nothing reused or verified twice)
+evals=$("$BIN/ercs-query" --db "$db" --sweep storm stats --json | grep -o '"evaluations": [0-9]*' | grep -o '[0-9]*$')
+workers_json | python3 -c '
+import json, sys
+w = json.load(sys.stdin)
+assert w, "no worker rows"
+assert all(x["state"] == "left" and x["left_at"] and x["leases"] == 0 for x in w), w
+total = sum(x["results"] for x in w)
+assert total >= int(sys.argv[1]) > 0, (total, sys.argv[1])' "$evals" || fail "the finished sweep's workers: $(workers_json)"
+"$BIN/ercs-query" --db "$db" --sweep storm workers | grep -q " left " || fail "ercs-query workers shows no worker that left"
 kill -TERM "$SERVER"
 wait "$SERVER" || fail "serve did not exit 0 on SIGTERM"
 echo "ok: the dashboard followed the live sweep ($first, then more evaluations; curves grew) and refused bad requests"

@@ -49,6 +49,13 @@ class LedgerTest(unittest.TestCase):
         self.assertTrue((gens["complete"] == 1).all())
         self.assertEqual(list(gens[gens["experiment"] == 0]["generation"]), [0, 1, 2])
 
+    def test_workers_are_the_connections_that_ran_the_sweep_and_all_left(self):
+        w = self.ledger.workers()
+        self.assertGreaterEqual(len(w), 1)
+        self.assertTrue((w["state"] == "left").all())
+        self.assertTrue(w["left_at"].notna().all())
+        self.assertGreaterEqual(int(w["results"].sum()), 1)
+
     def test_a_sweep_without_robustness_or_bodies_gives_empty_frames(self):
         self.assertTrue(self.ledger.robustness("tiny").empty)
         self.assertTrue(self.ledger.bodies().empty)
