@@ -32,6 +32,11 @@ struct BodySearchSettings {
   BodyOrigin origin = BodyOrigin::kMorphologies;
   int random_nodes = 3;
   BodyRules rules;
+  // A child (not an elite) starts each task's inner search from its first
+  // parent's best genes at that task (SeedGenes): its spine k, in traversal
+  // order, takes the parent's spine k mod the parent's spine count. Off by
+  // default (the report's §5.2 searches each body's controllers afresh).
+  bool inherit_genes = false;
 };
 
 // One body of an outer generation and how it was made (its parents are

@@ -127,9 +127,32 @@ bool SameBits(const std::vector<double>& a, const std::vector<double>& b) {
   return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
 }
 
+// Generation 0's first chromosome replaced by given genes (SeedGenes).
+class SeededStrategy final : public SearchStrategy {
+ public:
+  SeededStrategy(std::unique_ptr<SearchStrategy> inner, std::vector<double> seed)
+      : inner_(std::move(inner)), seed_(std::move(seed)) {}
+  std::vector<Offspring> Propose(int generation, std::span<const Individual> previous, Rng& rng) override {
+    std::vector<Offspring> out = inner_->Propose(generation, previous, rng);
+    if (generation == 0 && !out.empty()) out[0].genes = seed_;
+    return out;
+  }
+  bool stateful() const override { return inner_->stateful(); }
+
+ private:
+  std::unique_ptr<SearchStrategy> inner_;
+  std::vector<double> seed_;
+};
+
 }  // namespace
 
-std::unique_ptr<SearchStrategy> MakeStrategy(const OptimizerSpec& spec, const GaSettings& ga, int gene_count) {
+std::unique_ptr<SearchStrategy> MakeStrategy(const OptimizerSpec& spec, const GaSettings& ga, int gene_count,
+                                             const std::vector<double>* seed) {
+  if (seed != nullptr) {
+    ERCS_CHECK_MSG(UsesGaOperators(spec.kind) && seed->size() == static_cast<size_t>(gene_count),
+                   "seed genes need the GA and one gene per gene of the body (the sweep parser checks both)");
+    return std::make_unique<SeededStrategy>(MakeStrategy(spec, ga, gene_count), *seed);
+  }
   const int64_t budget = static_cast<int64_t>(ga.population) * ga.generations;
   switch (spec.kind) {
     case OptimizerKind::kGa:

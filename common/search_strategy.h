@@ -43,7 +43,11 @@ class SearchStrategy {
 // gets the same budget, ga.population x ga.generations individuals: the GA
 // and ga-spine as ga.generations generations of ga.population; CMA-ES as
 // generations of lambda, the last one cut short to end on the budget.
-std::unique_ptr<SearchStrategy> MakeStrategy(const OptimizerSpec& spec, const GaSettings& ga, int gene_count);
+// With `seed` (SeedGenes, GA and ga-spine only), generation 0's first
+// chromosome is `seed` instead of a random one (its origin stays initial);
+// nothing else changes.
+std::unique_ptr<SearchStrategy> MakeStrategy(const OptimizerSpec& spec, const GaSettings& ga, int gene_count,
+                                             const std::vector<double>* seed = nullptr);
 
 // The Rng of one generation of one experiment (docs/ga.md, "Seeding").
 Rng GenerationRng(uint64_t sweep_seed, uint64_t experiment_key, int generation);

@@ -343,7 +343,9 @@ std::vector<Field> BodySearchFields(const Parser& p, BodySearchSettings& b) {
           {"max_parts", IntIn(p, 2, kMaxParts, b.rules.max_parts)},
           {"max_nodes", IntIn(p, 1, kMaxNodes, b.rules.max_nodes)},
           {"max_edges_per_node", IntIn(p, 1, kMaxEdgesPerNode, b.rules.max_edges_per_node)},
-          {"max_depth", IntIn(p, 1, kMaxDepthLimit, b.rules.max_depth)}};
+          {"max_depth", IntIn(p, 1, kMaxDepthLimit, b.rules.max_depth)},
+          {"inherit_genes",
+           [&p, &b](const toml::node& n, const std::string& f) { return p.Bool(n, f, b.inherit_genes); }}};
 }
 
 // The nodes of the fields that were written, so that the final checks can
@@ -360,6 +362,7 @@ struct WrittenFields {
   const toml::node* optimizer = nullptr;        // `optimizer` or `optimizers`
   const toml::node* scenarios = nullptr;        // robustness.scenarios
   const toml::node* spawn_jitter = nullptr;     // simulation.spawn_jitter
+  const toml::node* seed_genes = nullptr;       // [[seed_genes]]
   std::vector<std::pair<std::string, const toml::node*>> ga_operators;  // [ga] fields other than the budget
   // [ga-spine], [cmaes], [sep-cmaes]: the sections and what they set
   const toml::node* sections[kNumOptimizerKinds] = {};
@@ -391,6 +394,67 @@ Status ReadOptimizers(const Parser& p, std::string_view key, const toml::node& n
       if (o.kind == *kind) return p.At(*names[i], "duplicate optimizer '" + v->get() + "' in 'optimizers'");
     }
     out.push_back(OptimizerSpec{*kind, {}, {}});
+  }
+  return OkStatus();
+}
+
+// [[seed_genes]]: an array of tables {morphology, task, genes}; the
+// morphologies and tasks are checked against the sweep's by CheckWholeConfig.
+Status ReadSeedGenes(const Parser& p, const toml::node& node, std::vector<SeedGenes>& out) {
+  const toml::array* array = node.as_array();
+  if (array == nullptr || array->empty()) {
+    return p.At(node, "field 'seed_genes' must be a non-empty array of tables ([[seed_genes]]), got " +
+                          Describe(node));
+  }
+  for (size_t i = 0; i < array->size(); ++i) {
+    const toml::node& element = *array->get(i);
+    const std::string at = "seed_genes[" + std::to_string(i) + "]";
+    const toml::table* t = element.as_table();
+    if (t == nullptr) return p.At(element, "field '" + at + "' must be a table, got " + Describe(element));
+    SeedGenes seed;
+    bool has_morphology = false, has_task = false, has_genes = false;
+    for (auto&& [key, value] : *t) {
+      const std::string field = at + "." + std::string(key.str());
+      if (key.str() == "morphology") {
+        const auto* v = value.as_string();
+        if (v == nullptr || v->get().empty()) {
+          return p.At(value, "field '" + field + "' must be a non-empty string, got " + Describe(value));
+        }
+        seed.morphology = v->get();
+        has_morphology = true;
+      } else if (key.str() == "task") {
+        const auto* v = value.as_string();
+        StatusOr<Task> task = v != nullptr ? ParseTask(v->get()) : Status::InvalidArgument("not a string");
+        if (!task.ok()) return p.At(value, "field '" + field + "' must be a task name, got " + Describe(value));
+        seed.task = *task;
+        has_task = true;
+      } else if (key.str() == "genes") {
+        const toml::array* genes = value.as_array();
+        if (genes == nullptr || genes->empty()) {
+          return p.At(value, "field '" + field + "' must be a non-empty array of numbers, got " + Describe(value));
+        }
+        for (size_t g = 0; g < genes->size(); ++g) {
+          double x = 0;
+          if (Status s = p.Number(*genes->get(g), field + "[" + std::to_string(g) + "]", 0, false, 1, x); !s.ok()) {
+            return s;
+          }
+          seed.genes.push_back(x);
+        }
+        has_genes = true;
+      } else {
+        return p.At(value, "unknown field '" + field + "'");
+      }
+    }
+    if (!has_morphology || !has_task || !has_genes) {
+      return p.At(element, "field '" + at + "' needs morphology, task and genes");
+    }
+    for (const SeedGenes& other : out) {
+      if (other.morphology == seed.morphology && other.task == seed.task) {
+        return p.At(element, "field '" + at + "': a second seed for morphology '" + seed.morphology + "' at " +
+                                 std::string(TaskName(seed.task)));
+      }
+    }
+    out.push_back(std::move(seed));
   }
   return OkStatus();
 }
@@ -487,6 +551,10 @@ Status ReadTopLevelField(const Parser& p, std::string_view k, const toml::node& 
   if (k == "body_search") {
     config.body_search.enabled = true;
     return ReadSection(p, value, "body_search", BodySearchFields(p, config.body_search));
+  }
+  if (k == "seed_genes") {
+    written.seed_genes = &value;
+    return ReadSeedGenes(p, value, config.seed_genes);
   }
   return p.At(value, "unknown field '" + std::string(k) + "'");
 }
@@ -588,6 +656,24 @@ Status CheckWholeConfig(const Parser& p, std::string_view source, SweepConfig& c
                                      "so that a body carried to the next generation keeps its seeds (and its results)");
     }
   }
+  if (!config.seed_genes.empty()) {
+    const toml::node& at = *written.seed_genes;
+    for (const OptimizerSpec& o : config.optimizers) {
+      if (!UsesGaOperators(o.kind)) {
+        return p.At(at, "field 'seed_genes': optimizer " + std::string(OptimizerName(o.kind)) +
+                            " takes no seed genes (only ga and ga-spine do)");
+      }
+    }
+    for (const SeedGenes& seed : config.seed_genes) {
+      if (std::find(config.morphologies.begin(), config.morphologies.end(), seed.morphology) ==
+          config.morphologies.end()) {
+        return p.At(at, "field 'seed_genes': morphology '" + seed.morphology + "' is not in 'morphologies'");
+      }
+      if (std::find(config.tasks.begin(), config.tasks.end(), seed.task) == config.tasks.end()) {
+        return p.At(at, "field 'seed_genes': task '" + std::string(TaskName(seed.task)) + "' is not in 'tasks'");
+      }
+    }
+  }
   if (config.robustness.scenarios > 0 && sim.spawn_jitter > 0) {
     return p.At(*written.spawn_jitter, "field 'simulation.spawn_jitter' cannot be combined with "
                                        "'robustness.scenarios' > 0; use 'perturbation.heading_degrees'");
@@ -628,6 +714,13 @@ uint64_t NameWord(std::string_view s) {
 }
 }  // namespace
 
+const std::vector<double>* SeedGenesFor(const SweepConfig& config, std::string_view morphology, Task task) {
+  for (const SeedGenes& s : config.seed_genes) {
+    if (s.morphology == morphology && s.task == task) return &s.genes;
+  }
+  return nullptr;
+}
+
 uint64_t ExperimentSeedKey(ExperimentSeeds seeds, int index, std::string_view morphology, int task,
                            std::string_view optimizer, int replicate) {
   if (seeds == ExperimentSeeds::kIndex) return static_cast<uint64_t>(index);
@@ -651,7 +744,8 @@ std::vector<ExperimentSpec> ExpandExperiments(const SweepConfig& config) {
 }
 
 StatusOr<std::string> BodyGenerationSweepText(std::string_view text, std::string_view source, const std::string& name,
-                                              const std::vector<std::string>& morphologies) {
+                                              const std::vector<std::string>& morphologies,
+                                              const std::vector<SeedGenes>& seeds) {
   toml::table root;
   try {
     root = toml::parse(text, source);
@@ -663,6 +757,17 @@ StatusOr<std::string> BodyGenerationSweepText(std::string_view text, std::string
   toml::array list;
   for (const std::string& m : morphologies) list.push_back(m);
   root.insert_or_assign("morphologies", std::move(list));
+  if (!seeds.empty()) {
+    toml::array tables;
+    for (const SeedGenes& seed : seeds) {
+      toml::array genes;
+      for (double x : seed.genes) genes.push_back(x);
+      tables.push_back(toml::table{{"morphology", seed.morphology},
+                                   {"task", std::string(TaskName(seed.task))},
+                                   {"genes", std::move(genes)}});
+    }
+    root.insert_or_assign("seed_genes", std::move(tables));
+  }
   std::ostringstream out;
   out << "# outer generation of a body search (" << source << "), written by ercs-master\n" << root << "\n";
   return out.str();

@@ -18,6 +18,7 @@
 //   [robustness]  scenarios = 4, aggregate = "mean"      (RobustnessSettings)
 //   [verification] fraction = 0.02                       (VerificationSettings)
 //   [body_search] population = 8, generations = 3, ...   (BodySearchSettings, common/body_search.h)
+//   [[seed_genes]] morphology = "snake-1", task = "level", genes = [...]   (SeedGenes)
 //
 // Parsing is pure: the caller reads the file and resolves morphology paths.
 #pragma once
@@ -56,6 +57,17 @@ struct LimitSettings {
 // "Extending a sweep").
 enum class ExperimentSeeds { kIndex, kIdentity };
 
+// [[seed_genes]]: a chromosome put first in generation 0 of the experiments
+// of one (morphology, task), e.g. a body search's child starting from its
+// parent's best genes (BodySearchSettings::inherit_genes). Every gene in
+// [0, 1]; GA and ga-spine only (a CMA-ES proposes samples of its own
+// distribution). In the settings hash when present.
+struct SeedGenes {
+  std::string morphology;  // as written in `morphologies`
+  Task task = Task::kLevel;
+  std::vector<double> genes;
+};
+
 struct SweepConfig {
   std::string name;
   uint64_t seed = 1;
@@ -76,14 +88,20 @@ struct SweepConfig {
   // [body_search]: the sweep is an outer GA over bodies (master/body_search.h);
   // each outer generation runs as a sweep of its own without this section.
   BodySearchSettings body_search;
+  std::vector<SeedGenes> seed_genes;
 };
+
+// The seed genes of (morphology, task), or nullptr.
+const std::vector<double>* SeedGenesFor(const SweepConfig& config, std::string_view morphology, Task task);
 
 // The sweep file of outer generation `generation` of the body search in
 // `text` (a file with [body_search]): the same file without that section,
 // named `name`, with `morphologies` the generation's bodies. Its text is what
 // the ledger stores for that sweep.
+// `seeds` become its [[seed_genes]] (a child's inherited genes).
 StatusOr<std::string> BodyGenerationSweepText(std::string_view text, std::string_view source, const std::string& name,
-                                              const std::vector<std::string>& morphologies);
+                                              const std::vector<std::string>& morphologies,
+                                              const std::vector<SeedGenes>& seeds = {});
 
 // Errors name the source, the line and the field: "demo.toml:7: field
 // 'ga.population' must be an integer in [2, 100000], got -3". Unknown keys are

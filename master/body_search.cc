@@ -7,6 +7,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "common/body_plan.h"
 #include "db/ledger.h"
 
 namespace ercs {
@@ -38,6 +39,7 @@ StatusOr<std::vector<BodyResult>> ReadResults(const std::string& db_path, const 
       if (b.experiment == e.index) {
         r.best = b.fitness;
         r.valid = b.valid;
+        r.genes = b.genes;
       }
     }
     out.push_back(r);
@@ -84,6 +86,31 @@ std::vector<MorphologyGraph> GivenBodies(const ResolvedSweep& base) {
   return given;
 }
 
+std::vector<SeedGenes> InheritedGenes(const std::vector<BodyIndividual>& children,
+                                      const std::vector<BodyResult>& results, const std::vector<Task>& tasks) {
+  std::vector<SeedGenes> out;
+  for (const BodyIndividual& child : children) {
+    if (child.parent_a < 0 || (!child.operators.empty() && child.operators[0] == "elite")) continue;
+    auto plan = BuildBodyPlan(child.graph);
+    if (!plan.ok()) continue;  // a bred body passed the rules: it builds
+    const size_t n = static_cast<size_t>(plan->GeneCount());
+    for (size_t t = 0; t < tasks.size(); ++t) {
+      const BodyResult* best = nullptr;  // the parent's best replicate at this task
+      for (const BodyResult& r : results) {
+        if (r.body == child.parent_a && r.task == static_cast<int>(t) && r.valid && !r.genes.empty() &&
+            (best == nullptr || r.best > best->best)) {
+          best = &r;
+        }
+      }
+      if (best == nullptr) continue;
+      SeedGenes seed{child.graph.name, tasks[t], std::vector<double>(n)};
+      for (size_t j = 0; j < n; ++j) seed.genes[j] = best->genes[j % best->genes.size()];
+      out.push_back(std::move(seed));
+    }
+  }
+  return out;
+}
+
 std::vector<double> BodyFitness(int bodies, int tasks, const std::vector<BodyResult>& results) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   std::vector<std::vector<double>> sum(static_cast<size_t>(bodies), std::vector<double>(static_cast<size_t>(tasks), 0));
@@ -123,6 +150,7 @@ StatusOr<RunEnd> RunBodySearch(const RunOptions& options, const ResolvedSweep& b
   auto initial = InitialBodies(settings, GivenBodies(base), rng0);
   if (!initial.ok()) return Status::InvalidArgument(options.sweep_path + ": " + initial.status().message());
   std::vector<BodyIndividual> bodies = std::move(initial).value();
+  std::vector<SeedGenes> seeds;  // this generation's inherited genes (inherit_genes)
   RunEnd end = RunEnd::kFinished;
   for (int g = 0; g < settings.generations; ++g) {
     std::vector<std::string> names;
@@ -132,7 +160,7 @@ StatusOr<RunEnd> RunBodySearch(const RunOptions& options, const ResolvedSweep& b
       texts[b.graph.name] = FormatMorphology(b.graph);
     }
     const std::string name = c.name + ".g" + std::to_string(g);
-    auto text = BodyGenerationSweepText(base.config_text, options.sweep_path, name, names);
+    auto text = BodyGenerationSweepText(base.config_text, options.sweep_path, name, names, seeds);
     if (!text.ok()) return text.status();
     auto sweep = ResolveSweep(*text, options.sweep_path + " (outer generation " + std::to_string(g) + ")",
                               [&](const std::string& body) -> StatusOr<std::string> {
@@ -168,6 +196,7 @@ StatusOr<RunEnd> RunBodySearch(const RunOptions& options, const ResolvedSweep& b
     if (g + 1 < settings.generations) {
       Rng rng = BodyGenerationRng(c.seed, g + 1);
       bodies = BreedBodies(bodies, fitness, settings, rng);
+      if (settings.inherit_genes) seeds = InheritedGenes(bodies, *results, c.tasks);
     }
   }
   return end;

@@ -33,8 +33,18 @@ struct BodyResult {
   int task = 0;
   double best = 0;
   bool valid = false;
+  std::vector<double> genes;  // the best's chromosome
 };
 std::vector<double> BodyFitness(int bodies, int tasks, const std::vector<BodyResult>& results);
+
+// The seed genes of the next generation's children (inherit_genes): for
+// each body that is not an elite and has a first parent, per task (index
+// into `tasks`), the parent's best chromosome at that task over its
+// replicates, mapped onto the child's spines by traversal order (child gene j
+// takes parent gene j mod the parent's gene count). `results` are the
+// parents' generation's.
+std::vector<SeedGenes> InheritedGenes(const std::vector<BodyIndividual>& children,
+                                      const std::vector<BodyResult>& results, const std::vector<Task>& tasks);
 
 // Generation 0's given bodies: `base`'s morphologies as resolved, each named
 // as the file writes it (what a refusal names).

@@ -231,7 +231,7 @@ Status SweepBoard::LoadExperiments() {
                                 e.record.optimizer + "', the sweep file says '" +
                                 std::string(OptimizerName(optimizer.kind)) + "'");
     }
-    e.strategy = MakeStrategy(optimizer, c.ga, e.record.gene_count);
+    e.strategy = MakeStrategy(optimizer, c.ga, e.record.gene_count, SeedGenesFor(c, spec.morphology, spec.task));
     const int g = std::max(0, e.record.generation);  // -1: no generation stored yet
     if (e.record.generation >= 0) {
       if (Status s = ReplayExperiment(e, e.record.generation); !s.ok()) return s;

@@ -483,7 +483,8 @@ Status SweepBoard::RebreedIfDiverged(int experiment, int64_t cause_job) {
   }
   const ExperimentSpec spec = ExpandExperiments(c).at(static_cast<size_t>(experiment));
   const OptimizerSpec& optimizer = c.optimizers.at(static_cast<size_t>(spec.optimizer));
-  std::unique_ptr<SearchStrategy> fresh = MakeStrategy(optimizer, c.ga, e.record.gene_count);
+  const std::vector<double>* seed_genes = SeedGenesFor(c, spec.morphology, spec.task);
+  std::unique_ptr<SearchStrategy> fresh = MakeStrategy(optimizer, c.ga, e.record.gene_count, seed_genes);
   const uint64_t seed = c.seed, key = e.seed_key;
   const std::optional<int> differs =
       FirstDivergentGeneration(*fresh, scored, proposed, [&](int k) { return GenerationRng(seed, key, k); });
@@ -514,7 +515,7 @@ Status SweepBoard::RebreedIfDiverged(int experiment, int64_t cause_job) {
   }
   e.finishing = false;
   e.record.finished = false;
-  e.strategy = MakeStrategy(optimizer, c.ga, e.record.gene_count);
+  e.strategy = MakeStrategy(optimizer, c.ga, e.record.gene_count, seed_genes);
   e.individuals_before = 0;
   if (Status s = ReplayExperiment(e, keep); !s.ok()) return s;
   auto population = ledger_.Individuals(sweep_id_, experiment, keep);

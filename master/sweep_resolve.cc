@@ -3,6 +3,7 @@
 // sweep may be continued (sweep_board.h).
 #include <cinttypes>
 #include <cstdio>
+#include <algorithm>
 #include <sstream>
 
 #include "common/body_plan.h"
@@ -73,6 +74,12 @@ std::string CanonicalSettings(const SweepConfig& c, const std::vector<std::strin
   if (c.robustness.scenarios > 0) {
     o << "robustness=" << c.robustness.scenarios << "," << AggregateName(c.robustness.aggregate) << "\n";
   }
+  // Seed genes: only a sweep that has them says so (hashes of the others stay)
+  for (const SeedGenes& seed : c.seed_genes) {
+    o << "seed_genes=" << seed.morphology << "," << static_cast<int>(seed.task);
+    for (double x : seed.genes) o << "," << Num(x);
+    o << "\n";
+  }
   const ControllerSettings& k = c.controller;
   o << "controller=" << Num(k.raise_amount) << "," << Num(k.swing_amount) << "," << Num(k.spring) << ","
     << Num(k.max_frequency) << "\n";
@@ -123,6 +130,16 @@ StatusOr<ResolvedSweep> ResolveSweep(const std::string& config_text, const std::
       return Status::InvalidArgument(source + ": morphology '" + m + "' has no joints, so nothing to control");
     r.morphology_texts.push_back(FormatMorphology(*graph));
     r.gene_counts.push_back(plan->GeneCount());
+  }
+  for (const SeedGenes& seed : r.config.seed_genes) {
+    const size_t i = static_cast<size_t>(
+        std::find(r.config.morphologies.begin(), r.config.morphologies.end(), seed.morphology) -
+        r.config.morphologies.begin());
+    if (seed.genes.size() != static_cast<size_t>(r.gene_counts.at(i))) {
+      return Status::InvalidArgument(source + ": seed_genes of morphology '" + seed.morphology + "' at " +
+                                     std::string(TaskName(seed.task)) + " has " + std::to_string(seed.genes.size()) +
+                                     " genes, but the morphology has " + std::to_string(r.gene_counts[i]));
+    }
   }
   r.settings_hash = Fingerprint(CanonicalSettings(r.config, r.morphology_texts));
   return r;

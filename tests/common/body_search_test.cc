@@ -110,6 +110,55 @@ max_parts = 30
   EXPECT_EQ(sub->seed, 3u);
 }
 
+TEST(SeedGenes, AreParsedCheckedAndWrittenIntoAGenerationFile) {
+  const std::string head = R"(name = "s"
+seed = 3
+experiment_seeds = "identity"
+morphologies = ["snake-1", "starfish-1"]
+tasks = ["level", "rough"]
+)";
+  auto c = ParseSweepConfig(head + R"(
+[[seed_genes]]
+morphology = "snake-1"
+task = "rough"
+genes = [0.5, 0.25, 1, 0]
+)",
+                            "s.toml");
+  ASSERT_TRUE(c.ok()) << c.status().message();
+  ASSERT_NE(SeedGenesFor(*c, "snake-1", Task::kRough), nullptr);
+  EXPECT_EQ(*SeedGenesFor(*c, "snake-1", Task::kRough), (std::vector<double>{0.5, 0.25, 1, 0}));
+  EXPECT_EQ(SeedGenesFor(*c, "snake-1", Task::kLevel), nullptr);
+  EXPECT_EQ(SeedGenesFor(*c, "starfish-1", Task::kRough), nullptr);
+  const std::pair<std::string, std::string> bad[] = {
+      {"[[seed_genes]]\nmorphology = \"insect-0\"\ntask = \"level\"\ngenes = [0.5]\n",
+       "morphology 'insect-0' is not in 'morphologies'"},
+      {"[[seed_genes]]\nmorphology = \"snake-1\"\ntask = \"rotation\"\ngenes = [0.5]\n",
+       "task 'rotation' is not in 'tasks'"},
+      {"[[seed_genes]]\nmorphology = \"snake-1\"\ntask = \"level\"\ngenes = [0.5, 1.5]\n",
+       "field 'seed_genes[0].genes[1]' must be a number in [0, 1], got 1.5"},
+      {"[[seed_genes]]\nmorphology = \"snake-1\"\ntask = \"level\"\n", "needs morphology, task and genes"},
+      {"[[seed_genes]]\nmorphology = \"snake-1\"\ntask = \"level\"\ngenes = [0.5]\n"
+       "[[seed_genes]]\nmorphology = \"snake-1\"\ntask = \"level\"\ngenes = [0.5]\n",
+       "a second seed for morphology 'snake-1' at level"},
+      {"optimizer = \"cmaes\"\n[[seed_genes]]\nmorphology = \"snake-1\"\ntask = \"level\"\ngenes = [0.5]\n",
+       "optimizer cmaes takes no seed genes"},
+  };
+  for (const auto& [tail, message] : bad) {
+    auto b = ParseSweepConfig(head + tail, "s.toml");
+    ASSERT_FALSE(b.ok()) << tail;
+    EXPECT_NE(b.status().message().find(message), std::string::npos) << b.status().message();
+  }
+  // a generation file carries its seeds, exactly
+  const SeedGenes seed{"body-aaa", Task::kRough, {0.1, 1.0 / 3, 0.7, 0.999999999999}};
+  auto g = BodyGenerationSweepText(head + "\n[body_search]\npopulation = 4\n", "s.toml", "s.g1",
+                                   {"body-aaa", "body-bbb"}, {seed});
+  ASSERT_TRUE(g.ok());
+  auto sub = ParseSweepConfig(*g, "s.g1");
+  ASSERT_TRUE(sub.ok()) << sub.status().message() << "\n" << *g;
+  ASSERT_NE(SeedGenesFor(*sub, "body-aaa", Task::kRough), nullptr) << *g;
+  EXPECT_EQ(*SeedGenesFor(*sub, "body-aaa", Task::kRough), seed.genes) << *g;
+}
+
 TEST(BodySearch, SectionRefusesIndexSeedsAndBadFields) {
   auto index = ParseSweepConfig("name = \"b\"\nseed = 1\nmorphologies = [\"snake-1\"]\ntasks = [\"level\"]\n"
                                 "[ga]\npopulation = 10\nelitism = 2\n[body_search]\n",

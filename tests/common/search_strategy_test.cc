@@ -60,6 +60,28 @@ TEST(GaStrategy, IsTodaysGaDrawForDraw) {
   }
 }
 
+TEST(GaStrategy, SeedGenesReplaceOnlyTheFirstChromosomeOfGenerationZero) {
+  GaSettings ga;
+  ga.population = 6;
+  ga.generations = 3;
+  ga.elitism = 1;
+  const std::vector<double> seed = {0.7, 0.7, 0.7, 0.7};  // Score's best: the elite
+  std::unique_ptr<SearchStrategy> plain = MakeStrategy(OptimizerSpec{}, ga, 4);
+  std::unique_ptr<SearchStrategy> seeded = MakeStrategy(OptimizerSpec{}, ga, 4, &seed);
+  const auto a = RunGenerations(*plain, 3, 9, 1);
+  const auto b = RunGenerations(*seeded, 3, 9, 1);
+  ASSERT_EQ(b.size(), 3u);
+  EXPECT_TRUE(SameBits(b[0][0].genes, seed));
+  for (size_t i = 1; i < a[0].size(); ++i) EXPECT_TRUE(SameBits(a[0][i].genes, b[0][i].genes)) << i;
+  // the seed is the elite and is bred from: later generations differ
+  bool differs = false;
+  for (size_t i = 0; i < a[2].size(); ++i) differs = differs || !SameBits(a[2][i].genes, b[2][i].genes);
+  EXPECT_TRUE(differs);
+  // a resume replays a seeded experiment as it ran
+  std::unique_ptr<SearchStrategy> again = MakeStrategy(OptimizerSpec{}, ga, 4, &seed);
+  EXPECT_TRUE(ReplayStrategy(*again, b, [](int g) { return GenerationRng(9, 1, g); }).ok());
+}
+
 TEST(GaSpineStrategy, IsStatelessAndSpendsTheGenerations) {
   GaSettings ga;
   ga.population = 10;

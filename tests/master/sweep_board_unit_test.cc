@@ -271,6 +271,34 @@ TEST_F(SweepBoardUnitTest, EliteInALaterGenerationReusesItsJobAndIsNotEvaluatedA
   EXPECT_EQ(stats.evaluations + stats.results_reused, stats.individuals);
 }
 
+TEST_F(SweepBoardUnitTest, SeedGenesAreGenerationZerosFirstChromosomeAndAWrongCountIsRefused) {
+  const auto no_files = [](const std::string& path) -> StatusOr<std::string> {
+    return Status::NotFound("no files here: " + path);
+  };
+  const std::string seeded = SweepText(2, 4) +
+                             "\n[[seed_genes]]\nmorphology = \"snake-0\"\ntask = \"rotation\"\n"
+                             "genes = [0.125, 0.25, 0.5, 0.75]\n";
+  auto sweep = ResolveSweep(seeded, "unit.toml", no_files);
+  ASSERT_TRUE(sweep.ok()) << sweep.status().message();
+  auto plain = ResolveSweep(SweepText(2, 4), "unit.toml", no_files);
+  ASSERT_TRUE(plain.ok());
+  EXPECT_NE(sweep->settings_hash, plain->settings_hash);  // the seed is part of what the results depend on
+  auto ledger = Ledger::Open((dir_ / "seeded.db").string(), OpenMode::kMaster);
+  ASSERT_TRUE(ledger.ok()) << ledger.status().message();
+  auto board = SweepBoard::Open(**ledger, *sweep);
+  ASSERT_TRUE(board.ok()) << board.status().message();
+  std::optional<Job> first = LeaseJob(**board);
+  ASSERT_TRUE(first.has_value());
+  EXPECT_EQ(first->genes, (std::vector<double>{0.125, 0.25, 0.5, 0.75}));
+
+  const std::string wrong = SweepText(2, 4) +
+                            "\n[[seed_genes]]\nmorphology = \"snake-0\"\ntask = \"rotation\"\ngenes = [0.5, 0.5]\n";
+  auto refused = ResolveSweep(wrong, "unit.toml", no_files);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().message(),
+            "unit.toml: seed_genes of morphology 'snake-0' at rotation has 2 genes, but the morphology has 4");
+}
+
 // --- Resuming from the ledger. ---------------------------------------------------
 
 TEST_F(SweepBoardUnitTest, ReopenedMidGenerationContinuesWithTheSamePendingJobsAndNextGeneration) {
