@@ -25,10 +25,13 @@
 #   tests/bench/body_finding.sh OUT [--db DB] [--tasks "level rough"]
 #       [--replicates R] [--population POP] [--generations GENS] [--fresh F]
 #       [--inner-population P] [--inner-generations G] [--seconds S]
-#       [--workers N]
+#       [--workers N] [--inherit] [--names PREFIX]
 #
 # Defaults: tasks level and rough, R = 3, POP = 12, GENS = 8, F = 5, the
-# report's 10 x 10 inner GA, 2 workers. OUT receives the tables and a
+# report's 10 x 10 inner GA, 2 workers. --inherit sets the searches'
+# inherit_genes (a child starts from its parent's best genes); --names
+# prefixes the sweeps' names (default "bodies"), so that two variants share
+# one database (the hand-drawn bodies' fresh runs are then reused). OUT receives the tables and a
 # summary; DB (default OUT/bodies.db) holds every search and may be resumed
 # by running the same command again.
 set -euo pipefail
@@ -52,9 +55,15 @@ INNER_POP=10
 INNER_GENS=10
 SECONDS_LINE=""
 WORKERS=2
+INHERIT=""
+PREFIX=bodies
 while [ $# -gt 0 ]; do
+  case $1 in
+    --inherit) INHERIT="inherit_genes = true"; shift; continue ;;
+  esac
   [ $# -ge 2 ] || usage
   case $1 in
+    --names) PREFIX=$2 ;;
     --db) DB=$2 ;;
     --tasks) TASKS=$2 ;;
     --replicates) REPLICATES=$2 ;;
@@ -106,7 +115,7 @@ run_master() {  # FILE LOG
 for task in $TASKS; do
   champions=()
   for r in $(seq 1 "$REPLICATES"); do
-    name="bodies-$task-r$r"
+    name="$PREFIX-$task-r$r"
     file=$OUT/files/$name.toml
     {
       echo "name = \"$name\""
@@ -114,7 +123,7 @@ for task in $TASKS; do
       echo "morphologies = [$BUILTINS]"
       echo "replicates = 1"
       common "$task"
-      printf '\n[body_search]\npopulation = %s\ngenerations = %s\nelitism = 2\n' "$POPULATION" "$GENERATIONS"
+      printf '\n[body_search]\npopulation = %s\ngenerations = %s\nelitism = 2\n%s\n' "$POPULATION" "$GENERATIONS" "$INHERIT"
     } >"$file"
     run_master "$file" "$OUT/master.log"
     "$BIN/ercs-query" --db "$DB" bodies --search "$name" --json >"$OUT/bodies-$name.json"
@@ -130,24 +139,22 @@ EOF
 )
     "$BIN/ercs-query" --db "$DB" body "$champion" >"$OUT/champions/$champion.ercs"
     echo "$task $r $name $champion" >>"$OUT/searches.txt"
-    # a hand-drawn body that survived is in the fresh sweep already
-    case $champion in
-      snake-[0-3] | starfish-[0-3] | insect-[0-3]) ;;
-      *) champions+=("\"$OUT/champions/$champion.ercs\"") ;;
-    esac
+    # a hand-drawn body that survived runs fresh under its hash name too
+    # (generation 0's bodies are named by their hash): its own replicates
+    champions+=("\"$OUT/champions/$champion.ercs\"")
   done
   # Out of sample: the hand-drawn bodies and the champions, fresh replicates.
-  fresh=$OUT/files/fresh-$task.toml
+  fresh=$OUT/files/$PREFIX-fresh-$task.toml
   list=""
   if [ ${#champions[@]} -gt 0 ]; then list=", $(printf '%s\n' "${champions[@]}" | sort -u | paste -sd, -)"; fi
   {
-    echo "name = \"fresh-$task\""
+    echo "name = \"$PREFIX-fresh-$task\""
     echo "seed = 7001"
     echo "morphologies = [$BUILTINS$list]"
     echo "replicates = $FRESH"
     common "$task"
   } >"$fresh"
   run_master "$fresh" "$OUT/master.log"
-  "$BIN/ercs-query" --db "$DB" --sweep "fresh-$task" best --json >"$OUT/fresh-$task.json"
+  "$BIN/ercs-query" --db "$DB" --sweep "$PREFIX-fresh-$task" best --json >"$OUT/fresh-$task.json"
 done
 python3 "$HERE/body_finding.py" "$OUT"
