@@ -20,6 +20,7 @@ target_link_libraries(ercs_ledger
 add_library(ercs_query
   query.cc
   report.cc
+  report_bodies.cc
   report_data.cc
   report_findings.cc
   report_gaits.cc

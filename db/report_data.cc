@@ -461,6 +461,7 @@ StatusOr<Model> LoadModel(Ledger& ledger, const SweepRecord& sweep, const std::s
   std::set<int> kept;
   for (const ExperimentRecord& e : m.experiments) kept.insert(e.index);
   std::erase_if(m.robustness.rows, [&](const RobustnessRow& r) { return !kept.count(r.experiment); });
+  if (Status s = LoadBodySearch(ledger, m); !s.ok()) return s;
   const std::map<std::string, int> instance_of = ArrangeInstances(m);
   FillCells(m, instance_of);
   return m;
@@ -482,6 +483,7 @@ Analysis Analyse(const Model& m, const std::string& replay_db, const std::map<in
   a.replicates = AnalyseReplicates(m);
   a.robustness = AnalyseRobustness(m, replay_db, worst_gaits);
   a.optimizers = AnalyseOptimizers(m);
+  a.body_search = AnalyseBodySearch(m);
   return a;
 }
 
@@ -493,6 +495,7 @@ std::vector<const Table*> AllTables(const Analysis& a) {
           &a.replicates.convergence, &a.replicates.budget};
   if (a.robustness.present) all.insert(all.end(), {&a.robustness.rows, &a.robustness.transfer, &a.robustness.types});
   if (a.optimizers.present) all.insert(all.end(), {&a.optimizers.curves, &a.optimizers.summary});
+  if (a.body_search.present) all.insert(all.end(), {&a.body_search.generations, &a.body_search.bodies});
   return all;
 }
 

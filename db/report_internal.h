@@ -132,6 +132,20 @@ struct OptimizerRun {
   std::vector<std::optional<double>> best_so_far;
 };
 
+// The body search whose outer generation the sweep is (report_bodies.cc).
+struct BodySearchModel {
+  bool present = false;
+  std::string search;
+  int generation = 0;  // the reported sweep's outer generation
+  struct Body {
+    BodyRecord record;
+    int parts = 0, spines = 0;
+    double symmetry = 0;
+    std::map<int, double> raw;  // task -> mean over replicates of its experiments' best
+  };
+  std::vector<Body> bodies;  // generations 0..generation, by generation and index
+};
+
 struct Model {
   SweepRecord sweep;
   std::vector<ExperimentRecord> experiments;
@@ -156,6 +170,7 @@ struct Model {
   std::string optimizer;
   bool optimizer_chosen = false;
   std::vector<OptimizerRun> optimizer_runs;  // every optimizer's experiments; only when there are several
+  BodySearchModel body_search;
   bool Unfinished() const { return !sweep.finished || finished < static_cast<int>(experiments.size()); }
 };
 
@@ -263,6 +278,20 @@ OptimizerAnalysis AnalyseOptimizers(const Model& m);
 
 // --- the analyses, each as tables (report_data.cc) ---
 
+struct BodySearchAnalysis {
+  bool present = false;
+  Table generations, bodies;
+  std::string champion;
+  std::vector<std::string> lineage;  // the champion's first parents, back to generation 0
+  std::array<double, 3> traits_first{}, traits_last{};  // mean parts, spines, symmetry
+};
+
+// Reads the body search of `m.sweep`, if it is an outer generation of one.
+Status LoadBodySearch(Ledger& ledger, Model& m);
+BodySearchAnalysis AnalyseBodySearch(const Model& m);
+// Empty unless the sweep is an outer generation of a body search.
+std::string BodySearchSection(const Model& m, const BodySearchAnalysis& a);
+
 struct Analysis {
   Table scores, score_matrix, normalised_matrix, type_means, variance, type_variance, features, correlations, simplex,
       intervals, type_tests, generations, experiments;
@@ -278,6 +307,7 @@ struct Analysis {
   ReplicateAnalysis replicates;
   RobustnessAnalysis robustness;
   OptimizerAnalysis optimizers;
+  BodySearchAnalysis body_search;
 };
 
 // `replay_db` is the --db of the replay commands shown; `gaits` the rendered

@@ -477,6 +477,7 @@ std::string BuildPage(const Model& m, const Analysis& a, const std::vector<Plot>
   Evolution(in, pg);
   pg.Raw(RobustnessSection(m, a.robustness, plots, drawn));
   pg.Raw(OptimizersSection(m, a.optimizers, plots, drawn));
+  pg.Raw(BodySearchSection(m, a.body_search));
   Experiments(in, pg);
   Files(in, pg);
   const std::string title = "ERCS results: sweep " + m.sweep.name;

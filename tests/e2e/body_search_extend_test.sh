@@ -24,4 +24,21 @@ done
 "$BIN/ercs-query" --db "$TMP/extended.db" --json bodies >"$TMP/e.json"
 "$BIN/ercs-query" --db "$TMP/fresh.db" --json bodies >"$TMP/f.json"
 cmp "$TMP/e.json" "$TMP/f.json" || fail "the lineage differs between the extended and the fresh search"
-echo "ok: a finished 2-generation body search extended to 3 equals a fresh 3-generation run (exports and lineage)"
+# the report of the last outer generation has the body search's section:
+# a row per outer generation, every body, and the fittest body as champion
+"$BIN/ercs-query" --db "$TMP/fresh.db" --sweep bodies.g2 report --out "$TMP/report" >"$TMP/report.log" 2>&1 ||
+  fail "the report of bodies.g2 failed: $(tail -3 "$TMP/report.log")"
+grep -q 'id="body-search"' "$TMP/report/index.html" || fail "the report has no body-search section"
+[ "$(tail -n +2 "$TMP/report/body_generations.csv" | wc -l)" -eq 3 ] || fail "body_generations.csv has not 3 generations"
+[ "$(tail -n +2 "$TMP/report/bodies.csv" | wc -l)" -eq 24 ] || fail "bodies.csv has not 8 x 3 bodies"
+champion=$(python3 -c '
+import json, sys
+b = [x for x in json.load(open(sys.argv[1])) if x["generation"] == 2 and x["fitness"] is not None]
+print(max(b, key=lambda x: (x["fitness"], -x["index"]))["body"])' "$TMP/f.json")
+grep -q "The champion (the fittest body of generation 2): <b>$champion</b>" "$TMP/report/index.html" ||
+  fail "the report's champion is not $champion"
+# generation 0's report covers generation 0 only
+"$BIN/ercs-query" --db "$TMP/fresh.db" --sweep bodies.g0 report --out "$TMP/report0" >/dev/null 2>&1 ||
+  fail "the report of bodies.g0 failed"
+[ "$(tail -n +2 "$TMP/report0/body_generations.csv" | wc -l)" -eq 1 ] || fail "generation 0's report has not 1 generation"
+echo "ok: a finished 2-generation body search extended to 3 equals a fresh 3-generation run (exports and lineage); its report has the body search"
