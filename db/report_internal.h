@@ -310,6 +310,10 @@ struct Analysis {
   BodySearchAnalysis body_search;
 };
 
+// The first screen: this sweep's normalised map beside the report's Tables
+// A.1-A.3 and the verdicts at the sweep's own budget (report_headline.cc).
+std::string HeadlineSection(const Model& m, const Analysis& a);
+
 // `replay_db` is the --db of the replay commands shown; `gaits` the rendered
 // gait of each experiment that has one, `worst_gaits` of its worst held-out
 // scenario.

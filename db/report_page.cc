@@ -8,8 +8,9 @@
 namespace ercs::report {
 
 std::string TableHtml(const Table& table, const std::string& caption) {
-  std::string out = "<table>\n<caption>" + Html(caption) + " <a href=\"" + Html(table.file) + "\">(" +
-                    Html(table.file) + ")</a></caption>\n<tr>";
+  // a wide table scrolls in its own box, never the page
+  std::string out = "<div class=\"tablebox\"><table>\n<caption>" + Html(caption) + " <a href=\"" +
+                    Html(table.file) + "\">(" + Html(table.file) + ")</a></caption>\n<tr>";
   for (const auto& h : table.header) out += "<th>" + Html(h) + "</th>";
   out += "</tr>\n";
   for (const auto& row : table.rows) {
@@ -23,7 +24,7 @@ std::string TableHtml(const Table& table, const std::string& caption) {
     }
     out += "</tr>\n";
   }
-  return out + "</table>\n";
+  return out + "</table></div>\n";
 }
 
 // The figures of the plots named "<prefix>..." that were drawn.
@@ -46,7 +47,14 @@ th,td{border:1px solid #bbb;padding:.15em .5em}th{background:#eee}td.n{text-alig
 .finished{background:#e6f4ea;border:1px solid #5a9}.note{color:#555}figure{display:inline-block;margin:.5em}
 figcaption{font-size:.85em;color:#444;max-width:40em}img{max-width:100%}code{background:#f4f4f4;padding:0 .2em}
 .grid figure img{width:26em}.failure{background:#fde8e8;border:2px solid #b00020;color:#6d0012}
-td.alarm{background:#fde8e8;color:#b00020;font-weight:bold})";
+td.alarm{background:#fde8e8;color:#b00020;font-weight:bold}
+.tablebox{overflow-x:auto;max-width:100%}pre{overflow-x:auto}
+#headline{display:flex;flex-wrap:wrap;column-gap:1.5em;align-items:flex-start}.maps{display:flex;gap:1.5em}
+#headline table{margin:.2em 0 .4em}
+table.heatmap th,table.heatmap td{font-size:.8em;padding:.05em .35em}table.heatmap td.heat{text-align:center;min-width:2.6em}
+table.heatmap caption{font-size:.85em;max-width:24em}table.verdicts-summary caption{font-size:.85em}
+table.verdicts-summary td,table.verdicts-summary th{font-size:.78em;padding:0 .4em}
+td.verdict.holds{background:#e6f4ea}td.verdict.fails{background:#fde8e8}td.verdict.undecided{color:#666})";
 
 // What every section needs.
 struct PageInput {
@@ -465,6 +473,7 @@ std::string BuildPage(const Model& m, const Analysis& a, const std::vector<Plot>
   const PageInput in{m, a, plots, drawn, summary};
   Page pg;
   Introduction(in, db_name, pg);
+  pg.Raw(HeadlineSection(m, a));
   pg.Raw(StudyOptimizerNote(m));
   Alarms(in, pg);
   Findings(in, pg);

@@ -2,7 +2,10 @@
 # The report of a real sweep with 3 replicates: findings at the budget of 10
 # generations and at everything stored (11), bootstrap intervals per
 # (morphology, task), verdicts, convergence, and each experiment's budget
-# adding up to the evaluations the ledger holds.
+# adding up to the evaluations the ledger holds; the page's first screen,
+# photographed by headless Chromium at 1400 x 1000, shows the heat map
+# beside the report's Tables A.1-A.3 and the verdicts, with no horizontal
+# scroll bar (skipped, with a message, where chromium is missing).
 source "$(dirname "$0")/lib.sh"
 cat >"$TMP/rep.toml" <<'TOML'
 name = "replicates"
@@ -49,3 +52,30 @@ ls "$R"/optimizer_*.csv >/dev/null 2>&1 && fail "optimizer tables for a sweep of
 grep -q "This sweep runs one optimizer (ga): comparing optimizers needs an optimizers" "$R/index.html" ||
   fail "the page does not say the comparison needs an optimizers axis"
 echo "ok: report with replicates ($(wc -l <"$R/verdicts.csv") verdict lines)"
+
+# the first screen (issue 32): the page as written, with a script appended
+# that only measures where its parts are
+browser=$(command -v chromium || command -v chromium-browser || true)
+if [ -n "$browser" ]; then
+  grep -q 'id="headline-map"' "$R/index.html" || fail "the page has no headline heat map"
+  grep -q 'id="report-map"' "$R/index.html" || fail "the page has no map of the report's tables"
+  grep -q 'id="verdicts-summary"' "$R/index.html" || fail "the page has no verdicts summary"
+  sed 's#</body>#<script>const r = id => document.getElementById(id).getBoundingClientRect(); const e = document.documentElement;\
+document.body.setAttribute("data-measured", [e.scrollWidth > e.clientWidth ? "overflow" : "fits", Math.round(r("headline-map").bottom), Math.round(r("report-map").bottom), Math.round(r("verdicts-summary").top)].join(" "));</script></body>#' \
+    "$R/index.html" >"$R/measured.html"
+  chrome() {
+    timeout 120 "$browser" --headless --no-sandbox --disable-gpu --disable-background-networking \
+      --disable-component-update --disable-sync --no-first-run --user-data-dir="$(mktemp -d "$TMP/profile.XXXXXX")" \
+      --window-size=1400,1000 "$@" 2>>"$TMP/chromium.log"
+  }
+  read -r fits map report verdicts < <(chrome --dump-dom "file://$R/measured.html" | grep -o 'data-measured="[^"]*"' |
+    sed 's/data-measured="//; s/"$//')
+  [ "$fits" = fits ] || fail "the first screen has a horizontal scroll bar (${fits:-not measured})"
+  [ "$map" -le 1000 ] && [ "$report" -le 1000 ] || fail "the heat maps end below the first screen ($map, $report px)"
+  [ "$verdicts" -lt 1000 ] || fail "the verdicts start below the first screen ($verdicts px)"
+  chrome --screenshot="$TMP/first-screen.png" "file://$R/index.html" >/dev/null
+  [ "$(head -c 8 "$TMP/first-screen.png" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a ] || fail "no screenshot"
+  echo "first screen: no horizontal scroll, maps end at $map and $report px, verdicts start at $verdicts px"
+else
+  echo "note: no chromium on PATH (deploy/install-deps.sh installs it): the first-screen check was skipped"
+fi
