@@ -190,6 +190,10 @@ struct LedgerStats {
   int64_t workers_drained = 0;
   int64_t workers_barred = 0;
   int64_t workers_refused = 0;   // Hellos refused for other physics
+  // worker connections (schema 8's workers): every one the sweep had, and
+  // those open now (as the master last wrote; a killed master's stay open)
+  int64_t workers_seen = 0;
+  int64_t workers_connected = 0;
   // verification (schema 5): results reproduced bit for bit by another
   // worker; verifications where the results differed (mismatch or
   // unresolved); results no other worker could check; results of

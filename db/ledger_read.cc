@@ -197,6 +197,13 @@ StatusOr<LedgerStats> Ledger::Stats(int64_t sweep_id) {
           st.unresolved = r.Int(5);
         });
     if (!q.ok()) return q;
+    q = impl_->Query("SELECT COUNT(*), COALESCE(SUM(left_at IS NULL), 0) FROM workers WHERE sweep_id = ?",
+                     [&](Binder& b) { b.Bind(1, sweep_id); },
+                     [&](const Binder& r) {
+                       st.workers_seen = r.Int(0);
+                       st.workers_connected = r.Int(1);
+                     });
+    if (!q.ok()) return q;
     q = impl_->Query("SELECT COUNT(*) FROM quarantined_workers WHERE sweep_id = ?",
                      [&](Binder& b) { b.Bind(1, sweep_id); },
                      [&](const Binder& r) { st.workers_quarantined = r.Int(0); });

@@ -480,6 +480,7 @@ class QueryRunner {
         {"lease_expiries", st->lease_expiries}, {"timeouts", st->timeouts},
         {"workers_drained", st->workers_drained}, {"workers_barred", st->workers_barred},
         {"workers_refused", st->workers_refused},
+        {"workers_seen", st->workers_seen}, {"workers_connected", st->workers_connected},
         {"result_workers", st->result_workers}, {"verified", st->verified}, {"verification_mismatches", st->verification_mismatches},
         {"unresolved", st->unresolved}, {"unverified", st->unverified}, {"reruns", st->reruns}, {"results_corrected", st->results_corrected},
         {"workers_quarantined", st->workers_quarantined},

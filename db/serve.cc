@@ -103,7 +103,8 @@ StatusOr<std::string> DashboardSweepJson(Ledger& ledger, const std::string& name
                   {"mismatches", st->verification_mismatches}, {"unverified", st->unverified},
                   {"results_corrected", st->results_corrected}, {"workers_quarantined", st->workers_quarantined},
                   {"workers_barred", st->workers_barred}, {"workers_drained", st->workers_drained},
-                  {"workers_refused", st->workers_refused}, {"rebreeds", st->rebreeds}};
+                  {"workers_refused", st->workers_refused}, {"rebreeds", st->rebreeds},
+                  {"workers_connected", st->workers_connected}, {"workers_seen", st->workers_seen}};
 
   auto experiments = ledger.Experiments(sweep->id);
   if (!experiments.ok()) return experiments.status();

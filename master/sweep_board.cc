@@ -738,6 +738,9 @@ StatusOr<std::string> SweepBoard::AdmitWorker(std::string_view worker, std::stri
 }
 
 Status SweepBoard::RecordWorkers(const std::vector<WorkerSighting>& workers) {
+  connected_ = static_cast<int>(workers.size());
+  barred_ = static_cast<int>(std::count_if(workers.begin(), workers.end(), [](const auto& w) { return w.state == "barred"; }));
+  drained_ = static_cast<int>(std::count_if(workers.begin(), workers.end(), [](const auto& w) { return w.state == "drained"; }));
   std::vector<WorkerRecord> rows;
   rows.reserve(workers.size());
   for (const WorkerSighting& w : workers) {

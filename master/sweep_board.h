@@ -353,6 +353,8 @@ class SweepBoard final : public JobBoard {
   std::map<std::string, std::string, std::less<>> worker_keys_;  // KeyedWorker: worker -> CURVE key
   bool expect_own_ = false;                                       // ExpectOwnWorkers
   std::vector<std::string> present_;            // the workers at the last WorkersPresent
+  // the connections at the last RecordWorkers, for the progress line
+  int connected_ = 0, barred_ = 0, drained_ = 0;
   std::vector<std::string> newly_quarantined_;  // for TakeQuarantinedWorkers
   bool sweep_marked_ = false;
   int64_t unverified_ = 0;  // this run

@@ -129,10 +129,17 @@ void SweepBoard::Tick(double now) {
     std::snprintf(buf, sizeof buf, "%dm%02ds", s / 60, s % 60);
     eta = buf;
   }
-  spdlog::info("experiments {}/{} done | generation {:.1f}/{} | {:.1f} evals/s | ETA {} | {} usable worker(s) | best "
-               "{}",
+  // the workers: usable of connected, and why the others are not
+  std::string unusable;
+  for (const auto& [n, what] : {std::pair{barred_, "barred"}, {drained_, "drained"},
+                                {static_cast<int>(quarantined_.size()), "quarantined this sweep"}}) {
+    if (n > 0) unusable += (unusable.empty() ? " (" : ", ") + std::to_string(n) + " " + what;
+  }
+  if (!unusable.empty()) unusable += ")";
+  spdlog::info("experiments {}/{} done | generation {:.1f}/{} | {:.1f} evals/s | ETA {} | {} usable worker(s) of {} "
+               "connected{} | best {}",
                p.experiments_done, p.experiments, p.mean_generation, sweep_.config.ga.generations, rate, eta,
-               present_.size(), BestText(p.best));
+               present_.size(), connected_, unusable, BestText(p.best));
 }
 
 }  // namespace ercs

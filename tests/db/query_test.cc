@@ -101,6 +101,8 @@ TEST_F(QueryTest, StatsCounts) {
             "workers_drained: 0\n"
             "workers_barred: 0\n"
             "workers_refused: 0\n"
+            "workers_seen: 0\n"
+            "workers_connected: 0\n"
             "result_workers: 1\n"
             "verified: 0\n"
             "verification_mismatches: 0\n"
