@@ -76,6 +76,7 @@ std::string ProbeWorker(const std::string& worker, const fs::path& gait_dir) {
 void Classify(Gait& gait, int status, const fs::path& report_dir) {
   std::error_code ec;
   const bool page = fs::exists(report_dir / gait.page, ec), model = fs::exists(report_dir / gait.model, ec);
+  if (!fs::exists(report_dir / gait.still, ec)) gait.still.clear();
   const std::vector<std::string> lines = Lines(report_dir / gait.log);
   if (!page) gait.page.clear();
   if (!model) gait.model.clear();
@@ -90,6 +91,7 @@ void Classify(Gait& gait, int status, const fs::path& report_dir) {
   gait.check = GaitCheck::kFailed;
   gait.page.clear();
   gait.model.clear();
+  gait.still.clear();
   std::string last;
   for (const std::string& line : lines) {
     if (line.rfind("ercs-worker", 0) == 0) last = line;
@@ -140,11 +142,13 @@ class GaitRenderer {
     g.panel = r.panel;
     g.page = std::string(kGaitDir) + "/" + stem + ".html";
     g.model = std::string(kGaitDir) + "/" + stem + ".gltf";
+    g.still = std::string(kGaitDir) + "/" + stem + ".svg";
     g.log = std::string(kGaitDir) + "/" + stem + ".log";
     // files of an earlier report must not pass for this one's
     std::error_code ec;
     fs::remove(root_ / g.page, ec);
     fs::remove(root_ / g.model, ec);
+    fs::remove(root_ / g.still, ec);
     SubprocessOptions child;
     child.argv = {run_.worker, "replay", "--db", options_.db_path, "--sweep", options_.sweep, "--experiment",
                   std::to_string(r.experiment)};

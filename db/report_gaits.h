@@ -59,6 +59,7 @@ struct Gait {
   GaitCheck check = GaitCheck::kFailed;
   std::string page;     // relative to the report directory; empty if none was written
   std::string model;    // the .gltf, likewise
+  std::string still;    // the top-view .svg (worker/gait_still.h), likewise
   std::string log;      // the replay's output, likewise
   std::string message;  // the DETERMINISM FAILURE line or the error; empty when reproduced
   double seconds = 0;   // wall time of the replay

@@ -54,7 +54,8 @@ td.alarm{background:#fde8e8;color:#b00020;font-weight:bold}
 table.heatmap th,table.heatmap td{font-size:.8em;padding:.05em .35em}table.heatmap td.heat{text-align:center;min-width:2.6em}
 table.heatmap caption{font-size:.85em;max-width:24em}table.verdicts-summary caption{font-size:.85em}
 table.verdicts-summary td,table.verdicts-summary th{font-size:.78em;padding:0 .4em}
-td.verdict.holds{background:#e6f4ea}td.verdict.fails{background:#fde8e8}td.verdict.undecided{color:#666})";
+.stills{display:flex;flex-wrap:wrap;gap:.6em}.stills figure.still{margin:0;width:15em}
+.stills figure.still img{width:15em;border:1px solid #ccc}td.verdict.holds{background:#e6f4ea}td.verdict.fails{background:#fde8e8}td.verdict.undecided{color:#666})";
 
 // What every section needs.
 struct PageInput {
@@ -443,6 +444,38 @@ void Experiments(const PageInput& in, Page& pg) {
   } else {
     pg.P(Html(summary.gait_note) + ".");
   }
+  // the champions' stills: per (morphology, task), its best replicate's gait
+  std::map<int, const Gait*> still_of;
+  for (const Gait& g : summary.gaits) {
+    if (!g.panel && g.check == GaitCheck::kReproduced && !g.still.empty()) still_of[g.experiment] = &g;
+  }
+  std::string gallery;
+  for (size_t i = 0; i < in.m.instances.size(); ++i) {
+    for (size_t t = 0; t < in.m.tasks.size(); ++t) {
+      const Cell& c = in.m.cells[i][t];
+      std::optional<int> champion;
+      double best_score = 0;
+      for (size_t k = 0; k < c.experiments.size() && k < c.replicate_scores.size(); ++k) {
+        if (!champion || c.replicate_scores[k] > best_score) {
+          champion = c.experiments[k];
+          best_score = c.replicate_scores[k];
+        }
+      }
+      if (!champion || !still_of.count(*champion)) continue;
+      const Gait& g = *still_of.at(*champion);
+      gallery += "<figure class=\"still\"><a href=\"" + Html(g.page.empty() ? g.still : g.page) + "\"><img src=\"" +
+                 Html(g.still) + "\" loading=\"lazy\" alt=\"" + Html(in.m.instances[i].name) + " at " +
+                 Html(TaskLabel(in.m.tasks[t])) + "\"></a><figcaption>" + Html(in.m.instances[i].name) + ", " +
+                 Html(TaskLabel(in.m.tasks[t])) + ": " + PageNumber(best_score) + " (experiment " +
+                 std::to_string(*champion) + ")</figcaption></figure>\n";
+    }
+  }
+  if (!gallery.empty()) {
+    pg.P("The champions' gaits, each (morphology, task)'s best replicate seen from above at four moments (light: "
+         "start, dark: end; red: the head's path; the grey footprints are the scene's boxes); a picture opens its "
+         "viewer.");
+    pg.Raw("<div class=\"stills\">\n" + gallery + "</div>\n");
+  }
   pg.P("The <code>replay</code> column is the command that renders a gait by hand, run in the ledger's "
        "directory (add <code>--fps 0</code> for every control tick).");
   pg.Raw(TableHtml(in.a.experiments, "Every experiment: state, best fitness, replay command, gait."));
@@ -457,7 +490,7 @@ void Files(const PageInput& in, Page& pg) {
   }
   files += "<li><code>plots/</code>: each plot's gnuplot script (.gp), data (.dat) and SVG</li>\n";
   if (!in.summary.gaits.empty()) {
-    files += "<li><code>gaits/</code>: per experiment a glTF (<code>experiment-ID.gltf</code>), its viewer page "
+    files += "<li><code>gaits/</code>: per experiment a glTF (<code>experiment-ID.gltf</code>), a still (<code>.svg</code>, top view), its viewer page "
              "(<code>.html</code>) and the replay's output (<code>.log</code>); with a panel, each champion's worst "
              "held-out scenario likewise (<code>experiment-ID-panel-P-task-T-scenario-N.*</code>); "
              "<code>viewer.js</code>, the viewer the pages share</li>\n";

@@ -42,6 +42,7 @@ find_path(ERCS_TINYGLTF_INCLUDE_DIR tiny_gltf.h)
 if(ERCS_TINYGLTF_INCLUDE_DIR)
   include(${CMAKE_SOURCE_DIR}/viewer/viewer.cmake)
   add_library(ercs_replay
+    gait_still.cc
     gltf_export.cc
     replay.cc
     replay_target.cc

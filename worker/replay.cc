@@ -28,6 +28,7 @@
 #include "common/task.h"
 #include "db/ledger.h"
 #include "worker/evaluate.h"
+#include "worker/gait_still.h"
 #include "worker/gltf_export.h"
 #include "worker/replay_target.h"
 
@@ -47,6 +48,7 @@ constexpr std::string_view kScriptMarker = "<!--ERCS_VIEWER_SCRIPT-->";
 struct OutputPaths {
   std::filesystem::path model;
   std::filesystem::path html;
+  std::filesystem::path still;  // the top-view SVG (worker/gait_still.h)
   GltfFormat format = GltfFormat::kGltf;
 };
 
@@ -66,9 +68,11 @@ OutputPaths ResolveOutputs(const std::string& out) {
     paths.model = p;
     paths.format = ext == ".glb" ? GltfFormat::kGlb : GltfFormat::kGltf;
     paths.html = std::filesystem::path(p).replace_extension(".html");
+    paths.still = std::filesystem::path(p).replace_extension(".svg");
   } else {
     paths.model = std::filesystem::path(out + ".gltf");
     paths.html = std::filesystem::path(out + ".html");
+    paths.still = std::filesystem::path(out + ".svg");
   }
   return paths;
 }
@@ -337,6 +341,9 @@ int WriteReplayFiles(const ReplayFlags& f, const OutputPaths& paths, bool with_h
                      const GltfReplay& replay, std::ostream& err) {
   const std::string model = Unwrap(ExportGltf(replay, paths.format), "glTF");
   if (Status s = WriteFile(paths.model, model); !s.ok()) return WriteFailed(err, s);
+  if (Status s = WriteFile(paths.still, Unwrap(GaitStillSvg(replay), "gait still")); !s.ok()) {
+    return WriteFailed(err, s);
+  }
   if (!with_html) return kReplayOk;
   const nlohmann::ordered_json meta = ReplayMeta(o, replay);
   const std::string glb =
@@ -358,7 +365,7 @@ void PrintWritten(std::ostream& out, std::ostream& err, const ReplayFlags& f, co
       << " scene boxes, " << replay.frames.size() << " frames over " << G17(replay.frames.back().t) << " s)";
   if (with_html) out << " and " << paths.html.string();
   if (with_html && !f.viewer_script.empty()) out << " (viewer script " << f.viewer_script << ")";
-  out << "\n";
+  out << "; a still (top view) " << paths.still.string() << "\n";
   if (!with_html)
     err << "ercs-worker replay: this build has no HTML viewer (built without npm or with "
            "ERCS_BUILD_VIEWER=OFF); wrote the glTF only\n";

@@ -430,7 +430,7 @@ for a in "$@"; do
   prev=$a
 done
 if [ "$exp" = 4 ]; then echo "ercs-worker replay: experiment 4 is broken" >&2; exit 2; fi
-echo gltf >"$out.gltf"; echo page >"$out.html"; echo js >"$script"
+echo gltf >"$out.gltf"; echo page >"$out.html"; echo svg >"$out.svg"; echo js >"$script"
 if [ "$exp" = 3 ]; then echo "DETERMINISM FAILURE: job 9 gives 0, the ledger holds 1" >&2; exit 1; fi
 echo "fitness reproduced bit for bit"
 )";
@@ -482,6 +482,15 @@ TEST_F(ReportTest, GaitsAreLinkedPerExperimentAndFailuresAreLoud) {
     EXPECT_TRUE(fs::exists(dir_ / "report" / (stem + ".html"))) << e;
   }
   EXPECT_EQ(page.find("href=\"gaits/experiment-4.html\""), std::string::npos);
+  // the champions' stills: the reproduced ones only, each linking to its viewer
+  for (int e : {0, 1, 2, 5}) {
+    const std::string stem = "gaits/experiment-" + std::to_string(e);
+    EXPECT_NE(page.find("<a href=\"" + stem + ".html\"><img src=\"" + stem + ".svg\" loading=\"lazy\""),
+              std::string::npos)
+        << e;
+  }
+  EXPECT_EQ(page.find("<img src=\"gaits/experiment-3.svg\""), std::string::npos);  // not reproduced
+  EXPECT_EQ(page.find("<img src=\"gaits/experiment-4.svg\""), std::string::npos);  // failed
   EXPECT_NE(page.find("<div class=\"banner failure\"><b>DETERMINISM FAILURE: the replays of 1 of 6 experiments do "
                       "not reproduce the stored fitness bit for bit.</b>"),
             std::string::npos);

@@ -1,9 +1,11 @@
 // The glTF exporter on synthetic recordings: what it checks, what it writes.
 #include "worker/gltf_export.h"
+#include "worker/gait_still.h"
 
 #include <gtest/gtest.h>
 #include <tiny_gltf.h>
 
+#include <algorithm>
 #include <bit>
 #include <cstdint>
 
@@ -117,6 +119,33 @@ EvaluationInput ShortRun(const BodyPlan& plan, Task task) {
   input.genes.assign(plan.GeneCount(), 0.6);
   input.simulation.locomotion_seconds = 0.5;
   return input;
+}
+
+// The still (worker/gait_still.h): one polygon per part per moment, the
+// head's path through every frame, the scene's footprints, a scale bar;
+// inconsistent frames are refused.
+TEST(GaitStill, DrawsEveryPartAtEachMomentAndTheHeadsPath) {
+  const BodyPlan plan = Snake();
+  const TaskScene scene = SceneForTask(Task::kLevel, {});
+  GltfReplay replay{&plan, &scene, Slide(plan, 61, false), "snake-1 <level>"};
+  auto svg = GaitStillSvg(replay, 4);
+  ASSERT_TRUE(svg.ok()) << svg.status().message();
+  auto count = [&](const std::string& what) {
+    size_t n = 0;
+    for (size_t at = svg->find(what); at != std::string::npos; at = svg->find(what, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count("stroke=\"#234\""), 4 * plan.parts.size());  // the animat at 4 moments
+  EXPECT_EQ(count("fill=\"#d8d8d0\""), scene.boxes.size());   // the scene's boxes
+  EXPECT_EQ(count("<polyline "), 1u);
+  const size_t path = svg->find("<polyline points=\"");
+  const size_t end = svg->find('"', path + 18);
+  EXPECT_EQ(std::count(svg->begin() + path, svg->begin() + end, ','), 61);  // a point per frame
+  EXPECT_NE(svg->find(">1 m</text>"), std::string::npos);
+  EXPECT_NE(svg->find("snake-1 &lt;level&gt;"), std::string::npos);  // the title is escaped
+  EXPECT_NE(svg->find("t = 0 to 1 s"), std::string::npos);
+  replay.frames[7].rotations.pop_back();
+  EXPECT_FALSE(GaitStillSvg(replay).ok());
 }
 
 TEST(EvaluateFrames, WeightPoseIsRecordedOnlyOnTheWeightedTask) {
