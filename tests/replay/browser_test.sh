@@ -98,13 +98,19 @@ title=$(page_title "$TMP/report.dom")
 [ "$title" = "ERCS results: sweep tiny" ] || { tail -20 "$TMP/report.dom.err"; fail "report: page title is '$title'"; }
 errors=$(console_errors "$TMP/report.dom.err")
 [ -z "$errors" ] || { echo "$errors"; fail "report: console errors"; }
-# every href and src is a relative path to a file of the report
+# every href and src is a relative path to a file of the report, or an
+# anchor of the page
 python3 - "$TMP/report" <<'PY' || fail "report: broken links"
 import os, re, sys
 root = sys.argv[1]
 page = open(os.path.join(root, "index.html")).read()
 links = re.findall(r'(?:href|src)="([^"]*)"', page)
-bad = [l for l in links if re.match(r"[a-z]+:", l) or l.startswith("/") or not os.path.isfile(os.path.join(root, l))]
+ids = set(re.findall(r' id="([^"]*)"', page))
+def broken(l):
+    if l.startswith("#"):  # a link within the page: its target must exist
+        return l[1:] not in ids
+    return re.match(r"[a-z]+:", l) or l.startswith("/") or not os.path.isfile(os.path.join(root, l))
+bad = [l for l in links if broken(l)]
 print(f"report: {len(links)} links, {len(bad)} broken or not relative: {bad[:5]}")
 sys.exit(1 if bad or not links else 0)
 PY
