@@ -24,7 +24,7 @@ for s in "## Champions against the best hand-drawn body" "## Traits:" "## Raw be
 done
 # running it again resumes every finished search: nothing is evaluated again
 # and the tables are the same
-evals() { "$BIN/ercs-query" --db "$TMP/bf/bodies.db" --sweep fresh-rough stats --json | grep '"evaluations"'; }
+evals() { "$BIN/ercs-query" --db "$TMP/bf/bodies.db" --sweep bodies-fresh-rough stats --json | grep '"evaluations"'; }
 before=$(evals)
 cp "$TMP/bf/champions.csv" "$TMP/champions-1.csv"
 bash "$SRC/tests/bench/body_finding.sh" "$TMP/bf" --tasks "level rough" --replicates 2 --population 4 \
@@ -32,4 +32,13 @@ bash "$SRC/tests/bench/body_finding.sh" "$TMP/bf" --tasks "level rough" --replic
   { tail -20 "$TMP/bf2.log"; fail "body_finding.sh failed when run again"; }
 [ "$(evals)" = "$before" ] || fail "the second run evaluated again ($before, then $(evals))"
 cmp -s "$TMP/champions-1.csv" "$TMP/bf/champions.csv" || fail "the second run's champions.csv differs"
-echo "ok: $(grep -c . "$TMP/bf/champions.csv") champion lines"
+# the inheriting variant in the same database, compared seed by seed
+bash "$SRC/tests/bench/body_finding.sh" "$TMP/inh" --db "$TMP/bf/bodies.db" --tasks level --replicates 2 \
+  --population 4 --generations 2 --fresh 2 --inner-population 4 --inner-generations 2 --seconds 1 --inherit \
+  --names inherit >"$TMP/inh.log" 2>&1 || { tail -20 "$TMP/inh.log"; fail "body_finding.sh --inherit failed"; }
+grep -q "^inherit_genes = true$" "$TMP/inh/files/inherit-level-r1.toml" || fail "--inherit did not set inherit_genes"
+python3 "$SRC/tests/bench/body_finding_compare.py" "$TMP/bf" "$TMP/inh" --task level >"$TMP/compare.md" ||
+  fail "body_finding_compare.py failed"
+[ "$(grep -c '^| [12] |' "$TMP/compare.md")" -eq 2 ] || fail "the comparison has not a row per seed: $(cat "$TMP/compare.md")"
+grep -qE "\*\*(helps|hurts|undecided)\*\*" "$TMP/compare.md" || fail "the comparison states no verdict"
+echo "ok: $(grep -c . "$TMP/bf/champions.csv") champion lines; the inheriting variant compared"
