@@ -253,6 +253,10 @@ Plot SimplexPlot(const Model& m, const std::array<int, 3>& tr) {
 // The panel of instance `i` at task position `t` in its generations figure:
 // one data block per replicate with something evaluated (numbered from
 // `block`), and the plot command drawing them.
+// The unit of a task's fitness: the rotation task scores degrees turned
+// (eq. 3.3), the others metres (eq. 3.1)
+std::string FitnessUnit(int task) { return static_cast<Task>(task) == Task::kRotation ? "degrees" : "m"; }
+
 void GenerationPanel(const Model& m, size_t i, size_t t, Plot& p, int& block) {
   std::vector<std::string> series;
   for (const ExperimentRecord& e : m.experiments) {
@@ -274,7 +278,8 @@ void GenerationPanel(const Model& m, size_t i, size_t t, Plot& p, int& block) {
     series.push_back("\"" + p.name + ".dat\"" + idx + " using 1:3 with lines dt 2 lc 2 " +
                      (first ? "title \"mean\"" : "notitle"));
   }
-  p.script += "set title " + GnuplotString(TaskLabel(m.tasks[t])) + "\n";
+  p.script += "set title " + GnuplotString(TaskLabel(m.tasks[t])) + "\nset ylabel " +
+              GnuplotString("fitness (" + FitnessUnit(m.tasks[t]) + ")") + "\n";
   if (series.empty()) {
     p.script +=
         "set xrange [0:1]\nset yrange [0:1]\nset label 9 \"no generations yet\" at graph 0.5,0.5 center\n"
@@ -335,7 +340,8 @@ std::optional<Plot> ConvergencePlot(const Model& m, const Analysis& a, size_t t)
   }
   if (block == 0) return std::nullopt;
   p.script = Terminal(p.name, 560, 360) + "set title " + GnuplotString(TaskLabel(task)) +
-             "\nset xlabel \"evaluations run\"\nset ylabel \"best fitness so far\"\nset key bottom right\n"
+             "\nset xlabel \"evaluations run\"\nset ylabel " +
+             GnuplotString("best fitness so far (" + FitnessUnit(task) + ")") + "\nset key bottom right\n"
              "set grid\nplot " + series + "\n";
   return p;
 }

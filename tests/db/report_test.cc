@@ -405,6 +405,10 @@ TEST_F(ReportTest, MissingGnuplotSkipsPlotsButWritesThePage) {
   // the scripts and data are there for a later run by hand
   EXPECT_TRUE(fs::exists(dir_ / "report" / "plots" / "scores_0_snake.gp"));
   EXPECT_TRUE(fs::exists(dir_ / "report" / "plots" / "scores_0_snake.dat"));
+  // fitness axes name their unit: metres, and degrees at rotation
+  const std::string gen = Out("plots/generations_0_snake-0.gp");
+  EXPECT_NE(gen.find("set ylabel \"fitness (m)\""), std::string::npos) << gen;
+  EXPECT_NE(gen.find("set ylabel \"fitness (degrees)\""), std::string::npos) << gen;
 }
 
 TEST_F(ReportTest, FailingGnuplotIsReportedPerPlot) {
