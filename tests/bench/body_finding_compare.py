@@ -51,7 +51,7 @@ def main():
     seeds = sorted(set(ps) & set(os_))
     if not seeds:
         sys.exit(f"body_finding_compare.py: no seed of {a.task} in both folders")
-    lines = [f"# {os.path.basename(os.path.normpath(a.other))} against {os.path.basename(os.path.normpath(a.plain))}"
+    lines = [f"# {a.other} against {a.plain}"
              f" at {a.task}, paired by seed", "",
              "| seed | plain champion (fresh mean) | other champion (fresh mean) | other - plain [95% Welch] | "
              "last generation's raw best: plain, other |", "|---|---|---|---|---|"]
