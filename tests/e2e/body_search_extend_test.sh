@@ -37,8 +37,16 @@ b = [x for x in json.load(open(sys.argv[1])) if x["generation"] == 2 and x["fitn
 print(max(b, key=lambda x: (x["fitness"], -x["index"]))["body"])' "$TMP/f.json")
 grep -q "The champion (the fittest body of generation 2): <b>$champion</b>" "$TMP/report/index.html" ||
   fail "the report's champion is not $champion"
+# the champion's gait replays bit for bit from its generation's sweep
+exp=$("$BIN/ercs-query" --db "$TMP/fresh.db" --sweep bodies.g2 --json experiments | python3 -c '
+import json, sys
+print(next(e["experiment"] for e in json.load(sys.stdin) if e["morphology"] == sys.argv[1]))' "$champion")
+"$BIN/ercs-worker" replay --db "$TMP/fresh.db" --sweep bodies.g2 --experiment "$exp" --out "$TMP/champion" \
+  >"$TMP/replay.log" 2>&1 || fail "the champion's replay failed: $(tail -3 "$TMP/replay.log")"
+grep -q "fitness reproduced bit for bit" "$TMP/replay.log" || fail "the champion's replay is not bit for bit"
+[ -s "$TMP/champion.gltf" ] && [ -s "$TMP/champion.svg" ] || fail "the champion's replay wrote no glTF or still"
 # generation 0's report covers generation 0 only
 "$BIN/ercs-query" --db "$TMP/fresh.db" --sweep bodies.g0 report --out "$TMP/report0" >/dev/null 2>&1 ||
   fail "the report of bodies.g0 failed"
 [ "$(tail -n +2 "$TMP/report0/body_generations.csv" | wc -l)" -eq 1 ] || fail "generation 0's report has not 1 generation"
-echo "ok: a finished 2-generation body search extended to 3 equals a fresh 3-generation run (exports and lineage); its report has the body search"
+echo "ok: a finished 2-generation body search extended to 3 equals a fresh 3-generation run (exports and lineage); its report has the body search; its champion replays bit for bit"
