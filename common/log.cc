@@ -17,7 +17,9 @@ bool ColourWanted() {
 }  // namespace
 
 std::shared_ptr<spdlog::logger> StderrLogger(const std::string& name) {
-  return ColourWanted() ? spdlog::stderr_color_mt(name) : spdlog::stderr_logger_mt(name);
+  auto logger = ColourWanted() ? spdlog::stderr_color_mt(name) : spdlog::stderr_logger_mt(name);
+  logger->set_pattern(kLogPattern);
+  return logger;
 }
 
 std::shared_ptr<spdlog::logger> Logger(const std::string& name) {

@@ -139,7 +139,7 @@ int Run(RunFlags& flags) {
 
 int main(int argc, char** argv) {
   spdlog::set_default_logger(ercs::StderrLogger("ercs-master"));
-  spdlog::set_pattern("%H:%M:%S.%e %^%l%$ %v");
+  spdlog::set_pattern(ercs::kLogPattern);
 
   CLI::App app{"ERCS master: runs genetic-algorithm sweeps over ZeroMQ workers"};
   app.set_version_flag("--version", std::string("ercs-master ") + ERCS_VERSION + " (" + ercs::GitRevision() + ")");

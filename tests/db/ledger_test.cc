@@ -141,8 +141,8 @@ TEST_F(LedgerTest, RecordWorkersKeepsThePresentOpenAndClosesTheRest) {
   auto rows = ledger->Workers(*id);
   ASSERT_TRUE(rows.ok()) << rows.status().message();
   ASSERT_EQ(rows->size(), 2u);
-  const WorkerRecord& one = (*rows)[0].worker == "h:1" ? (*rows)[0] : (*rows)[1];
-  const WorkerRecord& two = (*rows)[0].worker == "h:2" ? (*rows)[0] : (*rows)[1];
+  const WorkerRecord one = (*rows)[0].worker == "h:1" ? (*rows)[0] : (*rows)[1];  // copies: `rows` is read again below
+  const WorkerRecord two = (*rows)[0].worker == "h:2" ? (*rows)[0] : (*rows)[1];
   // h:1 was not seen the second time: it left when last seen
   EXPECT_EQ(one.state, "left");
   ASSERT_TRUE(one.left_at.has_value());
