@@ -21,4 +21,8 @@ if [ -z "${ERCS_DEMO_DB:-}" ] && [ -e "$db" ]; then
 fi
 build/bin/ercs-master run --sweep deploy/sweeps/demo.toml --db "$db" --local-workers "$(nproc)"
 echo
-echo "results are in $db; try: build/bin/ercs-query --db $db best"
+echo "results are in $db; try:"
+echo "  build/bin/ercs-query --db $db best                      # each experiment's best"
+echo "  build/bin/ercs-query --db $db report --out demo-report  # the report's Chapter 4 as a page: demo-report/index.html"
+echo "  build/bin/ercs-worker replay --db $db --experiment 0 --out gait-0   # a champion's gait: gait-0.html"
+echo "  build/bin/ercs-query --db $db serve                     # the live dashboard at http://127.0.0.1:8765/"
