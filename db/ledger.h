@@ -167,6 +167,7 @@ struct WorkerRecord {
   int64_t results = 0;  // accepted from this connection
   std::string joined_at, seen_at;  // set by the ledger
   std::optional<std::string> left_at;
+  bool quarantined = false;  // read: verification quarantined it in this sweep
 };
 
 enum class CommitOutcome { kAccepted, kDuplicate, kUnknownJob };
@@ -374,7 +375,8 @@ class Ledger {
   // seen now; every other open row of the sweep is closed (left when last
   // seen). An empty `present` closes them all (the master stops).
   Status RecordWorkers(int64_t sweep_id, const std::vector<WorkerRecord>& present);
-  // Every worker connection the sweep has had, by join time.
+  // Every worker connection the sweep has had, by join time, each marked
+  // if verification quarantined it.
   StatusOr<std::vector<WorkerRecord>> Workers(int64_t sweep_id);
   // --- verification (master) ---
   Status RecordVerification(int64_t sweep_id, const VerificationRecord& record);

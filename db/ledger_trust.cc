@@ -233,8 +233,10 @@ StatusOr<std::vector<WorkerRecord>> Ledger::Workers(int64_t sweep_id) {
   std::vector<WorkerRecord> out;
   Status s = impl_->Read("read workers", [&] {
     return impl_->Query(
-        "SELECT worker, own, state, threads, leases, results, joined_at, seen_at, left_at FROM workers "
-        "WHERE sweep_id = ? ORDER BY joined_at, worker",
+        "SELECT w.worker, w.own, w.state, w.threads, w.leases, w.results, w.joined_at, w.seen_at, w.left_at, "
+        "q.worker IS NOT NULL FROM workers w "
+        "LEFT JOIN quarantined_workers q ON q.sweep_id = w.sweep_id AND q.worker = w.worker "
+        "WHERE w.sweep_id = ? ORDER BY w.joined_at, w.worker",
         [&](Binder& b) { b.Bind(1, sweep_id); },
         [&](const Binder& r) {
           WorkerRecord w;
@@ -247,6 +249,7 @@ StatusOr<std::vector<WorkerRecord>> Ledger::Workers(int64_t sweep_id) {
           w.joined_at = r.Text(6);
           w.seen_at = r.Text(7);
           if (!r.IsNull(8)) w.left_at = r.Text(8);
+          w.quarantined = r.Int(9) != 0;
           out.push_back(std::move(w));
         });
   });

@@ -441,19 +441,13 @@ class QueryRunner {
   Status Workers() {
     StatusOr<std::vector<WorkerRecord>> workers = ledger_->Workers(sweep_.id);
     if (!workers.ok()) return workers.status();
-    StatusOr<std::vector<std::string>> quarantined = ledger_->QuarantinedWorkers(sweep_.id);
-    if (!quarantined.ok()) return quarantined.status();
     json j = json::array();
     std::vector<std::vector<std::string>> rows;
     for (const WorkerRecord& w : *workers) {
-      const bool q = std::find(quarantined->begin(), quarantined->end(), w.worker) != quarantined->end();
       if (opts_.json) {
-        j.push_back({{"worker", w.worker}, {"own", w.own}, {"state", w.state}, {"quarantined", q},
-                     {"threads", w.threads}, {"leases", w.leases}, {"results", w.results},
-                     {"joined_at", w.joined_at}, {"seen_at", w.seen_at},
-                     {"left_at", w.left_at ? json(*w.left_at) : json(nullptr)}});
+        j.push_back(WorkerJson(w));
       } else {
-        rows.push_back({w.worker, w.state + (q ? " (quarantined)" : ""), w.own ? "yes" : "no",
+        rows.push_back({w.worker, w.state + (w.quarantined ? " (quarantined)" : ""), w.own ? "yes" : "no",
                         std::to_string(w.threads), std::to_string(w.leases), std::to_string(w.results), w.joined_at,
                         w.left_at ? *w.left_at : w.seen_at});
       }

@@ -89,6 +89,13 @@ StatusOr<std::string> DashboardSweepsJson(Ledger& ledger) {
   return out.dump();
 }
 
+json WorkerJson(const WorkerRecord& w) {
+  return {{"worker", w.worker},       {"own", w.own},         {"state", w.state},
+          {"quarantined", w.quarantined}, {"threads", w.threads}, {"leases", w.leases},
+          {"results", w.results},     {"joined_at", w.joined_at}, {"seen_at", w.seen_at},
+          {"left_at", w.left_at ? json(*w.left_at) : json(nullptr)}};
+}
+
 StatusOr<std::string> DashboardSweepJson(Ledger& ledger, const std::string& name) {
   auto sweep = FindByName(ledger, name);
   if (!sweep.ok()) return sweep.status();
@@ -178,20 +185,11 @@ StatusOr<std::string> DashboardSweepJson(Ledger& ledger, const std::string& name
   json rate = json::array();
   for (const auto& [t, n] : *timeline) rate.push_back({t, n});
   doc["timeline"] = std::move(rate);
-  // the worker connections the master recorded (schema 8), with the ones
-  // verification quarantined marked
+  // the worker connections the master recorded (schema 8)
   auto workers = ledger.Workers(sweep->id);
   if (!workers.ok()) return workers.status();
-  auto quarantined = ledger.QuarantinedWorkers(sweep->id);
-  if (!quarantined.ok()) return quarantined.status();
   json ws = json::array();
-  for (const WorkerRecord& w : *workers) {
-    const bool q = std::find(quarantined->begin(), quarantined->end(), w.worker) != quarantined->end();
-    ws.push_back({{"worker", w.worker}, {"own", w.own}, {"state", w.state}, {"threads", w.threads},
-                  {"leases", w.leases}, {"results", w.results}, {"joined_at", w.joined_at},
-                  {"seen_at", w.seen_at}, {"left_at", w.left_at ? json(*w.left_at) : json(nullptr)},
-                  {"quarantined", q}});
-  }
+  for (const WorkerRecord& w : *workers) ws.push_back(WorkerJson(w));
   doc["workers"] = std::move(ws);
   return doc.dump();
 }

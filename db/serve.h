@@ -8,6 +8,8 @@
 // files are served, so no path can reach the disk), small requests.
 #pragma once
 
+#include <nlohmann/json.hpp>
+
 #include <atomic>
 #include <ostream>
 #include <string>
@@ -29,6 +31,11 @@ StatusOr<std::string> DashboardSweepsJson(Ledger& ledger);
 // morphologies: (x - min) / (max - min)), and evaluations per 10 s of wall
 // clock. NotFound if the ledger has no such sweep.
 StatusOr<std::string> DashboardSweepJson(Ledger& ledger, const std::string& name);
+
+// One worker connection as the dashboard and `ercs-query workers --json`
+// give it: {worker, own, state, quarantined, threads, leases, results,
+// joined_at, seen_at, left_at (null while connected)}.
+nlohmann::json WorkerJson(const WorkerRecord& w);
 
 // The page: one self-contained HTML document (its script and style inline;
 // nothing fetched but this server's /api/ documents, polled every second).

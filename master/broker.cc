@@ -567,15 +567,14 @@ class Broker::Impl {
     }
     if (Status s = BoardFailed(board_.WorkersPresent(present, now)); !s.ok()) return s;
     NoWorkerHint(present.empty(), now);
+    const bool tick = now - last_tick_ >= 1.0;
     // the dashboard's workers: each second, and at once when one joins or goes
-    const bool joined_or_left = table_.WorkerCount() != recorded_workers_ ||
-                                table_.stats().workers_joined != recorded_joins_;
-    if (now - last_tick_ >= 1.0 || joined_or_left) {
+    if (tick || table_.WorkerCount() != recorded_workers_ || table_.stats().workers_joined != recorded_joins_) {
       recorded_workers_ = table_.WorkerCount();
       recorded_joins_ = table_.stats().workers_joined;
       if (Status s = BoardFailed(board_.RecordWorkers(Sightings())); !s.ok()) return s;
     }
-    if (now - last_tick_ >= 1.0) {
+    if (tick) {
       last_tick_ = now;
       offences_.Prune(now);
       board_.Tick(now);
