@@ -491,6 +491,7 @@ Status ReadTopLevelField(const Parser& p, std::string_view k, const toml::node& 
     return ReadTasks(p, value, config.tasks);
   }
   if (k == "replicates") return p.Int(value, "replicates", 1, 10000, config.replicates);
+  if (k == "defaults") return OkStatus();  // read first, by ParseSweepConfig
   if (k == "experiment_seeds") {
     const auto* v = value.as_string();
     if (v != nullptr && v->get() == "index") {
@@ -683,7 +684,26 @@ Status CheckWholeConfig(const Parser& p, std::string_view source, SweepConfig& c
 
 }  // namespace
 
-StatusOr<SweepConfig> ParseSweepConfig(std::string_view text, std::string_view source) {
+SimulationSettings DefaultSimulation(int defaults) {
+  SimulationSettings s;  // version 1's values
+  if (defaults >= 2) {
+    s.weight_mass = 43.2;  // docs/simulation.md, "Calibration of the scene constants (pre-registered)"
+    s.block_scale = 1;     // the same calibration
+  }
+  return s;
+}
+
+StatusOr<SweepConfig> ParseStoredSweepConfig(std::string_view text, std::string_view source) {
+  return ParseSweepConfig(text, source, kDefaultsOfUnmarkedStoredText);
+}
+
+std::string WithDefaultsLine(const std::string& text, const SweepConfig& config) {
+  if (config.defaults_written) return text;
+  return "defaults = " + std::to_string(config.defaults) + "  # the defaults version this sweep was created with\n" +
+         text;
+}
+
+StatusOr<SweepConfig> ParseSweepConfig(std::string_view text, std::string_view source, int absent_defaults) {
   toml::table root;
   try {
     root = toml::parse(text, source);
@@ -694,6 +714,15 @@ StatusOr<SweepConfig> ParseSweepConfig(std::string_view text, std::string_view s
 
   const Parser p(source);
   SweepConfig config;
+  config.defaults = absent_defaults;
+  // the defaults version first: every other field is read over its values
+  if (const toml::node* d = root.get("defaults")) {
+    int64_t v = 0;
+    if (Status s = p.Int(*d, "defaults", int64_t{1}, int64_t{kDefaultsVersion}, v); !s.ok()) return s;
+    config.defaults = static_cast<int>(v);
+    config.defaults_written = true;
+  }
+  config.simulation = DefaultSimulation(config.defaults);
   WrittenFields written;
   for (auto&& [key, value] : root) {
     if (Status s = ReadTopLevelField(p, key.str(), value, config, written); !s.ok()) return s;
@@ -745,7 +774,7 @@ std::vector<ExperimentSpec> ExpandExperiments(const SweepConfig& config) {
 
 StatusOr<std::string> BodyGenerationSweepText(std::string_view text, std::string_view source, const std::string& name,
                                               const std::vector<std::string>& morphologies,
-                                              const std::vector<SeedGenes>& seeds) {
+                                              const std::vector<SeedGenes>& seeds, int defaults) {
   toml::table root;
   try {
     root = toml::parse(text, source);
@@ -754,6 +783,7 @@ StatusOr<std::string> BodyGenerationSweepText(std::string_view text, std::string
   }
   root.erase("body_search");
   root.insert_or_assign("name", name);
+  if (defaults > 0) root.insert_or_assign("defaults", defaults);
   toml::array list;
   for (const std::string& m : morphologies) list.push_back(m);
   root.insert_or_assign("morphologies", std::move(list));

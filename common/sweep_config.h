@@ -2,6 +2,7 @@
 //
 //   name = "demo"
 //   seed = 42
+//   defaults = 2                      # the defaults version (kDefaultsVersion); see below
 //   morphologies = ["snake-1", "starfish-0", "my/own.ercs"]
 //   tasks = ["level", "rotation"]     # names or indices 0..5
 //   replicates = 1
@@ -68,8 +69,28 @@ struct SeedGenes {
   std::vector<double> genes;
 };
 
+// The defaults version: which values a field left out of a sweep file takes.
+// Defaults change only by a new version, so a stored sweep keeps the values
+// it was created with (docs/usage.md, "Defaults versions"):
+//   1: every sweep stored before 2026-12-25 (weight 21.6 kg, block scale 4)
+//   2: the scene constants picked by the pre-registered calibration
+//      (docs/simulation.md, "Calibration of the scene constants"): weight
+//      43.2 kg, block scale 1
+// A file without `defaults` takes the newest version, or, when it continues a
+// stored sweep, that sweep's (RebaseOnStored, master/sweep_board.h). The
+// master stores a new sweep's text with the version it took written first.
+inline constexpr int kDefaultsVersion = 2;
+// What a stored sweep text without `defaults` was created with.
+inline constexpr int kDefaultsOfUnmarkedStoredText = 1;
+
+// The simulation settings every field of which is version `defaults`'s
+// (1..kDefaultsVersion).
+SimulationSettings DefaultSimulation(int defaults);
+
 struct SweepConfig {
   std::string name;
+  int defaults = kDefaultsVersion;  // the defaults version in force
+  bool defaults_written = false;    // `defaults` is in the file
   uint64_t seed = 1;
   std::vector<std::string> morphologies;  // built-in names or file paths, as written
   std::vector<Task> tasks;
@@ -99,14 +120,24 @@ const std::vector<double>* SeedGenesFor(const SweepConfig& config, std::string_v
 // named `name`, with `morphologies` the generation's bodies. Its text is what
 // the ledger stores for that sweep.
 // `seeds` become its [[seed_genes]] (a child's inherited genes).
+// `defaults` > 0 writes that defaults version into it (the later generations
+// of a search take its first generation's).
 StatusOr<std::string> BodyGenerationSweepText(std::string_view text, std::string_view source, const std::string& name,
                                               const std::vector<std::string>& morphologies,
-                                              const std::vector<SeedGenes>& seeds = {});
+                                              const std::vector<SeedGenes>& seeds = {}, int defaults = 0);
 
 // Errors name the source, the line and the field: "demo.toml:7: field
 // 'ga.population' must be an integer in [2, 100000], got -3". Unknown keys are
 // errors too (a typo must not silently fall back to a default).
-StatusOr<SweepConfig> ParseSweepConfig(std::string_view text, std::string_view source);
+// `absent_defaults`: the defaults version when the text has no `defaults`.
+StatusOr<SweepConfig> ParseSweepConfig(std::string_view text, std::string_view source,
+                                       int absent_defaults = kDefaultsVersion);
+// A text the ledger stores (absent `defaults` means version 1).
+StatusOr<SweepConfig> ParseStoredSweepConfig(std::string_view text, std::string_view source);
+
+// `text` with `defaults = N` written first when it has no `defaults` key:
+// what the ledger stores, so that the version stays with the sweep.
+std::string WithDefaultsLine(const std::string& text, const SweepConfig& config);
 
 // One experiment per (morphology, task, optimizer, replicate), in that
 // nesting order (with one optimizer, the indices are those of a sweep

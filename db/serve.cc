@@ -49,7 +49,7 @@ StatusOr<Progress> ProgressOf(Ledger& ledger, const SweepRecord& sweep) {
     sum += std::max(0, e.generation + (e.finished ? 1 : 0));
   }
   p.mean_generation = p.experiments > 0 ? sum / p.experiments : 0;
-  auto config = ParseSweepConfig(sweep.config_text, sweep.name + " (stored)");
+  auto config = ParseStoredSweepConfig(sweep.config_text, sweep.name + " (stored)");
   p.generations = config.ok() ? config->ga.generations : 0;
   return p;
 }

@@ -47,6 +47,18 @@ StatusOr<std::vector<BodyResult>> ReadResults(const std::string& db_path, const 
   return out;
 }
 
+// The defaults version the stored sweep `name` was created with.
+StatusOr<int> StoredDefaults(const std::string& db_path, const std::string& name) {
+  auto ledger = Ledger::Open(db_path, OpenMode::kReadOnly);
+  if (!ledger.ok()) return ledger.status();
+  auto sweep = (*ledger)->FindSweep(name);
+  if (!sweep.ok()) return sweep.status();
+  if (!sweep->has_value()) return Status::Internal("body search: sweep '" + name + "' is not in the ledger");
+  auto config = ParseStoredSweepConfig((**sweep).config_text, name + ".toml (stored in the ledger)");
+  if (!config.ok()) return config.status();
+  return config->defaults;
+}
+
 // The generation's lineage into the ledger's bodies table (replacing what a
 // previous run stored for it: the same rows).
 Status RecordGeneration(const std::string& db_path, const std::string& sweep_name, const std::string& search,
@@ -151,6 +163,7 @@ StatusOr<RunEnd> RunBodySearch(const RunOptions& options, const ResolvedSweep& b
   if (!initial.ok()) return Status::InvalidArgument(options.sweep_path + ": " + initial.status().message());
   std::vector<BodyIndividual> bodies = std::move(initial).value();
   std::vector<SeedGenes> seeds;  // this generation's inherited genes (inherit_genes)
+  int defaults = 0;              // the defaults version of generation 0, once it ran
   RunEnd end = RunEnd::kFinished;
   for (int g = 0; g < settings.generations; ++g) {
     std::vector<std::string> names;
@@ -160,7 +173,9 @@ StatusOr<RunEnd> RunBodySearch(const RunOptions& options, const ResolvedSweep& b
       texts[b.graph.name] = FormatMorphology(b.graph);
     }
     const std::string name = c.name + ".g" + std::to_string(g);
-    auto text = BodyGenerationSweepText(base.config_text, options.sweep_path, name, names, seeds);
+    // generation 0 takes the file's defaults version (or, resumed, the one it was created with); the later
+    // generations take generation 0's
+    auto text = BodyGenerationSweepText(base.file_text, options.sweep_path, name, names, seeds, defaults);
     if (!text.ok()) return text.status();
     auto sweep = ResolveSweep(*text, options.sweep_path + " (outer generation " + std::to_string(g) + ")",
                               [&](const std::string& body) -> StatusOr<std::string> {
@@ -182,6 +197,11 @@ StatusOr<RunEnd> RunBodySearch(const RunOptions& options, const ResolvedSweep& b
     if (*ran == RunEnd::kUnverified && end == RunEnd::kFinished) end = RunEnd::kUnverified;
     auto results = ReadResults(options.db_path, name, bodies, c);
     if (!results.ok()) return results.status();
+    if (g == 0) {
+      auto d = StoredDefaults(options.db_path, name);
+      if (!d.ok()) return d.status();
+      defaults = *d;
+    }
     const std::vector<double> fitness =
         BodyFitness(static_cast<int>(bodies.size()), static_cast<int>(c.tasks.size()), *results);
     out << "body search '" << c.name << "' outer generation " << g << ":\n";

@@ -34,7 +34,7 @@ Status PanelBoard::Load(const PanelOptions& options) {
                                                          : "the database holds no sweep named '" + options.sweep + "'");
   }
   sweep_ = *found;
-  StatusOr<SweepConfig> config = ParseSweepConfig(sweep_.config_text, sweep_.name + ".toml (stored in the ledger)");
+  StatusOr<SweepConfig> config = ParseStoredSweepConfig(sweep_.config_text, sweep_.name + ".toml (stored in the ledger)");
   if (!config.ok()) return config.status();
   config_ = *config;
   ranges_ = config_.perturbation;

@@ -44,7 +44,7 @@ StatusOr<SweepExtension> PlanStoredExtension(Ledger& ledger, const SweepRecord& 
                             rec.config_hash + ", this file " + now.settings_hash +
                             "); rename the sweep or use another database";
   // the stored sweep as it was resolved: its file, and each morphology's text as its jobs used it
-  auto stored = ParseSweepConfig(rec.config_text, c.name + ".toml (stored in the ledger)");
+  auto stored = ParseStoredSweepConfig(rec.config_text, c.name + ".toml (stored in the ledger)");
   if (!stored.ok()) return Status::InvalidArgument(other + ": the stored file does not parse: " + stored.status().message());
   auto records = ledger.Experiments(rec.id);
   if (!records.ok()) return records.status();

@@ -47,7 +47,9 @@ namespace ercs {
 // entry, its canonical text and gene count.
 struct ResolvedSweep {
   SweepConfig config;
-  std::string config_text;                    // the file, verbatim
+  std::string file_text;                      // the file, verbatim
+  std::string config_text;                    // what the ledger stores: the file, its defaults version written first
+  std::string source;                         // where the file came from, for messages
   std::vector<std::string> morphology_texts;  // canonical, per config.morphologies entry
   std::vector<int> gene_counts;
   std::string settings_hash;                  // over the canonical settings and morphologies
@@ -62,6 +64,12 @@ std::string Fingerprint(const std::string& canonical_settings);
 // Reads nothing: `read_file` resolves morphology paths (I/O stays at the edge).
 StatusOr<ResolvedSweep> ResolveSweep(const std::string& config_text, const std::string& source,
                                      const std::function<StatusOr<std::string>(const std::string&)>& read_file);
+
+// `now` as it continues the stored sweep `stored` of the same name: a file
+// that does not say its defaults version (`defaults`) takes the stored
+// sweep's, so a sweep created under older defaults resumes as it was
+// created. Unchanged when the file says it or the versions agree.
+StatusOr<ResolvedSweep> RebaseOnStored(const ResolvedSweep& now, const SweepRecord& stored);
 
 struct SweepExtension;
 

@@ -108,7 +108,9 @@ StatusOr<ResolvedSweep> ResolveSweep(const std::string& config_text, const std::
   if (!config.ok()) return config.status();
   ResolvedSweep r;
   r.config = std::move(config).value();
-  r.config_text = config_text;
+  r.file_text = config_text;
+  r.config_text = WithDefaultsLine(config_text, r.config);
+  r.source = source;
   for (const std::string& m : r.config.morphologies) {
     // A built-in name, else a file path.
     auto text = BuiltinMorphologyText(m);
@@ -141,6 +143,21 @@ StatusOr<ResolvedSweep> ResolveSweep(const std::string& config_text, const std::
                                      " genes, but the morphology has " + std::to_string(r.gene_counts[i]));
     }
   }
+  r.settings_hash = Fingerprint(CanonicalSettings(r.config, r.morphology_texts));
+  return r;
+}
+
+StatusOr<ResolvedSweep> RebaseOnStored(const ResolvedSweep& now, const SweepRecord& stored) {
+  if (now.config.defaults_written) return now;
+  auto was = ParseStoredSweepConfig(stored.config_text, now.config.name + ".toml (stored in the ledger)");
+  // a stored text that no longer parses is the comparison's to refuse
+  if (!was.ok() || was->defaults == now.config.defaults) return now;
+  // the morphologies do not depend on the defaults: only the settings change
+  auto config = ParseSweepConfig(now.file_text, now.source, was->defaults);
+  if (!config.ok()) return config.status();
+  ResolvedSweep r = now;
+  r.config = std::move(config).value();
+  r.config_text = WithDefaultsLine(r.file_text, r.config);
   r.settings_hash = Fingerprint(CanonicalSettings(r.config, r.morphology_texts));
   return r;
 }

@@ -185,7 +185,7 @@ StatusOr<RunEnd> RunSweep(const RunOptions& options, const std::atomic<bool>& st
   return RunResolvedSweep(options, *sweep, stop, out);
 }
 
-StatusOr<RunEnd> RunResolvedSweep(const RunOptions& options, const ResolvedSweep& sweep,
+StatusOr<RunEnd> RunResolvedSweep(const RunOptions& options, const ResolvedSweep& given,
                                   const std::atomic<bool>& stop, std::ostream& out) {
   // access rules: a bind reachable from other hosts needs CURVE
   auto access = ResolveMasterAccess(options.broker.bind, options.curve_secret_key_file, options.curve_allow);
@@ -201,16 +201,26 @@ StatusOr<RunEnd> RunResolvedSweep(const RunOptions& options, const ResolvedSweep
     if (!g.ok()) return g.status().WithContext("--fault-genes");
     fault_genes = *g;
   }
-  if (sweep.config.limits.evaluation_seconds > options.broker.job_deadline_s) {
+  if (given.config.limits.evaluation_seconds > options.broker.job_deadline_s) {
     // the lease then expires first: the same outcome, later and without the worker's own report
     spdlog::warn("[limits] evaluation_seconds = {} exceeds --job-deadline {} s: hung jobs will end at the deadline",
-                 sweep.config.limits.evaluation_seconds, options.broker.job_deadline_s);
+                 given.config.limits.evaluation_seconds, options.broker.job_deadline_s);
   }
   if (options.resume_only) {
-    if (Status s = CheckResumable(options.db_path, sweep.config.name); !s.ok()) return s;
+    if (Status s = CheckResumable(options.db_path, given.config.name); !s.ok()) return s;
   }
   auto ledger = Ledger::Open(options.db_path, OpenMode::kMaster);
   if (!ledger.ok()) return ledger.status();
+  // a file that does not say its defaults version continues a stored sweep under that sweep's
+  auto stored = (*ledger)->FindSweep(given.config.name);
+  if (!stored.ok()) return stored.status();
+  std::optional<ResolvedSweep> rebased;
+  if (stored->has_value()) {
+    auto r = RebaseOnStored(given, **stored);
+    if (!r.ok()) return r.status();
+    rebased = std::move(r).value();
+  }
+  const ResolvedSweep& sweep = rebased ? *rebased : given;  // the file, or as it continues the stored sweep
   auto board = SweepBoard::Open(**ledger, sweep);
   if (!board.ok()) return board.status();
   if (!options.fault.empty()) (*board)->SetFaultForTesting(options.fault, fault_genes);
@@ -286,7 +296,10 @@ Status CheckSweep(const std::string& sweep_path, const std::string& db_path, std
       << experiments
       << " experiments; population " << c.ga.population << ", " << c.ga.generations << " generations ("
       << static_cast<int64_t>(experiments) * c.ga.population * c.ga.generations << " chromosomes bred at most)\n"
-      << "  optimizer" << (c.optimizers.size() > 1 ? "s " : " ") << optimizers << "\n";
+      << "  optimizer" << (c.optimizers.size() > 1 ? "s " : " ") << optimizers << "\n"
+      << "  defaults version " << c.defaults
+      << (c.defaults_written ? " (written in the file)\n"
+                             : " (the newest; a stored sweep this file continues keeps its own)\n");
   if (c.robustness.scenarios > 0) {
     // every (individual, scenario) is a job, and an elite is evaluated again each generation
     out << "  robustness: each individual on " << c.robustness.scenarios << " scenarios, aggregate "
@@ -324,8 +337,10 @@ Status CheckSweep(const std::string& sweep_path, const std::string& db_path, std
   }
   if (!found->has_value()) {
     out << db_path << ": holds no sweep '" << c.name << "'; `run` would start it (`run --resume` would refuse)\n";
-  } else if ((**found).config_hash != sweep->settings_hash) {
-    auto plan = PlanStoredExtension(**ledger, **found, *sweep);
+  } else if (auto as_stored = RebaseOnStored(*sweep, **found); !as_stored.ok()) {
+    return as_stored.status();
+  } else if ((**found).config_hash != as_stored->settings_hash) {
+    auto plan = PlanStoredExtension(**ledger, **found, *as_stored);
     if (!plan.ok()) return Status::InvalidArgument(db_path + ": " + plan.status().message() + "; `run` would refuse it");
     out << db_path << ": holds sweep '" << c.name << "', which this file grows (" << plan->summary << ": "
         << plan->added.size() << " experiments added); `run` would extend it\n";

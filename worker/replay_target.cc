@@ -111,7 +111,7 @@ Target LoadTarget(Ledger& ledger, const ReplayFlags& f) {
   Target t;
   t.sweep = PickSweep(ledger, f.db, f.sweep);
   const std::string sweep_name = "sweep '" + t.sweep.name + "'";
-  t.config = Unwrap(ParseSweepConfig(t.sweep.config_text, t.sweep.name + ".toml (stored in the ledger)"),
+  t.config = Unwrap(ParseStoredSweepConfig(t.sweep.config_text, t.sweep.name + ".toml (stored in the ledger)"),
                     "settings of " + sweep_name);
 
   std::vector<ExperimentRecord> experiments = Unwrap(ledger.Experiments(t.sweep.id), "reading experiments");

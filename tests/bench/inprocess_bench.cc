@@ -97,7 +97,7 @@ std::vector<Replay> LoadReplays(const Flags& f, SweepRecord* sweep_out) {
   }
   *sweep_out = *sweep;
   const SweepConfig config =
-      Unwrap(ParseSweepConfig(sweep->config_text, sweep->name + ".toml (stored in the ledger)"),
+      Unwrap(ParseStoredSweepConfig(sweep->config_text, sweep->name + ".toml (stored in the ledger)"),
              "settings of sweep '" + sweep->name + "'");
   std::map<int, ExperimentRecord> experiments;
   for (ExperimentRecord& e : Unwrap(ledger->Experiments(sweep->id), "reading experiments"))

@@ -401,6 +401,72 @@ TEST(ParseSweepConfig, TheDriveIsASettingAndServoIsTheDefault) {
   EXPECT_NE(ErrorWith("[simulation]\ndrive_ratio = 0\n").find("drive_ratio"), std::string::npos);
 }
 
+TEST(ParseSweepConfig, TheDefaultsVersionDecidesWhatAFieldLeftOutTakes) {
+  StatusOr<SweepConfig> newest = ParseSweepConfig(kMinimal, "t.toml");
+  ASSERT_TRUE(newest.ok()) << newest.status().message();
+  EXPECT_EQ(newest->defaults, kDefaultsVersion);
+  EXPECT_FALSE(newest->defaults_written);
+  EXPECT_EQ(newest->simulation.weight_mass, 43.2);
+  EXPECT_EQ(newest->simulation.block_scale, 1);
+
+  StatusOr<SweepConfig> first = ParseSweepConfig("defaults = 1\n" + std::string(kMinimal), "t.toml");
+  ASSERT_TRUE(first.ok()) << first.status().message();
+  EXPECT_EQ(first->defaults, 1);
+  EXPECT_TRUE(first->defaults_written);
+  EXPECT_EQ(first->simulation.weight_mass, 21.6);
+  EXPECT_EQ(first->simulation.block_scale, 4);
+  EXPECT_EQ(first->simulation.physics_hz, newest->simulation.physics_hz);
+
+  // a field written wins over its version's default
+  StatusOr<SweepConfig> set =
+      ParseSweepConfig("defaults = 1\n" + std::string(kMinimal) + "[simulation]\nblock_scale = 2\n", "t.toml");
+  ASSERT_TRUE(set.ok()) << set.status().message();
+  EXPECT_EQ(set->simulation.block_scale, 2);
+  EXPECT_EQ(set->simulation.weight_mass, 21.6);
+
+  EXPECT_NE(Error("defaults = 3\n" + std::string(kMinimal)).find("t.toml:1"), std::string::npos);
+  EXPECT_NE(Error("defaults = 3\n" + std::string(kMinimal)).find("field 'defaults' must be an integer in [1, 2]"),
+            std::string::npos)
+      << Error("defaults = 3\n" + std::string(kMinimal));
+  EXPECT_NE(Error("defaults = \"new\"\n" + std::string(kMinimal)).find("defaults"), std::string::npos);
+}
+
+TEST(ParseSweepConfig, AStoredTextWithoutDefaultsIsVersionOneAndTheStoredFormSaysItsVersion) {
+  StatusOr<SweepConfig> old = ParseStoredSweepConfig(kMinimal, "t.toml (stored)");
+  ASSERT_TRUE(old.ok());
+  EXPECT_EQ(old->defaults, 1);
+  EXPECT_EQ(old->simulation.weight_mass, 21.6);
+
+  StatusOr<SweepConfig> file = ParseSweepConfig(kMinimal, "t.toml");
+  ASSERT_TRUE(file.ok());
+  const std::string stored = WithDefaultsLine(std::string(kMinimal), *file);
+  EXPECT_EQ(stored.rfind("defaults = 2", 0), 0u) << stored;
+  StatusOr<SweepConfig> back = ParseStoredSweepConfig(stored, "t.toml (stored)");
+  ASSERT_TRUE(back.ok()) << back.status().message();
+  EXPECT_EQ(back->defaults, 2);
+  EXPECT_EQ(back->simulation.weight_mass, file->simulation.weight_mass);
+  EXPECT_EQ(back->simulation.block_scale, file->simulation.block_scale);
+  // a file that says its version is stored as written
+  StatusOr<SweepConfig> said = ParseSweepConfig("defaults = 1\n" + std::string(kMinimal), "t.toml");
+  ASSERT_TRUE(said.ok());
+  EXPECT_EQ(WithDefaultsLine("defaults = 1\n" + std::string(kMinimal), *said), "defaults = 1\n" + std::string(kMinimal));
+}
+
+TEST(BodyGenerationSweepText, WritesTheDefaultsVersionItIsGiven) {
+  const std::string base = std::string(kMinimal) + "experiment_seeds = \"identity\"\n";
+  StatusOr<std::string> forced = BodyGenerationSweepText(base, "b.toml", "b.g1", {"snake-2"}, {}, 1);
+  ASSERT_TRUE(forced.ok()) << forced.status().message();
+  StatusOr<SweepConfig> c = ParseStoredSweepConfig(*forced, "b.g1");
+  ASSERT_TRUE(c.ok()) << c.status().message();
+  EXPECT_EQ(c->defaults, 1);
+  EXPECT_TRUE(c->defaults_written);
+  StatusOr<std::string> free = BodyGenerationSweepText(base, "b.toml", "b.g0", {"snake-2"});
+  ASSERT_TRUE(free.ok());
+  StatusOr<SweepConfig> f = ParseSweepConfig(*free, "b.g0");
+  ASSERT_TRUE(f.ok());
+  EXPECT_FALSE(f->defaults_written);
+}
+
 TEST(ParseSweepConfig, RefusesWhatEveryWorkerWouldRefuseNamingTheField) {
   EXPECT_EQ(ErrorWith("[simulation]\nlocomotion_seconds = 4000\n"),
             "t.toml: simulation.locomotion_seconds is 4000, outside [0.001, 3600]: a worker refuses such a job");

@@ -117,5 +117,41 @@ TEST(ShippedSweeps, TheFullStudyGrowsThePilot) {
   EXPECT_EQ(c.config.ga.generations, 30);
 }
 
+TEST(RebaseOnStored, AFileWithoutDefaultsContinuesAStoredSweepUnderTheVersionItWasCreatedWith) {
+  const std::string file = Text("\"snake-1\"", "\"weighted\", \"rough\"", 1, 3);
+  const ResolvedSweep now = Resolve(file);
+  ASSERT_EQ(now.config.defaults, kDefaultsVersion);
+  // stored before defaults versions existed: the same file, verbatim
+  const ResolvedSweep as_then = Resolve("defaults = 1\n" + file);
+  SweepRecord stored;
+  stored.name = "g";
+  stored.config_text = file;
+  stored.config_hash = as_then.settings_hash;
+  ASSERT_NE(now.settings_hash, stored.config_hash);  // the newest defaults are other settings
+
+  StatusOr<ResolvedSweep> rebased = RebaseOnStored(now, stored);
+  ASSERT_TRUE(rebased.ok()) << rebased.status().message();
+  EXPECT_EQ(rebased->config.defaults, 1);
+  EXPECT_EQ(rebased->settings_hash, stored.config_hash);  // so it resumes, not extends
+  EXPECT_EQ(rebased->config.simulation.weight_mass, 21.6);
+  EXPECT_EQ(rebased->config_text.rfind("defaults = 1", 0), 0u);
+  EXPECT_EQ(rebased->file_text, file);
+
+  // stored by this build: the line it wrote says the version
+  stored.config_text = now.config_text;
+  stored.config_hash = now.settings_hash;
+  StatusOr<ResolvedSweep> same = RebaseOnStored(now, stored);
+  ASSERT_TRUE(same.ok());
+  EXPECT_EQ(same->settings_hash, now.settings_hash);
+
+  // a file that says its version keeps it: other settings than the stored sweep's
+  stored.config_text = file;
+  stored.config_hash = as_then.settings_hash;
+  StatusOr<ResolvedSweep> said = RebaseOnStored(Resolve("defaults = 2\n" + file), stored);
+  ASSERT_TRUE(said.ok());
+  EXPECT_EQ(said->config.defaults, 2);
+  EXPECT_NE(said->settings_hash, stored.config_hash);
+}
+
 }  // namespace
 }  // namespace ercs

@@ -204,7 +204,7 @@ TEST_F(ReplayTest, GltfHasANodePerPartAndSceneBoxAndOneSamplerPairPerPart) {
   ASSERT_TRUE(graph.ok());
   auto plan = BuildBodyPlan(*graph);
   ASSERT_TRUE(plan.ok());
-  auto config = ParseSweepConfig(sweep.config_text, "tiny.toml");
+  auto config = ParseStoredSweepConfig(sweep.config_text, "tiny.toml");
   ASSERT_TRUE(config.ok());
   const TaskScene scene = SceneForTask(static_cast<Task>(exp.task), config->simulation);
 
