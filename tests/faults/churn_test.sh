@@ -11,7 +11,8 @@
 # (about 0.4 s a job, some 30 s on 2 workers): each generation can wait for
 # one churned job (a hold and its detection), a fixed cost that would
 # dominate a sweep of a few seconds.
-FAULTS_SWEEP=$(dirname "$0")/storm.toml
+# CHURN_SWEEP: another sweep file (tests/bench/churn_bench.sh: a 60-s churn).
+FAULTS_SWEEP=${CHURN_SWEEP:-$(dirname "$0")/storm.toml}
 source "$(dirname "$0")/lib.sh"
 use_reference
 
