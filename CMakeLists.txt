@@ -44,6 +44,8 @@ find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
+find_package(Boost 1.74 REQUIRED)  # Boost.Math, header-only: the statistics' distributions (common/findings.cc)
+pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)  # SHA-256 (common/sha256.h); ZeroMQ links it for CURVE
 # ercs-query serve (db/serve.h): Debian's cpp-httplib (a compiled library)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_package(Threads REQUIRED)

@@ -41,7 +41,7 @@ add_library(ercs_common
   ${ERCS_BUILTINS_CC}
   ${CMAKE_CURRENT_BINARY_DIR}/generated/build_info.cc)
 ercs_include_root(ercs_common common)
-target_link_libraries(ercs_common PUBLIC Eigen3::Eigen spdlog::spdlog PRIVATE PkgConfig::TOMLPP)
+target_link_libraries(ercs_common PUBLIC Eigen3::Eigen spdlog::spdlog PRIVATE PkgConfig::TOMLPP PkgConfig::SODIUM Boost::headers)
 # the version as a definition (it changes with a release); the revision in
 # one generated file (common/build_info.h)
 target_compile_definitions(ercs_common PUBLIC ERCS_VERSION="${PROJECT_VERSION}")

@@ -5,79 +5,24 @@
 #include <limits>
 #include <numeric>
 
+#include <boost/math/distributions/students_t.hpp>
+#include <boost/math/special_functions/beta.hpp>
+#include <boost/math/special_functions/erf.hpp>
+#include <boost/math/special_functions/gamma.hpp>
+
 #include "common/rng.h"
 
 namespace ercs {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kEps = 1e-15;
-constexpr double kTiny = 1e-300;
-constexpr int kMaxIterations = 1000;
-
-// Continued fraction of the incomplete beta (Numerical Recipes §6.4), by the
-// modified Lentz method; converges fast for x < (a + 1) / (a + b + 2).
-double BetaContinuedFraction(double a, double b, double x) {
-  const double qab = a + b, qap = a + 1, qam = a - 1;
-  double c = 1;
-  double d = 1 - qab * x / qap;
-  if (std::fabs(d) < kTiny) d = kTiny;
-  d = 1 / d;
-  double h = d;
-  for (int m = 1; m <= kMaxIterations; ++m) {
-    const double m2 = 2.0 * m;
-    // even step
-    double aa = m * (b - m) * x / ((qam + m2) * (a + m2));
-    d = 1 + aa * d;
-    if (std::fabs(d) < kTiny) d = kTiny;
-    c = 1 + aa / c;
-    if (std::fabs(c) < kTiny) c = kTiny;
-    d = 1 / d;
-    h *= d * c;
-    // odd step
-    aa = -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2));
-    d = 1 + aa * d;
-    if (std::fabs(d) < kTiny) d = kTiny;
-    c = 1 + aa / c;
-    if (std::fabs(c) < kTiny) c = kTiny;
-    d = 1 / d;
-    const double del = d * c;
-    h *= del;
-    if (std::fabs(del - 1) < kEps) break;
-  }
-  return h;
-}
-
-// ln of x^a e^-x / Γ(a): the common prefactor of P and Q.
-double GammaPrefactor(double a, double x) { return std::exp(-x + a * std::log(x) - LogGamma(a)); }
-
-double GammaSeries(double a, double x) {
-  double ap = a, sum = 1 / a, del = sum;
-  for (int n = 0; n < kMaxIterations; ++n) {
-    ap += 1;
-    del *= x / ap;
-    sum += del;
-    if (std::fabs(del) < std::fabs(sum) * kEps) break;
-  }
-  return sum * GammaPrefactor(a, x);
-}
-
-double GammaContinuedFraction(double a, double x) {
-  double b = x + 1 - a, c = 1 / kTiny, d = 1 / b, h = d;
-  for (int i = 1; i <= kMaxIterations; ++i) {
-    const double an = -i * (i - a);
-    b += 2;
-    d = an * d + b;
-    if (std::fabs(d) < kTiny) d = kTiny;
-    c = b + an / c;
-    if (std::fabs(c) < kTiny) c = kTiny;
-    d = 1 / d;
-    const double del = d * c;
-    h *= del;
-    if (std::fabs(del - 1) < kEps) break;
-  }
-  return GammaPrefactor(a, x) * h;
-}
+// Boost.Math's errors become values: an argument outside a function's domain
+// gives NaN (a statistic a sweep's size cannot support is reported missing
+// by the callers), an overflow gives infinity; nothing throws.
+using Policy = boost::math::policies::policy<
+    boost::math::policies::domain_error<boost::math::policies::ignore_error>,
+    boost::math::policies::pole_error<boost::math::policies::ignore_error>,
+    boost::math::policies::overflow_error<boost::math::policies::ignore_error>,
+    boost::math::policies::evaluation_error<boost::math::policies::ignore_error>>;
 
 // Non-empty groups only.
 std::vector<std::vector<double>> NonEmpty(const std::vector<std::vector<double>>& groups) {
@@ -90,42 +35,27 @@ std::vector<std::vector<double>> NonEmpty(const std::vector<std::vector<double>>
 
 }  // namespace
 
-double LogGamma(double x) {
-  static constexpr double kLanczos[9] = {0.99999999999980993,  676.5203681218851,     -1259.1392167224028,
-                                         771.32342877765313,   -176.61502916214059,   12.507343278686905,
-                                         -0.13857109526572012, 9.9843695780195716e-6, 1.5056327351493116e-7};
-  // reflection keeps the series in its accurate range
-  if (x < 0.5) return std::log(kPi / std::fabs(std::sin(kPi * x))) - LogGamma(1 - x);
-  x -= 1;
-  double sum = kLanczos[0];
-  for (int i = 1; i < 9; ++i) sum += kLanczos[i] / (x + i);
-  const double t = x + 7.5;
-  return 0.5 * std::log(2 * kPi) + (x + 0.5) * std::log(t) - t + std::log(sum);
-}
+double LogGamma(double x) { return boost::math::lgamma(x, Policy()); }
 
 double RegularizedIncompleteBeta(double a, double b, double x) {
   if (x <= 0) return 0;
   if (x >= 1) return 1;
-  const double front = std::exp(LogGamma(a + b) - LogGamma(a) - LogGamma(b) + a * std::log(x) + b * std::log1p(-x));
-  // the continued fraction converges quickly on one side; use symmetry on the other
-  if (x < (a + 1) / (a + b + 2)) return front * BetaContinuedFraction(a, b, x) / a;
-  return 1 - front * BetaContinuedFraction(b, a, 1 - x) / b;
+  return boost::math::ibeta(a, b, x, Policy());
 }
 
 double RegularizedGammaP(double a, double x) {
   if (x <= 0) return 0;
-  if (x < a + 1) return GammaSeries(a, x);
-  return 1 - GammaContinuedFraction(a, x);
+  return boost::math::gamma_p(a, x, Policy());
 }
 
 double RegularizedGammaQ(double a, double x) {
   if (x <= 0) return 1;
-  if (x < a + 1) return 1 - GammaSeries(a, x);
-  return GammaContinuedFraction(a, x);
+  return boost::math::gamma_q(a, x, Policy());
 }
 
 double StudentTTwoSided(double t, double df) {
   if (std::isinf(t)) return 0;
+  // I_{df / (df + t^2)}(df / 2, 1 / 2): both tails at once, exact for large |t|
   return RegularizedIncompleteBeta(df / 2, 0.5, df / (df + t * t));
 }
 
@@ -138,20 +68,7 @@ double StudentTQuantile(double p, double df) {
   if (p <= 0) return -std::numeric_limits<double>::infinity();
   if (p >= 1) return std::numeric_limits<double>::infinity();
   if (p == 0.5) return 0;
-  // bracket, then bisect: the CDF is monotone, so this cannot fail
-  double lo = -1, hi = 1;
-  while (StudentTCdf(lo, df) > p && lo > -1e300) lo *= 2;
-  while (StudentTCdf(hi, df) < p && hi < 1e300) hi *= 2;
-  for (int i = 0; i < 400; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    if (StudentTCdf(mid, df) < p) {
-      lo = mid;
-    } else {
-      hi = mid;
-    }
-    if (hi - lo <= 1e-14 * std::max(1.0, std::fabs(mid))) break;
-  }
-  return 0.5 * (lo + hi);
+  return boost::math::quantile(boost::math::students_t_distribution<double, Policy>(df), p);
 }
 
 double FSurvival(double f, double d1, double d2) {
@@ -344,13 +261,9 @@ std::optional<GroupTest> KruskalWallis(const std::vector<std::vector<double>>& i
 double NormalCdf(double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); }
 
 double NormalQuantile(double p) {
-  // bisection on the cdf: 200 halvings of [-40, 40] reach double precision
-  double lo = -40, hi = 40;
-  for (int i = 0; i < 200 && hi - lo > 1e-15; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (NormalCdf(mid) < p ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
+  if (p <= 0) return -std::numeric_limits<double>::infinity();
+  if (p >= 1) return std::numeric_limits<double>::infinity();
+  return -std::sqrt(2.0) * boost::math::erfc_inv(2 * p, Policy());
 }
 
 double Quantile(std::span<const double> values, double p) {

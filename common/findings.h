@@ -21,11 +21,12 @@ namespace ercs {
 
 // --- special functions ---
 
-// ln Γ(x) for x > 0 (Lanczos, g = 7; relative error ~1e-15).
+// Boost.Math's (common/findings.cc); outside a function's domain, NaN.
+// ln Γ(x) for x > 0.
 double LogGamma(double x);
-// I_x(a, b), a, b > 0, x clamped to [0, 1] (continued fraction, modified Lentz).
+// I_x(a, b), a, b > 0, x clamped to [0, 1].
 double RegularizedIncompleteBeta(double a, double b, double x);
-// P(a, x) and Q(a, x) = 1 - P(a, x), a > 0, x >= 0 (series / continued fraction).
+// P(a, x) and Q(a, x) = 1 - P(a, x), a > 0, x >= 0.
 double RegularizedGammaP(double a, double x);
 double RegularizedGammaQ(double a, double x);
 

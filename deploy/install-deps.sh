@@ -18,7 +18,7 @@ packages=(
   cmake ninja-build g++ pkg-config git
   libbullet-dev libeigen3-dev libzmq3-dev cppzmq-dev libprotobuf-dev protobuf-compiler
   libsqlite3-dev sqlite3 libspdlog-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
-  libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
+  libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libsodium-dev libboost-math-dev  # SHA-256; the statistics' distributions
   libcpp-httplib-dev libssl-dev zlib1g-dev libbrotli-dev  # ercs-query serve (httplib.h includes their headers)
   gnuplot-nox  # ercs-query report's plots
   libtinygltf-dev

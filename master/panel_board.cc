@@ -197,6 +197,10 @@ StatusOr<std::string> PanelBoard::AdmitWorker(std::string_view worker, std::stri
   return std::string();
 }
 
+Status PanelBoard::RecordWorkers(const std::vector<WorkerSighting>& workers) {
+  return ledger_.RecordWorkers(sweep_.id, WorkerRecords(workers));
+}
+
 void PanelBoard::Tick(double now) {
   if (now - last_progress_ < 2.0) return;
   last_progress_ = now;

@@ -46,6 +46,8 @@ class PanelBoard final : public JobBoard {
   std::string LastRejection() const override { return last_rejection_; }
   bool Finished() const override { return resolved_ == static_cast<int64_t>(jobs_.size()); }
   void Tick(double now) override;
+  // under the panel's sweep: the dashboard shows a panel's workers with the sweep's
+  Status RecordWorkers(const std::vector<WorkerSighting>& workers) override;
 
   const PanelRecord& panel() const { return panel_; }
   int64_t jobs() const { return static_cast<int64_t>(jobs_.size()); }

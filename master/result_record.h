@@ -1,13 +1,16 @@
-// ResultRecord: a worker's JobResult as the ledger's EvaluationRecord, the
-// one translation the sweep board, its verification and the panel share.
+// ResultRecord: a worker's JobResult as the ledger's EvaluationRecord, and
+// WorkerRecords: the broker's sightings as the ledger's workers rows; the
+// translations the sweep board, its verification and the panel share.
 #pragma once
 
 #include <cstdint>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "db/ledger.h"
 #include "common/job.h"
+#include "master/job_board.h"
 
 namespace ercs {
 
@@ -25,6 +28,22 @@ inline EvaluationRecord ResultRecord(int64_t job_id, const JobResult& result, st
   ev.attempt = static_cast<int>(result.attempt);
   ev.invalid_reason = result.invalid_reason;
   return ev;
+}
+
+inline std::vector<WorkerRecord> WorkerRecords(const std::vector<JobBoard::WorkerSighting>& workers) {
+  std::vector<WorkerRecord> rows;
+  rows.reserve(workers.size());
+  for (const JobBoard::WorkerSighting& w : workers) {
+    WorkerRecord r;
+    r.worker = w.name;
+    r.own = w.own;
+    r.state = w.state;
+    r.threads = w.threads;
+    r.leases = w.leases;
+    r.results = w.results;
+    rows.push_back(std::move(r));
+  }
+  return rows;
 }
 
 }  // namespace ercs

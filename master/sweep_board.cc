@@ -741,19 +741,7 @@ Status SweepBoard::RecordWorkers(const std::vector<WorkerSighting>& workers) {
   connected_ = static_cast<int>(workers.size());
   barred_ = static_cast<int>(std::count_if(workers.begin(), workers.end(), [](const auto& w) { return w.state == "barred"; }));
   drained_ = static_cast<int>(std::count_if(workers.begin(), workers.end(), [](const auto& w) { return w.state == "drained"; }));
-  std::vector<WorkerRecord> rows;
-  rows.reserve(workers.size());
-  for (const WorkerSighting& w : workers) {
-    WorkerRecord r;
-    r.worker = w.name;
-    r.own = w.own;
-    r.state = w.state;
-    r.threads = w.threads;
-    r.leases = w.leases;
-    r.results = w.results;
-    rows.push_back(std::move(r));
-  }
-  if (Status s = ledger_.RecordWorkers(sweep_id_, rows); !s.ok()) return Fail(s);
+  if (Status s = ledger_.RecordWorkers(sweep_id_, WorkerRecords(workers)); !s.ok()) return Fail(s);
   return OkStatus();
 }
 

@@ -7,6 +7,9 @@ target_link_libraries(ercs-bench-sim PRIVATE ercs_sim benchmark::benchmark)
 # Physics settings compared side by side (interleaved medians).
 add_executable(ercs-bench-physics physics_choice.cc)
 target_link_libraries(ercs-bench-physics PRIVATE ercs_sim)
+add_test(NAME bench.physics_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/physics_smoke_test.sh)
+set_tests_properties(bench.physics_smoke PROPERTIES LABELS bench TIMEOUT 240
+  ENVIRONMENT "ERCS_BIN_DIR=${CMAKE_BINARY_DIR}/bin;ERCS_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
 
 # Cost of one evaluation against the number of parts (generated families).
 add_executable(ercs-bench-growth growth_bench.cc)

@@ -12,8 +12,10 @@
 // controllers, the fitness bookkeeping and the health checks), interleaved
 // the same way. See docs/simulation.md, "Chosen settings and costs".
 //
-//   ercs-bench-physics [--reps N] [VARIANT... | overhead]   (default: all and the
-//                                                           overhead table, 3 reps)
+//   ercs-bench-physics [--reps N] [--seconds S] [VARIANT... | overhead]
+//     (default: all and the overhead table, 3 reps; --seconds shortens every
+//     simulation and the limit drive to S s: the smoke test's, its numbers say
+//     nothing about the study)
 #include <time.h>
 
 #include <algorithm>
@@ -46,13 +48,15 @@ struct Variant {
   int physics_hz;
   int iterations;
   std::function<void(WorldOptions&)> tweak;
+  Drive drive = Drive::kServo;
+  double drive_ratio = 0;  // spring only
 };
 
 std::vector<Variant> AllVariants() {
   auto eager = [](WorldOptions& o) { o.lazy_limit_rows = false; };
   auto lazy = [](double margin) { return [margin](WorldOptions& o) { o.limit_row_margin_deg = margin; }; };
   return {
-      {"eager-120/20", 120, 20, eager},  // every limit row every step (session 1's choice)
+      {"eager-120/20", 120, 20, eager},  // every limit row every step (the first default)
       {"lazy-120/20", 120, 20, lazy(2)}, // the default until 2026-12-17
       {"lazy-240/20", 240, 20, lazy(2)}, // the default (docs/fidelity-and-sensitivity.md)
       {"lazy-m5-120/20", 120, 20, lazy(5)},
@@ -60,14 +64,21 @@ std::vector<Variant> AllVariants() {
       {"lazy-120/15", 120, 15, lazy(2)},
       {"eager-120/15", 120, 15, eager},
       {"eager-240/10", 240, 10, eager},
+      // the report's drive at the calibrated ratio (docs/results/drive-calibration)
+      {"spring-240/20", 240, 20, lazy(2), Drive::kSpring, 3.16},
   };
 }
 
+double g_seconds = 0;  // --seconds: every simulation's length (0: the tasks' own)
+
 SimulationSettings Settings(const Variant& v) {
   SimulationSettings s;
+  if (g_seconds > 0) s.locomotion_seconds = s.rotation_seconds = g_seconds;
   s.physics_hz = v.physics_hz;
   s.solver_iterations = v.iterations;
   s.control_hz = 60;
+  s.drive = v.drive;
+  if (v.drive == Drive::kSpring) s.drive_ratio = v.drive_ratio;
   return s;
 }
 
@@ -130,6 +141,12 @@ int Main(int argc, char** argv) {
         std::fprintf(stderr, "ercs-bench-physics: --reps must be at least 1\n");
         return 2;
       }
+    } else if (arg == "--seconds" && i + 1 < argc) {
+      g_seconds = std::atof(argv[++i]);
+      if (!(g_seconds > 0) || g_seconds > 15) {
+        std::fprintf(stderr, "ercs-bench-physics: --seconds must be in (0, 15]\n");
+        return 2;
+      }
     } else {
       wanted.push_back(arg);
     }
@@ -190,7 +207,7 @@ int Main(int argc, char** argv) {
       for (double raise_or_swing : {1.0, 0.5}) {
         AnimatWorld world(plans[m], SceneForTask(Task::kLevel, sim), sim, 0, options);
         testing::DriveWorld(world, plans[m], testing::UniformGenes(plans[m], {1, 0.25, raise_or_swing, 1}), sim,
-                            ControllerSettings{}, std::llround(15 * sim.physics_hz),
+                            ControllerSettings{}, std::llround((g_seconds > 0 ? g_seconds : 15) * sim.physics_hz),
                             [&](const AnimatWorld& w) { excess = std::max(excess, testing::LimitExcessDeg(w, options)); });
         unhealthy += world.CheckHealth().has_value();
       }

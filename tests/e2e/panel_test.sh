@@ -20,6 +20,10 @@ panel "$TMP/ref.db" 1 || fail "panel failed"
 # 4 champions x 2 tasks x (30 scenarios + the nominal)
 jobs=$(sqlite3 -readonly "$TMP/ref.db" 'SELECT COUNT(*) FROM jobs WHERE panel_id > 0 AND state = 2')
 [ "$jobs" -eq 248 ] || fail "panel has $jobs done jobs, expected 248"
+# the panel's worker is recorded under the sweep (the dashboard's workers), gone when the panel ends
+before=$(sqlite3 -readonly "$TMP/sweep.db" 'SELECT COUNT(*) FROM workers')
+panel_workers=$(sqlite3 -readonly "$TMP/ref.db" "SELECT COUNT(*), MIN(own), MIN(results), SUM(left_at IS NULL) FROM workers WHERE worker NOT IN (SELECT worker FROM workers WHERE rowid <= $before)")
+[ "$panel_workers" = "1|1|248|0" ] || fail "the panel's workers as recorded (count|own|results|still open): $panel_workers"
 rows=$(python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); print(len(d["rows"]), d["finished"], d["rows"][0]["scenarios"])' "$TMP/ref.json")
 [ "$rows" = "8 True 30" ] || fail "robustness rows: $rows"
 # held-out: no panel draw is a training draw
