@@ -2,6 +2,8 @@
 set(ERCS_MASTER_SOURCES
   body_search.cc
   broker.cc
+  broker_leases.cc
+  broker_messages.cc
   job_key.cc
   launcher.cc
   lease_planner.cc
