@@ -36,6 +36,7 @@ add_library(ercs_common
   simulation_limits.cc
   spine_controller.cc
   sweep_config.cc
+  sweep_experiments.cc
   task.cc
   verification.cc
   ${ERCS_BUILTINS_CC}
