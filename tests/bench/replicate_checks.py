@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """What replicates say that one run cannot: two checks on a report folder.
 
-  tests/bench/replicate_checks.py docs/results/study-pilot [--single docs/results/scores.csv]
+  tests/bench/replicate_checks.py docs/results/study-pilot [--single docs/results/paper/scores.csv]
       [--generations G] [--same-as OTHER_REPORT]
 
 1. Convergence per type (from generations.csv): in how many experiments the
