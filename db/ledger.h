@@ -36,7 +36,7 @@ struct SweepRecord {
   int64_t id = 0;
   std::string name;
   uint64_t seed = 0;
-  std::string config_text;   // the sweep file, verbatim
+  std::string config_text;   // the sweep file, verbatim but for a first `defaults = N` line (WithDefaultsLine)
   std::string config_hash;   // hex digest of the canonical settings
   std::string ercs_version;
   std::string git_revision;
