@@ -69,11 +69,10 @@ std::vector<Variant> AllVariants() {
   };
 }
 
-double g_seconds = 0;  // --seconds: every simulation's length (0: the tasks' own)
-
-SimulationSettings Settings(const Variant& v) {
+// `seconds`: every simulation's length (--seconds; 0: the tasks' own).
+SimulationSettings Settings(const Variant& v, double seconds) {
   SimulationSettings s;
-  if (g_seconds > 0) s.locomotion_seconds = s.rotation_seconds = g_seconds;
+  if (seconds > 0) s.locomotion_seconds = s.rotation_seconds = seconds;
   s.physics_hz = v.physics_hz;
   s.solver_iterations = v.iterations;
   s.control_hz = 60;
@@ -132,6 +131,7 @@ void PrintOverhead(const std::vector<BodyPlan>& plans, SpineGenes spine_genes, i
 
 int Main(int argc, char** argv) {
   int reps = 3;
+  double seconds = 0;
   std::vector<std::string> wanted;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -142,8 +142,8 @@ int Main(int argc, char** argv) {
         return 2;
       }
     } else if (arg == "--seconds" && i + 1 < argc) {
-      g_seconds = std::atof(argv[++i]);
-      if (!(g_seconds > 0) || g_seconds > 15) {
+      seconds = std::atof(argv[++i]);
+      if (!(seconds > 0) || seconds > 15) {
         std::fprintf(stderr, "ercs-bench-physics: --seconds must be in (0, 15]\n");
         return 2;
       }
@@ -179,7 +179,7 @@ int Main(int argc, char** argv) {
           input.plan = &plans[m];
           input.task = static_cast<Task>(t);
           input.genes = testing::UniformGenes(plans[m], genes);
-          input.simulation = Settings(variants[k]);
+          input.simulation = Settings(variants[k], seconds);
           variants[k].tweak(input.world);
           const double start = CpuSeconds();
           const EvaluationResult result = Evaluate(input);
@@ -198,7 +198,7 @@ int Main(int argc, char** argv) {
 
   std::printf("%-18s %14s %8s %18s %10s\n", "variant", "mean s/eval", "ratio", "worst excess deg", "unhealthy");
   for (size_t k = 0; k < variants.size(); ++k) {
-    const SimulationSettings sim = Settings(variants[k]);
+    const SimulationSettings sim = Settings(variants[k], seconds);
     WorldOptions options;
     variants[k].tweak(options);
     double excess = 0;
@@ -207,7 +207,7 @@ int Main(int argc, char** argv) {
       for (double raise_or_swing : {1.0, 0.5}) {
         AnimatWorld world(plans[m], SceneForTask(Task::kLevel, sim), sim, 0, options);
         testing::DriveWorld(world, plans[m], testing::UniformGenes(plans[m], {1, 0.25, raise_or_swing, 1}), sim,
-                            ControllerSettings{}, std::llround((g_seconds > 0 ? g_seconds : 15) * sim.physics_hz),
+                            ControllerSettings{}, std::llround((seconds > 0 ? seconds : 15) * sim.physics_hz),
                             [&](const AnimatWorld& w) { excess = std::max(excess, testing::LimitExcessDeg(w, options)); });
         unhealthy += world.CheckHealth().has_value();
       }
