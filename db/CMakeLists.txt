@@ -38,11 +38,12 @@ add_library(ercs_query
   report_optimizers.cc
   report_robustness.cc
   report_tables.cc
+  replay_job.cc
   robustness.cc
   serve.cc
   serve_page.cc)
 target_link_libraries(ercs_query
-  PUBLIC ercs_ledger
+  PUBLIC ercs_ledger ercs_proto
   PRIVATE ercs_os CLI11::CLI11 nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)
 
 add_executable(ercs-query query_main.cc)

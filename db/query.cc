@@ -2,8 +2,10 @@
 
 #include <CLI/CLI.hpp>
 #include <atomic>
+#include <cerrno>
 #include <csignal>
 #include <cstdlib>
+#include <cstring>
 
 #include <nlohmann/json.hpp>
 
@@ -11,6 +13,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <optional>
 #include <tuple>
@@ -23,6 +26,7 @@
 #include "db/csv.h"
 #include "db/gene_blob.h"
 #include "db/ledger.h"
+#include "db/replay_job.h"
 #include "db/report.h"
 #include "db/robustness.h"
 
@@ -563,6 +567,30 @@ class QueryRunner {
   SweepRecord sweep_;
 };
 
+// `ercs-query job`: the job file of one stored evaluation, to FILE or stdout.
+int WriteJob(const std::string& db, const ReplayQuery& q, const std::string& path, std::ostream& out,
+             std::ostream& err) {
+  auto fail = [&](const std::string& message) {
+    err << "ercs-query job: " << message << '\n';
+    return kExitError;
+  };
+  StatusOr<std::unique_ptr<Ledger>> ledger = Ledger::Open(db, OpenMode::kReadOnly);
+  if (!ledger.ok()) return fail("--db: " + ledger.status().message());
+  StatusOr<JobFile> file = LoadReplayJob(**ledger, db, q);
+  if (!file.ok()) return fail(file.status().message());
+  const std::string text = FormatJobFile(*file);
+  if (path == "-") {
+    out << text;
+    out.flush();
+    return out ? 0 : fail("cannot write the job file to stdout");
+  }
+  std::ofstream f(path, std::ios::binary | std::ios::trunc);
+  if (f) f << text;
+  if (f) f.close();
+  if (!f) return fail("--out: cannot write '" + path + "': " + std::strerror(errno));
+  return 0;
+}
+
 }  // namespace
 
 int RunQuery(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
@@ -603,6 +631,22 @@ int RunQuery(const std::vector<std::string>& args, std::ostream& out, std::ostre
   report->add_option("--worker-binary", opts.worker_binary,
                      "ercs-worker for the gaits (default: the one beside ercs-query)");
   report->add_option("--jobs", opts.jobs, "replays at a time (default: one per CPU)")->check(CLI::PositiveNumber);
+  CLI::App* job = app.add_subcommand(
+      "job", "one stored evaluation as a job file, for ercs-worker replay --job (the ledger's only sweep "
+             "unless --sweep)");
+  ReplayQuery jq;
+  std::string job_out = "-";
+  int jgen = -1, jindex = -1, jscenario = -1;
+  int64_t jpanel = 0;
+  job->add_option("--experiment", jq.experiment, "experiment index (ercs-query experiments)")->required();
+  auto* jgen_opt = job->add_option("--generation", jgen, "the best of this generation (default: the experiment's best)");
+  job->add_option("--index", jindex, "with --generation: this individual of it")->needs(jgen_opt);
+  job->add_option("--scenario", jscenario,
+                  "a robust sweep's training scenario N of the individual's generation; with --panel, the panel's "
+                  "held-out scenario N (default: its nominal evaluation)");
+  auto* jpanel_opt = job->add_option("--panel", jpanel, "a held-out panel's evaluation of the champion");
+  job->add_option("--task", jq.task, "with --panel: the task it scored (name or number)")->needs(jpanel_opt);
+  job->add_option("--out", job_out, "FILE to write (default -: stdout)");
   CLI::App* serve = app.add_subcommand("serve", "a live dashboard in the browser (read-only; loopback by default)");
   std::string bind = "127.0.0.1:8765";
   serve->add_option("--bind", bind, "HOST:PORT to listen on (default 127.0.0.1:8765; port 0: any free port)");
@@ -638,6 +682,14 @@ int RunQuery(const std::vector<std::string>& args, std::ostream& out, std::ostre
     return kExitError;
   }
 
+  if (job->parsed()) {
+    jq.sweep = opts.sweep;
+    if (job->count("--generation")) jq.generation = jgen;
+    if (job->count("--index")) jq.index = jindex;
+    if (job->count("--scenario")) jq.scenario = jscenario;
+    if (job->count("--panel")) jq.panel = jpanel;
+    return WriteJob(opts.db, jq, job_out, out, err);
+  }
   if (serve->parsed()) {
     const size_t colon = bind.rfind(':');
     ServeOptions so;

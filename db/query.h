@@ -2,6 +2,8 @@
 //
 //   ercs-query --db FILE [--sweep NAME] [--json] sweeps | experiments | best |
 //              history EXPERIMENT | export [--csv] | stats |
+//              job --experiment ID [--generation G [--index I]] [--scenario N]
+//                  [--panel P --task T] [--out FILE]   (a job file: ercs-worker replay --job)
 //              report --out DIR [--gnuplot EXE] [--no-gaits] [--worker-binary EXE] [--jobs N]
 //
 // Opens the ledger read-only (safe while a master is writing). Without

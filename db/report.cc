@@ -3,6 +3,7 @@
 
 #include <system_error>
 
+#include "db/replay_job.h"
 #include "db/report_internal.h"
 
 namespace ercs {
@@ -16,7 +17,8 @@ struct RenderedGaits {
 
 // Replays every experiment's best and, with a panel, each champion's worst
 // held-out scenario into out/gaits (or says why not).
-RenderedGaits RenderReportGaits(const report::Model& m, const ReportOptions& options, ReportSummary& summary) {
+RenderedGaits RenderReportGaits(Ledger& ledger, const report::Model& m, const ReportOptions& options,
+                                ReportSummary& summary) {
   RenderedGaits gait_of;
   if (!options.gaits) {
     summary.gait_note = "gaits were not rendered (--no-gaits)";
@@ -32,8 +34,22 @@ RenderedGaits RenderReportGaits(const report::Model& m, const ReportOptions& opt
   for (GaitRequest& r : report::WorstScenarioGaitRequests(m)) requests.push_back(std::move(r));
   GaitOptions go;
   go.worker_binary = options.worker_binary;
-  go.db_path = options.db_path;
-  go.sweep = m.sweep.name;
+  go.job_file = [&](const GaitRequest& r) -> StatusOr<std::string> {
+    ReplayQuery q;
+    q.sweep = m.sweep.name;
+    q.experiment = r.experiment;
+    if (r.panel) {
+      q.panel = r.panel->panel;
+      q.task = std::to_string(r.panel->task);
+      if (r.panel->scenario >= 0) q.scenario = r.panel->scenario;
+    } else {
+      q.generation = r.generation;
+      q.index = r.index;
+    }
+    StatusOr<JobFile> file = LoadReplayJob(ledger, options.db_path, q);
+    if (!file.ok()) return file.status();
+    return FormatJobFile(*file);
+  };
   go.jobs = options.jobs;
   go.progress = options.progress;
   GaitRun run = RenderGaits(options.out_dir, requests, go);
@@ -65,7 +81,7 @@ StatusOr<ReportSummary> WriteReport(Ledger& ledger, const SweepRecord& sweep, co
   ReportSummary summary;
   summary.unfinished = m.Unfinished();
   // the gaits first: the experiments table links them
-  const RenderedGaits gait_of = RenderReportGaits(m, options, summary);
+  const RenderedGaits gait_of = RenderReportGaits(ledger, m, options, summary);
   // the files name the ledger by its file name: no local path in what is published
   const std::string db_name = fs::path(options.db_path).filename().string();
   const report::Analysis a = report::Analyse(m, db_name, gait_of.best, gait_of.worst);

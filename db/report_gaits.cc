@@ -149,24 +149,29 @@ class GaitRenderer {
     fs::remove(root_ / g.page, ec);
     fs::remove(root_ / g.model, ec);
     fs::remove(root_ / g.still, ec);
+    g.job = std::string(kGaitDir) + "/" + stem + ".job";
+    fs::remove(root_ / g.job, ec);
+    // the job the report shows, as a file the replay (and anyone later) runs
+    StatusOr<std::string> job = options_.job_file(r);
+    if (job.ok()) {
+      std::ofstream out(root_ / g.job, std::ios::binary | std::ios::trunc);
+      if (out) out << *job;
+      if (out) out.close();
+      if (!out) job = Status::IOError("cannot write " + (root_ / g.job).string());
+    }
+    if (!job.ok()) {
+      NotStarted(g, r, "no job file: " + job.status().message());
+      return;
+    }
     SubprocessOptions child;
-    child.argv = {run_.worker, "replay", "--db", options_.db_path, "--sweep", options_.sweep, "--experiment",
-                  std::to_string(r.experiment)};
-    // the individual the report shows, or the panel's evaluation of the champion
-    const std::vector<std::string> which =
-        r.panel ? std::vector<std::string>{"--panel", std::to_string(r.panel->panel), "--task",
-                                           std::to_string(r.panel->task)}
-                : std::vector<std::string>{"--generation", std::to_string(r.generation), "--index",
-                                           std::to_string(r.index)};
-    child.argv.insert(child.argv.end(), which.begin(), which.end());
-    if (r.panel && r.panel->scenario >= 0) {
-      child.argv.push_back("--scenario");
-      child.argv.push_back(std::to_string(r.panel->scenario));
-    }
-    for (const std::string& a : {std::string("--out"), (dir_ / stem).string(), std::string("--viewer-script"),
-                                 (dir_ / kViewerScript).string()}) {
-      child.argv.push_back(a);
-    }
+    child.argv = {run_.worker,
+                  "replay",
+                  "--job",
+                  (root_ / g.job).string(),
+                  "--out",
+                  (dir_ / stem).string(),
+                  "--viewer-script",
+                  (dir_ / kViewerScript).string()};
     child.null_stdin = true;
     child.log = (root_ / g.log).string();
     const Clock::time_point start = Clock::now();
@@ -175,10 +180,15 @@ class GaitRenderer {
       running_.push_back({std::move(*started), slot, start});
       return;
     }
+    NotStarted(g, r, "cannot run " + run_.worker + ": " + started.status().message());
+  }
+
+  void NotStarted(Gait& g, const GaitRequest& r, std::string why) {
     g.check = GaitCheck::kFailed;
     g.page.clear();
     g.model.clear();
-    g.message = "cannot run " + run_.worker + ": " + started.status().message();
+    g.still.clear();
+    g.message = std::move(why);
     Finished(g, r);
   }
 
@@ -235,12 +245,7 @@ class GaitRenderer {
 
 }  // namespace
 
-std::string DefaultWorkerBinary() {
-  char buf[PATH_MAX];
-  const ssize_t n = readlink("/proc/self/exe", buf, sizeof(buf) - 1);
-  if (n <= 0) return "ercs-worker";
-  return (fs::path(std::string(buf, static_cast<size_t>(n))).parent_path() / "ercs-worker").string();
-}
+std::string DefaultWorkerBinary() { return ExecutableBeside("ercs-worker"); }
 
 GaitRun RenderGaits(const std::string& report_dir, const std::vector<GaitRequest>& requests,
                     const GaitOptions& options) {

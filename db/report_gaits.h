@@ -1,6 +1,8 @@
 // The report's gaits: every experiment's best individual replayed by
 // `ercs-worker replay` into DIR/gaits, a few child processes at a time.
 //
+//   gaits/experiment-<id>.job    its job file (proto/job_file.h): what the replay ran,
+//                                replayable without the ledger (ercs-worker replay --job)
 //   gaits/experiment-<id>.gltf   the animated glTF (standalone, any glTF viewer)
 //   gaits/experiment-<id>.html   its viewer page (the replay inline, ~the glTF's size)
 //   gaits/viewer.js              the three.js viewer, shared by every page
@@ -9,15 +11,19 @@
 //
 // ercs-query never links Bullet: the replays run as child processes of the
 // ercs-worker binary (by default the one beside this executable). Each
-// replay is pinned to the individual the report shows (--generation G
-// --index I), so a sweep still running cannot swap it. Not thread-safe.
+// replay is handed the job file of the individual the report shows, so a
+// sweep still running cannot swap it, and the worker never opens the
+// ledger. Not thread-safe.
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
+
+#include "common/status.h"
 
 namespace ercs {
 
@@ -41,8 +47,8 @@ struct GaitRequest {
 
 struct GaitOptions {
   std::string worker_binary;  // empty: ercs-worker beside /proc/self/exe
-  std::string db_path;        // passed to the replays as given
-  std::string sweep;          // the sweep's name (--sweep)
+  // The text of a request's job file (ercs-query job's), or why there is none.
+  std::function<StatusOr<std::string>(const GaitRequest&)> job_file;
   int jobs = 0;               // replays at a time; <= 0: the CPUs this process may use
   std::ostream* progress = nullptr;  // one line per finished replay; null: quiet
 };
@@ -61,6 +67,7 @@ struct Gait {
   std::string model;    // the .gltf, likewise
   std::string still;    // the top-view .svg (worker/gait_still.h), likewise
   std::string log;      // the replay's output, likewise
+  std::string job;      // the job file it replayed, likewise
   std::string message;  // the DETERMINISM FAILURE line or the error; empty when reproduced
   double seconds = 0;   // wall time of the replay
 };

@@ -24,14 +24,7 @@ std::shared_ptr<spdlog::logger> Log() {
 
 }  // namespace
 
-std::string LocalWorkerPool::DefaultWorkerBinary() {
-  char buf[PATH_MAX];
-  const ssize_t n = readlink("/proc/self/exe", buf, sizeof(buf) - 1);
-  if (n <= 0) return "ercs-worker";
-  std::string self(buf, static_cast<size_t>(n));
-  const size_t slash = self.rfind('/');
-  return (slash == std::string::npos ? std::string(".") : self.substr(0, slash)) + "/ercs-worker";
-}
+std::string LocalWorkerPool::DefaultWorkerBinary() { return ExecutableBeside("ercs-worker"); }
 
 StatusOr<std::unique_ptr<LocalWorkerPool>> LocalWorkerPool::Start(
     const LocalWorkerPoolOptions& options, const Clock& clock) {

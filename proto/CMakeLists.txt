@@ -1,6 +1,6 @@
 # ercs_proto: the wire, shared by the master and the worker. The generated
 # messages (ercs.proto), the codec (wire_codec.h), CURVE key files
-# (curve_keys.h), local-only endpoints (endpoint.h), and the socket helpers (zmq_retry.h, frames.h,
+# (curve_keys.h), job files for replay (job_file.h), local-only endpoints (endpoint.h), and the socket helpers (zmq_retry.h, frames.h,
 # socket_monitor.h). The master's access rules and ZAP handler are in
 # master/; nothing here logs.
 protobuf_generate_cpp(ERCS_PROTO_SRCS ERCS_PROTO_HDRS ercs.proto)
@@ -9,6 +9,7 @@ add_library(ercs_proto
   curve_keys.cc
   endpoint.cc
   frames.cc
+  job_file.cc
   socket_monitor.cc
   wire_codec.cc)
 # the generated ercs.pb.h is included as "proto/ercs.pb.h"

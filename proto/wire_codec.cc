@@ -234,6 +234,26 @@ wire::Job JobToWire(const Job& job) {
   return w;
 }
 
+StatusOr<Job> JobFromWire(const wire::Job& w) {
+  Job job;
+  job.id = w.job_id();
+  job.attempt = w.attempt();
+  job.morphology_text = w.morphology_text();
+  job.task = w.task();
+  job.genes.assign(w.genes().begin(), w.genes().end());
+  job.seed = w.seed();
+  job.simulation = FromWire(w.simulation());
+  job.controller = FromWire(w.controller());
+  job.fault = w.fault();
+  job.time_limit_s = w.time_limit_s();
+  if (w.has_perturbation()) {
+    StatusOr<ScenarioDraw> draw = FromWire(w.perturbation());
+    if (!draw.ok()) return draw.status();
+    job.perturbation = *draw;
+  }
+  return job;
+}
+
 JobResult JobResultFromWire(const wire::Result& result) {
   JobResult r;
   r.job_id = result.job_id();
@@ -246,6 +266,20 @@ JobResult JobResultFromWire(const wire::Result& result) {
   r.host = result.host();
   r.invalid_reason = result.invalid_reason();
   return r;
+}
+
+wire::Result JobResultToWire(const JobResult& r) {
+  wire::Result w;
+  w.set_job_id(r.job_id);
+  w.set_attempt(r.attempt);
+  w.set_fitness(r.fitness);
+  w.set_valid(r.valid);
+  w.set_energy(r.energy);
+  w.set_steps(r.steps);
+  w.set_wall_s(r.wall_s);
+  w.set_host(r.host);
+  w.set_invalid_reason(r.invalid_reason);
+  return w;
 }
 
 }  // namespace ercs

@@ -57,6 +57,9 @@ StatusOr<ScenarioDraw> FromWire(const wire::Perturbation& w);
 // A board's Job and JobResult (common/job.h) and the wire's Job and Result,
 // field for field: the broker's edge.
 wire::Job JobToWire(const Job& job);
+// Error only for a perturbation whose arrays have the wrong length.
+StatusOr<Job> JobFromWire(const wire::Job& job);
 JobResult JobResultFromWire(const wire::Result& result);
+wire::Result JobResultToWire(const JobResult& result);
 
 }  // namespace ercs

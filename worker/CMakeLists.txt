@@ -2,7 +2,7 @@
 #   ercs_sim         the Bullet simulation of one evaluation; no sockets
 #   ercs_worker_cli  `describe` and `eval` (read morphology files)
 #   ercs_serve       `serve`: jobs off the wire, evaluation threads, the socket
-#   ercs_replay      `replay` (reads the ledger, writes glTF + the HTML viewer)
+#   ercs_replay      `replay` (a job file in, glTF + the HTML viewer out; never a ledger)
 # and the ercs-worker binary, which links them all.
 
 add_library(ercs_sim
@@ -36,8 +36,8 @@ target_link_libraries(ercs_serve
   PRIVATE CLI11::CLI11)
 target_include_directories(ercs_serve PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
-# ercs_replay: its own library so that the simulation never links SQLite;
-# only the ercs-worker binary does.
+# ercs_replay: its own library for tinygltf and the viewer; it runs jobs
+# through ercs_serve's checks (PrepareJob) and links no SQLite.
 find_path(ERCS_TINYGLTF_INCLUDE_DIR tiny_gltf.h)
 if(ERCS_TINYGLTF_INCLUDE_DIR)
   include(${CMAKE_SOURCE_DIR}/viewer/viewer.cmake)
@@ -45,7 +45,6 @@ if(ERCS_TINYGLTF_INCLUDE_DIR)
     gait_still.cc
     gltf_export.cc
     replay.cc
-    replay_target.cc
     ${ERCS_VIEWER_CC})
   target_include_directories(ercs_replay SYSTEM PUBLIC ${ERCS_TINYGLTF_INCLUDE_DIR})
   # consumers that include tiny_gltf.h (tests) see the same configuration
@@ -53,7 +52,7 @@ if(ERCS_TINYGLTF_INCLUDE_DIR)
     TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_STB_IMAGE_WRITE TINYGLTF_NO_EXTERNAL_IMAGE)
   target_link_libraries(ercs_replay
     PUBLIC ercs_sim nlohmann_json::nlohmann_json
-    PRIVATE ercs_ledger CLI11::CLI11)
+    PRIVATE ercs_serve ercs_proto ercs_os CLI11::CLI11)
 else()
   message(WARNING "tiny_gltf.h not found (Debian: libtinygltf-dev, see deploy/install-deps.sh); "
                   "building ercs-worker without the replay command")

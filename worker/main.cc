@@ -29,6 +29,7 @@ constexpr const char* kUsage =
     "       ercs-worker scenario --sweep FILE --scenario N [--experiment E --generation G | --panel-seed S --task T]\n"
     "       ercs-worker serve ...   (see ercs-worker serve --help)\n"
     "       ercs-worker fingerprint   (the physics fingerprint this worker sends in Hello)\n"
+    "       ercs-worker replay --job FILE --out PATH   (a job file: ercs-query job ...)\n"
     "       ercs-worker replay --db FILE --experiment ID [--generation G [--index I]] [--scenario N] --out PATH\n";
 
 constexpr int kExitFailed = 1;  // serve: the socket or the CURVE keys could not be set up

@@ -8,9 +8,11 @@
 #include <cctype>
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <iterator>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -18,27 +20,34 @@
 
 #include "common/build_info.h"
 #include "common/body_plan.h"
-#include "common/genes.h"
 #include "common/job.h"
+#include "common/os/subprocess.h"
 #include "common/perturbation.h"
-#include "common/morphology.h"
-#include "common/simulation_limits.h"
 #include "common/status.h"
-#include "common/sweep_config.h"
 #include "common/task.h"
-#include "db/ledger.h"
+#include "proto/job_file.h"
+#include "proto/wire_codec.h"
 #include "worker/evaluate.h"
 #include "worker/gait_still.h"
 #include "worker/gltf_export.h"
-#include "worker/replay_target.h"
+#include "worker/job_runner.h"
 
 namespace ercs {
 namespace {
 
-using replay::BadInput;
-using replay::ReplayFlags;
-using replay::Target;
-using replay::Unwrap;
+// The flags: the job file, or the ledger and what `ercs-query job` should
+// pick from it; and where the files go.
+struct ReplayFlags {
+  std::string job;                 // --job FILE ("-": stdin)
+  std::string db;                  // --db FILE: ask ercs-query job for the file
+  std::vector<std::string> query;  // the flags naming the job, for ercs-query job
+  std::string query_binary;        // --query-binary (default: ercs-query beside this binary)
+  double fps = 30;
+  std::string out;
+  std::string viewer_script;       // empty: the page carries its own copy of the viewer
+};
+
+Status Bad(std::string message) { return Status::InvalidArgument(std::move(message)); }
 
 constexpr std::string_view kDataMarker = "@@ERCS_REPLAY_DATA@@";
 constexpr std::string_view kScriptMarker = "<!--ERCS_VIEWER_SCRIPT-->";
@@ -205,87 +214,130 @@ bool HasHtmlViewer(std::string_view viewer, std::string_view script) {
          viewer.find(kScriptMarker) != std::string_view::npos;
 }
 
-// The flag checks that need no ledger, so that a bad --out fails at once.
-void CheckFlags(const ReplayFlags& f, const OutputPaths& paths, bool with_html) {
+// The flag checks that need no job, so that a bad --out fails at once.
+Status CheckFlags(const ReplayFlags& f, const OutputPaths& paths, bool with_html) {
   for (const std::filesystem::path& p : {paths.model, paths.html}) {
     if (p == paths.html && !with_html) continue;
-    if (auto bad = CheckWritable(p)) throw BadInput{"--out: " + *bad};
+    if (auto bad = CheckWritable(p)) return Bad("--out: " + *bad);
   }
   if (with_html && !f.viewer_script.empty()) {
-    if (auto bad = CheckWritable(f.viewer_script)) throw BadInput{"--viewer-script: " + *bad};
+    if (auto bad = CheckWritable(f.viewer_script)) return Bad("--viewer-script: " + *bad);
   }
-  if (!(f.fps >= 0 && f.fps <= 1000)) throw BadInput{"--fps " + G17(f.fps) + " is outside [0, 1000]"};
+  if (!(f.fps >= 0 && f.fps <= 1000)) return Bad("--fps " + G17(f.fps) + " is outside [0, 1000]");
+  return OkStatus();
 }
 
-// The job to re-run, rebuilt from the ledger's records.
-struct ReplayJob {
-  BodyPlan plan;
-  Job sent;  // what the master sent (BuildJob), but id and attempt
-  Task task() const { return static_cast<Task>(sent.task); }
-  uint64_t seed() const { return sent.seed; }
+// A private directory for ercs-query's answer, removed with what is in it.
+class TempDir {
+ public:
+  static StatusOr<TempDir> Make() {
+    const char* tmp = std::getenv("TMPDIR");
+    std::string pattern = std::string(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp") + "/ercs-replay-XXXXXX";
+    if (mkdtemp(pattern.data()) == nullptr) {
+      return Status::IOError("cannot create a directory like " + pattern + ": " + std::strerror(errno));
+    }
+    return TempDir(pattern);
+  }
+  TempDir(TempDir&& other) noexcept : path_(std::exchange(other.path_, {})) {}
+  TempDir& operator=(TempDir&&) = delete;
+  ~TempDir() {
+    std::error_code ec;
+    if (!path_.empty()) std::filesystem::remove_all(path_, ec);
+  }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  explicit TempDir(std::filesystem::path path) : path_(std::move(path)) {}
+  std::filesystem::path path_;
 };
 
-// The job exactly as the master sent it: built by the function both boards
-// build theirs with (common/job.h BuildJob; a panel's job names its task).
-ReplayJob RebuildJob(const Target& t) {
-  const ExperimentRecord& e = t.experiment;
-  const int task = t.panel ? t.job.task : e.task;
-  if (task < 0 || task >= kNumTasks)
-    throw BadInput{"experiment " + std::to_string(e.index) + " has task " + std::to_string(task) +
-                   ", not one of 0.." + std::to_string(kNumTasks - 1)};
-  const Job sent = BuildJob(t.config, JobSpec{e.morphology_text, static_cast<Task>(task), replay::TargetSeedKey(t),
-                                              t.job.generation, t.job.genes, t.draw});
-  MorphologyGraph graph = Unwrap(ParseMorphology(sent.morphology_text, "experiment " + std::to_string(e.index) +
-                                                                          " morphology (in the ledger)"),
-                                 "morphology");
-  ReplayJob job{Unwrap(BuildBodyPlan(graph), "morphology '" + e.morphology + "'"), sent};
-  if (Status s = ValidateGenes(sent.genes, static_cast<int>(job.plan.spines.size())); !s.ok())
-    throw BadInput{"genes of job " + std::to_string(t.job.id) + ": " + s.message()};
-  if (Status s = CheckJobSettings(sent.simulation, sent.controller); !s.ok())
-    throw BadInput{"settings of sweep '" + t.sweep.name + "': " + s.message()};
-  return job;
+StatusOr<std::string> ReadFile(const std::string& path, const std::string& what) {
+  std::ifstream in;
+  std::istream* stream = &std::cin;
+  if (path != "-") {
+    in.open(path, std::ios::binary);
+    if (!in) return Bad(what + ": cannot read " + Quoted(path) + ": " + std::strerror(errno));
+    stream = &in;
+  }
+  std::string text((std::istreambuf_iterator<char>(*stream)), std::istreambuf_iterator<char>());
+  if (stream->bad()) return Bad(what + ": cannot read " + Quoted(path) + ": " + std::strerror(errno));
+  return text;
+}
+
+// --db: `ercs-query --db DB job FLAGS --out TMP` writes the job file (the
+// worker never opens a ledger); its error becomes ours.
+StatusOr<std::string> AskQueryForJob(const ReplayFlags& f) {
+  StatusOr<TempDir> dir = TempDir::Make();
+  if (!dir.ok()) return dir.status();
+  const std::string file = (dir->path() / "job.txt").string();
+  SubprocessOptions child;
+  child.argv = {f.query_binary.empty() ? ExecutableBeside("ercs-query") : f.query_binary, "--db", f.db, "job"};
+  child.argv.insert(child.argv.end(), f.query.begin(), f.query.end());
+  child.argv.insert(child.argv.end(), {"--out", file});
+  child.null_stdin = true;
+  child.log = (dir->path() / "log").string();
+  StatusOr<Subprocess> started = Subprocess::Start(child);
+  if (!started.ok()) {
+    return Bad("--db needs ercs-query, which reads the ledger: cannot run " + child.argv[0] + ": " +
+               started.status().message() + " (or write the job elsewhere with ercs-query job and pass --job FILE)");
+  }
+  const ExitStatus status = started->Wait();
+  if (!status.Success()) {
+    StatusOr<std::string> log = ReadFile(child.log, "ercs-query's output");
+    std::string line = log.ok() ? log->substr(0, log->find('\n')) : std::string();
+    for (std::string_view prefix : {"ercs-query job: ", "ercs-query: "}) {
+      if (line.rfind(prefix, 0) == 0) line.erase(0, prefix.size());
+    }
+    if (line.empty()) line = child.argv[0] + " " + status.ToString();
+    return Bad(line);
+  }
+  return ReadFile(file, "the job file ercs-query wrote");
+}
+
+StatusOr<JobFile> LoadJobFile(const ReplayFlags& f) {
+  StatusOr<std::string> text = f.job.empty() ? AskQueryForJob(f) : ReadFile(f.job, "--job");
+  if (!text.ok()) return text.status();
+  const std::string name = f.job.empty() ? "the job of " + f.db : f.job == "-" ? "stdin" : f.job;
+  StatusOr<JobFile> file = ParseJobFile(*text, name);
+  if (!file.ok()) return Bad("--job: " + file.status().message());
+  return file;
 }
 
 // Re-runs the job, recording every frame the evaluation reports.
-EvaluationResult Resimulate(const ReplayJob& job, std::vector<Frame>& frames) {
-  EvaluationInput input;
-  input.plan = &job.plan;
-  input.task = job.task();
-  input.genes = job.sent.genes;
-  input.seed = job.seed();
-  input.simulation = job.sent.simulation;
-  input.controller = job.sent.controller;
-  input.perturbation = job.sent.perturbation.value_or(ScenarioDraw{});
-  return Evaluate(input, [&](const Frame& frame) { frames.push_back(frame); });
+EvaluationResult Resimulate(const PreparedJob& job, std::vector<Frame>& frames) {
+  return Evaluate(job.input, [&](const Frame& frame) { frames.push_back(frame); });
 }
 
 // What the replay found: the page's metadata and the report lines need it.
 struct Outcome {
-  const Target& target;
-  const ReplayJob& job;
+  const JobFile& file;
+  const PreparedJob& job;
   const EvaluationResult& result;
   bool same;  // fitness and validity bit for bit as the ledger holds them
 };
 
-void PrintJob(std::ostream& out, const Target& t, const ReplayJob& job) {
-  const ExperimentRecord& e = t.experiment;
-  out << "replay: sweep '" << t.sweep.name << "', experiment " << e.index << " (" << e.morphology << ", "
-      << TaskName(job.task()) << ", replicate " << e.replicate << "): generation " << t.individual.generation
-      << ", individual " << t.individual.index << ", job " << t.job.id << " (first needed in generation "
-      << t.job.generation << "), seed " << job.seed() << "\n";
-  if (t.panel) {
-    out << "panel " << t.panel->id << " (seed " << t.panel->seed << "): "
-        << (t.draw ? "held-out scenario " + std::to_string(t.job.scenario) : std::string("nominal evaluation"))
-        << " on " << TaskName(job.task()) << (t.draw ? ": " + DescribeDraw(*t.draw) : std::string()) << "\n";
-    if (t.job.genes != t.individual.genes) out << "(the panel scored an earlier champion: its genes are replayed)\n";
-  } else if (t.draw) {
-    out << "scenario " << t.job.scenario << " of generation " << t.job.draw << ": " << DescribeDraw(*t.draw) << "\n";
+void PrintJob(std::ostream& out, const JobFile& file) {
+  const JobOrigin& o = file.origin;
+  const Task task = static_cast<Task>(file.job.task);
+  out << "replay: sweep '" << o.sweep << "', experiment " << o.experiment << " (" << o.morphology << ", "
+      << TaskName(task) << ", replicate " << o.replicate << "): generation " << o.generation << ", individual "
+      << o.index << ", job " << file.job.id << " (first needed in generation " << o.first_generation << "), seed "
+      << file.job.seed << "\n";
+  const std::optional<ScenarioDraw>& draw = file.job.perturbation;
+  if (o.panel != 0) {
+    out << "panel " << o.panel << " (seed " << o.panel_seed << "): "
+        << (draw ? "held-out scenario " + std::to_string(o.scenario) : std::string("nominal evaluation")) << " on "
+        << TaskName(task) << (draw ? ": " + DescribeDraw(*draw) : std::string()) << "\n";
+    if (o.earlier_champion) out << "(the panel scored an earlier champion: its genes are replayed)\n";
+  } else if (draw) {
+    out << "scenario " << o.scenario << " of generation " << o.draw_generation << ": " << DescribeDraw(*draw)
+        << "\n";
   }
   out.flush();
 }
 
 void PrintFitness(std::ostream& out, const Outcome& o) {
-  const EvaluationRecord& stored = o.target.stored;
+  const JobResult& stored = o.file.stored;
   out << "stored fitness:   " << G17(stored.fitness) << (stored.valid ? "" : " (invalid)") << "\n";
   out << "replayed fitness: " << G17(o.result.fitness)
       << (o.result.valid ? "" : " (invalid: " + o.result.invalid_reason + ")") << "\n";
@@ -293,75 +345,70 @@ void PrintFitness(std::ostream& out, const Outcome& o) {
   out.flush();
 }
 
-std::string ReplayTitle(const Target& t, Task task) {
-  return "ERCS replay: " + t.sweep.name + " experiment " + std::to_string(t.experiment.index) + " (" +
-         t.experiment.morphology + ", " + std::string(TaskName(task)) + ") generation " +
-         std::to_string(t.individual.generation) + " individual " + std::to_string(t.individual.index) +
-         (t.panel ? ", panel " + std::to_string(t.panel->id) +
-                        (t.draw ? " scenario " + std::to_string(t.job.scenario) : std::string(" nominal"))
-                  : std::string());
+std::string ReplayTitle(const JobFile& file) {
+  const JobOrigin& o = file.origin;
+  return "ERCS replay: " + o.sweep + " experiment " + std::to_string(o.experiment) + " (" + o.morphology + ", " +
+         std::string(TaskName(static_cast<Task>(file.job.task))) + ") generation " + std::to_string(o.generation) +
+         " individual " + std::to_string(o.index) +
+         (o.panel != 0 ? ", panel " + std::to_string(o.panel) +
+                             (file.job.perturbation ? " scenario " + std::to_string(o.scenario) : std::string(" nominal"))
+                       : std::string());
 }
 
 nlohmann::ordered_json ReplayMeta(const Outcome& o, const GltfReplay& replay) {
-  const Target& t = o.target;
+  const JobOrigin& origin = o.file.origin;
   nlohmann::ordered_json meta;
   meta["title"] = replay.title;
-  meta["sweep"] = t.sweep.name;
-  meta["experiment"] = t.experiment.index;
-  meta["morphology"] = t.experiment.morphology;
-  meta["task"] = TaskName(o.job.task());
-  meta["replicate"] = t.experiment.replicate;
-  meta["generation"] = t.individual.generation;
-  meta["index"] = t.individual.index;
-  meta["job"] = t.job.id;
-  if (t.panel) {
-    meta["panel"] = t.panel->id;
-    meta["panel_scenario"] = t.job.scenario;
+  meta["sweep"] = origin.sweep;
+  meta["experiment"] = origin.experiment;
+  meta["morphology"] = origin.morphology;
+  meta["task"] = TaskName(static_cast<Task>(o.file.job.task));
+  meta["replicate"] = origin.replicate;
+  meta["generation"] = origin.generation;
+  meta["index"] = origin.index;
+  meta["job"] = o.file.job.id;
+  if (origin.panel != 0) {
+    meta["panel"] = origin.panel;
+    meta["panel_scenario"] = origin.scenario;
   }
-  meta["seed"] = std::to_string(o.job.seed());
-  meta["stored_fitness"] = G17(t.stored.fitness);
+  meta["seed"] = std::to_string(o.file.job.seed);
+  meta["stored_fitness"] = G17(o.file.stored.fitness);
   meta["replayed_fitness"] = G17(o.result.fitness);
   meta["deterministic"] = o.same;
   meta["valid"] = o.result.valid;
-  meta["parts"] = o.job.plan.parts.size();
+  meta["parts"] = o.job.plan->parts.size();
   meta["frames"] = replay.frames.size();
   meta["duration_s"] = replay.frames.back().t - replay.frames.front().t;
   return meta;
 }
 
-// Reports a write failure; the files are then incomplete, as for bad input.
-int WriteFailed(std::ostream& err, const Status& s) {
-  err << "ercs-worker replay: " << s.message() << "\n";
-  return kReplayBadInput;
-}
-
 // The model, then (with the viewer) the shared script and the page; stops
 // at the first file that cannot be written.
-int WriteReplayFiles(const ReplayFlags& f, const OutputPaths& paths, bool with_html, const Outcome& o,
-                     const GltfReplay& replay, std::ostream& err) {
-  const std::string model = Unwrap(ExportGltf(replay, paths.format), "glTF");
-  if (Status s = WriteFile(paths.model, model); !s.ok()) return WriteFailed(err, s);
-  if (Status s = WriteFile(paths.still, Unwrap(GaitStillSvg(replay), "gait still")); !s.ok()) {
-    return WriteFailed(err, s);
-  }
-  if (!with_html) return kReplayOk;
+Status WriteReplayFiles(const ReplayFlags& f, const OutputPaths& paths, bool with_html, const Outcome& o,
+                        const GltfReplay& replay) {
+  StatusOr<std::string> model = ExportGltf(replay, paths.format);
+  if (!model.ok()) return model.status().WithContext("glTF");
+  if (Status s = WriteFile(paths.model, *model); !s.ok()) return s;
+  StatusOr<std::string> still = GaitStillSvg(replay);
+  if (!still.ok()) return still.status().WithContext("gait still");
+  if (Status s = WriteFile(paths.still, *still); !s.ok()) return s;
+  if (!with_html) return OkStatus();
   const nlohmann::ordered_json meta = ReplayMeta(o, replay);
-  const std::string glb =
-      paths.format == GltfFormat::kGlb ? model : Unwrap(ExportGltf(replay, GltfFormat::kGlb), "glTF");
+  StatusOr<std::string> glb =
+      paths.format == GltfFormat::kGlb ? StatusOr<std::string>(*model) : ExportGltf(replay, GltfFormat::kGlb);
+  if (!glb.ok()) return glb.status().WithContext("glTF");
   const std::string_view script = ReplayViewerScript();
   std::string shared_url;
   if (!f.viewer_script.empty()) {
     shared_url = RelativeUrl(f.viewer_script, paths.html.parent_path());
-    if (Status s = WriteSharedScript(f.viewer_script, script); !s.ok()) return WriteFailed(err, s);
+    if (Status s = WriteSharedScript(f.viewer_script, script); !s.ok()) return s;
   }
-  const std::string page = ViewerPage(ReplayViewerTemplate(), ScriptElement(script, shared_url), meta, glb);
-  if (Status s = WriteFile(paths.html, page); !s.ok()) return WriteFailed(err, s);
-  return kReplayOk;
+  return WriteFile(paths.html, ViewerPage(ReplayViewerTemplate(), ScriptElement(script, shared_url), meta, *glb));
 }
 
 void PrintWritten(std::ostream& out, std::ostream& err, const ReplayFlags& f, const OutputPaths& paths,
                   bool with_html, const Outcome& o, const TaskScene& scene, const GltfReplay& replay) {
-  out << "wrote " << paths.model.string() << " (" << o.job.plan.parts.size() << " parts, " << scene.boxes.size()
+  out << "wrote " << paths.model.string() << " (" << o.job.plan->parts.size() << " parts, " << scene.boxes.size()
       << " scene boxes, " << replay.frames.size() << " frames over " << G17(replay.frames.back().t) << " s)";
   if (with_html) out << " and " << paths.html.string();
   if (with_html && !f.viewer_script.empty()) out << " (viewer script " << f.viewer_script << ")";
@@ -374,45 +421,52 @@ void PrintWritten(std::ostream& out, std::ostream& err, const ReplayFlags& f, co
 // Names both builds, since a differing fitness usually means a different
 // ercs or Bullet from the one that ran the sweep.
 void ReportNotReproduced(std::ostream& err, const Outcome& o) {
-  const Target& t = o.target;
-  err << "DETERMINISM FAILURE: the replay of job " << t.job.id << " (experiment " << t.experiment.index
-      << ", generation " << t.individual.generation << ", individual " << t.individual.index
-      << ") gives fitness " << G17(o.result.fitness) << (o.result.valid ? "" : " (invalid)")
-      << ", the ledger holds " << G17(t.stored.fitness) << (t.stored.valid ? "" : " (invalid)")
-      << ". The sweep was run by ercs " << t.sweep.ercs_version << " (git " << t.sweep.git_revision
-      << ", Bullet " << t.sweep.bullet_version << "); this is ercs " << ERCS_VERSION << " (git "
-      << GitRevision() << ")\n";
+  const JobOrigin& origin = o.file.origin;
+  const JobResult& stored = o.file.stored;
+  err << "DETERMINISM FAILURE: the replay of job " << o.file.job.id << " (experiment " << origin.experiment
+      << ", generation " << origin.generation << ", individual " << origin.index << ") gives fitness "
+      << G17(o.result.fitness) << (o.result.valid ? "" : " (invalid)") << ", the ledger holds "
+      << G17(stored.fitness) << (stored.valid ? "" : " (invalid)") << ". The sweep was run by ercs "
+      << origin.ercs_version << " (git " << origin.git_revision << ", Bullet " << origin.bullet_version
+      << "); this is ercs " << ERCS_VERSION << " (git " << GitRevision() << ")\n";
 }
 
 int Replay(const ReplayFlags& f, std::ostream& out, std::ostream& err) {
+  auto bad = [&](const Status& s) {
+    err << "ercs-worker replay: " << s.message() << "\n";
+    return kReplayBadInput;
+  };
   const OutputPaths paths = ResolveOutputs(f.out);
   const bool with_html = HasHtmlViewer(ReplayViewerTemplate(), ReplayViewerScript());
-  CheckFlags(f, paths, with_html);
+  if (Status s = CheckFlags(f, paths, with_html); !s.ok()) return bad(s);
+  const StatusOr<JobFile> file = LoadJobFile(f);
+  if (!file.ok()) return bad(file.status());
+  // the job as a worker serving it would take it: the same checks, the same plan
+  const StatusOr<PreparedJob> job = PrepareJob(JobToWire(file->job));
+  if (!job.ok()) return bad(job.status().WithContext("job " + std::to_string(file->job.id)));
 
-  std::unique_ptr<Ledger> ledger = Unwrap(Ledger::Open(f.db, OpenMode::kReadOnly), "--db");
-  const Target t = LoadTarget(*ledger, f);
-  ledger.reset();
-
-  const ReplayJob job = RebuildJob(t);
-  PrintJob(out, t, job);
+  PrintJob(out, *file);
   std::vector<Frame> frames;
-  const EvaluationResult result = Resimulate(job, frames);
-  const bool same = std::bit_cast<uint64_t>(result.fitness) == std::bit_cast<uint64_t>(t.stored.fitness) &&
-                    result.valid == t.stored.valid;
-  const Outcome outcome{t, job, result, same};
+  const EvaluationResult result = Resimulate(*job, frames);
+  const bool same = std::bit_cast<uint64_t>(result.fitness) == std::bit_cast<uint64_t>(file->stored.fitness) &&
+                    result.valid == file->stored.valid;
+  const Outcome outcome{*file, *job, result, same};
   PrintFitness(out, outcome);
 
   // the files, whether or not the fitness matched: they show what happened
-  const ScenarioDraw draw = t.draw.value_or(ScenarioDraw{});
-  const TaskScene scene = SceneForTask(job.task(), PerturbedSettings(t.config.simulation, draw), draw.terrain);
+  const ScenarioDraw draw = file->job.perturbation.value_or(ScenarioDraw{});
+  const TaskScene scene = SceneForTask(job->input.task, PerturbedSettings(job->input.simulation, draw), draw.terrain);
   GltfReplay replay;
-  replay.plan = &job.plan;
+  replay.plan = job->plan.get();
   replay.scene = &scene;
   replay.frames = SubsampleFrames(frames, f.fps);
-  replay.title = ReplayTitle(t, job.task());
-  int status = WriteReplayFiles(f, paths, with_html, outcome, replay, err);
-  if (status == kReplayOk) PrintWritten(out, err, f, paths, with_html, outcome, scene, replay);
-
+  replay.title = ReplayTitle(*file);
+  int status = kReplayOk;
+  if (Status s = WriteReplayFiles(f, paths, with_html, outcome, replay); !s.ok()) {
+    status = bad(s);
+  } else {
+    PrintWritten(out, err, f, paths, with_html, outcome, scene, replay);
+  }
   if (!same) {
     ReportNotReproduced(err, outcome);
     if (status == kReplayOk) status = kReplayNotReproduced;
@@ -425,25 +479,36 @@ int Replay(const ReplayFlags& f, std::ostream& out, std::ostream& err) {
 int RunReplayCommand(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
   CLI::App app(
       "Re-simulates a stored individual (by default the experiment's best), checks that it reproduces the "
-      "stored fitness bit for bit, and writes an animated glTF plus a self-contained HTML viewer.",
+      "stored fitness bit for bit, and writes an animated glTF plus a self-contained HTML viewer. The job "
+      "comes from a job file (--job, written by ercs-query job) or, with --db, from ercs-query job run on "
+      "the ledger: the worker never opens a ledger itself.",
       "ercs-worker replay");
   ReplayFlags f;
-  int generation = -1, index = -1;
-  app.add_option("--db", f.db, "the sweep's SQLite ledger (opened read-only)")->required();
-  app.add_option("--sweep", f.sweep, "sweep name (needed when the ledger holds several)");
-  app.add_option("--experiment", f.experiment, "experiment index (ercs-query experiments)")->required();
-  auto* gen_opt = app.add_option("--generation", generation, "replay the best of this generation");
-  app.add_option("--index", index, "with --generation: replay this individual of it")->needs(gen_opt);
-  int scenario = -1;
-  app.add_option("--scenario", scenario,
-                 "a robust sweep's training scenario N of the individual's generation; with --panel, the "
-                 "panel's held-out scenario N (default: its nominal evaluation)");
+  auto* job_opt = app.add_option("--job", f.job, "FILE: the job file to replay (ercs-query job; -: stdin)");
+  auto* db_opt = app.add_option("--db", f.db, "the sweep's ledger, read (read-only) by ercs-query job")
+                     ->excludes(job_opt);
+  std::string sweep, task;
+  int experiment = -1, generation = -1, index = -1, scenario = -1;
   int64_t panel = 0;
-  auto* panel_opt = app.add_option("--panel", panel, "a held-out panel's evaluation of the champion (ercs-query "
-                                                      "robustness names the panel)");
-  app.add_option("--task", f.task, "with --panel: the task it scored (name or number)")->needs(panel_opt);
-  app.add_option("--fps", f.fps, "animation frames per second (0: every control tick)")
-      ->capture_default_str();
+  std::vector<CLI::Option*> selectors = {
+      app.add_option("--sweep", sweep, "with --db: sweep name (needed when the ledger holds several)"),
+      app.add_option("--experiment", experiment, "with --db: experiment index (ercs-query experiments)"),
+      app.add_option("--generation", generation, "with --db: replay the best of this generation"),
+      app.add_option("--index", index, "with --generation: replay this individual of it"),
+      app.add_option("--scenario", scenario,
+                     "with --db: a robust sweep's training scenario N of the individual's generation; with "
+                     "--panel, the panel's held-out scenario N (default: its nominal evaluation)"),
+      app.add_option("--panel", panel,
+                     "with --db: a held-out panel's evaluation of the champion (ercs-query robustness names "
+                     "the panel)"),
+      app.add_option("--task", task, "with --panel: the task it scored (name or number)")};
+  for (CLI::Option* o : selectors) o->excludes(job_opt);
+  const std::vector<std::string> selector_names = {"--sweep",    "--experiment", "--generation", "--index",
+                                                   "--scenario", "--panel",      "--task"};
+  app.add_option("--query-binary", f.query_binary, "with --db: the ercs-query to run (default: the one beside "
+                                                   "this binary)")
+      ->excludes(job_opt);
+  app.add_option("--fps", f.fps, "animation frames per second (0: every control tick)")->capture_default_str();
   app.add_option("--out", f.out, "PATH: writes PATH.gltf and PATH.html (or PATH if it ends in .gltf/.glb)")
       ->required();
   app.add_option("--viewer-script", f.viewer_script,
@@ -459,15 +524,30 @@ int RunReplayCommand(const std::vector<std::string>& args, std::ostream& out, st
     err << "ercs-worker replay: " << e.what() << "\n";
     return kReplayBadInput;
   }
-  if (app.count("--generation")) f.generation = generation;
-  if (app.count("--index")) f.index = index;
-  if (app.count("--scenario")) f.scenario = scenario;
-  if (app.count("--panel")) f.panel = panel;
+  if (!job_opt->count() && !db_opt->count()) {
+    err << "ercs-worker replay: which job? --job FILE (ercs-query job writes one) or --db FILE --experiment ID\n";
+    return kReplayBadInput;
+  }
+  if (db_opt->count()) {
+    if (!app.count("--experiment")) {
+      err << "ercs-worker replay: --db needs --experiment (ercs-query experiments lists them)\n";
+      return kReplayBadInput;
+    }
+    if (app.count("--index") && !app.count("--generation")) {
+      err << "ercs-worker replay: --index requires --generation\n";
+      return kReplayBadInput;
+    }
+    if (app.count("--task") && !app.count("--panel")) {
+      err << "ercs-worker replay: --task requires --panel\n";
+      return kReplayBadInput;
+    }
+    // the same flags, for ercs-query job
+    for (size_t i = 0; i < selectors.size(); ++i) {
+      if (selectors[i]->count()) f.query.insert(f.query.end(), {selector_names[i], selectors[i]->as<std::string>()});
+    }
+  }
   try {
     return Replay(f, out, err);
-  } catch (const BadInput& bad) {
-    err << "ercs-worker replay: " << bad.message << "\n";
-    return kReplayBadInput;
   } catch (const std::exception& e) {
     err << "ercs-worker replay: internal error: " << e.what() << "\n";
     return kReplayBadInput;

@@ -1,23 +1,23 @@
-// `ercs-worker replay`: re-simulates one stored individual of a sweep and
+// `ercs-worker replay`: re-simulates one stored evaluation of a sweep and
 // writes what it did as an animated glTF plus a self-contained HTML viewer.
 //
+//   ercs-worker replay --job FILE [--fps F] [--viewer-script FILE] --out PATH
 //   ercs-worker replay --db FILE --experiment ID [--generation G [--index I]]
 //                      [--scenario N | --panel P --task T [--scenario N]]
-//                      [--sweep NAME] [--fps F] [--viewer-script FILE] --out PATH
+//                      [--sweep NAME] [--query-binary EXE] [--fps F] ... --out PATH
 //
-// --scenario N: a robust sweep's training scenario N of the individual;
-// --panel P --task T: panel P's evaluation of the champion on task T (its
-// held-out scenario N, or without --scenario its nominal evaluation).
-//
-// Everything comes from the ledger, opened read-only (safe while a master
-// runs): the experiment's canonical morphology text and task, the sweep's
-// settings (config_text, parsed as the master parsed it), the job's genes and
-// its seed (common/job_seed.h). The replay must reproduce the stored fitness
-// bit for bit, or the command reports a DETERMINISM FAILURE (and still writes
-// the files). docs/replay.md describes the files and the viewer.
+// The job comes from a job file (proto/job_file.h), written by `ercs-query
+// job` with the same selectors as --db takes; with --db the replay runs that
+// command itself (the ercs-query beside this binary), so the worker never
+// opens a ledger and never links SQLite. The job file holds the job exactly
+// as the master sent it, which the replay runs through the serve path's own
+// checks (PrepareJob), and the stored result, which the replay must
+// reproduce bit for bit, or the command reports a DETERMINISM FAILURE (and
+// still writes the files). docs/replay.md describes the files and the viewer.
 //
 // Lives in its own library (ercs_replay, linked into the ercs-worker binary)
-// because it reads SQLite: the simulation library ercs_sim stays free of it.
+// for its glTF and viewer dependencies: the simulation library ercs_sim stays
+// free of them.
 #pragma once
 
 #include <ostream>

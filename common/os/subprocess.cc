@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <climits>
 #include <cstdlib>
 #include <cstring>
 
@@ -248,5 +249,14 @@ std::optional<ExitStatus> Subprocess::Poll() {
 }
 
 bool Subprocess::Kill(int signal) { return pid_ > 0 && kill(pid_, signal) == 0; }
+
+std::string ExecutableBeside(const std::string& name) {
+  char buf[PATH_MAX];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof(buf) - 1);
+  if (n <= 0) return name;
+  const std::string self(buf, static_cast<size_t>(n));
+  const size_t slash = self.rfind('/');
+  return (slash == std::string::npos ? std::string(".") : self.substr(0, slash)) + "/" + name;
+}
 
 }  // namespace ercs

@@ -96,4 +96,10 @@ class Subprocess {
   pid_t pid_ = -1;
 };
 
+// `name` in the directory of this process's executable (/proc/self/exe): how
+// ERCS's binaries find each other (the master its workers, ercs-query its
+// replays, the worker's replay ercs-query). `name` itself when that
+// directory cannot be told.
+std::string ExecutableBeside(const std::string& name);
+
 }  // namespace ercs

@@ -12,6 +12,7 @@
 #include <tuple>
 
 #include "common/morphology.h"
+#include "common/task.h"
 #include "db/query.h"
 #include "tests/db/ledger_fixture.h"
 
@@ -65,7 +66,16 @@ class ReportTest : public testing::LedgerTest {
       e.gene_count = 4;
       exps.push_back(e);
     }
-    StatusOr<int64_t> sweep = ledger->CreateSweep(Sweep("small"), exps);
+    // a sweep file the replays' job files can be built from
+    SweepRecord record = Sweep("small");
+    std::string morphologies, tasks;
+    for (const Spec& spec : specs) {
+      const std::string m = "\"" + spec.morphology + "\"", t = "\"" + std::string(TaskName(static_cast<Task>(spec.task))) + "\"";
+      if (morphologies.find(m) == std::string::npos) morphologies += (morphologies.empty() ? "" : ", ") + m;
+      if (tasks.find(t) == std::string::npos) tasks += (tasks.empty() ? "" : ", ") + t;
+    }
+    record.config_text = "name = \"small\"\nseed = 3\nmorphologies = [" + morphologies + "]\ntasks = [" + tasks + "]\n";
+    StatusOr<int64_t> sweep = ledger->CreateSweep(record, exps);
     ASSERT_TRUE(sweep.ok()) << sweep.status().message();
     for (size_t i = 0; i < specs.size(); ++i) {
       const int e = static_cast<int>(i);
@@ -430,9 +440,11 @@ void WriteFakeWorker(const fs::path& path) {
 [ "$2" = --help ] && { echo "usage: replay"; exit 0; }
 echo "args: $*"
 for a in "$@"; do
-  case "$prev" in --out) out=$a ;; --viewer-script) script=$a ;; --experiment) exp=$a ;; esac
+  case "$prev" in --out) out=$a ;; --viewer-script) script=$a ;; --job) job=$a ;; esac
   prev=$a
 done
+# the job file's origin names the experiment (text format leaves out 0)
+exp=$(sed -n '/^origin {/,/^}/s/^  experiment: //p' "$job"); exp=${exp:-0}
 if [ "$exp" = 4 ]; then echo "ercs-worker replay: experiment 4 is broken" >&2; exit 2; fi
 echo gltf >"$out.gltf"; echo page >"$out.html"; echo svg >"$out.svg"; echo js >"$script"
 if [ "$exp" = 3 ]; then echo "DETERMINISM FAILURE: job 9 gives 0, the ledger holds 1" >&2; exit 1; fi
@@ -465,12 +477,17 @@ TEST_F(ReportTest, GaitsAreLinkedPerExperimentAndFailuresAreLoud) {
             std::string::npos);
   EXPECT_NE(out_.str().find("(19 tables, 0 plots, 5 gaits)"), std::string::npos) << out_.str();
 
-  // each replay is pinned to the individual the report shows
-  EXPECT_NE(Out("gaits/experiment-0.log").find("--sweep small --experiment 0 --generation 0 --index 1 --out " +
+  // each replay is handed the job file of the individual the report shows
+  EXPECT_NE(Out("gaits/experiment-0.log").find("args: replay --job " + report_dir() + "/gaits/experiment-0.job --out " +
                                                report_dir() + "/gaits/experiment-0 --viewer-script " + report_dir() +
                                                "/gaits/viewer.js"),
             std::string::npos)
       << Out("gaits/experiment-0.log");
+  const std::string job = Out("gaits/experiment-0.job");
+  EXPECT_NE(job.find("origin {\n  sweep: \"small\"\n  morphology: \"snake-0\"\n"),
+            std::string::npos)
+      << job;
+  EXPECT_NE(job.find("\n  index: 1\n"), std::string::npos) << job;
   const std::string csv = Out("experiments.csv");
   EXPECT_NE(csv.find(" --out gait-0,gaits/experiment-0.html,gaits/experiment-0.gltf,reproduced\n"), std::string::npos)
       << csv;

@@ -20,17 +20,12 @@ ALLOWED = {
     "common/os": {"common", "common/os"},
     "proto": {"common", "common/os", "proto"},
     "worker": {"common", "common/os", "proto", "worker"},
-    "db": {"common", "common/os", "db"},
+    # the query side writes job files (proto/job_file.h) for the worker's replay
+    "db": {"common", "common/os", "proto", "db"},
     "master": {"common", "common/os", "proto", "db", "master"},
 }
 # Files allowed one extra project folder, with the reason.
-EXCEPTIONS = {
-    # replay re-simulates a champion from the ledger: the one worker-side
-    # component that links SQLite (its own library, ercs_replay).
-    ("worker/replay.cc", "db"),
-    ("worker/replay_target.h", "db"),
-    ("worker/replay_target.cc", "db"),
-}
+EXCEPTIONS = set()
 # The simulation (ercs_sim) shares worker/ with the serve loop but never
 # touches sockets or the wire: files -> project folders and system headers
 # they must not include.

@@ -352,6 +352,12 @@ TEST_F(ReplayTest, ReportLinksAWorkingGaitPerExperiment) {
     EXPECT_EQ(model.animations.size(), 1u);
     EXPECT_EQ(model.buffers.size(), 1u);
     EXPECT_NE(ReadText(dir / (stem + ".log")).find("fitness reproduced bit for bit"), std::string::npos);
+    // the job file the replay ran, beside its gait
+    // (text format leaves out zeros: experiment 0 has no experiment line)
+    const std::string job = ReadText(dir / (stem + ".job"));
+    EXPECT_NE(job.find("origin {\n  sweep: \"tiny\"\n" + (e == 0 ? "" : "  experiment: " + std::to_string(e) + "\n")),
+              std::string::npos)
+        << job;
   }
   EXPECT_EQ(index.find("DETERMINISM FAILURE"), std::string::npos);
   EXPECT_NE(ReadText(dir / "experiments.csv").find(",gaits/experiment-3.html,gaits/experiment-3.gltf,reproduced\n"),
@@ -431,6 +437,74 @@ TEST_F(ReplayTest, MissingDatabaseIsBadInput) {
                            Out("x").string() + "'");
   EXPECT_EQ(r.exit, 2);
   EXPECT_EQ(r.err.rfind("ercs-worker replay: --db: ", 0), 0u) << r.err;
+}
+
+// ercs-query job writes what the replay runs; the worker replays it with
+// no ledger at all.
+TEST_F(ReplayTest, AJobFileReplaysWithoutTheLedger) {
+  const fs::path copy = Out("gone.db"), job = Out("gone.job");
+  fs::copy_file(dbs_ / "tiny.db", copy, fs::copy_options::overwrite_existing);
+  const std::string query = "'" + (bin_ / "ercs-query").string() + "' --db '" + copy.string() +
+                            "' job --experiment 2 --generation 1 --index 5 --out '" + job.string() + "'";
+  ASSERT_EQ(std::system(query.c_str()), 0);
+  fs::remove(copy);
+  const Outcome r = Worker("replay --job '" + job.string() + "' --out '" + Out("gone").string() + "'");
+  EXPECT_EQ(r.exit, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("fitness reproduced bit for bit"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("experiment 2 ("), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("generation 1, individual 5"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(Out("gone.gltf")));
+  // the same as the replay that asked ercs-query itself
+  const Outcome viadb = Worker("replay --db " + Db("tiny") + " --experiment 2 --generation 1 --index 5 --out '" +
+                               Out("viadb").string() + "'");
+  EXPECT_EQ(viadb.exit, 0) << viadb.err;
+  EXPECT_EQ(Line(viadb.out, "replayed fitness: "), Line(r.out, "replayed fitness: "));
+}
+
+TEST_F(ReplayTest, AnEditedGeneInAJobFileIsADeterminismFailure) {
+  const fs::path job = Out("edited.job");
+  const std::string query = "'" + (bin_ / "ercs-query").string() + "' --db " + Db("tiny") +
+                            " job --experiment 0 > '" + job.string() + "'";
+  ASSERT_EQ(std::system(query.c_str()), 0);
+  std::string text = ReadText(job);
+  const size_t gene = text.find("  genes: ");
+  ASSERT_NE(gene, std::string::npos) << text;
+  text.replace(gene, text.find('\n', gene) - gene, "  genes: 0.5");
+  std::ofstream(job, std::ios::trunc) << text;
+  const Outcome r = Worker("replay --job '" + job.string() + "' --out '" + Out("edited").string() + "'");
+  EXPECT_EQ(r.exit, 1) << r.out << r.err;
+  EXPECT_EQ(r.err.rfind("DETERMINISM FAILURE: ", 0), 0u) << r.err;
+}
+
+TEST_F(ReplayTest, ABadJobFileIsBadInputNamingTheFileAndLine) {
+  const fs::path job = Out("bad.job");
+  std::ofstream(job, std::ios::trunc) << "format: 1\njob {\n  genes: zero\n}\n";
+  const Outcome r = Worker("replay --job '" + job.string() + "' --out '" + Out("bad").string() + "'");
+  EXPECT_EQ(r.exit, 2);
+  EXPECT_EQ(r.err.rfind("ercs-worker replay: --job: " + job.string() + ":3:", 0), 0u) << r.err;
+  EXPECT_FALSE(fs::exists(Out("bad.gltf")));
+}
+
+TEST_F(ReplayTest, AJobFileAndALedgerTogetherAreBadInput) {
+  const Outcome r = Worker("replay --job x.job --db " + Db("tiny") + " --out '" + Out("both").string() + "'");
+  EXPECT_EQ(r.exit, 2);
+  EXPECT_NE(r.err.find("excludes"), std::string::npos) << r.err;
+  const Outcome none = Worker("replay --out '" + Out("none").string() + "'");
+  EXPECT_EQ(none.exit, 2);
+  EXPECT_EQ(none.err, "ercs-worker replay: which job? --job FILE (ercs-query job writes one) or --db FILE "
+                      "--experiment ID\n");
+}
+
+// --db needs the ercs-query that reads the ledger; without it the error
+// says so and how to do without.
+TEST_F(ReplayTest, ALedgerWithoutErcsQueryIsBadInput) {
+  const Outcome r = Worker("replay --db " + Db("tiny") + " --experiment 0 --query-binary /nonexistent/ercs-query"
+                           " --out '" + Out("noquery").string() + "'");
+  EXPECT_EQ(r.exit, 2);
+  EXPECT_EQ(r.err.rfind("ercs-worker replay: --db needs ercs-query, which reads the ledger: cannot run "
+                        "/nonexistent/ercs-query: ", 0),
+            0u)
+      << r.err;
 }
 
 }  // namespace
