@@ -44,7 +44,7 @@ add_library(ercs_query
   serve_page.cc)
 target_link_libraries(ercs_query
   PUBLIC ercs_ledger ercs_proto
-  PRIVATE ercs_os CLI11::CLI11 nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)
+  PRIVATE ercs_os ercs_dashboard_script CLI11::CLI11 nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)
 
 add_executable(ercs-query query_main.cc)
 target_link_libraries(ercs-query PRIVATE ercs_query)

@@ -13,6 +13,7 @@
 #include <atomic>
 #include <ostream>
 #include <string>
+#include <string_view>
 
 #include "common/status.h"
 #include "db/ledger.h"
@@ -40,6 +41,9 @@ nlohmann::json WorkerJson(const WorkerRecord& w);
 // The page: one self-contained HTML document (its script and style inline;
 // nothing fetched but this server's /api/ documents, polled every second).
 const std::string& DashboardPage();
+// The page's script, bundled with uPlot from viewer/src/dashboard.js
+// (viewer/viewer.cmake); empty in a build without npm.
+std::string_view DashboardScript();
 
 struct ServeOptions {
   std::string db;

@@ -38,9 +38,9 @@ target_include_directories(ercs_serve PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/genera
 
 # ercs_replay: its own library for tinygltf and the viewer; it runs jobs
 # through ercs_serve's checks (PrepareJob) and links no SQLite.
+include(${CMAKE_SOURCE_DIR}/viewer/viewer.cmake)
 find_path(ERCS_TINYGLTF_INCLUDE_DIR tiny_gltf.h)
 if(ERCS_TINYGLTF_INCLUDE_DIR)
-  include(${CMAKE_SOURCE_DIR}/viewer/viewer.cmake)
   add_library(ercs_replay
     gait_still.cc
     gltf_export.cc

@@ -64,7 +64,11 @@ if [ -n "$browser" ]; then
   dom --dump-dom >"$TMP/dom1.html"
   a=$(shown "$TMP/dom1.html")
   [ -n "$a" ] || fail "the rendered page shows no evaluation count (dom1.html)"
-  [ "$(grep -c 'class="curve"' "$TMP/dom1.html")" -ge 1 ] || fail "the rendered page draws no curve"
+  # the charts are uPlot canvases; each says what it drew in data-points
+  drawn() { grep -o "id=\"$1\"[^>]*data-points=\"[0-9]*\"" "$2" | grep -o 'data-points="[0-9]*"' | grep -o '[0-9]*'; }
+  [ "$(drawn curves "$TMP/dom1.html")" -ge 1 ] 2>/dev/null || fail "the rendered page draws no curve point (dom1.html)"
+  [ "$(drawn rate "$TMP/dom1.html")" -ge 1 ] 2>/dev/null || fail "the rendered page draws no evaluation-rate bar"
+  grep -q 'class="uplot' "$TMP/dom1.html" && grep -q '<canvas' "$TMP/dom1.html" || fail "the page has no uPlot chart"
   sleep 3
   dom --dump-dom >"$TMP/dom2.html"
   b=$(shown "$TMP/dom2.html")
