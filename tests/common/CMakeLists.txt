@@ -6,7 +6,7 @@ ercs_add_test(ercs_common_test
 include(${CMAKE_CURRENT_SOURCE_DIR}/h3_tests.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/findings_tests.cmake)
 ercs_add_test(ercs_base_test
-  SOURCES rate_limiter_test.cc
+  SOURCES rate_limiter_test.cc format_test.cc file_test.cc status_test.cc check_test.cc
   LIBS ercs_os LABELS unit)
 # The one process spawner (common/os/subprocess.h): real children of /bin/sh
 # and sleep, so not in the unit tier (which starts no child processes).
