@@ -1,4 +1,9 @@
 cmake_minimum_required(VERSION 3.25)
+# Ours: the default build (RelWithDebInfo) keeps line tables only (-g1),
+# enough for backtraces and sanitizer reports, for about 30% less compile
+# time than -g (BENCHMARKS.md, "Build"). Debug-info levels do not change the
+# code GCC generates, and the physics fingerprint ignores them.
+set(CMAKE_CXX_FLAGS_RELWITHDEBINFO_INIT "-O2 -g1 -DNDEBUG")
 project(ercs VERSION 0.1.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
