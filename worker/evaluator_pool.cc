@@ -37,6 +37,7 @@ struct EvaluatorPool::Core {
   uint64_t queued = 0, taken = 0, sent = 0;
   ThreadTimes times;
   bool closing = false;
+  int64_t held_looks = 0;  // HeldLooks()
 };
 
 EvaluatorPool::EvaluatorPool(int threads, RunFn run, DeliverFn deliver, NotifyFn notify)
@@ -114,6 +115,11 @@ void EvaluatorPool::Abandon() {
   }
 }
 
+int64_t EvaluatorPool::HeldLooks() const {
+  std::lock_guard lock(core_->mu);
+  return core_->held_looks;
+}
+
 ThreadTimes EvaluatorPool::Times() const {
   std::lock_guard lock(core_->mu);
   return core_->times;
@@ -133,7 +139,13 @@ void EvaluatorPool::Loop(std::shared_ptr<Core> core) {
     uint64_t order = 0;
     {
       std::unique_lock lock(core->mu);
-      core->cv.wait(lock, [&] { return core->closing || (!core->jobs.empty() && core->sent == core->queued); });
+      core->cv.wait(lock, [&] {
+        if (core->closing) return true;
+        if (core->jobs.empty()) return false;
+        if (core->sent == core->queued) return true;
+        ++core->held_looks;  // a job is queued, but outcomes are not on the socket yet
+        return false;
+      });
       if (core->closing) return;
       Core::Queued queued = std::move(core->jobs.front());
       core->jobs.pop_front();

@@ -87,6 +87,10 @@ class EvaluatorPool {
   // Lets the threads go: the destructor will not join them.
   void Abandon();
   ThreadTimes Times() const;
+  // How many times a thread found a queued job and held it back because
+  // outcomes were not on the socket yet: tests prove a job held, rather
+  // than merely not started within some time.
+  int64_t HeldLooks() const;
 
  private:
   struct Core;

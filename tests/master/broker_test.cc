@@ -888,6 +888,8 @@ TEST(BrokerCommit, JobLeasedInABatchThatFailsToCommitIsNeverSent) {
   EXPECT_EQ(failed.message(), "job board failed: disk full");
   EXPECT_TRUE(failed.IsIOError()) << failed.ToString();  // the board's code is kept
   EXPECT_EQ(board.leases.size(), 1u);
+  // the broker's own count is exact; the socket cannot prove an absence
+  EXPECT_EQ(broker.stats().jobs_sent, 0) << "a job left before its lease was durable";
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   w.Drain();
   EXPECT_TRUE(w.jobs.empty()) << "a job left before its lease was durable";

@@ -100,11 +100,15 @@ TEST_F(LauncherTest, RestartsAWorkerThatDiesAfterTheBackoff) {
 
 TEST_F(LauncherTest, StopKillsWorkersThatIgnoreSigterm) {
   SteadyClock clock;
-  const std::string bin = Script("stubborn", "trap '' TERM\nwhile true; do sleep 0.05; done");
+  const std::string bin = Script("stubborn", "trap '' TERM\n: > \"$0.trapped\"\nwhile true; do sleep 0.05; done");
   auto pool = LocalWorkerPool::Start(Options(bin, 1), clock);
   ASSERT_TRUE(pool.ok()) << pool.status().message();
   const pid_t pid = (*pool)->pids()[0];
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // let the trap be set
+  // the script says when its trap is set
+  for (int i = 0; i < 1000 && !fs::exists(bin + ".trapped"); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(fs::exists(bin + ".trapped")) << "the script never set its trap";
   const auto t0 = std::chrono::steady_clock::now();
   pool->reset();  // the destructor stops the pool
   const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -104,13 +104,22 @@ TEST(EvaluatorPool, AQueuedJobWaitsUntilTakenOutcomesAreSent) {
   pool.Submit(Job(1));
   ASSERT_TRUE(Eventually([&] { return notified.load() == 1; }));
   pool.Submit(Job(2));  // held: job 1's outcome is not taken and sent yet
-  std::this_thread::sleep_for(100ms);
+  // a thread saw job 2 and held it back (not merely: it had not started yet)
+  ASSERT_TRUE(Eventually([&] { return pool.HeldLooks() >= 1; }));
   EXPECT_EQ(ran.load(), 1);
   ASSERT_EQ(pool.TakeOutcomes().size(), 1u);
-  std::this_thread::sleep_for(100ms);
-  EXPECT_EQ(ran.load(), 1);  // taken, not yet sent
+  // taken, not yet sent: a thread woken by another job still holds both
+  const int64_t looks = pool.HeldLooks();
+  pool.Submit(Job(3));
+  ASSERT_TRUE(Eventually([&] { return pool.HeldLooks() > looks; }));
+  EXPECT_EQ(ran.load(), 1);
   pool.Sent();
-  ASSERT_TRUE(Eventually([&] { return ran.load() == 2; }));
+  // job 2 runs; its outcome, refused by the socket too, holds job 3 in turn
+  ASSERT_TRUE(Eventually([&] { return ran.load() == 2 && pool.HeldLooks() > looks + 1; }));
+  EXPECT_EQ(ran.load(), 2);
+  ASSERT_EQ(pool.TakeOutcomes().size(), 1u);
+  pool.Sent();
+  ASSERT_TRUE(Eventually([&] { return ran.load() == 3; }));
 }
 
 TEST(EvaluatorPool, DropQueuedLeavesTheRunningJob) {
