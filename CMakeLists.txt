@@ -1,15 +1,19 @@
 cmake_minimum_required(VERSION 3.25)
-# Ours: the default build (RelWithDebInfo) keeps line tables only (-g1),
-# enough for backtraces and sanitizer reports, for about 30% less compile
-# time than -g (BENCHMARKS.md, "Build"). Debug-info levels do not change the
-# code GCC generates, and the physics fingerprint ignores them.
-set(CMAKE_CXX_FLAGS_RELWITHDEBINFO_INIT "-O2 -g1 -DNDEBUG")
 project(ercs VERSION 0.1.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Ours: RelWithDebInfo keeps line tables only (-g1), enough for backtraces
+# and sanitizer reports, for less compile time than -g (BENCHMARKS.md,
+# "Current figures"). Only CMake's own default is replaced, not flags a user
+# chose. Debug-info levels do not change the code GCC generates, and the
+# physics fingerprint ignores them.
+if(CMAKE_CXX_FLAGS_RELWITHDEBINFO STREQUAL "-O2 -g -DNDEBUG")
+  set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g1 -DNDEBUG" CACHE STRING
+      "Flags used by the CXX compiler during RELWITHDEBINFO builds (ERCS: -g1)." FORCE)
+endif()
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo)
 endif()

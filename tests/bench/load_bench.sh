@@ -12,8 +12,10 @@
 # --replicates R runs 72 x R experiments (720 with R = 10).
 #
 # Prints one line per mode: evaluations, master wall time, steady rate
-# (evaluations between the first and the last commit, from committed_at) and
-# the master's peak RSS. Exit 1 if a check fails. PERF_OUT=PREFIX records the
+# (evaluations between the first and the last commit, from committed_at), the
+# master's CPU time per result (user + system) and what that gives with a
+# core of its own (results per master core-second: on this machine the null
+# workers share the master's cores), and the master's peak RSS. Exit 1 if a check fails. PERF_OUT=PREFIX records the
 # master's CPU profile per mode with perf (PREFIX-MODE.data; `perf report -i`).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -58,7 +60,7 @@ source "$(dirname "$0")/../lib.sh"  # free_port
 
 echo "load benchmark: $WORKERS null workers (capacity $CAPACITY, prefetch $PREFETCH), $((72 * REPLICATES)) experiments x $POPULATION x $GENERATIONS," \
   "synchronous=FULL; load average $(cut -d' ' -f1-3 /proc/loadavg); $(nproc) cores"
-printf '%-10s %12s %10s %14s %12s %10s\n' mode evaluations wall_s steady_eval/s master_MB duplicates
+printf '%-10s %12s %10s %14s %12s %16s %12s %10s\n' mode evaluations wall_s steady_eval/s master_us/eval results/core-s master_MB duplicates
 status=0
 for mode in $MODES; do
   db="$TMP/$mode.db"
@@ -67,7 +69,7 @@ for mode in $MODES; do
   [ "$mode" = unbatched ] && extra=(--no-batch-commits)
   profile=()
   [ -n "${PERF_OUT:-}" ] && profile=(perf record -F 999 -g -o "$PERF_OUT-$mode.data" --)
-  /usr/bin/time -f '%e %M' -o "$TMP/$mode.time" "${profile[@]}" \
+  /usr/bin/time -f '%e %M %U %S' -o "$TMP/$mode.time" "${profile[@]}" \
     "$BIN/ercs-master" run --sweep "$TMP/load.toml" --db "$db" --bind "tcp://127.0.0.1:$port" \
     --local-workers 0 "${extra[@]}" >"$TMP/$mode.log" 2>&1 &
   master=$!
@@ -84,10 +86,11 @@ for mode in $MODES; do
   fi
   for p in "${WPIDS[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
   for p in "${WPIDS[@]}"; do wait "$p" 2>/dev/null || true; done
-  read -r wall rss_kb <"$TMP/$mode.time"
-  python3 - "$db" "$mode" "$wall" "$rss_kb" <<'EOF' || status=1
+  read -r wall rss_kb user_s sys_s <"$TMP/$mode.time"
+  python3 - "$db" "$mode" "$wall" "$rss_kb" "$user_s" "$sys_s" <<'EOF' || status=1
 import sqlite3, sys, datetime
 db, mode, wall, rss_kb = sys.argv[1], sys.argv[2], float(sys.argv[3]), int(sys.argv[4])
+cpu_s = float(sys.argv[5]) + float(sys.argv[6])
 c = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
 evals = c.execute("SELECT count(*) FROM evaluations").fetchone()[0]
 done = c.execute("SELECT count(*) FROM jobs WHERE state = 2").fetchone()[0]
@@ -98,7 +101,9 @@ sync = c.execute("PRAGMA journal_mode").fetchone()[0]
 first, last = c.execute("SELECT min(committed_at), max(committed_at) FROM evaluations").fetchone()
 t = lambda s: datetime.datetime.fromisoformat(s.replace("Z", "+00:00")).timestamp()
 span = max(t(last) - t(first), 1e-3)
-print(f"{mode:<10} {evals:>12} {wall:>10.2f} {evals / span:>14.0f} {rss_kb / 1024:>12.1f} {dups:>10}")
+per_eval_us = 1e6 * cpu_s / max(evals, 1)
+print(f"{mode:<10} {evals:>12} {wall:>10.2f} {evals / span:>14.0f} {per_eval_us:>12.1f} {evals / max(cpu_s, 1e-9):>16.0f} "
+      f"{rss_kb / 1024:>12.1f} {dups:>10}")
 problems = []
 if ok != "ok": problems.append(f"integrity_check: {ok}")
 if evals != done or done != jobs: problems.append(f"{evals} evaluations, {done} done jobs, {jobs} jobs: not one result per job")
