@@ -13,6 +13,7 @@
 #include <cstring>
 #include <ctime>
 #include <map>
+#include <mutex>
 #include <type_traits>
 #include <utility>
 
@@ -73,6 +74,11 @@ Ledger::Ledger(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Ledger::~Ledger() = default;
 
 StatusOr<std::unique_ptr<Ledger>> Ledger::Open(const std::string& path, OpenMode mode) {
+  // Ours: no memory statistics (SQLite's own advice for speed): without
+  // them sqlite3_malloc and sqlite3_free take no global mutex. Must precede
+  // SQLite's initialisation; later calls change nothing.
+  static std::once_flag configured;
+  std::call_once(configured, [] { (void)sqlite3_config(SQLITE_CONFIG_MEMSTATUS, 0); });
   auto impl = std::make_unique<Impl>();
   impl->path = path;
   impl->mode = mode;
@@ -134,6 +140,13 @@ StatusOr<std::unique_ptr<Ledger>> Ledger::Open(const std::string& path, OpenMode
     // indexes outgrow 2 MB within a paper-sized sweep, and each commit then
     // reads pages back from the file (BENCHMARKS.md, master capacity).
     if (Status e = sqlite::Exec(db, "PRAGMA cache_size = -65536", what); !e.ok()) return e;
+    // Ours: checkpoint the WAL every 16,384 pages (64 MB) instead of SQLite's
+    // 1,000. A busy master commits about 1.3 MB per batch, so at 1,000 it
+    // checkpointed every few commits, writing the same hot pages (the jobs
+    // index, the newest evaluations) again each time (BENCHMARKS.md section
+    // 5). The WAL grows to at most about that size and is removed when the
+    // master closes the ledger.
+    if (Status e = sqlite::Exec(db, "PRAGMA wal_autocheckpoint = 16384", what); !e.ok()) return e;
     // foreign keys on after migrating: a migration that rebuilds a table
     // (version 4) must not have its rows checked half-way (SQLite's
     // "making other kinds of table schema changes")
@@ -347,14 +360,15 @@ Status Ledger::InsertGeneration(int64_t sweep_id, int experiment, int generation
 
 Status Ledger::RecordLease(int64_t job_id, int attempt, std::string_view worker, double expiry) {
   return impl_->Transaction("record lease of job " + std::to_string(job_id), [&]() -> Status {
+    // one statement on the common path; the job read back only to say why not
+    Status u = impl_->Run(
+        "UPDATE jobs SET state = 1, attempts = MAX(attempts, ?), lease_worker = ?, lease_expiry = ? "
+        "WHERE id = ? AND state IN (0, 1)",
+        [&](Binder& b) { b.Bind(1, attempt).Bind(2, worker).Bind(3, expiry).Bind(4, job_id); });
+    if (!u.ok() || sqlite3_changes(impl_->db.get()) == 1) return u;
     StatusOr<Impl::JobRow> job = impl_->RequireJob(job_id);
     if (!job.ok()) return job.status();
-    if (job->state != JobState::kPending && job->state != JobState::kLeased) {
-      return Status::InvalidArgument(std::string("job is ") + ToString(job->state));
-    }
-    return impl_->Run(
-        "UPDATE jobs SET state = 1, attempts = MAX(attempts, ?), lease_worker = ?, lease_expiry = ? WHERE id = ?",
-        [&](Binder& b) { b.Bind(1, attempt).Bind(2, worker).Bind(3, expiry).Bind(4, job_id); });
+    return Status::InvalidArgument(std::string("job is ") + ToString(job->state));
   });
 }
 

@@ -248,21 +248,26 @@ struct Ledger::Impl {
   // CommitResult's body, inside a transaction: the result stored and the job
   // done, or `outcome` says why not (a duplicate is counted).
   Status StoreResult(const EvaluationRecord& result, CommitOutcome& outcome) {
-    StatusOr<std::optional<JobRow>> job = FindJob(result.job_id);
-    if (!job.ok()) return job.status();
-    if (!job->has_value()) {
-      outcome = CommitOutcome::kUnknownJob;
-      return OkStatus();
-    }
-    const JobRow& row = **job;
-    // Done and quarantined are final: a late or repeated result is only counted.
-    if (row.state == JobState::kDone || row.state == JobState::kQuarantined) {
+    // the job done if it was open; one statement on the common path, the
+    // job read back only to say why not
+    Status up = Run("UPDATE jobs SET state = 2, lease_worker = '', lease_expiry = 0 WHERE id = ? AND state IN (0, 1)",
+                    [&](Binder& b) { b.Bind(1, result.job_id); });
+    if (!up.ok()) return up;
+    if (sqlite3_changes(db.get()) == 0) {
+      StatusOr<std::optional<JobRow>> job = FindJob(result.job_id);
+      if (!job.ok()) return job.status();
+      if (!job->has_value()) {
+        outcome = CommitOutcome::kUnknownJob;
+        return OkStatus();
+      }
+      // done and quarantined are final: a late or repeated result is only counted
+      const JobRow& row = **job;
       outcome = CommitOutcome::kDuplicate;
       return AddEvent(row.sweep_id, result.job_id, "duplicate",
-                             "attempt " + std::to_string(result.attempt) + " from " + result.worker +
-                                 " for a " + ToString(row.state) + " job");
+                      "attempt " + std::to_string(result.attempt) + " from " + result.worker + " for a " +
+                          ToString(row.state) + " job");
     }
-    Status ins = Run(
+    return Run(
         "INSERT INTO evaluations (job_id, fitness, valid, energy, steps, wall_s, worker, attempt, "
         "invalid_reason, committed_at, physics_id) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, NULLIF(?, 0))",
         [&](Binder& b) {
@@ -278,9 +283,6 @@ struct Ledger::Impl {
               .Bind(10, std::string_view(ledger_detail::NowUtc()))
               .Bind(11, result.physics_id);
         });
-    if (!ins.ok()) return ins;
-    return Run("UPDATE jobs SET state = 2, lease_worker = '', lease_expiry = 0 WHERE id = ?",
-                      [&](Binder& b) { b.Bind(1, result.job_id); });
   }
 
   // --- the steps of InsertGeneration, inside its transaction ---

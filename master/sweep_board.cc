@@ -169,6 +169,7 @@ Status SweepBoard::Load() {
     }
     if (j.state == JobState::kDone || j.state == JobState::kQuarantined) ++jobs_resolved_;
     if (j.state == JobState::kPending) pending_.push_back(j.id);
+    experiment_jobs_[j.experiment].push_back(j.id);
     jobs_.emplace(j.id, std::move(info));
   }
 
@@ -339,6 +340,7 @@ Status SweepBoard::StartGeneration(int experiment, int generation, std::vector<I
         info.key = KeyOf(ids[k], info);
         keys.emplace_back(ids[k], info.key);
         it = jobs_.emplace(ids[k], std::move(info)).first;
+        experiment_jobs_[experiment].push_back(ids[k]);
         if (scenarios > 0) IndexScenarioJob(experiment, generation, ind.genes, scenario, ids[k]);
         pending_.push_back(ids[k]);
       }

@@ -329,6 +329,9 @@ class SweepBoard final : public JobBoard {
   bool extended_ = false;
   std::vector<ExperimentState> experiments_;
   std::unordered_map<int64_t, JobInfo> jobs_;
+  // the ids of each experiment's jobs (may name jobs discarded since), so
+  // that finding its champion reads its jobs, not the sweep's
+  std::unordered_map<int, std::vector<int64_t>> experiment_jobs_;
   std::map<ScenarioKey, std::vector<int64_t>> scenario_jobs_;
   std::deque<int64_t> pending_;
   int experiments_done_ = 0;

@@ -341,7 +341,10 @@ Status SweepBoard::TryFinish(int experiment) {
   if (experiments_[experiment].open_checks > 0) return OkStatus();  // a check may still change a result
   // the champion: the best valid result, ties to the earliest generation, then the lowest job id
   int64_t champion = -1;
-  for (const auto& [id, j] : jobs_) {
+  for (const int64_t id : experiment_jobs_[experiment]) {
+    auto found = jobs_.find(id);
+    if (found == jobs_.end()) continue;  // discarded by a rebreed
+    const JobInfo& j = found->second;
     if (j.experiment != experiment || j.state != JobState::kDone || !j.valid) continue;
     if (champion >= 0) {
       const JobInfo& b = jobs_.at(champion);
@@ -508,6 +511,7 @@ Status SweepBoard::RebreedIfDiverged(int experiment, int64_t cause_job) {
     discarded_.insert(id);
   }
   std::erase_if(pending_, [&](int64_t id) { return discarded_.count(id) != 0; });
+  std::erase_if(experiment_jobs_[experiment], [&](int64_t id) { return discarded_.count(id) != 0; });
   std::erase_if(scenario_jobs_, [&](const auto& kv) { return kv.first.experiment == experiment && kv.first.draw > keep; });
   if (e.finished) {
     e.finished = false;
