@@ -4,6 +4,6 @@ foreach(script ${ERCS_E2E_TESTS})
   get_filename_component(name ${script} NAME_WE)
   add_test(NAME e2e.${name} COMMAND bash ${script})
   set_tests_properties(e2e.${name} PROPERTIES
-    LABELS e2e RUN_SERIAL TRUE TIMEOUT 600
+    LABELS e2e TIMEOUT 600
     ENVIRONMENT "ERCS_BIN_DIR=${CMAKE_BINARY_DIR}/bin;ERCS_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
 endforeach()
