@@ -63,7 +63,9 @@ TEST(BodyGenome, MutationsAreSeededValidAndRecordTheirOperator) {
     ASSERT_EQ(a.operators.size(), 1u);
     kinds.insert(a.operators.front().substr(0, a.operators.front().find(' ')));
     EXPECT_TRUE(CheckBody(a.graph, BodyRules{}, a.graph.name).ok()) << a.operators.front();
-    if (a.operators.front() != "none") EXPECT_NE(BodyText(a.graph), BodyText(parent));
+    if (a.operators.front() != "none") {
+      EXPECT_NE(BodyText(a.graph), BodyText(parent));
+    }
     EXPECT_EQ(a.parent_a, 0);
     EXPECT_EQ(a.parent_b, -1);
   }

@@ -371,7 +371,9 @@ TEST_F(SweepBoardRebreedTest, ColludingPlainPeersNeverOutvoteTheMastersOwnWorker
   // no check of a plain peer's result was decided by another plain peer
   const std::vector<VerificationRecord> verifications = *ledger_->Verifications(board_->sweep_id());
   for (const VerificationRecord& v : verifications) {
-    if (v.first_worker != "own:1") EXPECT_NE(v.workers.find("own:1"), std::string::npos) << "job " << v.job_id;
+    if (v.first_worker != "own:1") {
+      EXPECT_NE(v.workers.find("own:1"), std::string::npos) << "job " << v.job_id;
+    }
   }
 }
 
@@ -429,7 +431,9 @@ TEST_F(SweepBoardRebreedTest, ConnectionsOfOneCurveKeySpeakWithOneVoice) {
     const std::string other = v.first_worker == "k:1" ? "k:2" : "k:1";
     const size_t at_other = v.workers.find(other), at_b = v.workers.find("k:3");
     EXPECT_NE(at_b, std::string::npos) << "job " << v.job_id << ": " << v.workers;
-    if (at_other != std::string::npos) EXPECT_LT(at_b, at_other) << "job " << v.job_id << ": " << v.workers;
+    if (at_other != std::string::npos) {
+      EXPECT_LT(at_b, at_other) << "job " << v.job_id << ": " << v.workers;
+    }
   }
   EXPECT_GE(of_key_a, 1);
   EXPECT_GE(unresolved, 1);
