@@ -80,11 +80,18 @@ run() {
   "$BIN/ercs-master" run --sweep "$TMP/sweep.toml" --db "$db" --local-workers 2 >"$TMP/master.log" 2>&1 &
   local master=$!
   if [ "$mode" = polled ]; then
-    while [ ! -s "$db" ] && kill -0 "$master" 2>/dev/null; do sleep 0.01; done
+    # the ledger readable (schema made, the sweep stored): a file that merely
+    # exists may still be mid-migration, and the server would refuse it
+    until "$BIN/ercs-query" --db "$db" sweeps >/dev/null 2>&1 || ! kill -0 "$master" 2>/dev/null; do sleep 0.02; done
     "$BIN/ercs-query" --db "$db" serve --bind 127.0.0.1:0 >"$TMP/serve.log" 2>&1 &
     server=$!
     local url=""
-    for _ in $(seq 1 600); do url=$(grep -o "http://[^ ]*/" "$TMP/serve.log" || true); [ -n "$url" ] && break; sleep 0.05; done
+    for _ in $(seq 1 600); do
+      url=$(grep -o "http://[^ ]*/" "$TMP/serve.log" || true)
+      [ -n "$url" ] && break
+      kill -0 "$server" 2>/dev/null || break  # it ended: its log says why
+      sleep 0.05
+    done
     [ -n "$url" ] || { echo "dashboard_bench.sh: serve printed no URL: $(cat "$TMP/serve.log")" >&2; exit 1; }
     poll "$url" "$TMP/polls" &
     poller=$!
