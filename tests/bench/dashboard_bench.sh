@@ -52,7 +52,9 @@ TOML
 # interpreter, so that the poller itself costs little (a curl process per
 # request cost more CPU than the server it polled)
 poll() {
-  python3 - "$1" "$2" <<'PY'
+  # exec: the background job's pid is the interpreter's, so that killing it
+  # stops the polling (a subshell's kill would leave python polling on)
+  exec python3 - "$1" "$2" <<'PY'
 import http.client, sys, time, urllib.parse
 url, out = urllib.parse.urlparse(sys.argv[1]), sys.argv[2]
 conn, n = http.client.HTTPConnection(url.hostname, url.port, timeout=10), 0
