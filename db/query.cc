@@ -576,16 +576,15 @@ int WriteJob(const std::string& db, const ReplayQuery& q, const std::string& pat
   };
   StatusOr<std::unique_ptr<Ledger>> ledger = Ledger::Open(db, OpenMode::kReadOnly);
   if (!ledger.ok()) return fail("--db: " + ledger.status().message());
-  StatusOr<JobFile> file = LoadReplayJob(**ledger, db, q);
-  if (!file.ok()) return fail(file.status().message());
-  const std::string text = FormatJobFile(*file);
+  StatusOr<std::string> text = ReplayJobText(**ledger, db, q);
+  if (!text.ok()) return fail(text.status().message());
   if (path == "-") {
-    out << text;
+    out << *text;
     out.flush();
     return out ? 0 : fail("cannot write the job file to stdout");
   }
   std::ofstream f(path, std::ios::binary | std::ios::trunc);
-  if (f) f << text;
+  if (f) f << *text;
   if (f) f.close();
   if (!f) return fail("--out: cannot write '" + path + "': " + std::strerror(errno));
   return 0;

@@ -273,4 +273,10 @@ StatusOr<JobFile> LoadReplayJob(Ledger& ledger, const std::string& db, const Rep
   return ToJobFile(t);
 }
 
+StatusOr<std::string> ReplayJobText(Ledger& ledger, const std::string& db, const ReplayQuery& q) {
+  StatusOr<JobFile> file = LoadReplayJob(ledger, db, q);
+  if (!file.ok()) return file.status();
+  return FormatJobFile(*file);
+}
+
 }  // namespace ercs

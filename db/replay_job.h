@@ -33,5 +33,7 @@ struct ReplayQuery {
 // generation, individual, scenario or panel; no stored result yet); the
 // ledger's own errors otherwise.
 [[nodiscard]] StatusOr<JobFile> LoadReplayJob(Ledger& ledger, const std::string& db, const ReplayQuery& q);
+// The same as the job file's text (FormatJobFile).
+[[nodiscard]] StatusOr<std::string> ReplayJobText(Ledger& ledger, const std::string& db, const ReplayQuery& q);
 
 }  // namespace ercs

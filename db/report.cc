@@ -3,7 +3,6 @@
 
 #include <system_error>
 
-#include "db/replay_job.h"
 #include "db/report_internal.h"
 
 namespace ercs {
@@ -34,21 +33,8 @@ RenderedGaits RenderReportGaits(Ledger& ledger, const report::Model& m, const Re
   for (GaitRequest& r : report::WorstScenarioGaitRequests(m)) requests.push_back(std::move(r));
   GaitOptions go;
   go.worker_binary = options.worker_binary;
-  go.job_file = [&](const GaitRequest& r) -> StatusOr<std::string> {
-    ReplayQuery q;
-    q.sweep = m.sweep.name;
-    q.experiment = r.experiment;
-    if (r.panel) {
-      q.panel = r.panel->panel;
-      q.task = std::to_string(r.panel->task);
-      if (r.panel->scenario >= 0) q.scenario = r.panel->scenario;
-    } else {
-      q.generation = r.generation;
-      q.index = r.index;
-    }
-    StatusOr<JobFile> file = LoadReplayJob(ledger, options.db_path, q);
-    if (!file.ok()) return file.status();
-    return FormatJobFile(*file);
+  go.job_file = [&](const GaitRequest& r) {
+    return ReplayJobText(ledger, options.db_path, ReplayQueryOf(m.sweep.name, r));
   };
   go.jobs = options.jobs;
   go.progress = options.progress;

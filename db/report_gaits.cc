@@ -245,6 +245,21 @@ class GaitRenderer {
 
 }  // namespace
 
+ReplayQuery ReplayQueryOf(const std::string& sweep, const GaitRequest& r) {
+  ReplayQuery q;
+  q.sweep = sweep;
+  q.experiment = r.experiment;
+  if (r.panel) {
+    q.panel = r.panel->panel;
+    q.task = std::to_string(r.panel->task);
+    if (r.panel->scenario >= 0) q.scenario = r.panel->scenario;
+  } else {
+    q.generation = r.generation;
+    q.index = r.index;
+  }
+  return q;
+}
+
 std::string DefaultWorkerBinary() { return ExecutableBeside("ercs-worker"); }
 
 GaitRun RenderGaits(const std::string& report_dir, const std::vector<GaitRequest>& requests,

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "common/status.h"
+#include "db/replay_job.h"
 
 namespace ercs {
 
@@ -78,6 +79,10 @@ struct GaitRun {
   std::string note;         // why no gait was rendered (no usable ercs-worker); empty if tried
   int not_reproduced = 0, failed = 0;
 };
+
+// Which stored job `r` of sweep `sweep` replays: the individual the report
+// shows, or the panel's evaluation of the champion.
+ReplayQuery ReplayQueryOf(const std::string& sweep, const GaitRequest& r);
 
 // The ercs-worker beside this executable ("ercs-worker" if that cannot be told).
 std::string DefaultWorkerBinary();

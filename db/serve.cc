@@ -18,7 +18,6 @@
 #include "common/os/file.h"
 #include "common/sweep_config.h"
 #include "common/task.h"
-#include "db/replay_job.h"
 #include "db/report_gaits.h"
 // last: it includes <resolv.h>, whose `_res` macro breaks Eigen's headers
 // (included above through common/)
@@ -291,16 +290,9 @@ Status Serve(const ServeOptions& options, const std::atomic<bool>& stop, std::os
     if (cached == gait_pages.end()) {
       const std::string dir = scratch + "/g" + std::to_string(gait_dirs++);
       GaitOptions go;
-      go.job_file = [&](const GaitRequest& r) -> StatusOr<std::string> {
-        ReplayQuery q;
-        q.sweep = name;
-        q.experiment = r.experiment;
-        q.generation = r.generation;
-        q.index = r.index;
+      go.job_file = [&](const GaitRequest& r) {
         std::lock_guard<std::mutex> ledger_lock(mu);  // after gait_mu, as everywhere
-        StatusOr<JobFile> file = LoadReplayJob(*ledger, options.db, q);
-        if (!file.ok()) return file.status();
-        return FormatJobFile(*file);
+        return ReplayJobText(*ledger, options.db, ReplayQueryOf(name, r));
       };
       go.jobs = 1;
       GaitRun run = RenderGaits(dir, {GaitRequest{static_cast<int>(experiment), best->generation, best->index,

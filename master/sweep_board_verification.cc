@@ -345,7 +345,7 @@ Status SweepBoard::TryFinish(int experiment) {
     auto found = jobs_.find(id);
     if (found == jobs_.end()) continue;  // discarded by a rebreed
     const JobInfo& j = found->second;
-    if (j.experiment != experiment || j.state != JobState::kDone || !j.valid) continue;
+    if (j.state != JobState::kDone || !j.valid) continue;
     if (champion >= 0) {
       const JobInfo& b = jobs_.at(champion);
       if (j.fitness < b.fitness) continue;

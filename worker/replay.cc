@@ -21,6 +21,7 @@
 #include "common/build_info.h"
 #include "common/body_plan.h"
 #include "common/job.h"
+#include "common/os/file.h"
 #include "common/os/subprocess.h"
 #include "common/perturbation.h"
 #include "common/status.h"
@@ -251,16 +252,15 @@ class TempDir {
   std::filesystem::path path_;
 };
 
-StatusOr<std::string> ReadFile(const std::string& path, const std::string& what) {
-  std::ifstream in;
-  std::istream* stream = &std::cin;
+// A file's text (the project's ReadFile), or standard input for "-".
+StatusOr<std::string> ReadText(const std::string& path, const std::string& what) {
   if (path != "-") {
-    in.open(path, std::ios::binary);
-    if (!in) return Bad(what + ": cannot read " + Quoted(path) + ": " + std::strerror(errno));
-    stream = &in;
+    StatusOr<std::string> text = ReadFile(path);
+    if (!text.ok()) return text.status().WithContext(what);
+    return text;
   }
-  std::string text((std::istreambuf_iterator<char>(*stream)), std::istreambuf_iterator<char>());
-  if (stream->bad()) return Bad(what + ": cannot read " + Quoted(path) + ": " + std::strerror(errno));
+  std::string text((std::istreambuf_iterator<char>(std::cin)), std::istreambuf_iterator<char>());
+  if (std::cin.bad()) return Bad(what + ": cannot read standard input");
   return text;
 }
 
@@ -283,7 +283,7 @@ StatusOr<std::string> AskQueryForJob(const ReplayFlags& f) {
   }
   const ExitStatus status = started->Wait();
   if (!status.Success()) {
-    StatusOr<std::string> log = ReadFile(child.log, "ercs-query's output");
+    StatusOr<std::string> log = ReadText(child.log, "ercs-query's output");
     std::string line = log.ok() ? log->substr(0, log->find('\n')) : std::string();
     for (std::string_view prefix : {"ercs-query job: ", "ercs-query: "}) {
       if (line.rfind(prefix, 0) == 0) line.erase(0, prefix.size());
@@ -291,11 +291,11 @@ StatusOr<std::string> AskQueryForJob(const ReplayFlags& f) {
     if (line.empty()) line = child.argv[0] + " " + status.ToString();
     return Bad(line);
   }
-  return ReadFile(file, "the job file ercs-query wrote");
+  return ReadText(file, "the job file ercs-query wrote");
 }
 
 StatusOr<JobFile> LoadJobFile(const ReplayFlags& f) {
-  StatusOr<std::string> text = f.job.empty() ? AskQueryForJob(f) : ReadFile(f.job, "--job");
+  StatusOr<std::string> text = f.job.empty() ? AskQueryForJob(f) : ReadText(f.job, "--job");
   if (!text.ok()) return text.status();
   const std::string name = f.job.empty() ? "the job of " + f.db : f.job == "-" ? "stdin" : f.job;
   StatusOr<JobFile> file = ParseJobFile(*text, name);
