@@ -590,6 +590,41 @@ int WriteJob(const std::string& db, const ReplayQuery& q, const std::string& pat
   return 0;
 }
 
+// `ercs-query job`'s flags: the selectors of ercs-worker replay --db.
+struct JobCommand {
+  ReplayQuery query;
+  std::string out = "-";
+  int generation = -1, index = -1, scenario = -1;
+  int64_t panel = 0;
+
+  CLI::App* Add(CLI::App& app) {
+    CLI::App* job = app.add_subcommand(
+        "job", "one stored evaluation as a job file, for ercs-worker replay --job (the ledger's only sweep "
+               "unless --sweep)");
+    job->add_option("--experiment", query.experiment, "experiment index (ercs-query experiments)")->required();
+    auto* gen = job->add_option("--generation", generation, "the best of this generation (default: the experiment's best)");
+    job->add_option("--index", index, "with --generation: this individual of it")->needs(gen);
+    job->add_option("--scenario", scenario,
+                    "a robust sweep's training scenario N of the individual's generation; with --panel, the panel's "
+                    "held-out scenario N (default: its nominal evaluation)");
+    auto* pan = job->add_option("--panel", panel, "a held-out panel's evaluation of the champion");
+    job->add_option("--task", query.task, "with --panel: the task it scored (name or number)")->needs(pan);
+    job->add_option("--out", out, "FILE to write (default -: stdout)");
+    return job;
+  }
+
+  // The query the parsed flags name.
+  ReplayQuery Query(const CLI::App& job, const std::string& sweep) const {
+    ReplayQuery q = query;
+    q.sweep = sweep;
+    if (job.count("--generation")) q.generation = generation;
+    if (job.count("--index")) q.index = index;
+    if (job.count("--scenario")) q.scenario = scenario;
+    if (job.count("--panel")) q.panel = panel;
+    return q;
+  }
+};
+
 }  // namespace
 
 int RunQuery(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
@@ -630,22 +665,8 @@ int RunQuery(const std::vector<std::string>& args, std::ostream& out, std::ostre
   report->add_option("--worker-binary", opts.worker_binary,
                      "ercs-worker for the gaits (default: the one beside ercs-query)");
   report->add_option("--jobs", opts.jobs, "replays at a time (default: one per CPU)")->check(CLI::PositiveNumber);
-  CLI::App* job = app.add_subcommand(
-      "job", "one stored evaluation as a job file, for ercs-worker replay --job (the ledger's only sweep "
-             "unless --sweep)");
-  ReplayQuery jq;
-  std::string job_out = "-";
-  int jgen = -1, jindex = -1, jscenario = -1;
-  int64_t jpanel = 0;
-  job->add_option("--experiment", jq.experiment, "experiment index (ercs-query experiments)")->required();
-  auto* jgen_opt = job->add_option("--generation", jgen, "the best of this generation (default: the experiment's best)");
-  job->add_option("--index", jindex, "with --generation: this individual of it")->needs(jgen_opt);
-  job->add_option("--scenario", jscenario,
-                  "a robust sweep's training scenario N of the individual's generation; with --panel, the panel's "
-                  "held-out scenario N (default: its nominal evaluation)");
-  auto* jpanel_opt = job->add_option("--panel", jpanel, "a held-out panel's evaluation of the champion");
-  job->add_option("--task", jq.task, "with --panel: the task it scored (name or number)")->needs(jpanel_opt);
-  job->add_option("--out", job_out, "FILE to write (default -: stdout)");
+  JobCommand job_command;
+  CLI::App* job = job_command.Add(app);
   CLI::App* serve = app.add_subcommand("serve", "a live dashboard in the browser (read-only; loopback by default)");
   std::string bind = "127.0.0.1:8765";
   serve->add_option("--bind", bind, "HOST:PORT to listen on (default 127.0.0.1:8765; port 0: any free port)");
@@ -681,14 +702,7 @@ int RunQuery(const std::vector<std::string>& args, std::ostream& out, std::ostre
     return kExitError;
   }
 
-  if (job->parsed()) {
-    jq.sweep = opts.sweep;
-    if (job->count("--generation")) jq.generation = jgen;
-    if (job->count("--index")) jq.index = jindex;
-    if (job->count("--scenario")) jq.scenario = jscenario;
-    if (job->count("--panel")) jq.panel = jpanel;
-    return WriteJob(opts.db, jq, job_out, out, err);
-  }
+  if (job->parsed()) return WriteJob(opts.db, job_command.Query(*job, opts.sweep), job_command.out, out, err);
   if (serve->parsed()) {
     const size_t colon = bind.rfind(':');
     ServeOptions so;
